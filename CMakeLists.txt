@@ -1,0 +1,43 @@
+cmake_minimum_required(VERSION 3.25)
+project(tidepile VERSION 0.1.0 LANGUAGES C CXX)
+
+# Release with -O3 unless the user asks otherwise: the engines are the product.
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG" CACHE STRING "" FORCE)
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+
+option(TIDEPILE_WERROR "Treat compiler warnings as errors (CI)" OFF)
+option(TIDEPILE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(TIDEPILE_NATIVE "Tune for the build machine (-march=native); artifacts stay portable only across identical CPUs" OFF)
+option(TIDEPILE_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(TIDEPILE_BUILD_BENCHMARKS "Build the benchmark executables" ON)
+
+include(cmake/Warnings.cmake)
+include(cmake/Version.cmake)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(HDF5 REQUIRED COMPONENTS C)
+find_package(yaml-cpp REQUIRED)
+find_package(spdlog REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(OpenSSL REQUIRED)
+find_package(OpenMP REQUIRED COMPONENTS CXX)
+
+add_subdirectory(libs)
+add_subdirectory(apps)
+
+if(TIDEPILE_BUILD_TESTS)
+  find_package(GTest REQUIRED)
+  enable_testing()
+  include(GoogleTest)
+  add_subdirectory(tests)
+endif()
+if(TIDEPILE_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
+endif()

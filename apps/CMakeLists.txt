@@ -1,0 +1,1 @@
+# Thin executables: parse arguments, call a library, write an artifact.

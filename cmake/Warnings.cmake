@@ -1,0 +1,32 @@
+# One interface target carries the project's warning and sanitizer flags; every
+# target links it so the policy lives here only.
+add_library(tidepile_flags INTERFACE)
+target_compile_options(tidepile_flags INTERFACE -Wall -Wextra -Wpedantic -Wshadow)
+if(TIDEPILE_WERROR)
+  target_compile_options(tidepile_flags INTERFACE -Werror)
+endif()
+if(TIDEPILE_NATIVE)
+  target_compile_options(tidepile_flags INTERFACE -march=native)
+endif()
+if(TIDEPILE_SANITIZE)
+  target_compile_options(tidepile_flags INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  target_link_options(tidepile_flags INTERFACE -fsanitize=address,undefined)
+endif()
+
+# tidepile_add_library(name SOURCES... DEPS...): libs/<name> with public headers
+# under libs/<name>/include/tidepile/<name>/.
+function(tidepile_add_library name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
+  add_library(tidepile_${name} ${ARG_SOURCES})
+  add_library(tidepile::${name} ALIAS tidepile_${name})
+  target_include_directories(tidepile_${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+  target_link_libraries(tidepile_${name} PUBLIC ${ARG_DEPS} PRIVATE tidepile_flags)
+endfunction()
+
+# tidepile_add_app(stage SOURCES... DEPS...): builds the executable tidepile-<stage>.
+function(tidepile_add_app stage)
+  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
+  add_executable(tidepile-${stage} ${ARG_SOURCES})
+  target_link_libraries(tidepile-${stage} PRIVATE ${ARG_DEPS} tidepile_flags)
+  install(TARGETS tidepile-${stage} RUNTIME DESTINATION bin)
+endfunction()

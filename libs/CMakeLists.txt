@@ -1,0 +1,3 @@
+# Libraries depend downward only: core <- artifact, cli <- dem, body, frames <- granular, workflow.
+add_subdirectory(core)
+add_subdirectory(dem)

@@ -1,0 +1,3 @@
+tidepile_add_library(dem
+  SOURCES src/material.cpp src/contact_params.cpp
+  DEPS tidepile::core OpenMP::OpenMP_CXX)

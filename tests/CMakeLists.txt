@@ -1,0 +1,12 @@
+# tidepile_add_test(name LABELS unit|physics|workflow|slow... SOURCES ... DEPS ...)
+# One GoogleTest executable per call; every TEST is a CTest test carrying the labels.
+function(tidepile_add_test name)
+  cmake_parse_arguments(ARG "" "" "LABELS;SOURCES;DEPS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE ${ARG_DEPS} GTest::gtest_main tidepile_flags)
+  target_compile_definitions(${name} PRIVATE TIDEPILE_BIN_DIR="${CMAKE_BINARY_DIR}/bin"
+    TIDEPILE_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+  gtest_discover_tests(${name} PROPERTIES LABELS "${ARG_LABELS}" DISCOVERY_TIMEOUT 60)
+endfunction()
+
+add_subdirectory(dem)
