@@ -1,3 +1,4 @@
 # Libraries depend downward only: core <- artifact, cli <- dem, body, frames <- granular, workflow.
 add_subdirectory(core)
+add_subdirectory(artifact)
 add_subdirectory(dem)

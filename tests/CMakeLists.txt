@@ -9,4 +9,5 @@ function(tidepile_add_test name)
   gtest_discover_tests(${name} PROPERTIES LABELS "${ARG_LABELS}" DISCOVERY_TIMEOUT 60)
 endfunction()
 
+add_subdirectory(artifact)
 add_subdirectory(dem)

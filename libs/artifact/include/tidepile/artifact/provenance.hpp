@@ -1,0 +1,34 @@
+#pragma once
+#include <map>
+#include <string>
+#include <vector>
+
+namespace tidepile::artifact {
+
+/// An error estimate a stage computed: what it is, its value, its unit.
+struct ErrorEstimate {
+  std::string name;  ///< HDF5-safe identifier, e.g. "energy_balance_relative"
+  double value = 0;
+  std::string unit;
+  std::string description;
+};
+
+/// What produced an artifact (SPEC §1): stored as attributes of the root group.
+struct Provenance {
+  std::string producer;                             ///< executable, e.g. "tidepile-sandpile"
+  std::string producer_version;                     ///< empty: this build's tidepile::version()
+  std::string parameters_yaml;                      ///< the full resolved parameters
+  std::map<std::string, std::string> input_hashes;  ///< input name -> content hash (sha256 hex)
+  double wall_time_s = 0;
+  int threads = 1;
+  std::vector<ErrorEstimate> error_estimates;
+};
+
+/// Root attributes that describe the run rather than the result; they are excluded from
+/// the content hash so that the same result has the same hash for any thread count or speed.
+inline const std::vector<std::string>& volatile_attributes() {
+  static const std::vector<std::string> names = {"wall_time_s", "threads"};
+  return names;
+}
+
+}  // namespace tidepile::artifact

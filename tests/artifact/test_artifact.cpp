@@ -1,0 +1,189 @@
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+
+#include "tidepile/artifact/reader.hpp"
+#include "tidepile/artifact/writer.hpp"
+#include "tidepile/core/error.hpp"
+#include "tidepile/core/hash.hpp"
+#include "tidepile/core/vec.hpp"
+
+using namespace tidepile;
+using namespace tidepile::artifact;
+namespace fs = std::filesystem;
+
+namespace {
+
+const Layout& demo_layout() {
+  static const Layout layout{"tidepile.test",
+                             3,
+                             "layout used by the artifact tests",
+                             {
+                                 {"/particles/position", DType::f64, {-1, 3}, "m", "centres"},
+                                 {"/particles/id", DType::i32, {-1}, "1", "stable ids"},
+                                 {"/particles/fixed", DType::u8, {-1}, "1", "1 = never moves"},
+                                 {"/series/kinetic_energy", DType::f32, {-1}, "J", "kinetic energy", true, true},
+                                 {"/summary/gravity", DType::f64, {}, "m/s^2", "gravity"},
+                                 {"/summary/note", DType::str, {}, "", "free text"},
+                                 {"/snapshots/*/position", DType::f64, {-1, 3}, "m", "snapshot positions", false},
+                                 {"/optional/extra", DType::f64, {-1}, "1", "optional", false},
+                             }};
+  return layout;
+}
+
+struct TempDir {
+  fs::path path = fs::temp_directory_path() / ("tidepile-artifact-" + std::to_string(::getpid()));
+  TempDir() { fs::create_directories(path); }
+  ~TempDir() { fs::remove_all(path); }
+};
+
+Provenance demo_provenance(double wall_time = 1.5, int threads = 1) {
+  return {"tidepile-test",
+          "",
+          "gravity: 1.0e-4  # m/s^2\n",
+          {{"sandpile", "abc123"}},
+          wall_time,
+          threads,
+          {{"energy_balance_relative", 2.5e-9, "1", "energy balance error / injected energy"}}};
+}
+
+MatN3 demo_positions(double shift = 0.0) {
+  MatN3 p(4, 3);
+  p << 0, 0, 0, 1, 2, 3, 4, 5, 6.25, -1, -2, 1e-300 + shift;
+  return p;
+}
+
+void write_demo(const fs::path& path, double shift = 0.0, double wall_time = 1.5, int threads = 1) {
+  Writer w(path, demo_layout());
+  w.write("/particles/position", demo_positions(shift));
+  w.write("/particles/id", Eigen::VectorXi::LinSpaced(4, 10, 13).eval());
+  w.write("/particles/fixed", Eigen::Matrix<std::uint8_t, -1, 1>::Constant(4, 1).eval());
+  Eigen::VectorXf ke = Eigen::VectorXf::LinSpaced(5000, 0.0f, 1.0f);
+  w.write("/series/kinetic_energy", ke);
+  w.write_scalar("/summary/gravity", 1e-4);
+  w.write_string("/summary/note", "ünïcode ok");
+  w.write("/snapshots/000001/position", demo_positions());
+  w.write_attribute("/snapshots/000001", "time_s", 12.5);
+  w.commit(demo_provenance(wall_time, threads));
+}
+
+std::string message_of(const std::function<void()>& action) {
+  try {
+    action();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "no InputError";
+}
+
+}  // namespace
+
+TEST(Artifact, RoundTripKeepsValuesShapesAttributesAndProvenance) {
+  TempDir dir;
+  const fs::path file = dir.path / "demo.h5";
+  write_demo(file);
+  Reader r(file, demo_layout());
+  EXPECT_EQ(r.matrix("/particles/position"), demo_positions());
+  EXPECT_EQ(r.vector<std::int32_t>("/particles/id"), Eigen::VectorXi::LinSpaced(4, 10, 13));
+  EXPECT_EQ(r.vector<std::uint8_t>("/particles/fixed")(2), 1);
+  EXPECT_EQ(r.vector<float>("/series/kinetic_energy").size(), 5000);
+  EXPECT_FLOAT_EQ(r.vector<float>("/series/kinetic_energy")(4999), 1.0f);
+  EXPECT_EQ(r.scalar("/summary/gravity"), 1e-4);
+  EXPECT_EQ(r.string("/summary/note"), "ünïcode ok");
+  EXPECT_EQ(r.attribute_string("/particles/position", "unit"), "m");
+  EXPECT_EQ(r.attribute_double("/snapshots/000001", "time_s"), 12.5);
+  EXPECT_EQ(r.members("/snapshots"), std::vector<std::string>{"000001"});
+  const Provenance p = r.provenance();
+  EXPECT_EQ(p.producer, "tidepile-test");
+  EXPECT_FALSE(p.producer_version.empty());
+  EXPECT_EQ(p.parameters_yaml, demo_provenance().parameters_yaml);
+  EXPECT_EQ(p.input_hashes.at("sandpile"), "abc123");
+  EXPECT_EQ(p.wall_time_s, 1.5);
+  ASSERT_EQ(p.error_estimates.size(), 1u);
+  EXPECT_EQ(p.error_estimates[0].value, 2.5e-9);
+  EXPECT_EQ(p.error_estimates[0].unit, "1");
+}
+
+TEST(Artifact, WrongSchemaOrVersionNamesFileAndExpectation) {
+  TempDir dir;
+  const fs::path file = dir.path / "demo.h5";
+  write_demo(file);
+  Layout other = demo_layout();
+  other.schema = "tidepile.other";
+  const std::string wrong_schema = message_of([&] { Reader(file, other); });
+  EXPECT_NE(wrong_schema.find(file.string()), std::string::npos) << wrong_schema;
+  EXPECT_NE(wrong_schema.find("'tidepile.test'"), std::string::npos) << wrong_schema;
+  EXPECT_NE(wrong_schema.find("'tidepile.other'"), std::string::npos) << wrong_schema;
+  Layout newer = demo_layout();
+  newer.version = 4;
+  const std::string wrong_version = message_of([&] { Reader(file, newer); });
+  EXPECT_NE(wrong_version.find("found 3"), std::string::npos) << wrong_version;
+  EXPECT_NE(wrong_version.find("version 4"), std::string::npos) << wrong_version;
+}
+
+TEST(Artifact, MissingOrMisshapenDatasetIsNamed) {
+  TempDir dir;
+  const fs::path file = dir.path / "demo.h5";
+  write_demo(file);
+  Layout needs_more = demo_layout();
+  needs_more.datasets.push_back({"/particles/velocity", DType::f64, {-1, 3}, "m/s", "velocities"});
+  const std::string missing = message_of([&] { Reader(file, needs_more); });
+  EXPECT_NE(missing.find("'/particles/velocity'"), std::string::npos) << missing;
+  EXPECT_NE(missing.find("found nothing"), std::string::npos) << missing;
+  Layout other_shape = demo_layout();
+  other_shape.datasets[0].shape = {-1, 4};
+  const std::string shape = message_of([&] { Reader(file, other_shape); });
+  EXPECT_NE(shape.find("found shape (4, 3), expected shape (N, 4)"), std::string::npos) << shape;
+  Layout other_type = demo_layout();
+  other_type.datasets[1].dtype = DType::f64;
+  const std::string type = message_of([&] { Reader(file, other_type); });
+  EXPECT_NE(type.find("found int32"), std::string::npos) << type;
+  const std::string absent = message_of([&] { Reader(dir.path / "nope.h5", demo_layout()); });
+  EXPECT_NE(absent.find("no such file"), std::string::npos) << absent;
+}
+
+TEST(Artifact, WriterThatThrowsLeavesNothingAtFinalPath) {
+  TempDir dir;
+  const fs::path file = dir.path / "broken.h5";
+  EXPECT_THROW(
+      {
+        Writer w(file, demo_layout());
+        w.write("/particles/position", demo_positions());
+        throw std::runtime_error("simulated failure mid-run");
+      },
+      std::runtime_error);
+  EXPECT_FALSE(fs::exists(file));
+  EXPECT_TRUE(fs::is_empty(dir.path)) << "temporary file left behind";
+  {
+    Writer incomplete(file, demo_layout());
+    incomplete.write("/particles/position", demo_positions());
+    EXPECT_THROW(incomplete.commit(demo_provenance()), Error);  // required datasets missing
+  }
+  EXPECT_TRUE(fs::is_empty(dir.path));
+}
+
+TEST(Artifact, IdenticalContentGivesIdenticalBytesAndHash) {
+  TempDir dir;
+  write_demo(dir.path / "a.h5");
+  write_demo(dir.path / "b.h5");
+  EXPECT_EQ(sha256_file(dir.path / "a.h5"), sha256_file(dir.path / "b.h5"));
+  EXPECT_EQ(content_hash(dir.path / "a.h5"), content_hash(dir.path / "b.h5"));
+}
+
+TEST(Artifact, ContentHashIgnoresRunConditionsButSeesOneBitOfData) {
+  TempDir dir;
+  write_demo(dir.path / "ref.h5");
+  write_demo(dir.path / "slow.h5", 0.0, 99.0, 2);
+  write_demo(dir.path / "changed.h5", 1e-300);  // the smallest change to one coordinate
+  EXPECT_NE(sha256_file(dir.path / "ref.h5"), sha256_file(dir.path / "slow.h5"));
+  EXPECT_EQ(content_hash(dir.path / "ref.h5"), content_hash(dir.path / "slow.h5"));
+  EXPECT_NE(content_hash(dir.path / "ref.h5"), content_hash(dir.path / "changed.h5"));
+}
+
+TEST(Artifact, WritingOutsideTheLayoutIsAnInternalError) {
+  TempDir dir;
+  Writer w(dir.path / "x.h5", demo_layout());
+  EXPECT_THROW(w.write("/particles/undeclared", Eigen::VectorXd::Zero(3).eval()), Error);
+  EXPECT_THROW(w.write("/particles/id", Eigen::VectorXd::Zero(3).eval()), Error);  // wrong dtype
+}
