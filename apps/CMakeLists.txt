@@ -1,1 +1,2 @@
 # Thin executables: parse arguments, call a library, write an artifact.
+add_subdirectory(params)

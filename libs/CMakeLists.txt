@@ -1,4 +1,5 @@
 # Libraries depend downward only: core <- artifact, cli <- dem, body, frames <- granular, workflow.
 add_subdirectory(core)
 add_subdirectory(artifact)
+add_subdirectory(cli)
 add_subdirectory(dem)

@@ -9,7 +9,7 @@ namespace tidepile::dem {
 double damping_coefficient_kg_s(double k_kg_s2, double reduced_mass_kg, double restitution) {
   const double log_eps = std::log(restitution);
   // Schwartz et al. 2012 eq. 15
-  return -2.0 * log_eps * std::sqrt(k_kg_s2 * reduced_mass_kg / (pi * pi + log_eps * log_eps));
+  return (-2.0 * log_eps + 0.0) * std::sqrt(k_kg_s2 * reduced_mass_kg / (pi * pi + log_eps * log_eps));
 }
 
 double damping_ratio(double k_kg_s2, double reduced_mass_kg, double restitution) {

@@ -1,0 +1,1 @@
+tidepile_add_app(params SOURCES main.cpp DEPS tidepile::cli tidepile::dem)

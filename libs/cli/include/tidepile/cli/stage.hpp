@@ -1,0 +1,76 @@
+#pragma once
+#include <filesystem>
+#include <functional>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "tidepile/artifact/layout.hpp"
+#include "tidepile/artifact/provenance.hpp"
+#include "tidepile/cli/params.hpp"
+#include "tidepile/core/progress.hpp"
+
+namespace tidepile::cli {
+
+/// An artifact a stage reads: given as --in NAME=PATH.
+struct InputSpec {
+  std::string name;    ///< e.g. "body"
+  std::string schema;  ///< the artifact kind expected, e.g. "tidepile.body"
+  std::string doc;
+  bool required = true;
+};
+
+/// A stage-specific repeatable option beyond the conventions (e.g. tidepile-params' --check).
+struct ExtraOption {
+  std::string flag;        ///< "--check"
+  std::string value_name;  ///< "KEY=VALUE"
+  std::string doc;
+};
+
+/// Everything the conventions need to know about one stage: its name, its parameter table
+/// (the single declaration of its defaults), its inputs and its output artifact.
+struct StageSpec {
+  std::string name;  ///< "sandpile": the executable is tidepile-sandpile
+  std::string summary;
+  std::string description;
+  ParamTable params;
+  std::vector<InputSpec> inputs;
+  const artifact::Layout* output = nullptr;  ///< nullptr: the stage writes a report, no artifact
+  std::string default_output;                ///< e.g. "sandpile.h5"
+  std::vector<ExtraOption> extra_options;
+  [[nodiscard]] std::string executable() const { return "tidepile-" + name; }
+};
+
+/// What a stage body receives once the command line is parsed and validated.
+class StageContext {
+ public:
+  StageContext(const StageSpec& spec, Params params);
+  const StageSpec& spec;
+  Params params;
+  std::map<std::string, std::filesystem::path> inputs;
+  std::filesystem::path output;
+  int threads = 1;
+  std::map<std::string, std::vector<std::string>> extra;  ///< values of the extra options, by flag
+
+  /// Path of a declared input (InputError if it was not given).
+  [[nodiscard]] const std::filesystem::path& input(const std::string& name) const;
+  /// Provenance for the output: producer, version, resolved parameters, inputs' content
+  /// hashes, wall time since the stage started, threads and the stage's error estimates.
+  [[nodiscard]] artifact::Provenance provenance(std::vector<artifact::ErrorEstimate> estimates) const;
+  [[nodiscard]] double elapsed_s() const { return clock_.elapsed_s(); }
+
+ private:
+  Progress clock_;
+};
+
+using StageBody = std::function<void(StageContext&)>;
+
+/// The stage conventions, in one place: --config, --set, --in, --out, --threads, --log-level,
+/// --quiet, --version, --print-params, --emit-schema, --help listing every parameter with its
+/// unit and default. Runs `body` and maps errors to exit codes (0 ok, 2 bad input, 1 internal).
+int run_stage(int argc, char** argv, const StageSpec& spec, const StageBody& body);
+
+/// The text --help prints after the options: every parameter with type, unit, default, range, doc.
+std::string parameter_help(const ParamTable& table);
+
+}  // namespace tidepile::cli

@@ -1,0 +1,193 @@
+#include "tidepile/cli/stage.hpp"
+
+#include <omp.h>
+#include <spdlog/spdlog.h>
+
+#include <CLI/CLI.hpp>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+
+#include "tidepile/artifact/reader.hpp"
+#include "tidepile/core/error.hpp"
+#include "tidepile/core/log.hpp"
+#include "tidepile/core/version.hpp"
+
+namespace tidepile::cli {
+
+namespace {
+
+struct CommandLine {
+  std::string config;
+  std::vector<std::string> sets;
+  std::vector<std::string> ins;
+  std::string out;
+  int threads = 0;
+  std::string log_level = "info";
+  bool quiet = false;
+  bool version = false;
+  bool print_params = false;
+  std::string emit_schema;
+  std::map<std::string, std::vector<std::string>> extra;
+};
+
+std::string read_text_file(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError(InputProblem{path, "--config", "no readable file", "a YAML parameter file"});
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+std::string footer(const StageSpec& spec) {
+  std::string text = "\n" + spec.description + "\n\nParameters (set with --set KEY=VALUE or in --config FILE):\n" +
+                     parameter_help(spec.params);
+  if (!spec.inputs.empty()) {
+    text += "\nInputs (--in NAME=PATH):\n";
+    for (const auto& in : spec.inputs)
+      text += fmt::format("  {:<18} {} artifact{}: {}\n", in.name, in.schema, in.required ? "" : " (optional)", in.doc);
+  }
+  return text +
+         "\nExit codes: 0 success, 2 bad input or numerical failure (the message says which), 1 internal error.\n";
+}
+
+void add_options(CLI::App& app, CommandLine& cl, const StageSpec& spec) {
+  app.add_option("--config", cl.config, "YAML file with this stage's parameter block (key: value)");
+  app.add_option("--set", cl.sets, "Override one parameter, KEY=VALUE (repeatable; applied after --config)");
+  if (!spec.inputs.empty()) app.add_option("--in", cl.ins, "Input artifact, NAME=PATH (repeatable; names below)");
+  if (spec.output != nullptr) app.add_option("--out", cl.out, "Output artifact path")->default_str(spec.default_output);
+  app.add_option("--threads", cl.threads, "OpenMP threads (0: all available); results do not depend on it")
+      ->default_str("0")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--log-level", cl.log_level, "trace, debug, info, warn, error or off")->default_str("info");
+  app.add_flag("--quiet", cl.quiet, "Only warnings and errors (same as --log-level warn)");
+  app.add_flag("--version", cl.version, "Print the version and exit");
+  app.add_flag("--print-params", cl.print_params, "Print the resolved parameters as YAML, with units, and exit");
+  app.add_option("--emit-schema", cl.emit_schema, "Print a JSON schema and exit: 'params' or 'artifact'")
+      ->check(CLI::IsMember({"params", "artifact"}));
+  for (const auto& extra : spec.extra_options)
+    app.add_option(extra.flag, cl.extra[extra.flag], extra.doc)->type_name(extra.value_name);
+}
+
+std::map<std::string, std::filesystem::path> resolve_inputs(const StageSpec& spec,
+                                                            const std::vector<std::string>& ins) {
+  std::map<std::string, std::filesystem::path> inputs;
+  for (const auto& item : ins) {
+    const auto eq = item.find('=');
+    const std::string name = item.substr(0, eq);
+    const bool known =
+        std::any_of(spec.inputs.begin(), spec.inputs.end(), [&](const auto& s) { return s.name == name; });
+    if (eq == std::string::npos || !known) {
+      std::string names;
+      for (const auto& s : spec.inputs) names += (names.empty() ? "" : ", ") + s.name;
+      throw InputError(InputProblem{"command line", "--in", "'" + item + "'", "NAME=PATH with NAME one of " + names});
+    }
+    inputs[name] = item.substr(eq + 1);
+    if (!std::filesystem::exists(inputs[name]))
+      throw InputError(InputProblem{inputs[name].string(), "--in " + name, "no such file", "an existing artifact"});
+  }
+  for (const auto& s : spec.inputs)
+    if (s.required && !inputs.count(s.name))
+      throw InputError(
+          InputProblem{"command line", "--in " + s.name, "nothing", "--in " + s.name + "=PATH (" + s.doc + ")"});
+  return inputs;
+}
+
+int run_body(const StageSpec& spec, CommandLine& cl, const StageBody& body) {
+  init_logging(cl.quiet ? "warn" : cl.log_level);
+  Params params(spec.params);
+  if (!cl.config.empty()) params.apply_yaml(read_text_file(cl.config), cl.config);
+  for (const auto& assignment : cl.sets) params.apply_assignment(assignment);
+  if (cl.print_params) {
+    std::cout << params.to_yaml();
+    return 0;
+  }
+  StageContext ctx(spec, std::move(params));
+  ctx.inputs = resolve_inputs(spec, cl.ins);
+  ctx.output = cl.out.empty() ? std::filesystem::path(spec.default_output) : std::filesystem::path(cl.out);
+  ctx.threads = cl.threads > 0 ? cl.threads : omp_get_max_threads();
+  omp_set_num_threads(ctx.threads);
+  ctx.extra = cl.extra;
+  body(ctx);
+  return 0;
+}
+
+}  // namespace
+
+std::string parameter_help(const ParamTable& table) {
+  std::string text;
+  for (const auto& spec : table.specs()) {
+    const std::string unit = spec.unit.empty() ? "" : " [" + spec.unit + "]";
+    std::string allowed;
+    if (spec.type == ParamType::choice) {
+      for (const auto& c : spec.choices) allowed += (allowed.empty() ? "one of " : ", ") + c;
+    } else if (!spec.range.unbounded()) {
+      allowed = spec.range.text();
+    }
+    text += fmt::format("  {:<24} {}{}, default {}{}\n      {}\n", spec.key, to_string(spec.type), unit,
+                        value_text(spec.default_value), allowed.empty() ? "" : ", " + allowed, spec.doc);
+  }
+  return text;
+}
+
+StageContext::StageContext(const StageSpec& stage, Params resolved)
+    : spec(stage), params(std::move(resolved)), clock_(stage.executable(), 0.0) {}
+
+const std::filesystem::path& StageContext::input(const std::string& name) const {
+  const auto it = inputs.find(name);
+  if (it == inputs.end())
+    throw InputError(InputProblem{"command line", "--in " + name, "nothing", "--in " + name + "=PATH"});
+  return it->second;
+}
+
+artifact::Provenance StageContext::provenance(std::vector<artifact::ErrorEstimate> estimates) const {
+  artifact::Provenance p;
+  p.producer = spec.executable();
+  p.parameters_yaml = params.to_yaml();
+  for (const auto& [name, path] : inputs) p.input_hashes[name] = artifact::content_hash(path);
+  p.wall_time_s = elapsed_s();
+  p.threads = threads;
+  p.error_estimates = std::move(estimates);
+  return p;
+}
+
+int run_stage(int argc, char** argv, const StageSpec& spec, const StageBody& body) {
+  CLI::App app{spec.summary, spec.executable()};
+  app.footer(footer(spec));
+  app.get_formatter()->column_width(34);
+  CommandLine cl;
+  add_options(app, cl, spec);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp&) {
+    std::cout << app.help();
+    return 0;
+  } catch (const CLI::ParseError& e) {
+    std::cerr << spec.executable() << ": " << e.what() << " (see --help)\n";
+    return static_cast<int>(ExitCode::bad_input);
+  }
+  if (cl.version) {
+    std::cout << spec.executable() << " " << version() << "\n";
+    return 0;
+  }
+  if (cl.emit_schema == "params") {
+    std::cout << params_json_schema(spec.executable() + " parameters", spec.params);
+    return 0;
+  }
+  if (cl.emit_schema == "artifact") {
+    if (spec.output == nullptr) return std::cerr << spec.executable() << " writes no artifact\n", 2;
+    std::cout << artifact::layout_to_json(*spec.output);
+    return 0;
+  }
+  try {
+    return run_body(spec, cl, body);
+  } catch (const Error& e) {
+    spdlog::error("{}", e.what());
+    return static_cast<int>(e.code());
+  } catch (const std::exception& e) {
+    spdlog::error("internal error: {}", e.what());
+    return static_cast<int>(ExitCode::internal);
+  }
+}
+
+}  // namespace tidepile::cli

@@ -1,0 +1,92 @@
+// The stage conventions end to end, through a real executable (tidepile-params).
+#include <gtest/gtest.h>
+
+#include <regex>
+#include <sstream>
+
+#include "run_process.hpp"
+
+using tidepile::testing::bin;
+using tidepile::testing::run_process;
+
+namespace {
+const std::string params_exe = bin("tidepile-params");
+}
+
+TEST(StageCli, HelpListsEveryDeclaredParameterWithUnitAndDefault) {
+  const auto help = run_process(params_exe + " --help");
+  ASSERT_EQ(help.exit_code, 0) << help.output;
+  const auto printed = run_process(params_exe + " --print-params");
+  ASSERT_EQ(printed.exit_code, 0) << printed.output;
+  // Each --print-params line is "key: value  # [unit] doc": help must show the same key, unit and default.
+  const std::regex line(R"(^(\w+): (\S+)  # (\[[^\]]*\])?.*$)");
+  std::istringstream lines(printed.output);
+  std::string text;
+  int checked = 0;
+  while (std::getline(lines, text)) {
+    std::smatch m;
+    ASSERT_TRUE(std::regex_match(text, m, line)) << text;
+    const std::string key = m[1], value = m[2], unit = m[3];
+    EXPECT_NE(help.output.find("  " + key + " "), std::string::npos) << key;
+    EXPECT_NE(help.output.find(unit + ", default " + value), std::string::npos) << key << " " << unit << value;
+    ++checked;
+  }
+  EXPECT_GE(checked, 10);
+}
+
+TEST(StageCli, UnknownKeyExitsTwoWithSuggestion) {
+  const auto r = run_process(params_exe + " --set desnity=2000");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("did you mean 'density'"), std::string::npos) << r.output;
+}
+
+TEST(StageCli, BadValuesExitTwoNamingKeyValueAndExpectation) {
+  const auto nan = run_process(params_exe + " --set gravity=nan");
+  EXPECT_EQ(nan.exit_code, 2);
+  EXPECT_NE(nan.output.find("'gravity': found 'nan', expected a finite number in m/s^2, >= 0"), std::string::npos)
+      << nan.output;
+  const auto range = run_process(params_exe + " --set eps_n=1.5");
+  EXPECT_EQ(range.exit_code, 2);
+  EXPECT_NE(range.output.find("in (0, 1]"), std::string::npos) << range.output;
+  const auto type = run_process(params_exe + " --set material=sand");
+  EXPECT_EQ(type.exit_code, 2);
+  EXPECT_NE(type.output.find("one of gravel, glass_beads, smooth, custom"), std::string::npos) << type.output;
+}
+
+TEST(StageCli, ConfigFileErrorsNameTheFileAndLine) {
+  const std::string dir = ::testing::TempDir();
+  const std::string config = dir + "/tidepile-params-bad.yaml";
+  ASSERT_EQ(run_process("printf 'density: 2500\\nradius_max: big\\n' > " + config).exit_code, 0);
+  const auto r = run_process(params_exe + " --config " + config);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find(config + ":2: 'radius_max': found 'big'"), std::string::npos) << r.output;
+  const auto missing = run_process(params_exe + " --config " + dir + "/none.yaml");
+  EXPECT_EQ(missing.exit_code, 2);
+  EXPECT_NE(missing.output.find("none.yaml"), std::string::npos) << missing.output;
+}
+
+TEST(StageCli, CommandLineMistakesExitTwo) {
+  EXPECT_EQ(run_process(params_exe + " --no-such-option").exit_code, 2);
+  EXPECT_EQ(run_process(params_exe + " --threads -1").exit_code, 2);
+  EXPECT_EQ(run_process(params_exe + " --log-level loud").exit_code, 2);
+  EXPECT_EQ(run_process(params_exe + " --set nokeyvalue").exit_code, 2);
+}
+
+TEST(StageCli, VersionAndSchema) {
+  const auto v = run_process(params_exe + " --version");
+  EXPECT_EQ(v.exit_code, 0);
+  EXPECT_EQ(v.output.rfind("tidepile-params ", 0), 0u) << v.output;
+  const auto s = run_process(params_exe + " --emit-schema params");
+  EXPECT_EQ(s.exit_code, 0);
+  EXPECT_NE(s.output.find("\"title\": \"tidepile-params parameters\""), std::string::npos);
+}
+
+TEST(StageCli, ParamsCheckRejectsACoarseStepAndAcceptsTheRecommendedOne) {
+  const auto ok = run_process(params_exe + " --check dt=1.0e-3");
+  EXPECT_EQ(ok.exit_code, 0) << ok.output;
+  const auto coarse = run_process(params_exe + " --check dt=0.01");
+  EXPECT_EQ(coarse.exit_code, 2);
+  EXPECT_NE(coarse.output.find("at least 10 are needed"), std::string::npos) << coarse.output;
+  const auto unstable = run_process(params_exe + " --check dt=0.05");
+  EXPECT_NE(unstable.output.find("stability limit"), std::string::npos) << unstable.output;
+}

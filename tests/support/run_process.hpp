@@ -1,0 +1,30 @@
+#pragma once
+// Test helper: runs a command through the shell and returns its exit code and combined output.
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
+#include <string>
+
+namespace tidepile::testing {
+
+struct ProcessResult {
+  int exit_code = -1;
+  std::string output;  ///< stdout and stderr together
+};
+
+inline ProcessResult run_process(const std::string& command) {
+  ProcessResult result;
+  FILE* pipe = ::popen((command + " 2>&1").c_str(), "r");
+  if (pipe == nullptr) return result;
+  std::array<char, 4096> buffer{};
+  std::size_t n = 0;
+  while ((n = std::fread(buffer.data(), 1, buffer.size(), pipe)) > 0) result.output.append(buffer.data(), n);
+  const int status = ::pclose(pipe);
+  result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return result;
+}
+
+inline std::string bin(const std::string& executable) { return std::string(TIDEPILE_BIN_DIR) + "/" + executable; }
+
+}  // namespace tidepile::testing
