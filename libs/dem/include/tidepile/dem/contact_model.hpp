@@ -1,0 +1,249 @@
+#pragma once
+// The soft-sphere contact model of SPEC §4 (Schwartz, Richardson & Michel 2012, Granular Matter
+// 14:363, "SRM12" below), split into parts: the normal spring–dashpot (always present) and
+// compile-time policies for the tangential spring, rolling and twisting friction. A driver
+// instantiates ContactModel<Tangential, Rolling, Twisting> with the parts a scene needs, so a
+// frictionless scene compiles to the normal part alone. Every function here is pure and works
+// on two spheres (or a sphere and a wall), so each part is unit-testable without a scene.
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include "tidepile/core/vec.hpp"
+#include "tidepile/dem/material.hpp"
+
+namespace tidepile::dem {
+
+/// Model parameters of one contact (a material pair); damping factors are C/sqrt(μ) so the
+/// per-pair dashpot is factor·sqrt(reduced mass).
+struct PairMaterial {
+  double k_n_kg_s2 = 0;
+  double k_t_kg_s2 = 0;
+  double mu_s = 0;
+  double mu_r = 0;
+  double mu_t = 0;
+  double damping_n_per_sqrt_kg = 0;  ///< C_n / sqrt(μ), SRM12 eq. 15
+  double damping_t_per_sqrt_kg = 0;  ///< C_t / sqrt(μ), SRM12 eq. 15 with k_t, ε_t
+};
+
+/// Parameters of a contact between materials a and b: the mean of each parameter (a = b gives
+/// the material itself). Documented in docs/physics.md.
+PairMaterial mix_materials(const Material& a, const Material& b);
+
+/// Geometry of one contact; n points from p to q (for a wall, q is the wall).
+struct ContactGeometry {
+  Vec3 normal;
+  double overlap_m = 0;
+  double lever_p_m = 0;  ///< centre of p to the contact point
+  double lever_q_m = 0;  ///< centre of q to the contact point (0 for a wall)
+  double reduced_radius_m = 0;
+  double radius_p_m = 0;
+};
+
+/// Velocities of one body: at the half step (what the drift used) and predicted to the force
+/// evaluation time t_{n+1} (v_{n+1/2} + a_n dt/2), plus inverse mass and inertia (0: fixed or wall).
+struct SphereKinematics {
+  Vec3 velocity_half;
+  Vec3 spin_half;
+  Vec3 velocity_pred;
+  Vec3 spin_pred;
+  double inv_mass = 0;
+  double inv_inertia = 0;
+};
+
+/// What a contact does in one step: force on p (q gets minus it), torques on p and q, and the
+/// energy it dissipated (J) by damping and friction during the step.
+struct ContactForces {
+  Vec3 force_p_N = Vec3::Zero();
+  Vec3 torque_p_Nm = Vec3::Zero();
+  Vec3 torque_q_Nm = Vec3::Zero();
+  double dissipated_J = 0;
+};
+
+/// Sphere–sphere geometry for centres dx = x_q − x_p apart, |dx|² = distance2 < (s_p + s_q)² (SPEC §4).
+inline ContactGeometry sphere_contact_geometry(const Vec3& dx, double distance2, double radius_p, double radius_q) {
+  ContactGeometry g;
+  const double distance = std::sqrt(distance2);
+  g.normal = dx / distance;
+  g.overlap_m = radius_p + radius_q - distance;
+  // SRM12 §2: lever arm to the centre of the intersection circle
+  g.lever_p_m = (radius_p * radius_p - radius_q * radius_q + distance2) / (2.0 * distance);
+  g.lever_q_m = distance - g.lever_p_m;
+  g.reduced_radius_m = radius_p * radius_q / (radius_p + radius_q);
+  g.radius_p_m = radius_p;
+  return g;
+}
+
+/// Sphere–wall geometry: the wall is a sphere of infinite radius touching at `surface_point`
+/// (l_p → distance, l_q → 0, R* → s_p), distance2 = |surface_point − x_p|² < s_p².
+inline ContactGeometry wall_contact_geometry(const Vec3& dx, double distance2, double radius_p) {
+  ContactGeometry g;
+  const double distance = std::sqrt(distance2);
+  g.normal = dx / distance;
+  g.overlap_m = radius_p - distance;
+  g.lever_p_m = distance;
+  g.lever_q_m = 0;
+  g.reduced_radius_m = radius_p;
+  g.radius_p_m = radius_p;
+  return g;
+}
+
+/// Relative velocity of q's contact point with respect to p's: u = v_q − v_p + l_q n×ω_q + l_p n×ω_p.
+/// (Derived from v + ω × (lever vector); SPEC §4 prints "− l_p n×ω_p", see docs/physics.md.)
+inline Vec3 contact_velocity(const ContactGeometry& g, const Vec3& v_p, const Vec3& w_p, const Vec3& v_q,
+                             const Vec3& w_q) {
+  return v_q - v_p + g.lever_q_m * g.normal.cross(w_q) + g.lever_p_m * g.normal.cross(w_p);
+}
+
+/// Everything a friction part needs besides geometry.
+struct FrictionInputs {
+  const ContactGeometry& geometry;
+  const SphereKinematics& p;
+  const SphereKinematics& q;
+  const PairMaterial& material;
+  double normal_force_N;  ///< |F_N|, including the damping part
+  double dt_s;
+  double spring_dt_s;  ///< dt, or 0 for the initial evaluation (no drift happened)
+};
+
+// ---- tangential part ----
+
+/// μ_s = 0: no tangential force, no history.
+struct NoTangential {
+  static constexpr bool active = false;
+  static constexpr const char* name = "none";
+  static void apply(const FrictionInputs&, const Vec3&, const Vec3&, double, Vec3&, ContactForces&) {}
+};
+
+/// Linear tangential spring with history S (SRM12 eq. 17–19). Each step S is projected onto the new
+/// tangent plane keeping its length (the LAMMPS choice), then advanced by u_t(t_{n+1/2}) dt, the
+/// contact-point displacement of the drift (consistent half step). F_T = k_t S + C_t u_t(t_{n+1}).
+/// Coulomb limit |F_T| ≤ μ_s |F_N|: when exceeded F_T is scaled to the limit and S reset to
+/// (F_T − C_t u_t)/k_t (Luding 2008 rescale).
+struct TangentialSpring {
+  static constexpr bool active = true;
+  static constexpr const char* name = "spring";
+  static void apply(const FrictionInputs& in, const Vec3& u_t_half, const Vec3& u_t_pred, double damping_t,
+                    Vec3& spring_m, ContactForces& out) {
+    const Vec3& n = in.geometry.normal;
+    const double length2 = spring_m.squaredNorm();
+    if (length2 > 0) {
+      const Vec3 projected = spring_m - spring_m.dot(n) * n;
+      const double projected2 = projected.squaredNorm();
+      spring_m = projected2 > 0 ? Vec3(projected * std::sqrt(length2 / projected2)) : Vec3::Zero();
+    }
+    const double k_t = in.material.k_t_kg_s2;
+    spring_m += u_t_half * in.spring_dt_s;
+    Vec3 force = k_t * spring_m + damping_t * u_t_pred;
+    double friction_loss_J = 0;
+    const double limit_N = in.material.mu_s * in.normal_force_N;
+    const double force2 = force.squaredNorm();
+    if (force2 > limit_N * limit_N) {
+      const double trial2 = spring_m.squaredNorm();
+      force *= limit_N / std::sqrt(force2);
+      spring_m = (force - damping_t * u_t_pred) / k_t;
+      // energy taken out of the spring by the slider: friction work
+      friction_loss_J = 0.5 * k_t * (trial2 - spring_m.squaredNorm());
+    }
+    out.force_p_N += force;
+    // force on p acts at x_p + l_p n, −force on q at x_q − l_q n
+    out.torque_p_Nm += in.geometry.lever_p_m * n.cross(force);
+    out.torque_q_Nm += in.geometry.lever_q_m * n.cross(force);
+    out.dissipated_J += damping_t * u_t_pred.squaredNorm() * in.dt_s + friction_loss_J;
+  }
+};
+
+// ---- rolling part ----
+
+struct NoRolling {
+  static constexpr bool active = false;
+  static constexpr const char* name = "none";
+  static void apply(const FrictionInputs&, ContactForces&) {}
+};
+
+/// SRM12 eq. 20: torque of constant magnitude μ_r R* |F_N| opposing v_rot = l_p ω_p×n − l_q ω_q×n,
+/// capped so that within one step it at most stops v_rot (cannot reverse it).
+struct RollingConstantTorque {
+  static constexpr bool active = true;
+  static constexpr const char* name = "srm12";
+  static void apply(const FrictionInputs& in, ContactForces& out) {
+    const ContactGeometry& g = in.geometry;
+    const Vec3 v_rot = g.lever_p_m * in.p.spin_pred.cross(g.normal) - g.lever_q_m * in.q.spin_pred.cross(g.normal);
+    const double speed = v_rot.norm();
+    if (speed == 0) return;
+    // d|v_rot|/dt per unit torque magnitude: l_p/I_p + l_q/I_q
+    const double response = (g.lever_p_m * in.p.inv_inertia + g.lever_q_m * in.q.inv_inertia) * in.dt_s;
+    double magnitude = in.material.mu_r * g.reduced_radius_m * in.normal_force_N;
+    if (magnitude * response > speed) magnitude = speed / response;
+    const Vec3 torque = (magnitude / speed) * v_rot.cross(g.normal);  // M ê×n on p, −M ê×n on q
+    out.torque_p_Nm += torque;
+    out.torque_q_Nm -= torque;
+    out.dissipated_J -= torque.dot(in.p.spin_pred - in.q.spin_pred) * in.dt_s;
+  }
+};
+
+// ---- twisting part ----
+
+struct NoTwisting {
+  static constexpr bool active = false;
+  static constexpr const char* name = "none";
+  static void apply(const FrictionInputs&, ContactForces&) {}
+};
+
+/// SRM12 eq. 21: torque of magnitude μ_t r_c |F_N| about n opposing ω_tw = (ω_p − ω_q)·n,
+/// r_c² = s_p² − l_p² the contact-circle radius; capped so it at most stops ω_tw within one step.
+struct TwistingConstantTorque {
+  static constexpr bool active = true;
+  static constexpr const char* name = "srm12";
+  static void apply(const FrictionInputs& in, ContactForces& out) {
+    const ContactGeometry& g = in.geometry;
+    const double twist_rad_s = (in.p.spin_pred - in.q.spin_pred).dot(g.normal);
+    if (twist_rad_s == 0) return;
+    const double contact_radius2 = std::max(0.0, g.radius_p_m * g.radius_p_m - g.lever_p_m * g.lever_p_m);
+    const double response = (in.p.inv_inertia + in.q.inv_inertia) * in.dt_s;
+    double magnitude = in.material.mu_t * std::sqrt(contact_radius2) * in.normal_force_N;
+    if (magnitude * response > std::abs(twist_rad_s)) magnitude = std::abs(twist_rad_s) / response;
+    const Vec3 torque = (twist_rad_s > 0 ? -magnitude : magnitude) * g.normal;
+    out.torque_p_Nm += torque;
+    out.torque_q_Nm -= torque;
+    out.dissipated_J += magnitude * std::abs(twist_rad_s) * in.dt_s;
+  }
+};
+
+/// The composed model. damping_n/t are the dashpots C_n, C_t of this pair (SRM12 eq. 15).
+template <class Tangential, class Rolling, class Twisting>
+struct ContactModel {
+  using tangential = Tangential;
+  using rolling = Rolling;
+  using twisting = Twisting;
+  static constexpr bool needs_history = Tangential::active;
+
+  static std::string name() {
+    return std::string("tangential=") + Tangential::name + " rolling=" + Rolling::name + " twisting=" + Twisting::name;
+  }
+
+  static ContactForces respond(const ContactGeometry& g, const SphereKinematics& p, const SphereKinematics& q,
+                               const PairMaterial& material, double damping_n, [[maybe_unused]] double damping_t,
+                               double dt_s, [[maybe_unused]] double spring_dt_s, [[maybe_unused]] Vec3& spring_m) {
+    ContactForces out;
+    const Vec3& n = g.normal;
+    const Vec3 u_pred = contact_velocity(g, p.velocity_pred, p.spin_pred, q.velocity_pred, q.spin_pred);
+    const double u_n_pred = u_pred.dot(n);
+    // SRM12 eq. 16: F_N = −k_n x n + C_n u_n, on p
+    const double normal_N = -material.k_n_kg_s2 * g.overlap_m + damping_n * u_n_pred;
+    out.force_p_N = normal_N * n;
+    out.dissipated_J = damping_n * u_n_pred * u_n_pred * dt_s;
+    [[maybe_unused]] const FrictionInputs in{g, p, q, material, std::abs(normal_N), dt_s, spring_dt_s};
+    if constexpr (Tangential::active) {
+      const Vec3 u_half = contact_velocity(g, p.velocity_half, p.spin_half, q.velocity_half, q.spin_half);
+      const Vec3 u_t_half = u_half - u_half.dot(n) * n;
+      const Vec3 u_t_pred = u_pred - u_n_pred * n;
+      Tangential::apply(in, u_t_half, u_t_pred, damping_t, spring_m, out);
+    }
+    if constexpr (Rolling::active) Rolling::apply(in, out);
+    if constexpr (Twisting::active) Twisting::apply(in, out);
+    return out;
+  }
+};
+
+}  // namespace tidepile::dem

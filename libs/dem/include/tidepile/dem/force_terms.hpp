@@ -1,0 +1,45 @@
+#pragma once
+#include <memory>
+#include <span>
+#include <string>
+
+#include "tidepile/core/vec.hpp"
+
+namespace tidepile::dem {
+
+/// What an external force term may look at: positions and the velocities predicted to the force
+/// evaluation time, so position- and velocity-dependent terms (centrifugal −ω×(ω×(l+r)),
+/// Coriolis −2ω×v, tides, self-gravity) plug in here.
+struct ForceContext {
+  double time_s = 0;
+  std::span<const Vec3> position_m;
+  std::span<const Vec3> velocity_m_s;
+  std::span<const double> mass_kg;
+};
+
+/// One external force term. The driver calls add_forces once per step for the whole particle set
+/// (one virtual call per step, not per particle); a scene without terms skips the pass entirely.
+class ForceTerm {
+ public:
+  virtual ~ForceTerm() = default;
+  [[nodiscard]] virtual std::string name() const = 0;
+  /// Adds this term's force (N) on each particle to force_N (fixed particles may be included; they never move).
+  virtual void add_forces(const ForceContext& context, std::span<Vec3> force_N) const = 0;
+};
+
+/// Uniform acceleration field g (m/s²): F = m g.
+class UniformGravity final : public ForceTerm {
+ public:
+  explicit UniformGravity(const Vec3& acceleration_m_s2) : acceleration_m_s2_(acceleration_m_s2) {}
+  [[nodiscard]] std::string name() const override { return "uniform_gravity"; }
+  void add_forces(const ForceContext& context, std::span<Vec3> force_N) const override;
+  [[nodiscard]] const Vec3& acceleration_m_s2() const { return acceleration_m_s2_; }
+
+ private:
+  Vec3 acceleration_m_s2_;
+};
+
+/// Force terms by name (registry): "uniform_gravity" with the vector parameter. Throws InputError otherwise.
+std::unique_ptr<ForceTerm> make_force_term(const std::string& name, const Vec3& vector_parameter);
+
+}  // namespace tidepile::dem

@@ -1,0 +1,130 @@
+#pragma once
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "tidepile/core/vec.hpp"
+#include "tidepile/dem/force_terms.hpp"
+#include "tidepile/dem/material.hpp"
+#include "tidepile/dem/particles.hpp"
+#include "tidepile/dem/walls.hpp"
+
+namespace tidepile::dem {
+
+/// Simulation box: x and y may be periodic over [lo, hi); z is always open.
+struct Box {
+  bool periodic_x = false;
+  bool periodic_y = false;
+  Vec3 lo_m = Vec3::Zero();
+  Vec3 hi_m = Vec3::Zero();
+};
+
+struct SimulationConfig {
+  double dt_s = 0;
+  double skin_m = 0;  ///< Verlet skin; the list is rebuilt when a grain moved more than skin/2
+  Box box;
+  /// Stability guard: every guard_interval_steps steps, stop if a value is not finite or an
+  /// overlap exceeds this fraction of the smaller radius (SPEC §4, pkdgrav warns at 3%).
+  double overlap_limit_fraction = 0.05;
+  int guard_interval_steps = 50;
+  /// Critical-speed limiter (SPEC §3, paper §3.3); off when empty. See docs/physics.md for the rule.
+  std::optional<double> critical_speed_m_s;
+};
+
+/// Energy bookkeeping (J). balance() = kinetic + potential + dissipated − external_work is
+/// constant up to the integration error (docs/physics.md states the tolerance).
+struct Energies {
+  double kinetic_translational_J = 0;
+  double kinetic_rotational_J = 0;
+  double spring_normal_J = 0;      ///< Σ ½ k_n x²
+  double spring_tangential_J = 0;  ///< Σ ½ k_t |S|²
+  double dissipated_J = 0;         ///< damping + sliding, rolling and twisting friction, since the start
+  double external_work_J = 0;      ///< work done by the force terms since the start
+  [[nodiscard]] double kinetic() const { return kinetic_translational_J + kinetic_rotational_J; }
+  [[nodiscard]] double balance() const {
+    return kinetic() + spring_normal_J + spring_tangential_J + dissipated_J - external_work_J;
+  }
+};
+
+/// Everything an exact restart needs, as plain arrays in the engine's particle order (ids given so
+/// a reader can check it). Contact history: one row per pair (or particle–wall) contact.
+struct RestartState {
+  std::int64_t step = 0;
+  std::vector<std::int64_t> id;
+  MatN3 position_m, velocity_m_s, spin_rad_s;
+  MatN3 contact_force_N, torque_Nm, external_force_N;  ///< forces of the last evaluation (first half-kick)
+  VecX dissipated_J, external_work_J;                  ///< per-particle energy ledgers
+  std::vector<std::int64_t> pair_id_p, pair_id_q;      ///< pair contacts with history (stable ids)
+  MatN3 pair_tangential_spring_m;
+  std::vector<std::int64_t> wall_index, wall_particle_id;  ///< wall contacts: global wall index, particle
+  MatN3 wall_tangential_spring_m;
+};
+
+/// Statistics of the neighbour search, for benchmarks and tests.
+struct NeighbourStats {
+  std::int64_t rebuilds = 0;
+  std::size_t pairs_in_list = 0;
+  std::size_t pair_contacts = 0;  ///< pairs overlapping at the last force evaluation
+  std::size_t wall_contacts = 0;
+};
+
+namespace detail {
+struct EngineState;
+class ContactPass;
+}  // namespace detail
+
+/// A DEM scene and its integrator: particles + materials + walls + force terms.
+/// Build it, add walls and force terms, then call step(). The contact-model variant
+/// (tangential / rolling / twisting parts) is chosen at the first step from the friction
+/// coefficients of the materials actually used.
+class Simulation {
+ public:
+  Simulation(Particles particles, std::vector<Material> materials, SimulationConfig config);
+  ~Simulation();
+  Simulation(const Simulation&) = delete;
+  Simulation& operator=(const Simulation&) = delete;
+
+  void add_wall(const PlaneWall& wall);
+  void add_wall(const DiskWall& wall);
+  void add_wall(const CylinderWall& wall);
+  void add_wall(const ConeWall& wall);
+  void add_force_term(std::unique_ptr<ForceTerm> term);
+
+  /// Advances `steps` kick–drift–kick steps. Throws NumericalError from the stability guard.
+  void step(std::int64_t steps = 1);
+
+  [[nodiscard]] const Particles& particles() const { return particles_; }
+  /// Mutable access (e.g. to set initial velocities) before the first step.
+  Particles& particles_mut();
+  [[nodiscard]] std::int64_t step_count() const;
+  [[nodiscard]] double time_s() const;
+  [[nodiscard]] const SimulationConfig& config() const { return config_; }
+  [[nodiscard]] Energies energies() const;
+  [[nodiscard]] NeighbourStats neighbour_stats() const;
+  /// The compiled contact-model variant in use, e.g. "tangential=spring rolling=srm12 twisting=none".
+  [[nodiscard]] std::string variant() const;
+
+  [[nodiscard]] RestartState export_state() const;
+  /// Restores a state exported from the same scene (same particles in the same order; walls,
+  /// materials and force terms added by the caller first). Throws InputError on a mismatch.
+  void import_state(const RestartState& state);
+
+ private:
+  void start();  ///< builds the engine state and picks the contact pass (first step or import)
+  void step_once();
+  void require_not_started(const char* what) const;
+  Particles particles_;
+  std::vector<Material> materials_;
+  SimulationConfig config_;
+  WallSet walls_;
+  std::vector<std::unique_ptr<ForceTerm>> force_terms_;
+  std::unique_ptr<detail::EngineState> state_;
+  std::unique_ptr<detail::ContactPass> pass_;
+};
+
+/// Leapfrog stability limit of a linear spring of stiffness k on reduced mass μ: dt < 2 sqrt(μ/k).
+double leapfrog_limit_s(double k_kg_s2, double reduced_mass_kg);
+
+}  // namespace tidepile::dem

@@ -1,0 +1,182 @@
+// The templated contact passes: one instantiation per combination of friction parts, picked
+// from the materials present, so a scene pays only for the parts it uses.
+#include <omp.h>
+
+#include "engine_state.hpp"
+
+namespace tidepile::dem::detail {
+namespace {
+
+template <class Model>
+class ContactPassFor final : public ContactPass {
+ public:
+  void run(EngineState& s, const ForcePass& pass) const override {
+    if (omp_get_max_threads() == 1) {
+      pairs_serial(s, pass);
+    } else {
+      pairs_threaded(s, pass);
+    }
+    walls(s, pass);
+  }
+  [[nodiscard]] std::string variant() const override { return Model::name(); }
+
+ private:
+  /// One pair (p, q = list.partner[k]); false when not touching (its history is cleared).
+  static bool pair(EngineState& s, const ForcePass& pass, std::size_t p, std::size_t k, ContactForces& out) {
+    const Particles& parts = s.particles;
+    PairList& list = s.pairs;
+    const auto q = static_cast<std::size_t>(list.partner[k]);
+    const Vec3 dx = s.separation(p, q);
+    const double distance2 = dx.squaredNorm();
+    const double reach = parts.radius_m[p] + parts.radius_m[q];
+    if (distance2 >= reach * reach) {
+      if constexpr (Model::needs_history) list.spring_m[k].setZero();
+      return false;
+    }
+    const ContactGeometry g = sphere_contact_geometry(dx, distance2, parts.radius_m[p], parts.radius_m[q]);
+    out = Model::respond(g, s.kinematics(p), s.kinematics(q), s.material(parts.material[p], parts.material[q]),
+                         list.damping_n_kg_s[k], list.damping_t_kg_s[k], s.config.dt_s, pass.spring_dt_s,
+                         list.spring_m[k]);
+    if (!pass.record_dissipation) out.dissipated_J = 0;
+    return true;
+  }
+
+  /// One thread: scatter each pair's result to both particles as it is computed. Per particle the
+  /// additions arrive in ascending partner order, the order the threaded gather reproduces.
+  static void pairs_serial(EngineState& s, const ForcePass& pass) {
+    const PairList& list = s.pairs;
+    std::size_t touching = 0;
+    ContactForces out;
+    for (std::size_t p = 0; p + 1 < list.row_start.size(); ++p) {
+      for (auto k = static_cast<std::size_t>(list.row_start[p]); k < static_cast<std::size_t>(list.row_start[p + 1]);
+           ++k) {
+        if (!pair(s, pass, p, k, out)) continue;
+        const auto q = static_cast<std::size_t>(list.partner[k]);
+        s.contact_force_N[p] += out.force_p_N;
+        s.contact_force_N[q] -= out.force_p_N;
+        s.torque_Nm[p] += out.torque_p_Nm;
+        s.torque_Nm[q] += out.torque_q_Nm;
+        s.dissipated_J[p] += out.dissipated_J;
+        ++touching;
+      }
+    }
+    s.stats.pair_contacts = touching;
+  }
+
+  /// Several threads: every pair writes its own slot, then each particle gathers its slots in the
+  /// fixed order (column pairs by ascending row, then its own row): bit-identical to pairs_serial.
+  static void pairs_threaded(EngineState& s, const ForcePass& pass) {
+    const PairList& list = s.pairs;
+    const auto n = static_cast<std::ptrdiff_t>(list.row_start.size() - 1);
+    s.pair_results.resize(list.size());
+    s.pair_touching.resize(list.size());
+    std::size_t touching = 0;
+#pragma omp parallel
+    {
+#pragma omp for schedule(static) reduction(+ : touching)
+      for (std::ptrdiff_t p = 0; p < n; ++p) {
+        for (auto k = static_cast<std::size_t>(list.row_start[static_cast<std::size_t>(p)]);
+             k < static_cast<std::size_t>(list.row_start[static_cast<std::size_t>(p) + 1]); ++k) {
+          const bool t = pair(s, pass, static_cast<std::size_t>(p), k, s.pair_results[k]);
+          s.pair_touching[k] = t ? 1 : 0;
+          touching += t ? 1 : 0;
+        }
+      }
+#pragma omp for schedule(static)
+      for (std::ptrdiff_t ip = 0; ip < n; ++ip) gather(s, static_cast<std::size_t>(ip));
+    }
+    s.stats.pair_contacts = touching;
+  }
+
+  static void gather(EngineState& s, std::size_t i) {
+    const PairList& list = s.pairs;
+    Vec3& force = s.contact_force_N[i];
+    Vec3& torque = s.torque_Nm[i];
+    for (auto c = static_cast<std::size_t>(list.col_start[i]); c < static_cast<std::size_t>(list.col_start[i + 1]);
+         ++c) {
+      const auto k = static_cast<std::size_t>(list.col_pair[c]);
+      if (!s.pair_touching[k]) continue;
+      force -= s.pair_results[k].force_p_N;
+      torque += s.pair_results[k].torque_q_Nm;
+    }
+    for (auto k = static_cast<std::size_t>(list.row_start[i]); k < static_cast<std::size_t>(list.row_start[i + 1]);
+         ++k) {
+      if (!s.pair_touching[k]) continue;
+      force += s.pair_results[k].force_p_N;
+      torque += s.pair_results[k].torque_p_Nm;
+      s.dissipated_J[i] += s.pair_results[k].dissipated_J;
+    }
+  }
+
+  /// Walls in their global order; within one wall every particle appears once, so the loop over
+  /// its candidates is safely threaded and the per-particle order stays fixed.
+  static void walls(EngineState& s, const ForcePass& pass) {
+    int wall_index = 0;
+    std::size_t touching = 0;
+    std::apply(
+        [&](const auto&... per_type) {
+          (..., [&] {
+            for (const auto& wall : per_type) touching += wall_contacts(s, pass, wall_index++, wall);
+          }());
+        },
+        s.walls.walls);
+    s.stats.wall_contacts = touching;
+  }
+
+  template <class WallType>
+  static std::size_t wall_contacts(EngineState& s, const ForcePass& pass, int wall_index, const WallType& wall) {
+    WallList& list = s.wall_list;
+    const auto begin = static_cast<std::ptrdiff_t>(list.wall_start[static_cast<std::size_t>(wall_index)]);
+    const auto end = static_cast<std::ptrdiff_t>(list.wall_start[static_cast<std::size_t>(wall_index) + 1]);
+    std::size_t touching = 0;
+#pragma omp parallel for schedule(static) reduction(+ : touching) if (end - begin > 256)
+    for (std::ptrdiff_t kk = begin; kk < end; ++kk) {
+      const auto k = static_cast<std::size_t>(kk);
+      const auto i = static_cast<std::size_t>(list.particle[k]);
+      const Particles& p = s.particles;
+      const Vec3 dx = wall.closest_point(p.position_m[i]) - p.position_m[i];
+      const double distance2 = dx.squaredNorm();
+      if (distance2 >= p.radius_m[i] * p.radius_m[i]) {
+        if constexpr (Model::needs_history) list.spring_m[k].setZero();
+        continue;
+      }
+      const ContactGeometry g = wall_contact_geometry(dx, distance2, p.radius_m[i]);
+      const SphereKinematics still{Vec3::Zero(), Vec3::Zero(), Vec3::Zero(), Vec3::Zero(), 0.0, 0.0};
+      ContactForces out =
+          Model::respond(g, s.kinematics(i), still, s.material(p.material[i], wall.material), list.damping_n_kg_s[k],
+                         list.damping_t_kg_s[k], s.config.dt_s, pass.spring_dt_s, list.spring_m[k]);
+      s.contact_force_N[i] += out.force_p_N;
+      s.torque_Nm[i] += out.torque_p_Nm;
+      if (pass.record_dissipation) s.dissipated_J[i] += out.dissipated_J;
+      ++touching;
+    }
+    return touching;
+  }
+};
+
+template <class T, class R>
+std::unique_ptr<ContactPass> with_twisting(bool twisting) {
+  if (twisting) return std::make_unique<ContactPassFor<ContactModel<T, R, TwistingConstantTorque>>>();
+  return std::make_unique<ContactPassFor<ContactModel<T, R, NoTwisting>>>();
+}
+
+template <class T>
+std::unique_ptr<ContactPass> with_rolling(bool rolling, bool twisting) {
+  if (rolling) return with_twisting<T, RollingConstantTorque>(twisting);
+  return with_twisting<T, NoRolling>(twisting);
+}
+
+}  // namespace
+
+std::unique_ptr<ContactPass> make_contact_pass(const std::vector<PairMaterial>& pair_materials) {
+  bool sliding = false, rolling = false, twisting = false;
+  for (const PairMaterial& m : pair_materials) {
+    sliding = sliding || m.mu_s > 0;
+    rolling = rolling || m.mu_r > 0;
+    twisting = twisting || m.mu_t > 0;
+  }
+  if (sliding) return with_rolling<TangentialSpring>(rolling, twisting);
+  return with_rolling<NoTangential>(rolling, twisting);
+}
+
+}  // namespace tidepile::dem::detail

@@ -1,0 +1,107 @@
+#pragma once
+// Private to libs/dem: the integrator's arrays, shared by the non-template integrator
+// (simulation.cpp, neighbours.cpp) and the templated contact passes (contact_pass.hpp).
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "tidepile/dem/contact_model.hpp"
+#include "tidepile/dem/simulation.hpp"
+
+namespace tidepile::dem::detail {
+
+/// Half Verlet list in CSR form: row i holds partners j > i in ascending order. Each row's
+/// order, and the transposed view (pairs (a, k), a < k, ascending a), fix the order in which
+/// forces are summed on a particle, so the result does not depend on threads or on when the
+/// list was rebuilt.
+struct PairList {
+  std::vector<int> row_start{0};
+  std::vector<int> partner;
+  std::vector<int> col_start{0};
+  std::vector<int> col_pair;
+  std::vector<double> damping_n_kg_s;
+  std::vector<double> damping_t_kg_s;
+  std::vector<Vec3> spring_m;  ///< tangential history, zero when not touching
+  [[nodiscard]] std::size_t size() const { return partner.size(); }
+};
+
+/// Particles within reach of each wall (global wall index: planes, disks, cylinders, cones).
+struct WallList {
+  std::vector<int> wall_start{0};
+  std::vector<int> particle;
+  std::vector<double> damping_n_kg_s;
+  std::vector<double> damping_t_kg_s;
+  std::vector<Vec3> spring_m;
+};
+
+/// What one force evaluation does besides forces: the initial evaluation neither advances springs
+/// nor books dissipation.
+struct ForcePass {
+  double spring_dt_s;
+  bool record_dissipation;
+};
+
+struct EngineState {
+  EngineState(Particles& p, const WallSet& w, const std::vector<std::unique_ptr<ForceTerm>>& terms,
+              const SimulationConfig& c)
+      : particles(p), walls(w), force_terms(terms), config(c) {}
+  Particles& particles;
+  const WallSet& walls;
+  const std::vector<std::unique_ptr<ForceTerm>>& force_terms;
+  SimulationConfig config;
+  int material_count = 0;
+  std::vector<PairMaterial> pair_materials;  ///< [a * material_count + b]
+  std::vector<Vec3> contact_force_N, torque_Nm, external_force_N;
+  std::vector<Vec3> velocity_pred, spin_pred, displacement_m;
+  std::vector<double> dissipated_J, external_work_J;
+  PairList pairs;
+  WallList wall_list;
+  std::vector<ContactForces> pair_results;  ///< per-pair results of the threaded pass
+  std::vector<std::uint8_t> pair_touching;
+  std::int64_t step = 0;
+  bool forces_valid = false;
+  NeighbourStats stats;
+
+  [[nodiscard]] const PairMaterial& material(int a, int b) const {
+    return pair_materials[static_cast<std::size_t>(a * material_count + b)];
+  }
+  [[nodiscard]] SphereKinematics kinematics(std::size_t i) const {
+    return {particles.velocity_m_s[i],  particles.spin_rad_s[i],         velocity_pred[i], spin_pred[i],
+            particles.inv_mass_1_kg[i], particles.inv_inertia_1_kg_m2[i]};
+  }
+  /// x_q − x_p with the minimum-image convention on periodic axes (positions are kept in the box).
+  [[nodiscard]] Vec3 separation(std::size_t p, std::size_t q) const {
+    Vec3 dx = particles.position_m[q] - particles.position_m[p];
+    wrap_separation(dx);
+    return dx;
+  }
+  void wrap_separation(Vec3& dx) const {
+    const Box& b = config.box;
+    if (b.periodic_x) wrap_axis(dx.x(), b.hi_m.x() - b.lo_m.x());
+    if (b.periodic_y) wrap_axis(dx.y(), b.hi_m.y() - b.lo_m.y());
+  }
+  static void wrap_axis(double& d, double length) {
+    if (d > 0.5 * length) {
+      d -= length;
+    } else if (d < -0.5 * length) {
+      d += length;
+    }
+  }
+};
+
+/// Rebuilds the Verlet and wall lists from the current positions, carrying the history of pairs
+/// that stay in the list (neighbours.cpp).
+void rebuild_lists(EngineState& s);
+
+/// The variant-specific part: contact forces of all pairs and walls (contact_pass.hpp).
+class ContactPass {
+ public:
+  virtual ~ContactPass() = default;
+  virtual void run(EngineState& s, const ForcePass& pass) const = 0;
+  [[nodiscard]] virtual std::string variant() const = 0;
+};
+
+/// Picks the instantiation for the friction coefficients present (contact_pass.cpp).
+std::unique_ptr<ContactPass> make_contact_pass(const std::vector<PairMaterial>& pair_materials);
+
+}  // namespace tidepile::dem::detail

@@ -1,0 +1,218 @@
+// Linked cells + half Verlet list with skin (docs/physics.md §Neighbours). O(N) memory: the
+// cell grid is capped at a few cells per particle.
+#include <algorithm>
+#include <array>
+#include <cmath>
+
+#include "engine_state.hpp"
+#include "tidepile/core/error.hpp"
+
+namespace tidepile::dem::detail {
+namespace {
+
+struct CellGrid {
+  std::array<int, 3> count{1, 1, 1};
+  std::array<bool, 3> periodic{false, false, false};
+  Vec3 lo = Vec3::Zero();
+  Vec3 inv_width = Vec3::Zero();
+  std::vector<int> cell_start;
+  std::vector<int> cell_particles;
+
+  [[nodiscard]] int axis_cell(const Vec3& x, int axis) const {
+    const int c = static_cast<int>(std::floor((x[axis] - lo[axis]) * inv_width[axis]));
+    return std::clamp(c, 0, count[axis] - 1);
+  }
+  [[nodiscard]] int index(int cx, int cy, int cz) const { return (cz * count[1] + cy) * count[0] + cx; }
+};
+
+/// Cells at least as wide as the largest possible interaction range 2 r_max + skin.
+CellGrid make_grid(const EngineState& s) {
+  const Particles& p = s.particles;
+  const Box& box = s.config.box;
+  CellGrid grid;
+  grid.periodic = {box.periodic_x, box.periodic_y, false};
+  const double r_max = *std::max_element(p.radius_m.begin(), p.radius_m.end());
+  const double range = 2.0 * r_max + s.config.skin_m;
+  Vec3 lo = p.position_m[0], hi = p.position_m[0];
+  for (const Vec3& x : p.position_m) {
+    lo = lo.cwiseMin(x);
+    hi = hi.cwiseMax(x);
+  }
+  std::array<double, 3> extent{};
+  for (int a = 0; a < 3; ++a) {
+    if (grid.periodic[static_cast<std::size_t>(a)]) {
+      lo[a] = box.lo_m[a];
+      extent[static_cast<std::size_t>(a)] = box.hi_m[a] - box.lo_m[a];
+      const int n = static_cast<int>(std::floor(extent[static_cast<std::size_t>(a)] / range));
+      if (n < 3) {
+        throw InputError(InputProblem{"", "box",
+                                      "periodic length " + std::to_string(extent[static_cast<std::size_t>(a)]) + " m",
+                                      "at least 3 × (2 r_max + skin) = " + std::to_string(3 * range) + " m"});
+      }
+      grid.count[static_cast<std::size_t>(a)] = n;
+    } else {
+      extent[static_cast<std::size_t>(a)] = std::max(hi[a] - lo[a], range);
+      grid.count[static_cast<std::size_t>(a)] =
+          std::max(1, static_cast<int>(std::floor(extent[static_cast<std::size_t>(a)] / range)));
+    }
+  }
+  // O(N) memory: coarsen the open axes while there are far more cells than particles.
+  const double cell_limit = 4.0 * static_cast<double>(p.size()) + 64.0;
+  const auto cells = [&] { return static_cast<double>(grid.count[0]) * grid.count[1] * grid.count[2]; };
+  const auto coarsen_open_axes = [&] {
+    bool changed = false;
+    for (std::size_t a = 0; a < 3; ++a) {
+      if (!grid.periodic[a] && grid.count[a] > 1) {
+        grid.count[a] = (grid.count[a] + 1) / 2;
+        changed = true;
+      }
+    }
+    return changed;
+  };
+  while (cells() > cell_limit && coarsen_open_axes()) {
+  }
+  grid.lo = lo;
+  for (int a = 0; a < 3; ++a)
+    grid.inv_width[a] = grid.count[static_cast<std::size_t>(a)] / extent[static_cast<std::size_t>(a)];
+  return grid;
+}
+
+void fill_cells(const EngineState& s, CellGrid& grid) {
+  const auto& x = s.particles.position_m;
+  const std::size_t n_cells = static_cast<std::size_t>(grid.count[0]) * grid.count[1] * grid.count[2];
+  std::vector<int> cell_of(x.size());
+  grid.cell_start.assign(n_cells + 1, 0);
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    cell_of[i] = grid.index(grid.axis_cell(x[i], 0), grid.axis_cell(x[i], 1), grid.axis_cell(x[i], 2));
+    ++grid.cell_start[static_cast<std::size_t>(cell_of[i]) + 1];
+  }
+  for (std::size_t c = 0; c < n_cells; ++c) grid.cell_start[c + 1] += grid.cell_start[c];
+  grid.cell_particles.resize(x.size());
+  std::vector<int> fill(grid.cell_start.begin(), grid.cell_start.end() - 1);
+  for (std::size_t i = 0; i < x.size(); ++i)
+    grid.cell_particles[static_cast<std::size_t>(fill[static_cast<std::size_t>(cell_of[i])]++)] = static_cast<int>(i);
+}
+
+/// Neighbouring cell coordinate along an axis, or −1 when it falls off an open axis.
+int neighbour_cell(int c, int offset, int count, bool periodic) {
+  int n = c + offset;
+  if (periodic) return (n + count) % count;
+  return (n < 0 || n >= count) ? -1 : n;
+}
+
+/// Partners j > i within r_i + r_j + skin, ascending; fixed–fixed pairs never interact.
+void collect_partners(const EngineState& s, const CellGrid& grid, std::size_t i, std::vector<int>& out) {
+  const Particles& p = s.particles;
+  out.clear();
+  const Vec3& xi = p.position_m[i];
+  const std::array<int, 3> c{grid.axis_cell(xi, 0), grid.axis_cell(xi, 1), grid.axis_cell(xi, 2)};
+  for (int dz = -1; dz <= 1; ++dz) {
+    const int cz = neighbour_cell(c[2], dz, grid.count[2], false);
+    if (cz < 0) continue;
+    for (int dy = -1; dy <= 1; ++dy) {
+      const int cy = neighbour_cell(c[1], dy, grid.count[1], grid.periodic[1]);
+      if (cy < 0) continue;
+      for (int dx = -1; dx <= 1; ++dx) {
+        const int cx = neighbour_cell(c[0], dx, grid.count[0], grid.periodic[0]);
+        if (cx < 0) continue;
+        const auto cell = static_cast<std::size_t>(grid.index(cx, cy, cz));
+        for (int k = grid.cell_start[cell]; k < grid.cell_start[cell + 1]; ++k) {
+          const auto j = static_cast<std::size_t>(grid.cell_particles[static_cast<std::size_t>(k)]);
+          if (j <= i || (p.fixed[i] && p.fixed[j])) continue;
+          const double reach = p.radius_m[i] + p.radius_m[j] + s.config.skin_m;
+          if (s.separation(i, j).squaredNorm() < reach * reach) out.push_back(static_cast<int>(j));
+        }
+      }
+    }
+  }
+  std::sort(out.begin(), out.end());
+}
+
+double reduced_mass(double inv_mass_p, double inv_mass_q) { return 1.0 / (inv_mass_p + inv_mass_q); }
+
+void build_pairs(EngineState& s) {
+  const Particles& p = s.particles;
+  const std::size_t n = p.size();
+  CellGrid grid = make_grid(s);
+  fill_cells(s, grid);
+  PairList old = std::move(s.pairs);
+  PairList& list = s.pairs;
+  list = PairList{};
+  list.row_start.assign(n + 1, 0);
+  std::vector<int> partners;
+  for (std::size_t i = 0; i < n; ++i) {
+    collect_partners(s, grid, i, partners);
+    // carry history: both rows are sorted by partner
+    int k_old = old.row_start.size() > i + 1 ? old.row_start[i] : 0;
+    const int k_old_end = old.row_start.size() > i + 1 ? old.row_start[i + 1] : 0;
+    for (int j : partners) {
+      while (k_old < k_old_end && old.partner[static_cast<std::size_t>(k_old)] < j) ++k_old;
+      const bool carried = k_old < k_old_end && old.partner[static_cast<std::size_t>(k_old)] == j;
+      list.partner.push_back(j);
+      list.spring_m.push_back(carried ? old.spring_m[static_cast<std::size_t>(k_old)] : Vec3::Zero());
+      const PairMaterial& m = s.material(p.material[i], p.material[static_cast<std::size_t>(j)]);
+      const double mu = reduced_mass(p.inv_mass_1_kg[i], p.inv_mass_1_kg[static_cast<std::size_t>(j)]);
+      list.damping_n_kg_s.push_back(m.damping_n_per_sqrt_kg * std::sqrt(mu));
+      list.damping_t_kg_s.push_back(m.damping_t_per_sqrt_kg * std::sqrt(mu));
+    }
+    list.row_start[i + 1] = static_cast<int>(list.partner.size());
+  }
+  // transposed view, filled row by row so each column lists its pairs by ascending row
+  list.col_start.assign(n + 1, 0);
+  for (int j : list.partner) ++list.col_start[static_cast<std::size_t>(j) + 1];
+  for (std::size_t k = 0; k < n; ++k) list.col_start[k + 1] += list.col_start[k];
+  list.col_pair.resize(list.partner.size());
+  std::vector<int> fill(list.col_start.begin(), list.col_start.end() - 1);
+  for (std::size_t k = 0; k < list.partner.size(); ++k) {
+    list.col_pair[static_cast<std::size_t>(fill[static_cast<std::size_t>(list.partner[k])]++)] = static_cast<int>(k);
+  }
+}
+
+template <class WallType>
+void collect_wall(EngineState& s, const WallList& old, int& wall_index, const WallType& wall) {
+  const Particles& p = s.particles;
+  WallList& list = s.wall_list;
+  const auto w = static_cast<std::size_t>(wall_index);
+  int k_old = old.wall_start.size() > w + 1 ? old.wall_start[w] : 0;
+  const int k_old_end = old.wall_start.size() > w + 1 ? old.wall_start[w + 1] : 0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    if (p.fixed[i]) continue;
+    const double reach = p.radius_m[i] + s.config.skin_m;
+    if ((wall.closest_point(p.position_m[i]) - p.position_m[i]).squaredNorm() >= reach * reach) continue;
+    while (k_old < k_old_end && old.particle[static_cast<std::size_t>(k_old)] < static_cast<int>(i)) ++k_old;
+    const bool carried = k_old < k_old_end && old.particle[static_cast<std::size_t>(k_old)] == static_cast<int>(i);
+    list.particle.push_back(static_cast<int>(i));
+    list.spring_m.push_back(carried ? old.spring_m[static_cast<std::size_t>(k_old)] : Vec3::Zero());
+    const PairMaterial& m = s.material(p.material[i], wall.material);
+    const double mu = p.mass_kg[i];
+    list.damping_n_kg_s.push_back(m.damping_n_per_sqrt_kg * std::sqrt(mu));
+    list.damping_t_kg_s.push_back(m.damping_t_per_sqrt_kg * std::sqrt(mu));
+  }
+  list.wall_start.push_back(static_cast<int>(list.particle.size()));
+  ++wall_index;
+}
+
+void build_walls(EngineState& s) {
+  WallList old = std::move(s.wall_list);
+  s.wall_list = WallList{};
+  int wall_index = 0;
+  std::apply(
+      [&](const auto&... per_type) {
+        (..., [&] {
+          for (const auto& wall : per_type) collect_wall(s, old, wall_index, wall);
+        }());
+      },
+      s.walls.walls);
+}
+
+}  // namespace
+
+void rebuild_lists(EngineState& s) {
+  build_pairs(s);
+  build_walls(s);
+  for (Vec3& d : s.displacement_m) d.setZero();
+  ++s.stats.rebuilds;
+  s.stats.pairs_in_list = s.pairs.size();
+}
+
+}  // namespace tidepile::dem::detail

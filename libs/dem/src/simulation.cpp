@@ -1,0 +1,431 @@
+// Kick–drift–kick leapfrog, force evaluation, energy ledgers, stability guard and restart state.
+#include "tidepile/dem/simulation.hpp"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "engine_state.hpp"
+#include "tidepile/core/error.hpp"
+#include "tidepile/dem/contact_params.hpp"
+
+namespace tidepile::dem {
+
+using detail::EngineState;
+
+double leapfrog_limit_s(double k_kg_s2, double reduced_mass_kg) {
+  // a linear oscillator of angular frequency sqrt(k/μ) is stable under leapfrog for ω dt < 2
+  return 2.0 * std::sqrt(reduced_mass_kg / k_kg_s2);
+}
+
+Simulation::Simulation(Particles particles, std::vector<Material> materials, SimulationConfig config)
+    : particles_(std::move(particles)), materials_(std::move(materials)), config_(config) {
+  if (particles_.size() == 0) throw InputError("a DEM scene needs at least one particle");
+  if (!(config_.dt_s > 0)) throw InputError(InputProblem{"", "dt", std::to_string(config_.dt_s), "a time step > 0 s"});
+  if (!(config_.skin_m >= 0)) throw InputError(InputProblem{"", "skin", std::to_string(config_.skin_m), ">= 0 m"});
+  for (int m : particles_.material) {
+    if (m < 0 || static_cast<std::size_t>(m) >= materials_.size()) {
+      throw InputError(InputProblem{"", "particle material", std::to_string(m),
+                                    "an index below " + std::to_string(materials_.size())});
+    }
+  }
+  for (std::size_t i = 0; i < particles_.size(); ++i) {
+    if (particles_.fixed[i]) {
+      particles_.velocity_m_s[i].setZero();
+      particles_.spin_rad_s[i].setZero();
+    }
+  }
+}
+
+Simulation::~Simulation() = default;
+
+void Simulation::require_not_started(const char* what) const {
+  if (state_) throw Error(ExitCode::internal, std::string(what) + " must be set before the first step");
+}
+
+void Simulation::add_wall(const PlaneWall& wall) { require_not_started("walls"), walls_.add(wall); }
+void Simulation::add_wall(const DiskWall& wall) { require_not_started("walls"), walls_.add(wall); }
+void Simulation::add_wall(const CylinderWall& wall) { require_not_started("walls"), walls_.add(wall); }
+void Simulation::add_wall(const ConeWall& wall) { require_not_started("walls"), walls_.add(wall); }
+void Simulation::add_force_term(std::unique_ptr<ForceTerm> term) {
+  require_not_started("force terms");
+  force_terms_.push_back(std::move(term));
+}
+
+Particles& Simulation::particles_mut() {
+  require_not_started("particle state");
+  return particles_;
+}
+
+std::int64_t Simulation::step_count() const { return state_ ? state_->step : 0; }
+double Simulation::time_s() const { return static_cast<double>(step_count()) * config_.dt_s; }
+std::string Simulation::variant() const { return pass_ ? pass_->variant() : "not started"; }
+NeighbourStats Simulation::neighbour_stats() const { return state_ ? state_->stats : NeighbourStats{}; }
+
+namespace {
+
+/// Keeps positions inside [lo, hi) on periodic axes.
+void wrap_position(const Box& box, Vec3& x) {
+  const auto wrap = [](double& v, double lo, double hi) {
+    if (v >= hi) {
+      v -= hi - lo;
+    } else if (v < lo) {
+      v += hi - lo;
+    }
+  };
+  if (box.periodic_x) wrap(x.x(), box.lo_m.x(), box.hi_m.x());
+  if (box.periodic_y) wrap(x.y(), box.lo_m.y(), box.hi_m.y());
+}
+
+void evaluate_forces(EngineState& s, const detail::ContactPass& pass, const detail::ForcePass& mode) {
+  const std::size_t n = s.particles.size();
+  std::fill(s.contact_force_N.begin(), s.contact_force_N.end(), Vec3::Zero());
+  std::fill(s.torque_Nm.begin(), s.torque_Nm.end(), Vec3::Zero());
+  if (!s.force_terms.empty()) {
+    std::fill(s.external_force_N.begin(), s.external_force_N.end(), Vec3::Zero());
+    const ForceContext context{static_cast<double>(s.step) * s.config.dt_s, s.particles.position_m, s.velocity_pred,
+                               s.particles.mass_kg};
+    for (const auto& term : s.force_terms) term->add_forces(context, std::span<Vec3>(s.external_force_N.data(), n));
+  }
+  pass.run(s, mode);
+  s.forces_valid = true;
+}
+
+/// First half-kick, drift, prediction of v and ω to t_{n+1}; returns the largest squared
+/// displacement since the last list build. With external forces, books their work exactly as
+/// the kick applies it: F·(v_before + v_after)/2 · dt/2.
+template <bool external>
+double kick_drift(EngineState& s) {
+  Particles& p = s.particles;
+  const double half_dt = 0.5 * s.config.dt_s;
+  const double dt = s.config.dt_s;
+  const auto n = static_cast<std::ptrdiff_t>(p.size());
+  double max_displacement2 = 0;
+#pragma omp parallel for schedule(static) reduction(max : max_displacement2)
+  for (std::ptrdiff_t ii = 0; ii < n; ++ii) {
+    const auto i = static_cast<std::size_t>(ii);
+    Vec3 force = s.contact_force_N[i];
+    if constexpr (external) force += s.external_force_N[i];
+    const Vec3 dv = force * (p.inv_mass_1_kg[i] * half_dt);
+    const Vec3 dw = s.torque_Nm[i] * (p.inv_inertia_1_kg_m2[i] * half_dt);
+    const Vec3 v_half = p.velocity_m_s[i] + dv;
+    if constexpr (external) {
+      s.external_work_J[i] += s.external_force_N[i].dot(p.velocity_m_s[i] + v_half) * (0.5 * half_dt);
+    }
+    p.velocity_m_s[i] = v_half;
+    p.spin_rad_s[i] += dw;
+    const Vec3 step = v_half * dt;
+    p.position_m[i] += step;
+    wrap_position(s.config.box, p.position_m[i]);
+    s.displacement_m[i] += step;
+    max_displacement2 = std::max(max_displacement2, s.displacement_m[i].squaredNorm());
+    s.velocity_pred[i] = v_half + dv;
+    s.spin_pred[i] = p.spin_rad_s[i] + dw;
+  }
+  return max_displacement2;
+}
+
+template <bool external>
+void kick(EngineState& s) {
+  Particles& p = s.particles;
+  const double half_dt = 0.5 * s.config.dt_s;
+  const auto n = static_cast<std::ptrdiff_t>(p.size());
+#pragma omp parallel for schedule(static)
+  for (std::ptrdiff_t ii = 0; ii < n; ++ii) {
+    const auto i = static_cast<std::size_t>(ii);
+    Vec3 force = s.contact_force_N[i];
+    if constexpr (external) force += s.external_force_N[i];
+    const Vec3 v_new = p.velocity_m_s[i] + force * (p.inv_mass_1_kg[i] * half_dt);
+    if constexpr (external) {
+      s.external_work_J[i] += s.external_force_N[i].dot(p.velocity_m_s[i] + v_new) * (0.5 * half_dt);
+    }
+    p.velocity_m_s[i] = v_new;
+    p.spin_rad_s[i] += s.torque_Nm[i] * (p.inv_inertia_1_kg_m2[i] * half_dt);
+  }
+}
+
+/// Critical-speed limiter (SPEC §3): a grain slower than v_c whose velocity opposes its
+/// acceleration (it is decelerating) is stopped; likewise a spin below v_c/r opposing its torque.
+void limit_critical_speed(EngineState& s, double v_c) {
+  Particles& p = s.particles;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    Vec3& v = p.velocity_m_s[i];
+    const Vec3 force = s.contact_force_N[i] + (s.force_terms.empty() ? Vec3::Zero() : s.external_force_N[i]);
+    if (v.squaredNorm() < v_c * v_c && v.dot(force) < 0) v.setZero();
+    Vec3& w = p.spin_rad_s[i];
+    const double w_c = v_c / p.radius_m[i];
+    if (w.squaredNorm() < w_c * w_c && w.dot(s.torque_Nm[i]) < 0) w.setZero();
+  }
+}
+
+std::string likely_cause(const EngineState& s, double reduced_mass_kg, double k_n) {
+  std::ostringstream m;
+  m << "likely cause: the time step is too large for k_n: dt = " << s.config.dt_s
+    << " s, while this contact (k_n = " << k_n << " kg/s^2, reduced mass " << reduced_mass_kg
+    << " kg) has t_c = " << contact_duration_s(k_n, reduced_mass_kg, 1.0)
+    << " s and leapfrog limit 2 sqrt(mu/k_n) = " << leapfrog_limit_s(k_n, reduced_mass_kg)
+    << " s; use dt <= t_c/30 (tidepile-params)";
+  return m.str();
+}
+
+/// Cheap periodic check: non-finite state or an overlap beyond the bound stops the run.
+void guard(const EngineState& s) {
+  const Particles& p = s.particles;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    if (!p.position_m[i].allFinite() || !p.velocity_m_s[i].allFinite() || !p.spin_rad_s[i].allFinite()) {
+      std::ostringstream m;
+      m << "DEM stability guard at step " << s.step << ": particle id " << p.id[i]
+        << " has a non-finite position, velocity or spin; "
+        << likely_cause(s, 0.5 * p.mass_kg[i], s.material(p.material[i], p.material[i]).k_n_kg_s2);
+      throw NumericalError(m.str());
+    }
+  }
+  double worst = 0;
+  std::size_t worst_p = 0, worst_q = 0;
+  const auto& list = s.pairs;
+  for (std::size_t i = 0; i + 1 < list.row_start.size(); ++i) {
+    for (auto k = static_cast<std::size_t>(list.row_start[i]); k < static_cast<std::size_t>(list.row_start[i + 1]);
+         ++k) {
+      const auto j = static_cast<std::size_t>(list.partner[k]);
+      const double overlap = p.radius_m[i] + p.radius_m[j] - s.separation(i, j).norm();
+      const double fraction = overlap / std::min(p.radius_m[i], p.radius_m[j]);
+      if (fraction > worst) {
+        worst = fraction;
+        worst_p = i;
+        worst_q = j;
+      }
+    }
+  }
+  if (worst > s.config.overlap_limit_fraction) {
+    std::ostringstream m;
+    m << "DEM stability guard at step " << s.step << ": particles id " << p.id[worst_p] << " and id " << p.id[worst_q]
+      << " overlap by " << 100 * worst << "% of the smaller radius (limit " << 100 * s.config.overlap_limit_fraction
+      << "%); "
+      << likely_cause(s, 1.0 / (p.inv_mass_1_kg[worst_p] + p.inv_mass_1_kg[worst_q]),
+                      s.material(p.material[worst_p], p.material[worst_q]).k_n_kg_s2);
+    throw NumericalError(m.str());
+  }
+}
+
+}  // namespace
+
+void Simulation::start() {
+  if (state_) return;
+  auto s = std::make_unique<EngineState>(particles_, walls_, force_terms_, config_);
+  const std::size_t n = particles_.size();
+  s->material_count = static_cast<int>(materials_.size());
+  for (const Material& a : materials_) {
+    for (const Material& b : materials_) s->pair_materials.push_back(mix_materials(a, b));
+  }
+  for (auto* v : {&s->contact_force_N, &s->torque_Nm, &s->external_force_N, &s->velocity_pred, &s->spin_pred,
+                  &s->displacement_m}) {
+    v->assign(n, Vec3::Zero());
+  }
+  s->dissipated_J.assign(n, 0.0);
+  s->external_work_J.assign(n, 0.0);
+  s->velocity_pred = particles_.velocity_m_s;
+  s->spin_pred = particles_.spin_rad_s;
+  for (Vec3& x : particles_.position_m) wrap_position(config_.box, x);
+  pass_ = detail::make_contact_pass(s->pair_materials);
+  state_ = std::move(s);
+  detail::rebuild_lists(*state_);
+}
+
+void Simulation::step_once() {
+  EngineState& s = *state_;
+  const bool external = !s.force_terms.empty();
+  const double max_displacement2 = external ? kick_drift<true>(s) : kick_drift<false>(s);
+  if (4.0 * max_displacement2 > config_.skin_m * config_.skin_m) detail::rebuild_lists(s);
+  ++s.step;
+  evaluate_forces(s, *pass_, {config_.dt_s, true});
+  external ? kick<true>(s) : kick<false>(s);
+  if (config_.critical_speed_m_s) limit_critical_speed(s, *config_.critical_speed_m_s);
+  if (config_.guard_interval_steps > 0 && s.step % config_.guard_interval_steps == 0) guard(s);
+}
+
+void Simulation::step(std::int64_t steps) {
+  start();
+  if (!state_->forces_valid) {
+    evaluate_forces(*state_, *pass_, {0.0, false});
+    guard(*state_);
+  }
+  for (std::int64_t k = 0; k < steps; ++k) step_once();
+}
+
+Energies Simulation::energies() const {
+  Energies e;
+  const Particles& p = particles_;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    if (p.fixed[i]) continue;
+    e.kinetic_translational_J += 0.5 * p.mass_kg[i] * p.velocity_m_s[i].squaredNorm();
+    e.kinetic_rotational_J += 0.5 * p.inertia_kg_m2[i] * p.spin_rad_s[i].squaredNorm();
+  }
+  if (!state_) return e;
+  const EngineState& s = *state_;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    e.dissipated_J += s.dissipated_J[i];
+    e.external_work_J += s.external_work_J[i];
+  }
+  const auto& list = s.pairs;
+  for (std::size_t i = 0; i + 1 < list.row_start.size(); ++i) {
+    for (auto k = static_cast<std::size_t>(list.row_start[i]); k < static_cast<std::size_t>(list.row_start[i + 1]);
+         ++k) {
+      const auto j = static_cast<std::size_t>(list.partner[k]);
+      const double overlap = p.radius_m[i] + p.radius_m[j] - s.separation(i, j).norm();
+      if (overlap <= 0) continue;
+      const PairMaterial& m = s.material(p.material[i], p.material[j]);
+      e.spring_normal_J += 0.5 * m.k_n_kg_s2 * overlap * overlap;
+      e.spring_tangential_J += 0.5 * m.k_t_kg_s2 * list.spring_m[k].squaredNorm();
+    }
+  }
+  int wall_index = 0;
+  std::apply(
+      [&](const auto&... per_type) {
+        (..., [&] {
+          for (const auto& wall : per_type) {
+            const auto w = static_cast<std::size_t>(wall_index++);
+            for (auto k = static_cast<std::size_t>(s.wall_list.wall_start[w]);
+                 k < static_cast<std::size_t>(s.wall_list.wall_start[w + 1]); ++k) {
+              const auto i = static_cast<std::size_t>(s.wall_list.particle[k]);
+              const double overlap = p.radius_m[i] - (wall.closest_point(p.position_m[i]) - p.position_m[i]).norm();
+              if (overlap <= 0) continue;
+              const PairMaterial& m = s.material(p.material[i], wall.material);
+              e.spring_normal_J += 0.5 * m.k_n_kg_s2 * overlap * overlap;
+              e.spring_tangential_J += 0.5 * m.k_t_kg_s2 * s.wall_list.spring_m[k].squaredNorm();
+            }
+          }
+        }());
+      },
+      walls_.walls);
+  return e;
+}
+
+namespace {
+MatN3 rows_of(const std::vector<Vec3>& v) {
+  MatN3 m(static_cast<Eigen::Index>(v.size()), 3);
+  for (std::size_t i = 0; i < v.size(); ++i) m.row(static_cast<Eigen::Index>(i)) = v[i].transpose();
+  return m;
+}
+void copy_rows(const MatN3& m, std::vector<Vec3>& v, const char* what) {
+  if (static_cast<std::size_t>(m.rows()) != v.size()) {
+    throw InputError(InputProblem{"", std::string("restart.") + what, std::to_string(m.rows()) + " rows",
+                                  std::to_string(v.size()) + " rows"});
+  }
+  for (std::size_t i = 0; i < v.size(); ++i) v[i] = m.row(static_cast<Eigen::Index>(i)).transpose();
+}
+}  // namespace
+
+RestartState Simulation::export_state() const {
+  RestartState r;
+  const Particles& p = particles_;
+  r.step = step_count();
+  r.id = p.id;
+  r.position_m = rows_of(p.position_m);
+  r.velocity_m_s = rows_of(p.velocity_m_s);
+  r.spin_rad_s = rows_of(p.spin_rad_s);
+  if (!state_) return r;
+  const EngineState& s = *state_;
+  r.contact_force_N = rows_of(s.contact_force_N);
+  r.torque_Nm = rows_of(s.torque_Nm);
+  r.external_force_N = rows_of(s.external_force_N);
+  r.dissipated_J = Eigen::Map<const VecX>(s.dissipated_J.data(), static_cast<Eigen::Index>(p.size()));
+  r.external_work_J = Eigen::Map<const VecX>(s.external_work_J.data(), static_cast<Eigen::Index>(p.size()));
+  std::vector<Vec3> springs;
+  for (std::size_t i = 0; i + 1 < s.pairs.row_start.size(); ++i) {
+    for (auto k = static_cast<std::size_t>(s.pairs.row_start[i]);
+         k < static_cast<std::size_t>(s.pairs.row_start[i + 1]); ++k) {
+      if (s.pairs.spring_m[k].isZero(0)) continue;
+      r.pair_id_p.push_back(p.id[i]);
+      r.pair_id_q.push_back(p.id[static_cast<std::size_t>(s.pairs.partner[k])]);
+      springs.push_back(s.pairs.spring_m[k]);
+    }
+  }
+  r.pair_tangential_spring_m = rows_of(springs);
+  springs.clear();
+  for (std::size_t w = 0; w + 1 < s.wall_list.wall_start.size(); ++w) {
+    for (auto k = static_cast<std::size_t>(s.wall_list.wall_start[w]);
+         k < static_cast<std::size_t>(s.wall_list.wall_start[w + 1]); ++k) {
+      if (s.wall_list.spring_m[k].isZero(0)) continue;
+      r.wall_index.push_back(static_cast<std::int64_t>(w));
+      r.wall_particle_id.push_back(p.id[static_cast<std::size_t>(s.wall_list.particle[k])]);
+      springs.push_back(s.wall_list.spring_m[k]);
+    }
+  }
+  r.wall_tangential_spring_m = rows_of(springs);
+  return r;
+}
+
+namespace {
+/// Index of the particle with each stable id (ids are checked to be the scene's, in its order).
+std::size_t index_of_id(const Particles& p, std::int64_t id) {
+  const auto it = std::find(p.id.begin(), p.id.end(), id);
+  if (it == p.id.end())
+    throw InputError(InputProblem{"", "restart contact id", std::to_string(id), "an id of the scene"});
+  return static_cast<std::size_t>(it - p.id.begin());
+}
+
+void restore_pair_history(EngineState& s, const RestartState& r) {
+  const Particles& p = s.particles;
+  for (std::size_t c = 0; c < r.pair_id_p.size(); ++c) {
+    const std::size_t i = index_of_id(p, r.pair_id_p[c]);
+    const auto j = static_cast<int>(index_of_id(p, r.pair_id_q[c]));
+    const auto begin = s.pairs.partner.begin() + s.pairs.row_start[i];
+    const auto end = s.pairs.partner.begin() + s.pairs.row_start[i + 1];
+    const auto it = std::lower_bound(begin, end, j);
+    if (it == end || *it != j) {
+      throw InputError(InputProblem{"", "restart pair contact",
+                                    std::to_string(r.pair_id_p[c]) + "-" + std::to_string(r.pair_id_q[c]),
+                                    "a pair within reach in the restored positions"});
+    }
+    s.pairs.spring_m[static_cast<std::size_t>(it - s.pairs.partner.begin())] =
+        r.pair_tangential_spring_m.row(static_cast<Eigen::Index>(c)).transpose();
+  }
+}
+
+void restore_wall_history(EngineState& s, const RestartState& r) {
+  for (std::size_t c = 0; c < r.wall_index.size(); ++c) {
+    const auto w = static_cast<std::size_t>(r.wall_index[c]);
+    const auto i = static_cast<int>(index_of_id(s.particles, r.wall_particle_id[c]));
+    if (w + 1 >= s.wall_list.wall_start.size()) {
+      throw InputError(InputProblem{"", "restart wall index", std::to_string(w), "a wall of the scene"});
+    }
+    const auto begin = s.wall_list.particle.begin() + s.wall_list.wall_start[w];
+    const auto end = s.wall_list.particle.begin() + s.wall_list.wall_start[w + 1];
+    const auto it = std::lower_bound(begin, end, i);
+    if (it == end || *it != i) {
+      throw InputError(InputProblem{"", "restart wall contact", std::to_string(r.wall_particle_id[c]),
+                                    "a particle within reach of wall " + std::to_string(w)});
+    }
+    s.wall_list.spring_m[static_cast<std::size_t>(it - s.wall_list.particle.begin())] =
+        r.wall_tangential_spring_m.row(static_cast<Eigen::Index>(c)).transpose();
+  }
+}
+}  // namespace
+
+void Simulation::import_state(const RestartState& r) {
+  if (r.id != particles_.id) {
+    throw InputError(InputProblem{"", "restart.id", std::to_string(r.id.size()) + " ids",
+                                  "the scene's " + std::to_string(particles_.id.size()) + " particle ids in order"});
+  }
+  state_.reset();
+  copy_rows(r.position_m, particles_.position_m, "position");
+  copy_rows(r.velocity_m_s, particles_.velocity_m_s, "velocity");
+  copy_rows(r.spin_rad_s, particles_.spin_rad_s, "spin");
+  start();
+  EngineState& s = *state_;
+  s.step = r.step;
+  copy_rows(r.contact_force_N, s.contact_force_N, "contact_force");
+  copy_rows(r.torque_Nm, s.torque_Nm, "torque");
+  copy_rows(r.external_force_N, s.external_force_N, "external_force");
+  for (std::size_t i = 0; i < particles_.size(); ++i) {
+    s.dissipated_J[i] = r.dissipated_J[static_cast<Eigen::Index>(i)];
+    s.external_work_J[i] = r.external_work_J[static_cast<Eigen::Index>(i)];
+  }
+  restore_pair_history(s, r);
+  restore_wall_history(s, r);
+  s.forces_valid = true;
+}
+
+}  // namespace tidepile::dem
