@@ -29,13 +29,15 @@ find_package(CLI11 REQUIRED)
 find_package(OpenSSL REQUIRED)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
 
-add_subdirectory(libs)
-add_subdirectory(apps)
-
 if(TIDEPILE_BUILD_TESTS)
   find_package(GTest REQUIRED)
   enable_testing()
   include(GoogleTest)
+endif()
+
+add_subdirectory(libs)
+add_subdirectory(apps)
+if(TIDEPILE_BUILD_TESTS)
   add_subdirectory(tests)
 endif()
 if(TIDEPILE_BUILD_BENCHMARKS)

@@ -30,3 +30,35 @@ function(tidepile_add_app stage)
   target_link_libraries(tidepile-${stage} PRIVATE ${ARG_DEPS} tidepile_flags)
   install(TARGETS tidepile-${stage} RUNTIME DESTINATION bin)
 endfunction()
+
+# tidepile_stage_schemas(stage [ARTIFACT]): the stage's JSON schemas in schemas/ are generated
+# from its declarations; a test fails when the committed files drift from them, and the target
+# update-schemas rewrites them.
+if(NOT TARGET update-schemas)
+  add_custom_target(update-schemas)
+endif()
+function(tidepile_stage_schemas stage)
+  cmake_parse_arguments(ARG "ARTIFACT" "" "" ${ARGN})
+  set(kinds params)
+  if(ARG_ARTIFACT)
+    list(APPEND kinds artifact)
+  endif()
+  set(commands "")
+  foreach(kind IN LISTS kinds)
+    if(kind STREQUAL params)
+      set(file ${CMAKE_SOURCE_DIR}/schemas/params/tidepile-${stage}.json)
+    else()
+      set(file ${CMAKE_SOURCE_DIR}/schemas/artifacts/${stage}.json)
+    endif()
+    list(APPEND commands COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:tidepile-${stage}> -DKIND=${kind}
+         -DFILE=${file} -DUPDATE=ON -P ${CMAKE_SOURCE_DIR}/cmake/CheckSchema.cmake)
+    if(TIDEPILE_BUILD_TESTS)
+      add_test(NAME schema-drift.${stage}.${kind}
+        COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:tidepile-${stage}> -DKIND=${kind} -DFILE=${file}
+                -P ${CMAKE_SOURCE_DIR}/cmake/CheckSchema.cmake)
+      set_tests_properties(schema-drift.${stage}.${kind} PROPERTIES LABELS unit)
+    endif()
+  endforeach()
+  add_custom_target(update-schemas-${stage} ${commands} DEPENDS tidepile-${stage} VERBATIM)
+  add_dependencies(update-schemas update-schemas-${stage})
+endfunction()

@@ -13,3 +13,12 @@ endfunction()
 add_subdirectory(artifact)
 add_subdirectory(cli)
 add_subdirectory(dem)
+
+# Every schema file must be valid JSON (they are written by hand or generated).
+find_package(Python3 COMPONENTS Interpreter)
+if(Python3_FOUND)
+  add_test(NAME schemas.valid-json
+    COMMAND ${Python3_EXECUTABLE} -c "import json,pathlib,sys; [json.loads(p.read_text()) for p in pathlib.Path(sys.argv[1]).rglob('*.json')]"
+            ${CMAKE_SOURCE_DIR}/schemas)
+  set_tests_properties(schemas.valid-json PROPERTIES LABELS unit)
+endif()
