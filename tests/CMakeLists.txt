@@ -10,6 +10,7 @@ function(tidepile_add_test name)
   gtest_discover_tests(${name} PROPERTIES LABELS "${ARG_LABELS}" DISCOVERY_TIMEOUT 60)
 endfunction()
 
+add_subdirectory(core)
 add_subdirectory(artifact)
 add_subdirectory(cli)
 add_subdirectory(dem)

@@ -2,11 +2,15 @@
 #include <unistd.h>
 
 #include <filesystem>
+#include <fstream>
+#include <functional>
 
 #include "tidepile/artifact/reader.hpp"
 #include "tidepile/artifact/writer.hpp"
+#include "tidepile/artifact/xdmf.hpp"
 #include "tidepile/core/error.hpp"
 #include "tidepile/core/hash.hpp"
+#include "tidepile/core/json.hpp"
 #include "tidepile/core/vec.hpp"
 
 using namespace tidepile;
@@ -186,4 +190,31 @@ TEST(Artifact, WritingOutsideTheLayoutIsAnInternalError) {
   Writer w(dir.path / "x.h5", demo_layout());
   EXPECT_THROW(w.write("/particles/undeclared", Eigen::VectorXd::Zero(3).eval()), Error);
   EXPECT_THROW(w.write("/particles/id", Eigen::VectorXd::Zero(3).eval()), Error);  // wrong dtype
+}
+
+TEST(Artifact, LayoutJsonListsEveryDataset) {
+  const std::string json = layout_to_json(demo_layout());
+  EXPECT_NE(json.find("\"schema\": \"tidepile.test\""), std::string::npos);
+  for (const auto& d : demo_layout().datasets) EXPECT_NE(json.find(json_quote(d.path)), std::string::npos) << d.path;
+  EXPECT_NE(json.find("\"shape\": [-1, 3], \"unit\": \"m\""), std::string::npos) << json;
+}
+
+TEST(Artifact, XdmfSidecarPointsAtTheSnapshotDatasets) {
+  TempDir dir;
+  write_demo(dir.path / "demo.h5");
+  write_xdmf(dir.path / "demo.xdmf", dir.path / "demo.h5", 4,
+             {{12.5, "/snapshots/000001/position", {{"fixed", "/particles/fixed", 1, DType::u8}}}});
+  std::ifstream in(dir.path / "demo.xdmf");
+  const std::string xml((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(xml.find("<Time Value=\"12.5\"/>"), std::string::npos) << xml;
+  EXPECT_NE(
+      xml.find(
+          "Dimensions=\"4 3\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">demo.h5:/snapshots/000001/position"),
+      std::string::npos)
+      << xml;
+  EXPECT_NE(xml.find("NumberType=\"UChar\" Precision=\"1\""), std::string::npos) << xml;
+  // Every referenced dataset exists in the artifact.
+  Reader r(dir.path / "demo.h5", demo_layout());
+  EXPECT_TRUE(r.has("/snapshots/000001/position"));
+  EXPECT_TRUE(r.has("/particles/fixed"));
 }

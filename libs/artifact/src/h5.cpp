@@ -38,22 +38,6 @@ hid_t memory_type(DType type) {
   return H5I_INVALID_HID;
 }
 
-std::size_t element_size(DType type) {
-  switch (type) {
-    case DType::f64:
-    case DType::i64:
-      return 8;
-    case DType::f32:
-    case DType::i32:
-      return 4;
-    case DType::u8:
-      return 1;
-    case DType::str:
-      break;
-  }
-  return 0;
-}
-
 Handle string_type() {
   Handle type(H5Tcopy(H5T_C_S1), H5Tclose);
   H5Tset_size(type.get(), H5T_VARIABLE);

@@ -43,7 +43,6 @@ class Handle {
 /// Little-endian file types: fixed on disk whatever the host, so bytes are portable.
 hid_t file_type(DType type);
 hid_t memory_type(DType type);
-std::size_t element_size(DType type);
 /// Variable-length UTF-8 string type (caller owns).
 Handle string_type();
 /// The DType of a dataset's stored type, if it is one tidepile writes.

@@ -24,6 +24,22 @@ std::string to_string(DType type) {
   return "?";
 }
 
+std::size_t element_bytes(DType type) {
+  switch (type) {
+    case DType::f64:
+    case DType::i64:
+      return 8;
+    case DType::f32:
+    case DType::i32:
+      return 4;
+    case DType::u8:
+      return 1;
+    case DType::str:
+      break;
+  }
+  return 0;
+}
+
 bool path_matches(const std::string& pattern, const std::string& path) {
   std::size_t p = 0, q = 0;
   while (p < pattern.size() && q < path.size()) {

@@ -160,7 +160,7 @@ void Reader::read_raw(const std::string& where, DType type, std::size_t rank, st
   dims = dims_of(dset.get());
   std::size_t count = 1;
   for (const auto d : dims) count *= static_cast<std::size_t>(d);
-  bytes.resize(count * h5::element_size(type));
+  bytes.resize(count * element_bytes(type));
   if (count > 0 && H5Dread(dset.get(), h5::memory_type(type), H5S_ALL, H5S_ALL, H5P_DEFAULT, bytes.data()) < 0)
     mismatch(impl_->path, where, "unreadable data", "a readable dataset");
 }

@@ -1,4 +1,5 @@
 #pragma once
+#include <cstddef>
 #include <cstdint>
 #include <string>
 #include <type_traits>
@@ -8,6 +9,8 @@ namespace tidepile::artifact {
 
 enum class DType { f64, f32, i32, i64, u8, str };
 std::string to_string(DType type);
+/// Bytes of one element (0 for strings, which are variable-length).
+std::size_t element_bytes(DType type);
 
 /// One dataset of an artifact: where it lives, what it holds, in which unit.
 /// A path segment "*" matches any one group name (e.g. "/snapshots/*/position").

@@ -1,0 +1,1 @@
+tidepile_add_test(test_core LABELS unit SOURCES test_core.cpp DEPS tidepile::core)

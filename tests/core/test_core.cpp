@@ -1,0 +1,63 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "tidepile/core/error.hpp"
+#include "tidepile/core/hash.hpp"
+#include "tidepile/core/json.hpp"
+#include "tidepile/core/progress.hpp"
+#include "tidepile/core/rng.hpp"
+
+using namespace tidepile;
+
+// Reference values from an independent Python implementation of SplitMix64 seeding and
+// xoshiro256** (Blackman & Vigna's published algorithm), seed 12345.
+TEST(Rng, MatchesTheReferenceAlgorithmBitForBit) {
+  Rng rng(12345);
+  EXPECT_EQ(rng.next(), 0xbe6a36374160d49bULL);
+  EXPECT_EQ(rng.next(), 0x214aaa0637a688c6ULL);
+  EXPECT_EQ(rng.next(), 0xf69d16de9954d388ULL);
+}
+
+TEST(Rng, UniformHasTheMomentsOfU01) {
+  Rng rng(7);
+  const int n = 200000;
+  double sum = 0, sum_sq = 0;
+  for (int i = 0; i < n; ++i) {
+    const double u = rng.uniform01();
+    ASSERT_GE(u, 0.0);
+    ASSERT_LT(u, 1.0);
+    sum += u;
+    sum_sq += u * u;
+  }
+  EXPECT_NEAR(sum / n, 0.5, 4 * std::sqrt(1.0 / 12 / n));
+  EXPECT_NEAR(sum_sq / n, 1.0 / 3.0, 4 * std::sqrt(4.0 / 45 / n));
+}
+
+// FIPS 180-2 test vector.
+TEST(Hash, Sha256OfAbc) {
+  EXPECT_EQ(sha256_hex("abc"), "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad");
+  Sha256 incremental;
+  incremental.update("a").update("bc");
+  EXPECT_EQ(incremental.hex(), sha256_hex("abc"));
+}
+
+TEST(Hash, MissingFileIsAnInputError) { EXPECT_THROW(sha256_file("/nonexistent/file.h5"), InputError); }
+
+TEST(Errors, ProblemNamesFileKeyFoundAndExpected) {
+  const InputError e(InputProblem{"run.yaml:3", "gravity", "'-1'", "a number > 0"});
+  EXPECT_STREQ(e.what(), "run.yaml:3: 'gravity': found '-1', expected a number > 0");
+  EXPECT_EQ(e.code(), ExitCode::bad_input);
+}
+
+TEST(Json, QuotesAndNumbers) {
+  EXPECT_EQ(json_quote("a\"b\\c\n"), "\"a\\\"b\\\\c\\n\"");
+  EXPECT_EQ(json_number(0.1), "0.1");
+  EXPECT_EQ(json_number(std::nan("")), "null");
+}
+
+TEST(Progress, DurationText) {
+  EXPECT_EQ(format_duration(5.4), "5s");
+  EXPECT_EQ(format_duration(125), "2m05s");
+  EXPECT_EQ(format_duration(3723), "1h02m03s");
+}
