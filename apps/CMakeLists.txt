@@ -1,2 +1,4 @@
 # Thin executables: parse arguments, call a library, write an artifact.
 add_subdirectory(params)
+add_subdirectory(rubblepile)
+add_subdirectory(flyby)

@@ -1,0 +1,1 @@
+# tidepile-flyby (issue 5)

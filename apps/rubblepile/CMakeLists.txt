@@ -1,0 +1,1 @@
+# tidepile-rubblepile (issue 5)

@@ -1,0 +1,1 @@
+# libs/body: ellipsoid geometry and gravity, rubble-pile packing, rigid-body dynamics, orbits (issue 5).

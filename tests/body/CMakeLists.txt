@@ -1,0 +1,1 @@
+# tests of libs/body and the rubblepile/flyby stages (issue 5)
