@@ -22,7 +22,7 @@ class ContactPassFor final : public ContactPass {
 
  private:
   /// One pair (p, q = list.partner[k]); false when not touching (its history is cleared).
-  static bool pair(EngineState& s, const ForcePass& pass, std::size_t p, std::size_t k, ContactForces& out) {
+  TIDEPILE_DEM_KERNEL static bool pair(EngineState& s, const ForcePass& pass, std::size_t p, std::size_t k, ContactForces& out) {
     const Particles& parts = s.particles;
     PairList& list = s.pairs;
     const auto q = static_cast<std::size_t>(list.partner[k]);

@@ -12,6 +12,9 @@
 #include "tidepile/core/vec.hpp"
 #include "tidepile/dem/material.hpp"
 
+/// The kernel's pieces are small and called once per contact: inline them into the pass.
+#define TIDEPILE_DEM_KERNEL [[gnu::always_inline]] inline
+
 namespace tidepile::dem {
 
 /// Model parameters of one contact (a material pair); damping factors are C/sqrt(μ) so the
@@ -61,7 +64,7 @@ struct ContactForces {
 };
 
 /// Sphere–sphere geometry for centres dx = x_q − x_p apart, |dx|² = distance2 < (s_p + s_q)² (SPEC §4).
-inline ContactGeometry sphere_contact_geometry(const Vec3& dx, double distance2, double radius_p, double radius_q) {
+TIDEPILE_DEM_KERNEL ContactGeometry sphere_contact_geometry(const Vec3& dx, double distance2, double radius_p, double radius_q) {
   ContactGeometry g;
   const double distance = std::sqrt(distance2);
   g.normal = dx / distance;
@@ -76,7 +79,7 @@ inline ContactGeometry sphere_contact_geometry(const Vec3& dx, double distance2,
 
 /// Sphere–wall geometry: the wall is a sphere of infinite radius touching at `surface_point`
 /// (l_p → distance, l_q → 0, R* → s_p), distance2 = |surface_point − x_p|² < s_p².
-inline ContactGeometry wall_contact_geometry(const Vec3& dx, double distance2, double radius_p) {
+TIDEPILE_DEM_KERNEL ContactGeometry wall_contact_geometry(const Vec3& dx, double distance2, double radius_p) {
   ContactGeometry g;
   const double distance = std::sqrt(distance2);
   g.normal = dx / distance;
@@ -90,7 +93,7 @@ inline ContactGeometry wall_contact_geometry(const Vec3& dx, double distance2, d
 
 /// Relative velocity of q's contact point with respect to p's: u = v_q − v_p + l_q n×ω_q + l_p n×ω_p.
 /// (Derived from v + ω × (lever vector); SPEC §4 prints "− l_p n×ω_p", see docs/physics.md.)
-inline Vec3 contact_velocity(const ContactGeometry& g, const Vec3& v_p, const Vec3& w_p, const Vec3& v_q,
+TIDEPILE_DEM_KERNEL Vec3 contact_velocity(const ContactGeometry& g, const Vec3& v_p, const Vec3& w_p, const Vec3& v_q,
                              const Vec3& w_q) {
   return v_q - v_p + g.lever_q_m * g.normal.cross(w_q) + g.lever_p_m * g.normal.cross(w_p);
 }
@@ -123,7 +126,7 @@ struct NoTangential {
 struct TangentialSpring {
   static constexpr bool active = true;
   static constexpr const char* name = "spring";
-  static void apply(const FrictionInputs& in, const Vec3& u_t_half, const Vec3& u_t_pred, double damping_t,
+  TIDEPILE_DEM_KERNEL static void apply(const FrictionInputs& in, const Vec3& u_t_half, const Vec3& u_t_pred, double damping_t,
                     Vec3& spring_m, ContactForces& out) {
     const Vec3& n = in.geometry.normal;
     const double length2 = spring_m.squaredNorm();
@@ -166,7 +169,7 @@ struct NoRolling {
 struct RollingConstantTorque {
   static constexpr bool active = true;
   static constexpr const char* name = "srm12";
-  static void apply(const FrictionInputs& in, ContactForces& out) {
+  TIDEPILE_DEM_KERNEL static void apply(const FrictionInputs& in, ContactForces& out) {
     const ContactGeometry& g = in.geometry;
     const Vec3 v_rot = g.lever_p_m * in.p.spin_pred.cross(g.normal) - g.lever_q_m * in.q.spin_pred.cross(g.normal);
     const double speed = v_rot.norm();
@@ -195,7 +198,7 @@ struct NoTwisting {
 struct TwistingConstantTorque {
   static constexpr bool active = true;
   static constexpr const char* name = "srm12";
-  static void apply(const FrictionInputs& in, ContactForces& out) {
+  TIDEPILE_DEM_KERNEL static void apply(const FrictionInputs& in, ContactForces& out) {
     const ContactGeometry& g = in.geometry;
     const double twist_rad_s = (in.p.spin_pred - in.q.spin_pred).dot(g.normal);
     if (twist_rad_s == 0) return;
@@ -222,7 +225,7 @@ struct ContactModel {
     return std::string("tangential=") + Tangential::name + " rolling=" + Rolling::name + " twisting=" + Twisting::name;
   }
 
-  static ContactForces respond(const ContactGeometry& g, const SphereKinematics& p, const SphereKinematics& q,
+  TIDEPILE_DEM_KERNEL static ContactForces respond(const ContactGeometry& g, const SphereKinematics& p, const SphereKinematics& q,
                                const PairMaterial& material, double damping_n, [[maybe_unused]] double damping_t,
                                double dt_s, [[maybe_unused]] double spring_dt_s, [[maybe_unused]] Vec3& spring_m) {
     ContactForces out;

@@ -1,0 +1,190 @@
+// DEM throughput benchmark (docs/BENCHMARKS.md): particle-steps per second on the shared
+// pile-2000 bed and on a 20000-grain bed tiled from it, for chosen threads, materials and walls.
+//
+//   tidepile-bench-dem [--scene pile2000|bed20000] [--threads 1,2] [--material glass_beads]
+//                      [--walls on|off] [--order file|morton|shuffled] [--seconds 20] [--warmup 1000]
+//                      [--csv PATH]
+#include <omp.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <numeric>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "tidepile/core/error.hpp"
+#include "tidepile/core/rng.hpp"
+#include "tidepile/dem/simulation.hpp"
+
+using namespace tidepile;
+using namespace tidepile::dem;
+
+namespace {
+
+struct Grain {
+  bool fixed;
+  Vec3 position_m;
+  double radius_m, mass_kg;
+};
+
+constexpr double box_length_m = 0.36;  // bench/README: periodic x, y over [0, 0.36] m
+
+std::vector<Grain> read_pile(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError(InputProblem{path, "", "unreadable", "the pile-2000.csv of shared/bench"});
+  std::vector<Grain> grains;
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#' || line.rfind("id", 0) == 0) continue;
+    std::replace(line.begin(), line.end(), ',', ' ');
+    std::istringstream row(line);
+    long id = 0;
+    int frozen = 0;
+    Grain g{};
+    row >> id >> frozen >> g.position_m.x() >> g.position_m.y() >> g.position_m.z() >> g.radius_m >> g.mass_kg;
+    g.fixed = frozen == 1;
+    grains.push_back(g);
+  }
+  return grains;
+}
+
+/// The 20000-grain dense bed: the settled 2000-grain bed tiled 5 × 2 in x, y (still periodic).
+std::vector<Grain> tile(const std::vector<Grain>& cell, int nx, int ny) {
+  std::vector<Grain> out;
+  for (int ix = 0; ix < nx; ++ix) {
+    for (int iy = 0; iy < ny; ++iy) {
+      for (Grain g : cell) {
+        g.position_m += Vec3(ix * box_length_m, iy * box_length_m, 0);
+        out.push_back(g);
+      }
+    }
+  }
+  return out;
+}
+
+struct Options {
+  std::string scene = "pile2000", material = "glass_beads", order = "file", csv;
+  std::vector<int> threads{1, 2};
+  bool walls = true;
+  double seconds = 20;
+  int warmup = 1000;
+};
+
+Options parse(int argc, char** argv) {
+  Options o;
+  o.csv = std::string(TIDEPILE_SOURCE_DIR) + "/../shared/bench/pile-2000.csv";
+  for (int a = 1; a + 1 < argc; a += 2) {
+    const std::string key = argv[a], value = argv[a + 1];
+    if (key == "--scene") {
+      o.scene = value;
+    } else if (key == "--material") {
+      o.material = value;
+    } else if (key == "--walls") {
+      o.walls = value == "on";
+    } else if (key == "--order") {
+      o.order = value;
+    } else if (key == "--seconds") {
+      o.seconds = std::stod(value);
+    } else if (key == "--warmup") {
+      o.warmup = std::stoi(value);
+    } else if (key == "--csv") {
+      o.csv = value;
+    } else if (key == "--threads") {
+      o.threads.clear();
+      std::istringstream list(value);
+      for (std::string t; std::getline(list, t, ',');) o.threads.push_back(std::stoi(t));
+    } else {
+      throw InputError(InputProblem{"command line", key, value,
+                                    "--scene --threads --material --walls --order --seconds --warmup --csv"});
+    }
+  }
+  return o;
+}
+
+void reorder(std::vector<Grain>& grains, const std::string& order) {
+  std::vector<std::size_t> perm(grains.size());
+  std::iota(perm.begin(), perm.end(), std::size_t{0});
+  if (order == "morton") {
+    std::vector<Vec3> x;
+    for (const Grain& g : grains) x.push_back(g.position_m);
+    perm = morton_order(x);
+  } else if (order == "shuffled") {
+    Rng rng(12345);
+    for (std::size_t i = perm.size() - 1; i > 0; --i) std::swap(perm[i], perm[rng.next() % (i + 1)]);
+  }
+  std::vector<Grain> out;
+  for (std::size_t i : perm) out.push_back(grains[i]);
+  grains = out;
+}
+
+std::unique_ptr<Simulation> make_scene(const std::vector<Grain>& grains, const Options& o, double length_x,
+                                       double length_y) {
+  Particles p;
+  for (std::size_t i = 0; i < grains.size(); ++i) {
+    const Grain& g = grains[i];
+    p.add(static_cast<std::int64_t>(i), g.position_m, g.radius_m, g.mass_kg, 0, g.fixed);
+  }
+  SimulationConfig config;
+  config.dt_s = 1.5e-3;
+  config.skin_m = 3e-3;
+  config.box = Box{true, true, Vec3::Zero(), Vec3(length_x, length_y, 0)};
+  auto sim = std::make_unique<Simulation>(std::move(p), std::vector<Material>{material_by_name(o.material)}, config);
+  if (o.walls) sim->add_wall(PlaneWall{Vec3::Zero(), Vec3::UnitZ(), 0});
+  sim->add_force_term(std::make_unique<UniformGravity>(Vec3(0, 0, -1e-4)));
+  return sim;
+}
+
+void run(const std::vector<Grain>& grains, const Options& o, double lx, double ly, int threads) {
+  omp_set_num_threads(threads);
+  auto sim = make_scene(grains, o, lx, ly);
+  sim->step(o.warmup);
+  const auto rebuilds_before = sim->neighbour_stats().rebuilds;
+  const auto start = std::chrono::steady_clock::now();
+  std::int64_t steps = 0;
+  double elapsed = 0;
+  double contacts = 0;
+  int samples = 0;
+  while (elapsed < o.seconds) {
+    sim->step(200);
+    steps += 200;
+    const NeighbourStats s = sim->neighbour_stats();
+    contacts += (2.0 * static_cast<double>(s.pair_contacts) + static_cast<double>(s.wall_contacts)) /
+                static_cast<double>(grains.size());
+    ++samples;
+    elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  }
+  const NeighbourStats s = sim->neighbour_stats();
+  std::printf(
+      "scene=%s N=%zu material=%s walls=%s order=%s threads=%d steps=%lld seconds=%.2f "
+      "Mparticle-steps/s=%.3f contacts/grain=%.2f list_pairs/grain=%.2f rebuilds=%lld variant=[%s]\n",
+      o.scene.c_str(), grains.size(), o.material.c_str(), o.walls ? "on" : "off", o.order.c_str(), threads,
+      static_cast<long long>(steps), elapsed, static_cast<double>(grains.size()) * steps / elapsed / 1e6,
+      contacts / samples, static_cast<double>(s.pairs_in_list) / static_cast<double>(grains.size()),
+      static_cast<long long>(s.rebuilds - rebuilds_before), sim->variant().c_str());
+  std::fflush(stdout);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    const Options o = parse(argc, argv);
+    std::vector<Grain> grains = read_pile(o.csv);
+    double lx = box_length_m, ly = box_length_m;
+    if (o.scene == "bed20000") {
+      grains = tile(grains, 5, 2);
+      lx = 5 * box_length_m;
+      ly = 2 * box_length_m;
+    }
+    reorder(grains, o.order);
+    for (int t : o.threads) run(grains, o, lx, ly, t);
+  } catch (const Error& e) {
+    std::cerr << e.what() << "\n";
+    return static_cast<int>(e.code());
+  }
+  return 0;
+}
