@@ -11,7 +11,7 @@ template <class Model>
 class ContactPassFor final : public ContactPass {
  public:
   void run(EngineState& s, const ForcePass& pass) const override {
-    if (omp_get_max_threads() == 1) {
+    if (pass_threads(s.particles.size(), omp_get_max_threads()) == 1) {
       pairs_serial(s, pass);
     } else {
       pairs_threaded(s, pass);
@@ -19,10 +19,12 @@ class ContactPassFor final : public ContactPass {
     walls(s, pass);
   }
   [[nodiscard]] std::string variant() const override { return Model::name(); }
+  [[nodiscard]] bool has_friction_torque() const override { return Model::has_friction_torque; }
 
  private:
   /// One pair (p, q = list.partner[k]); false when not touching (its history is cleared).
-  TIDEPILE_DEM_KERNEL static bool pair(EngineState& s, const ForcePass& pass, std::size_t p, std::size_t k, ContactForces& out) {
+  TIDEPILE_DEM_KERNEL static bool pair(EngineState& s, const ForcePass& pass, std::size_t p, std::size_t k,
+                                       ContactForces& out) {
     const Particles& parts = s.particles;
     PairList& list = s.pairs;
     const auto q = static_cast<std::size_t>(list.partner[k]);
@@ -56,6 +58,10 @@ class ContactPassFor final : public ContactPass {
         s.contact_force_N[q] -= out.force_p_N;
         s.torque_Nm[p] += out.torque_p_Nm;
         s.torque_Nm[q] += out.torque_q_Nm;
+        if constexpr (Model::has_friction_torque) {
+          s.friction_torque_Nm[p] += out.friction_torque_p_Nm;
+          s.friction_torque_Nm[q] -= out.friction_torque_p_Nm;
+        }
         s.dissipated_J[p] += out.dissipated_J;
         ++touching;
       }
@@ -71,7 +77,7 @@ class ContactPassFor final : public ContactPass {
     s.pair_results.resize(list.size());
     s.pair_touching.resize(list.size());
     std::size_t touching = 0;
-#pragma omp parallel
+#pragma omp parallel num_threads(pass_threads(s.particles.size(), omp_get_max_threads()))
     {
 #pragma omp for schedule(static) reduction(+ : touching)
       for (std::ptrdiff_t p = 0; p < n; ++p) {
@@ -98,12 +104,14 @@ class ContactPassFor final : public ContactPass {
       if (!s.pair_touching[k]) continue;
       force -= s.pair_results[k].force_p_N;
       torque += s.pair_results[k].torque_q_Nm;
+      if constexpr (Model::has_friction_torque) s.friction_torque_Nm[i] -= s.pair_results[k].friction_torque_p_Nm;
     }
     for (auto k = static_cast<std::size_t>(list.row_start[i]); k < static_cast<std::size_t>(list.row_start[i + 1]);
          ++k) {
       if (!s.pair_touching[k]) continue;
       force += s.pair_results[k].force_p_N;
       torque += s.pair_results[k].torque_p_Nm;
+      if constexpr (Model::has_friction_torque) s.friction_torque_Nm[i] += s.pair_results[k].friction_torque_p_Nm;
       s.dissipated_J[i] += s.pair_results[k].dissipated_J;
     }
   }
@@ -129,7 +137,8 @@ class ContactPassFor final : public ContactPass {
     const auto begin = static_cast<std::ptrdiff_t>(list.wall_start[static_cast<std::size_t>(wall_index)]);
     const auto end = static_cast<std::ptrdiff_t>(list.wall_start[static_cast<std::size_t>(wall_index) + 1]);
     std::size_t touching = 0;
-#pragma omp parallel for schedule(static) reduction(+ : touching) if (end - begin > 256)
+#pragma omp parallel for schedule(static) reduction(+ : touching) if (end - begin > 256)\
+    num_threads(pass_threads(s.particles.size(), omp_get_max_threads()))
     for (std::ptrdiff_t kk = begin; kk < end; ++kk) {
       const auto k = static_cast<std::size_t>(kk);
       const auto i = static_cast<std::size_t>(list.particle[k]);
@@ -147,6 +156,7 @@ class ContactPassFor final : public ContactPass {
                          list.damping_t_kg_s[k], s.config.dt_s, pass.spring_dt_s, list.spring_m[k]);
       s.contact_force_N[i] += out.force_p_N;
       s.torque_Nm[i] += out.torque_p_Nm;
+      if constexpr (Model::has_friction_torque) s.friction_torque_Nm[i] += out.friction_torque_p_Nm;
       if (pass.record_dissipation) s.dissipated_J[i] += out.dissipated_J;
       ++touching;
     }

@@ -41,6 +41,12 @@ struct ForcePass {
   bool record_dissipation;
 };
 
+/// Below this many particles the passes run on one thread (same results, no fork/join cost).
+inline constexpr std::size_t min_particles_per_thread = 128;
+
+/// Threads the passes use for n particles: all OpenMP allows, unless the scene is tiny.
+inline int pass_threads(std::size_t n, int max_threads) { return n < min_particles_per_thread * 2 ? 1 : max_threads; }
+
 struct EngineState {
   EngineState(Particles& p, const WallSet& w, const std::vector<std::unique_ptr<ForceTerm>>& terms,
               const SimulationConfig& c)
@@ -52,6 +58,7 @@ struct EngineState {
   int material_count = 0;
   std::vector<PairMaterial> pair_materials;  ///< [a * material_count + b]
   std::vector<Vec3> contact_force_N, torque_Nm, external_force_N;
+  std::vector<Vec3> friction_torque_Nm;  ///< rolling + twisting part of torque_Nm (empty when the model has none)
   std::vector<Vec3> velocity_pred, spin_pred, displacement_m;
   std::vector<double> dissipated_J, external_work_J;
   PairList pairs;
@@ -98,6 +105,7 @@ class ContactPass {
  public:
   virtual ~ContactPass() = default;
   virtual void run(EngineState& s, const ForcePass& pass) const = 0;
+  [[nodiscard]] virtual bool has_friction_torque() const = 0;
   [[nodiscard]] virtual std::string variant() const = 0;
 };
 

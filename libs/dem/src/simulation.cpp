@@ -83,6 +83,7 @@ void evaluate_forces(EngineState& s, const detail::ContactPass& pass, const deta
   const std::size_t n = s.particles.size();
   std::fill(s.contact_force_N.begin(), s.contact_force_N.end(), Vec3::Zero());
   std::fill(s.torque_Nm.begin(), s.torque_Nm.end(), Vec3::Zero());
+  std::fill(s.friction_torque_Nm.begin(), s.friction_torque_Nm.end(), Vec3::Zero());
   if (!s.force_terms.empty()) {
     std::fill(s.external_force_N.begin(), s.external_force_N.end(), Vec3::Zero());
     const ForceContext context{static_cast<double>(s.step) * s.config.dt_s, s.particles.position_m, s.velocity_pred,
@@ -91,6 +92,14 @@ void evaluate_forces(EngineState& s, const detail::ContactPass& pass, const deta
   }
   pass.run(s, mode);
   s.forces_valid = true;
+}
+
+/// Rolling and twisting torques have no potential: the work the half-kick makes them do,
+/// τ_f·(ω_before + ω_after)/2 · dt/2, is what they dissipate (exactly as applied).
+inline void book_friction_torque_work(EngineState& s, std::size_t i, const Vec3& dw, double half_dt) {
+  if (s.friction_torque_Nm.empty()) return;
+  const Vec3& w = s.particles.spin_rad_s[i];
+  s.dissipated_J[i] -= s.friction_torque_Nm[i].dot(w + 0.5 * dw) * half_dt;
 }
 
 /// First half-kick, drift, prediction of v and ω to t_{n+1}; returns the largest squared
@@ -102,14 +111,16 @@ double kick_drift(EngineState& s) {
   const double half_dt = 0.5 * s.config.dt_s;
   const double dt = s.config.dt_s;
   const auto n = static_cast<std::ptrdiff_t>(p.size());
+  const int threads = detail::pass_threads(p.size(), omp_get_max_threads());
   double max_displacement2 = 0;
-#pragma omp parallel for schedule(static) reduction(max : max_displacement2)
+#pragma omp parallel for schedule(static) reduction(max : max_displacement2) num_threads(threads)
   for (std::ptrdiff_t ii = 0; ii < n; ++ii) {
     const auto i = static_cast<std::size_t>(ii);
     Vec3 force = s.contact_force_N[i];
     if constexpr (external) force += s.external_force_N[i];
     const Vec3 dv = force * (p.inv_mass_1_kg[i] * half_dt);
     const Vec3 dw = s.torque_Nm[i] * (p.inv_inertia_1_kg_m2[i] * half_dt);
+    book_friction_torque_work(s, i, dw, half_dt);
     const Vec3 v_half = p.velocity_m_s[i] + dv;
     if constexpr (external) {
       s.external_work_J[i] += s.external_force_N[i].dot(p.velocity_m_s[i] + v_half) * (0.5 * half_dt);
@@ -132,7 +143,8 @@ void kick(EngineState& s) {
   Particles& p = s.particles;
   const double half_dt = 0.5 * s.config.dt_s;
   const auto n = static_cast<std::ptrdiff_t>(p.size());
-#pragma omp parallel for schedule(static)
+  const int threads = detail::pass_threads(p.size(), omp_get_max_threads());
+#pragma omp parallel for schedule(static) num_threads(threads)
   for (std::ptrdiff_t ii = 0; ii < n; ++ii) {
     const auto i = static_cast<std::size_t>(ii);
     Vec3 force = s.contact_force_N[i];
@@ -142,7 +154,9 @@ void kick(EngineState& s) {
       s.external_work_J[i] += s.external_force_N[i].dot(p.velocity_m_s[i] + v_new) * (0.5 * half_dt);
     }
     p.velocity_m_s[i] = v_new;
-    p.spin_rad_s[i] += s.torque_Nm[i] * (p.inv_inertia_1_kg_m2[i] * half_dt);
+    const Vec3 dw = s.torque_Nm[i] * (p.inv_inertia_1_kg_m2[i] * half_dt);
+    book_friction_torque_work(s, i, dw, half_dt);
+    p.spin_rad_s[i] += dw;
   }
 }
 
@@ -198,6 +212,35 @@ void guard(const EngineState& s) {
       }
     }
   }
+  int wall_index = 0;
+  std::size_t worst_wall = 0;
+  std::apply(
+      [&](const auto&... per_type) {
+        (..., [&] {
+          for (const auto& wall : per_type) {
+            const auto w = static_cast<std::size_t>(wall_index++);
+            for (auto k = static_cast<std::size_t>(s.wall_list.wall_start[w]);
+                 k < static_cast<std::size_t>(s.wall_list.wall_start[w + 1]); ++k) {
+              const auto i = static_cast<std::size_t>(s.wall_list.particle[k]);
+              const double fraction =
+                  1.0 - (wall.closest_point(p.position_m[i]) - p.position_m[i]).norm() / p.radius_m[i];
+              if (fraction > worst) {
+                worst = fraction;
+                worst_p = worst_q = i;
+                worst_wall = w;
+              }
+            }
+          }
+        }());
+      },
+      s.walls.walls);
+  if (worst > s.config.overlap_limit_fraction && worst_p == worst_q) {
+    std::ostringstream m;
+    m << "DEM stability guard at step " << s.step << ": particle id " << p.id[worst_p] << " overlaps wall "
+      << worst_wall << " by " << 100 * worst << "% of its radius (limit " << 100 * s.config.overlap_limit_fraction
+      << "%); " << likely_cause(s, p.mass_kg[worst_p], s.material(p.material[worst_p], p.material[worst_p]).k_n_kg_s2);
+    throw NumericalError(m.str());
+  }
   if (worst > s.config.overlap_limit_fraction) {
     std::ostringstream m;
     m << "DEM stability guard at step " << s.step << ": particles id " << p.id[worst_p] << " and id " << p.id[worst_q]
@@ -229,6 +272,7 @@ void Simulation::start() {
   s->spin_pred = particles_.spin_rad_s;
   for (Vec3& x : particles_.position_m) wrap_position(config_.box, x);
   pass_ = detail::make_contact_pass(s->pair_materials);
+  if (pass_->has_friction_torque()) s->friction_torque_Nm.assign(n, Vec3::Zero());
   state_ = std::move(s);
   detail::rebuild_lists(*state_);
 }
@@ -330,6 +374,7 @@ RestartState Simulation::export_state() const {
   r.contact_force_N = rows_of(s.contact_force_N);
   r.torque_Nm = rows_of(s.torque_Nm);
   r.external_force_N = rows_of(s.external_force_N);
+  r.friction_torque_Nm = rows_of(s.friction_torque_Nm);
   r.dissipated_J = Eigen::Map<const VecX>(s.dissipated_J.data(), static_cast<Eigen::Index>(p.size()));
   r.external_work_J = Eigen::Map<const VecX>(s.external_work_J.data(), static_cast<Eigen::Index>(p.size()));
   std::vector<Vec3> springs;
@@ -419,6 +464,7 @@ void Simulation::import_state(const RestartState& r) {
   copy_rows(r.contact_force_N, s.contact_force_N, "contact_force");
   copy_rows(r.torque_Nm, s.torque_Nm, "torque");
   copy_rows(r.external_force_N, s.external_force_N, "external_force");
+  copy_rows(r.friction_torque_Nm, s.friction_torque_Nm, "friction_torque");
   for (std::size_t i = 0; i < particles_.size(); ++i) {
     s.dissipated_J[i] = r.dissipated_J[static_cast<Eigen::Index>(i)];
     s.external_work_J[i] = r.external_work_J[static_cast<Eigen::Index>(i)];

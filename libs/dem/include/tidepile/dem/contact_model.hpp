@@ -54,17 +54,21 @@ struct SphereKinematics {
   double inv_inertia = 0;
 };
 
-/// What a contact does in one step: force on p (q gets minus it), torques on p and q, and the
-/// energy it dissipated (J) by damping and friction during the step.
+/// What a contact does in one step: force on p (q gets minus it), torques on p and q, the
+/// energy it dissipated (J) by damping and sliding during the step, and the rolling + twisting
+/// torque on p (q gets minus it). Those torques have no potential: the integrator books the work
+/// they do in its kicks as dissipated, exactly as it applies them (docs/physics.md).
 struct ContactForces {
   Vec3 force_p_N = Vec3::Zero();
   Vec3 torque_p_Nm = Vec3::Zero();
   Vec3 torque_q_Nm = Vec3::Zero();
+  Vec3 friction_torque_p_Nm = Vec3::Zero();
   double dissipated_J = 0;
 };
 
 /// Sphere–sphere geometry for centres dx = x_q − x_p apart, |dx|² = distance2 < (s_p + s_q)² (SPEC §4).
-TIDEPILE_DEM_KERNEL ContactGeometry sphere_contact_geometry(const Vec3& dx, double distance2, double radius_p, double radius_q) {
+TIDEPILE_DEM_KERNEL ContactGeometry sphere_contact_geometry(const Vec3& dx, double distance2, double radius_p,
+                                                            double radius_q) {
   ContactGeometry g;
   const double distance = std::sqrt(distance2);
   g.normal = dx / distance;
@@ -94,7 +98,7 @@ TIDEPILE_DEM_KERNEL ContactGeometry wall_contact_geometry(const Vec3& dx, double
 /// Relative velocity of q's contact point with respect to p's: u = v_q − v_p + l_q n×ω_q + l_p n×ω_p.
 /// (Derived from v + ω × (lever vector); SPEC §4 prints "− l_p n×ω_p", see docs/physics.md.)
 TIDEPILE_DEM_KERNEL Vec3 contact_velocity(const ContactGeometry& g, const Vec3& v_p, const Vec3& w_p, const Vec3& v_q,
-                             const Vec3& w_q) {
+                                          const Vec3& w_q) {
   return v_q - v_p + g.lever_q_m * g.normal.cross(w_q) + g.lever_p_m * g.normal.cross(w_p);
 }
 
@@ -126,8 +130,8 @@ struct NoTangential {
 struct TangentialSpring {
   static constexpr bool active = true;
   static constexpr const char* name = "spring";
-  TIDEPILE_DEM_KERNEL static void apply(const FrictionInputs& in, const Vec3& u_t_half, const Vec3& u_t_pred, double damping_t,
-                    Vec3& spring_m, ContactForces& out) {
+  TIDEPILE_DEM_KERNEL static void apply(const FrictionInputs& in, const Vec3& u_t_half, const Vec3& u_t_pred,
+                                        double damping_t, Vec3& spring_m, ContactForces& out) {
     const Vec3& n = in.geometry.normal;
     const double length2 = spring_m.squaredNorm();
     if (length2 > 0) {
@@ -181,7 +185,7 @@ struct RollingConstantTorque {
     const Vec3 torque = (magnitude / speed) * v_rot.cross(g.normal);  // M ê×n on p, −M ê×n on q
     out.torque_p_Nm += torque;
     out.torque_q_Nm -= torque;
-    out.dissipated_J -= torque.dot(in.p.spin_pred - in.q.spin_pred) * in.dt_s;
+    out.friction_torque_p_Nm += torque;
   }
 };
 
@@ -209,7 +213,7 @@ struct TwistingConstantTorque {
     const Vec3 torque = (twist_rad_s > 0 ? -magnitude : magnitude) * g.normal;
     out.torque_p_Nm += torque;
     out.torque_q_Nm -= torque;
-    out.dissipated_J += magnitude * std::abs(twist_rad_s) * in.dt_s;
+    out.friction_torque_p_Nm += torque;
   }
 };
 
@@ -220,14 +224,17 @@ struct ContactModel {
   using rolling = Rolling;
   using twisting = Twisting;
   static constexpr bool needs_history = Tangential::active;
+  static constexpr bool has_friction_torque = Rolling::active || Twisting::active;
 
   static std::string name() {
     return std::string("tangential=") + Tangential::name + " rolling=" + Rolling::name + " twisting=" + Twisting::name;
   }
 
-  TIDEPILE_DEM_KERNEL static ContactForces respond(const ContactGeometry& g, const SphereKinematics& p, const SphereKinematics& q,
-                               const PairMaterial& material, double damping_n, [[maybe_unused]] double damping_t,
-                               double dt_s, [[maybe_unused]] double spring_dt_s, [[maybe_unused]] Vec3& spring_m) {
+  TIDEPILE_DEM_KERNEL static ContactForces respond(const ContactGeometry& g, const SphereKinematics& p,
+                                                   const SphereKinematics& q, const PairMaterial& material,
+                                                   double damping_n, [[maybe_unused]] double damping_t, double dt_s,
+                                                   [[maybe_unused]] double spring_dt_s,
+                                                   [[maybe_unused]] Vec3& spring_m) {
     ContactForces out;
     const Vec3& n = g.normal;
     const Vec3 u_pred = contact_velocity(g, p.velocity_pred, p.spin_pred, q.velocity_pred, q.spin_pred);

@@ -55,6 +55,7 @@ struct RestartState {
   std::vector<std::int64_t> id;
   MatN3 position_m, velocity_m_s, spin_rad_s;
   MatN3 contact_force_N, torque_Nm, external_force_N;  ///< forces of the last evaluation (first half-kick)
+  MatN3 friction_torque_Nm;                            ///< its rolling + twisting part (0 rows when the model has none)
   VecX dissipated_J, external_work_J;                  ///< per-particle energy ledgers
   std::vector<std::int64_t> pair_id_p, pair_id_q;      ///< pair contacts with history (stable ids)
   MatN3 pair_tangential_spring_m;

@@ -1,0 +1,183 @@
+// Conservation laws, energy bookkeeping, stiffness and the stability guard.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "dem_scenes.hpp"
+#include "tidepile/core/rng.hpp"
+
+using namespace tidepile;
+using namespace tidepile::dem;
+using namespace tidepile::dem::test;
+
+namespace {
+
+/// A loose cluster of n spheres with random radii and velocities in open space (no walls, no field).
+Particles cluster(int n, std::uint64_t seed, double speed_m_s, double spacing = 2.6) {
+  Rng rng(seed);
+  Particles p;
+  const int side = static_cast<int>(std::ceil(std::cbrt(n)));
+  for (int k = 0; k < n; ++k) {
+    const Vec3 cell(k % side, (k / side) % side, k / (side * side));
+    const double r = rng.uniform(0.8, 1.2) * radius_m;
+    const std::size_t i = p.add(k, cell * spacing * radius_m, r, sphere_mass_kg(r), 0, false);
+    p.velocity_m_s[i] = speed_m_s * Vec3(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1));
+    p.spin_rad_s[i] = speed_m_s / r * Vec3(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1));
+  }
+  return p;
+}
+
+Vec3 linear_momentum(const Particles& p) {
+  Vec3 sum = Vec3::Zero();
+  for (std::size_t i = 0; i < p.size(); ++i) sum += p.mass_kg[i] * p.velocity_m_s[i];
+  return sum;
+}
+
+Vec3 angular_momentum(const Particles& p) {
+  Vec3 sum = Vec3::Zero();
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    sum += p.mass_kg[i] * p.position_m[i].cross(p.velocity_m_s[i]) + p.inertia_kg_m2[i] * p.spin_rad_s[i];
+  }
+  return sum;
+}
+
+/// Scale against which momentum errors are relative: Σ |m v| and Σ |m x × v| + |I ω|.
+double momentum_scale(const Particles& p) {
+  double s = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) s += p.mass_kg[i] * p.velocity_m_s[i].norm();
+  return s;
+}
+double angular_scale(const Particles& p) {
+  double s = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    s += p.mass_kg[i] * p.position_m[i].cross(p.velocity_m_s[i]).norm() + p.inertia_kg_m2[i] * p.spin_rad_s[i].norm();
+  }
+  return s;
+}
+
+const Material elastic_smooth = custom_material(0, 0, 0, 1, 1, 83.3, 23.8);
+
+/// Largest |Δ energy| / E over an oblique elastic collision of two unequal spheres with spin (a
+/// smooth, non-chaotic case), averaged over 8 start phases of the contact within a step.
+double elastic_energy_error(double dt_s, double duration_s) {
+  double sum = 0;
+  for (int phase = 0; phase < 8; ++phase) {
+    Particles p;
+    p.add(1, Vec3(0, 0, 0), radius_m, sphere_mass_kg(), 0, false);
+    const double shift = 0.02 * dt_s * phase / 8;  // relative speed 0.02 m/s along x
+    p.add(2, Vec3(2.15 * radius_m + shift, 0.6 * radius_m, 0.2 * radius_m), 1.2 * radius_m,
+          sphere_mass_kg(1.2 * radius_m), 0, false);
+    p.velocity_m_s[0] = Vec3(0.01, 0.001, 0);
+    p.velocity_m_s[1] = Vec3(-0.01, 0, 0.002);
+    p.spin_rad_s[0] = Vec3(0.3, -0.2, 0.5);
+    Simulation sim(std::move(p), {elastic_smooth}, open_config(dt_s));
+    sim.step(0);
+    const double e0 = sim.energies().balance();
+    double worst = 0;
+    const auto steps = static_cast<std::int64_t>(std::llround(duration_s / dt_s));
+    for (std::int64_t k = 0; k < steps; ++k) {
+      sim.step();
+      worst = std::max(worst, std::abs(sim.energies().balance() - e0) / e0);
+    }
+    sum += worst;
+  }
+  return sum / 8;
+}
+
+}  // namespace
+
+// Leapfrog is second order: halving dt divides the energy error by ≈ 4.
+TEST(Conservation, ElasticFrictionlessEnergyErrorIsSecondOrder) {
+  const double t_c = contact_duration_s(83.3, sphere_mass_kg() / 2, 1.0);
+  const double duration = 6 * t_c;
+  const double e1 = elastic_energy_error(t_c / 20, duration);
+  const double e2 = elastic_energy_error(t_c / 40, duration);
+  const double e3 = elastic_energy_error(t_c / 80, duration);
+  const double order_12 = std::log2(e1 / e2), order_23 = std::log2(e2 / e3);
+  EXPECT_NEAR(order_12, 2.0, 0.3) << e1 << " " << e2 << " " << e3;
+  EXPECT_NEAR(order_23, 2.0, 0.3) << e1 << " " << e2 << " " << e3;
+  EXPECT_LT(e3, 1e-3);
+}
+
+// Pair forces are equal and opposite and torques balance the lever arms (l_p + l_q = |ρ|), so
+// the kick–drift–kick steps conserve both momenta to rounding, with friction and damping too.
+TEST(Conservation, LinearAndAngularMomentum) {
+  for (const Material& m : {elastic_smooth, material_by_name("glass_beads"), material_by_name("gravel"),
+                            custom_material(0.5, 0.2, 0.3, 0.6, 0.7, 83.3, 23.8)}) {
+    Simulation sim(cluster(64, 3, 0.01), {m}, open_config(contact_duration_s(83.3, sphere_mass_kg() / 2, 1) / 50));
+    const Vec3 p0 = linear_momentum(sim.particles()), l0 = angular_momentum(sim.particles());
+    const double p_scale = momentum_scale(sim.particles()), l_scale = angular_scale(sim.particles());
+    sim.step(3000);
+    EXPECT_LT((linear_momentum(sim.particles()) - p0).norm() / p_scale, 1e-12) << m.name;
+    EXPECT_LT((angular_momentum(sim.particles()) - l0).norm() / l_scale, 1e-12) << m.name;
+    EXPECT_GT(sim.neighbour_stats().pair_contacts + sim.energies().dissipated_J, 0.0);
+  }
+}
+
+namespace {
+/// A column of grains (spacing × r apart, lowest layer touching the floor) settling in a cylinder
+/// under gravity g: all the ledgers move.
+std::unique_ptr<Simulation> settling_column(const Material& m, double dt_s, double spacing, double g_m_s2) {
+  Particles p = cluster(40, 11, 0.005, spacing);
+  for (Vec3& x : p.position_m) x += Vec3(-0.04, -0.04, 1.25 * radius_m);
+  auto sim = std::make_unique<Simulation>(std::move(p), std::vector<Material>{m}, open_config(dt_s));
+  sim->add_wall(PlaneWall{Vec3::Zero(), Vec3::UnitZ(), 0});
+  sim->add_wall(CylinderWall{Vec3::Zero(), Vec3::UnitZ(), 0.08, 0.2, 0});
+  sim->add_force_term(std::make_unique<UniformGravity>(Vec3(0, 0, -g_m_s2)));
+  return sim;
+}
+
+Material stiffened(Material m, double factor) {
+  m.k_n_kg_s2 *= factor;
+  m.k_t_kg_s2 *= factor;
+  return m;
+}
+
+/// t_c of the lightest pair of the column (radii ≥ 0.8 r).
+double smallest_contact_duration_s(const Material& m) {
+  return contact_duration_s(m.k_n_kg_s2, sphere_mass_kg(0.8 * radius_m) / 2, m.eps_n);
+}
+
+/// |Δ balance| relative to the energy that went through the ledgers (kinetic + dissipated).
+double balance_error(Simulation& sim, std::int64_t steps) {
+  sim.step(0);
+  const double b0 = sim.energies().balance();
+  sim.step(steps);
+  const Energies e = sim.energies();
+  return std::abs(e.balance() - b0) / (e.kinetic() + e.dissipated_J + std::abs(e.external_work_J));
+}
+}  // namespace
+
+// KE + springs + dissipated − external work stays constant: the ledger closes to the
+// integration error, ≤ 1% of the energy turned over at dt = t_c/50 (docs/physics.md).
+TEST(Conservation, EnergyBalanceClosesWithFrictionAndDamping) {
+  for (const char* name : {"glass_beads", "gravel", "smooth"}) {
+    const Material m = stiffened(material_by_name(name), 10);  // overlaps ≤ 2% of r at these speeds
+    auto sim = settling_column(m, smallest_contact_duration_s(m) / 50, 2.6, 0.01);
+    const double error = balance_error(*sim, 30000);
+    EXPECT_LT(error, 1e-2) << name;
+    EXPECT_GT(sim->energies().dissipated_J, 0.0) << name;
+  }
+}
+
+// k_n × 10⁴ at dt = t_c/30 (the recommended sampling) stays stable and keeps the balance; at
+// 3× the leapfrog limit 2 sqrt(μ/k_n) the guard stops the run and says why.
+TEST(Stability, StiffSpringsAtRecommendedStepAndGuardBeyondLimit) {
+  const Material stiff = stiffened(material_by_name("glass_beads"), 1e4);
+  auto stable = settling_column(stiff, smallest_contact_duration_s(stiff) / 30, 2.42, 1.0);
+  EXPECT_LT(balance_error(*stable, 20000), 1e-2);
+  EXPECT_GT(stable->neighbour_stats().pair_contacts + stable->neighbour_stats().wall_contacts, 0u);
+  EXPECT_GT(stable->energies().dissipated_J, 0.0);
+
+  const double limit = leapfrog_limit_s(stiff.k_n_kg_s2, sphere_mass_kg(0.8 * radius_m) / 2);
+  auto unstable = settling_column(stiff, 3 * limit, 2.42, 1.0);
+  try {
+    unstable->step(5000);
+    FAIL() << "the guard did not stop the run";
+  } catch (const NumericalError& e) {
+    const std::string message = e.what();
+    EXPECT_NE(message.find("DEM stability guard at step"), std::string::npos) << message;
+    EXPECT_NE(message.find("time step is too large for k_n"), std::string::npos) << message;
+    EXPECT_EQ(e.code(), ExitCode::bad_input);
+  }
+}
