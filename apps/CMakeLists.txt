@@ -2,3 +2,4 @@
 add_subdirectory(params)
 add_subdirectory(rubblepile)
 add_subdirectory(flyby)
+add_subdirectory(tidepile)

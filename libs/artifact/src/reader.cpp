@@ -40,7 +40,7 @@ std::string read_vlen_string(hid_t object, bool is_attribute) {
 
 struct Reader::Impl {
   std::filesystem::path path;
-  const Layout& layout;
+  const Layout* layout;
   h5::Handle file;
 
   [[nodiscard]] h5::Handle open_dataset(const std::string& where, DType type, std::size_t rank) const {
@@ -60,18 +60,19 @@ struct Reader::Impl {
   }
 
   void check_schema() const {
-    if (H5Aexists(file.get(), "schema") <= 0) mismatch(path, "/ attribute 'schema'", "none", layout.schema);
+    if (H5Aexists(file.get(), "schema") <= 0) mismatch(path, "/ attribute 'schema'", "none", layout->schema);
     const h5::Handle attr(H5Aopen(file.get(), "schema", H5P_DEFAULT), H5Aclose);
     const std::string schema = read_vlen_string(attr.get(), true);
-    if (schema != layout.schema) mismatch(path, "/ attribute 'schema'", "'" + schema + "'", "'" + layout.schema + "'");
+    if (schema != layout->schema)
+      mismatch(path, "/ attribute 'schema'", "'" + schema + "'", "'" + layout->schema + "'");
     long long version = -1;
     if (H5Aexists(file.get(), "schema_version") > 0) {
       const h5::Handle vattr(H5Aopen(file.get(), "schema_version", H5P_DEFAULT), H5Aclose);
       H5Aread(vattr.get(), H5T_NATIVE_LLONG, &version);
     }
-    if (version != layout.version)
+    if (version != layout->version)
       mismatch(path, "/ attribute 'schema_version'", std::to_string(version),
-               fmt::format("version {} of {}", layout.version, layout.schema));
+               fmt::format("version {} of {}", layout->version, layout->schema));
   }
 
   [[nodiscard]] std::vector<std::string> members(const std::string& group) const {
@@ -119,7 +120,7 @@ struct Reader::Impl {
   }
 
   void check_layout() const {
-    for (const auto& spec : layout.datasets) {
+    for (const auto& spec : layout->datasets) {
       const bool wildcard = spec.path.find('*') != std::string::npos;
       for (const auto& where : expand(spec.path)) {
         const bool present = H5Lexists(file.get(), where.c_str(), H5P_DEFAULT) > 0;
@@ -131,14 +132,22 @@ struct Reader::Impl {
 };
 
 Reader::Reader(std::filesystem::path path, const Layout& layout)
-    : impl_(std::make_unique<Impl>(Impl{std::move(path), layout, {}})) {
-  h5::silence_errors();
-  if (!std::filesystem::exists(impl_->path))
-    mismatch(impl_->path, "", "no such file", fmt::format("a {} artifact", layout.schema));
-  impl_->file = h5::Handle(H5Fopen(impl_->path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
-  if (!impl_->file.valid()) mismatch(impl_->path, "", "not an HDF5 file", fmt::format("a {} artifact", layout.schema));
+    : impl_(std::make_unique<Impl>(Impl{std::move(path), &layout, {}})) {
+  open(layout.schema);
   impl_->check_schema();
   impl_->check_layout();
+}
+
+Reader::Reader(std::filesystem::path path) : impl_(std::make_unique<Impl>(Impl{std::move(path), nullptr, {}})) {
+  open("tidepile");
+}
+
+void Reader::open(const std::string& expected_kind) {
+  h5::silence_errors();
+  if (!std::filesystem::exists(impl_->path))
+    mismatch(impl_->path, "", "no such file", fmt::format("a {} artifact", expected_kind));
+  impl_->file = h5::Handle(H5Fopen(impl_->path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
+  if (!impl_->file.valid()) mismatch(impl_->path, "", "not an HDF5 file", fmt::format("a {} artifact", expected_kind));
 }
 
 Reader::~Reader() = default;

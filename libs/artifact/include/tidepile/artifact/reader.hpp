@@ -16,6 +16,8 @@ namespace tidepile::artifact {
 class Reader {
  public:
   Reader(std::filesystem::path path, const Layout& layout);
+  /// Opens any tidepile artifact without a layout check (provenance, attributes, generic tools).
+  explicit Reader(std::filesystem::path path);
   ~Reader();
   Reader(const Reader&) = delete;
   Reader& operator=(const Reader&) = delete;
@@ -41,6 +43,7 @@ class Reader {
   [[nodiscard]] const std::filesystem::path& path() const;
 
  private:
+  void open(const std::string& expected_kind);
   void read_raw(const std::string& path, DType type, std::size_t rank, std::vector<long long>& dims,
                 std::vector<unsigned char>& bytes) const;
   struct Impl;

@@ -1,0 +1,7 @@
+set(default_workflow ${CMAKE_SOURCE_DIR}/workflows/apophis-2029-quick.yaml)
+file(READ ${default_workflow} DEFAULT_WORKFLOW_YAML)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${default_workflow})
+configure_file(default_workflow.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/default_workflow.cpp @ONLY)
+add_executable(tidepile main.cpp ${CMAKE_CURRENT_BINARY_DIR}/default_workflow.cpp)
+target_link_libraries(tidepile PRIVATE tidepile::workflow tidepile::artifact CLI11::CLI11 yaml-cpp tidepile_flags)
+install(TARGETS tidepile RUNTIME DESTINATION bin)

@@ -1,0 +1,220 @@
+// tidepile: the workflow runner. Reads a workflow YAML (or the embedded default), expands its
+// matrix, and runs the stage executables that are not already in the content-addressed store.
+// Unlike the stages it has subcommands, so it parses its own command line with CLI11 directly.
+#include <spdlog/spdlog.h>
+#include <yaml-cpp/yaml.h>
+
+#include <CLI/CLI.hpp>
+#include <filesystem>
+#include <iostream>
+#include <set>
+#include <sstream>
+
+#include "tidepile/artifact/reader.hpp"
+#include "tidepile/core/error.hpp"
+#include "tidepile/core/log.hpp"
+#include "tidepile/core/version.hpp"
+#include "tidepile/workflow/graph.hpp"
+#include "tidepile/workflow/runner.hpp"
+
+namespace tidepile {
+std::string_view default_workflow_yaml();
+}
+
+using namespace tidepile;
+using namespace tidepile::workflow;
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Options {
+  std::string workflow;
+  std::string store;
+  std::size_t jobs = 1;
+  int threads = 0;
+  bool dry_run = false;
+  std::vector<std::string> force;
+  std::vector<std::string> stage_path;
+  std::string format = "text";
+  std::string stage;
+  std::string log_level = "info";
+};
+
+Workflow load(const Options& o) {
+  Workflow wf = o.workflow.empty()
+                    ? parse_workflow(std::string(default_workflow_yaml()), "<embedded apophis-2029-quick>",
+                                     "apophis-2029-quick", fs::current_path())
+                    : load_workflow(o.workflow);
+  if (!o.store.empty()) wf.store = fs::absolute(o.store);
+  for (const auto& stage : o.force)
+    if (wf.find(stage) == nullptr)
+      throw InputError(InputProblem{"command line", "--force", "'" + stage + "'", "a stage of " + wf.source});
+  return wf;
+}
+
+RunOptions run_options(const Options& o) {
+  RunOptions r;
+  r.jobs = std::max<std::size_t>(1, o.jobs);
+  r.threads = o.threads;
+  r.force = {o.force.begin(), o.force.end()};
+  r.stage_path = {o.stage_path.begin(), o.stage_path.end()};
+  return r;
+}
+
+void print_plan(const Graph& g, const std::vector<Outcome>& outcomes) {
+  for (std::size_t i = 0; i < outcomes.size(); ++i)
+    std::cout << fmt::format("{:<9} {:<44} {}\n", to_string(outcomes[i].status), g.instances[i].label(),
+                             outcomes[i].status == Status::cached ? "" : outcomes[i].reason);
+}
+
+int summarise(const Graph& g, const std::vector<Outcome>& outcomes, const Runner& runner) {
+  std::map<Status, int> count;
+  for (const auto& o : outcomes) ++count[o.status];
+  for (std::size_t i = 0; i < outcomes.size(); ++i)
+    if (outcomes[i].status == Status::failed || outcomes[i].status == Status::skipped)
+      std::cerr << fmt::format("{:<8} {}: {}\n", to_string(outcomes[i].status), g.instances[i].label(),
+                               outcomes[i].status == Status::failed ? outcomes[i].message : outcomes[i].reason);
+  std::cout << fmt::format("{} instances: {} ran, {} cached, {} failed, {} skipped. Outputs: {}\n", outcomes.size(),
+                           count[Status::ran], count[Status::cached], count[Status::failed], count[Status::skipped],
+                           (runner.run_dir() / "outputs").string());
+  return count[Status::failed] + count[Status::skipped] > 0 ? 1 : 0;
+}
+
+int cmd_run(const Options& o) {
+  const Workflow wf = load(o);
+  const Graph g = build_graph(wf);
+  Runner runner(wf, g, run_options(o));
+  if (o.dry_run) {
+    print_plan(g, runner.plan());
+    return 0;
+  }
+  LocalExecutor executor(std::max<std::size_t>(1, o.jobs));
+  const auto outcomes = runner.run(executor);
+  return summarise(g, outcomes, runner);
+}
+
+int cmd_status(const Options& o) {
+  const Workflow wf = load(o);
+  const Graph g = build_graph(wf);
+  Runner runner(wf, g, run_options(o));
+  const auto outcomes = runner.plan();
+  std::cout << fmt::format("{} ({}): store {}\n", wf.name, wf.source, wf.store.string());
+  for (const auto& stage : g.stage_order) {
+    int cached = 0, todo = 0;
+    for (const auto i : g.instances_of(stage)) (outcomes[i].status == Status::cached ? cached : todo)++;
+    std::cout << fmt::format("  {:<16} {:>4} cached {:>4} to run\n", stage, cached, todo);
+  }
+  return 0;
+}
+
+int cmd_dag(const Options& o) {
+  const Graph g = build_graph(load(o));
+  std::cout << (o.format == "dot" ? graph_dot(g) : graph_text(g));
+  return 0;
+}
+
+int cmd_gc(const Options& o) {
+  const Workflow wf = load(o);
+  const Store store(wf.store);
+  std::set<std::string> referenced;
+  for (const auto& run : fs::directory_iterator(store.root() / "runs")) {
+    const fs::path manifest = run.path() / "manifest.yaml";
+    if (!fs::exists(manifest)) continue;
+    for (const auto& entry : YAML::LoadFile(manifest.string())["instances"])
+      referenced.insert(entry["key"].as<std::string>(""));
+  }
+  int removed = 0;
+  for (const auto& key : store.keys())
+    if (!referenced.count(key)) {
+      if (!o.dry_run) store.remove(key);
+      ++removed;
+    }
+  std::cout << fmt::format("{} {} unreferenced entries of {}\n", o.dry_run ? "would remove" : "removed", removed,
+                           store.root().string());
+  return 0;
+}
+
+int cmd_show(const Options& o) {
+  const Workflow wf = load(o);
+  if (wf.find(o.stage) == nullptr)
+    throw InputError(InputProblem{"command line", "STAGE", "'" + o.stage + "'", "a stage of " + wf.source});
+  const Graph g = build_graph(wf);
+  Runner runner(wf, g, run_options(o));
+  const auto outcomes = runner.plan();
+  for (const auto i : g.instances_of(o.stage)) {
+    std::cout << fmt::format("{}: {}\n", g.instances[i].label(), to_string(outcomes[i].status));
+    if (outcomes[i].status != Status::cached) continue;
+    std::cout << fmt::format("  artifact: {}\n  key: {}\n", outcomes[i].output.string(), outcomes[i].key);
+    if (outcomes[i].output.extension() != ".h5") continue;
+    const auto p = artifact::Reader(outcomes[i].output).provenance();
+    std::cout << fmt::format("  producer: {} {}\n  wall time: {:.3f} s, threads {}\n", p.producer, p.producer_version,
+                             p.wall_time_s, p.threads);
+    for (const auto& [name, hash] : p.input_hashes) std::cout << fmt::format("  input {}: {}\n", name, hash);
+    for (const auto& e : p.error_estimates)
+      std::cout << fmt::format("  error {}: {} [{}] ({})\n", e.name, e.value, e.unit, e.description);
+    std::cout << "  parameters:\n";
+    std::istringstream lines(p.parameters_yaml);
+    for (std::string line; std::getline(lines, line);) std::cout << "    " << line << "\n";
+  }
+  return 0;
+}
+
+void add_workflow_options(CLI::App* cmd, Options& o) {
+  cmd->add_option("workflow", o.workflow, "Workflow YAML file (default: the embedded apophis-2029-quick)");
+  cmd->add_option("--store", o.store, "Content-addressed store (default: the workflow's, .tidepile/ beside it)");
+  cmd->add_option("--stage-path", o.stage_path, "Directory searched first for tidepile-<stage> executables");
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"tidepile: runs workflows of tidepile stages with a content-addressed cache", "tidepile"};
+  app.require_subcommand(0, 1);
+  Options o;
+  bool show_version = false;
+  app.add_flag("--version", show_version, "Print the version and exit");
+  app.add_option("--log-level", o.log_level, "trace, debug, info, warn, error or off")->default_str("info");
+  auto* run = app.add_subcommand("run", "Run what is not cached (in parallel with -j)");
+  add_workflow_options(run, o);
+  run->add_option("-j,--jobs", o.jobs, "Stages run at once")->default_str("1")->check(CLI::PositiveNumber);
+  run->add_option("--threads", o.threads, "Threads shared by running stages (0: all cores)")->default_str("0");
+  run->add_flag("-n,--dry-run", o.dry_run, "Show what would run and why; run nothing");
+  run->add_option("--force", o.force, "Rerun this stage even if cached (repeatable)");
+  auto* status = app.add_subcommand("status", "Per stage: how many instances are cached or to run");
+  add_workflow_options(status, o);
+  auto* dag = app.add_subcommand("dag", "Print the expanded graph of stage instances");
+  add_workflow_options(dag, o);
+  dag->add_option("--format", o.format, "text or dot (Graphviz)")->check(CLI::IsMember({"text", "dot"}));
+  auto* gc = app.add_subcommand("gc", "Remove store entries that no recorded run references");
+  add_workflow_options(gc, o);
+  gc->add_flag("-n,--dry-run", o.dry_run, "Only count them");
+  auto* show =
+      app.add_subcommand("show", "Parameters, provenance, error estimates and run time of a stage's artifacts");
+  show->add_option("stage", o.stage, "Stage name")->required();
+  add_workflow_options(show, o);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp&) {
+    std::cout << app.help();
+    return 0;
+  } catch (const CLI::ParseError& e) {
+    if (e.get_exit_code() == 0) return app.exit(e);
+    std::cerr << "tidepile: " << e.what() << " (see --help)\n";
+    return 2;
+  }
+  if (show_version) return std::cout << "tidepile " << version() << "\n", 0;
+  try {
+    init_logging(o.log_level);
+    if (*status) return cmd_status(o);
+    if (*dag) return cmd_dag(o);
+    if (*gc) return cmd_gc(o);
+    if (*show) return cmd_show(o);
+    return cmd_run(o);  // `tidepile` alone runs the embedded default workflow
+  } catch (const Error& e) {
+    spdlog::error("{}", e.what());
+    return static_cast<int>(e.code());
+  } catch (const std::exception& e) {
+    spdlog::error("internal error: {}", e.what());
+    return 1;
+  }
+}

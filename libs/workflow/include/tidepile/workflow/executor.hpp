@@ -1,0 +1,70 @@
+#pragma once
+#include <chrono>
+#include <cstddef>
+#include <filesystem>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace tidepile::workflow {
+
+/// One stage run to execute: a command line, where its output streams go, where it runs.
+struct Job {
+  std::size_t instance = 0;
+  std::vector<std::string> argv;
+  std::filesystem::path workdir;
+  std::filesystem::path stdout_file;
+  std::filesystem::path stderr_file;
+  int threads = 1;
+};
+
+struct Completion {
+  std::size_t instance = 0;
+  int exit_code = -1;  ///< -1: killed by a signal
+  double wall_s = 0;
+};
+
+/// Where jobs run. The graph and the cache know only this interface, so a cluster executor
+/// (Slurm: sbatch + sacct polling) plugs in beside the local one without touching them.
+class Executor {
+ public:
+  virtual ~Executor() = default;
+  [[nodiscard]] virtual std::size_t slots() const = 0;
+  [[nodiscard]] virtual std::size_t running() const = 0;
+  virtual void start(const Job& job) = 0;
+  /// Blocks until one started job ends (only call while running() > 0).
+  virtual Completion wait_any() = 0;
+  /// Stops every running job (on interruption).
+  virtual void terminate_all() = 0;
+};
+
+/// Runs jobs as child processes of this one, at most `slots` at a time.
+class LocalExecutor final : public Executor {
+ public:
+  explicit LocalExecutor(std::size_t slots) : slots_(slots) {}
+  [[nodiscard]] std::size_t slots() const override { return slots_; }
+  [[nodiscard]] std::size_t running() const override { return children_.size(); }
+  void start(const Job& job) override;
+  Completion wait_any() override;
+  void terminate_all() override;
+
+ private:
+  struct Child {
+    std::size_t instance;
+    std::chrono::steady_clock::time_point started;
+  };
+  std::size_t slots_;
+  std::map<int, Child> children_;  // pid -> job
+};
+
+/// Runs a command to completion and returns its exit code, stdout and stderr (for the
+/// runner's queries: --version, --print-params, --emit-schema).
+struct Captured {
+  int exit_code = -1;
+  std::string out;
+  std::string err;
+};
+Captured run_and_capture(const std::vector<std::string>& argv);
+
+}  // namespace tidepile::workflow

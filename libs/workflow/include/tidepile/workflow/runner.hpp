@@ -1,0 +1,86 @@
+#pragma once
+#include <filesystem>
+#include <map>
+#include <optional>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "tidepile/workflow/executor.hpp"
+#include "tidepile/workflow/graph.hpp"
+#include "tidepile/workflow/store.hpp"
+#include "tidepile/workflow/workflow_file.hpp"
+
+namespace tidepile::workflow {
+
+struct RunOptions {
+  std::size_t jobs = 1;                           ///< stages run at once
+  int threads = 0;                                ///< threads shared by the running stages (0: all cores)
+  std::set<std::string> force;                    ///< stage names to rerun even when cached
+  std::vector<std::filesystem::path> stage_path;  ///< where tidepile-<run> executables are looked up first
+};
+
+enum class Status { cached, will_run, ran, failed, skipped };
+std::string to_string(Status status);
+
+/// What happened (or, for a dry run, would happen) to one instance, and why.
+struct Outcome {
+  Status status = Status::will_run;
+  std::string reason;  ///< "cached", "new", "parameters changed", "input changed (sandpile)", ...
+  std::string key;     ///< cache key ("" when an input is not built yet)
+  double wall_s = 0;
+  std::filesystem::path output;  ///< the artifact in the store
+  std::string message;           ///< for failures: the stage's last error lines
+};
+
+/// An executable a workflow stage runs, as the runner learnt it from the executable itself.
+struct StageTool {
+  std::filesystem::path exe;
+  std::string version;
+  bool writes_artifact = true;
+};
+
+/// Plans and runs one expanded workflow against its store.
+class Runner {
+ public:
+  Runner(const Workflow& workflow, const Graph& graph, RunOptions options);
+  /// Status and reason of every instance without running anything (--dry-run, status).
+  std::vector<Outcome> plan();
+  /// Runs what is not cached, in dependency order, in parallel on `executor`; a failed
+  /// instance skips only its dependents. Writes the run's manifest, link tree and campaign table.
+  std::vector<Outcome> run(Executor& executor);
+
+  [[nodiscard]] const Store& store() const { return store_; }
+  [[nodiscard]] std::filesystem::path run_dir() const;  ///< <store>/runs/<workflow name>
+
+ private:
+  const StageTool& tool(const std::string& run);
+  const std::string& canonical_params(std::size_t instance);
+  std::optional<std::map<std::string, std::string>> input_hashes(std::size_t instance,
+                                                                 const std::vector<Outcome>& outcomes,
+                                                                 std::string& pending_input);
+  std::string reason_for(std::size_t instance, const EntryMeta& ingredients) const;
+  EntryMeta ingredients(std::size_t instance, const std::map<std::string, std::string>& hashes);
+  Job make_job(std::size_t instance, const std::filesystem::path& workdir, const std::vector<Outcome>& outcomes);
+  void finish(std::size_t instance, const Completion& done, std::vector<Outcome>& outcomes);
+  void write_records(const std::vector<Outcome>& outcomes) const;
+  void write_campaign_table(const std::vector<Outcome>& outcomes) const;
+  void clean_stale_workdirs() const;
+
+  const Workflow& workflow_;
+  const Graph& graph_;
+  RunOptions options_;
+  Store store_;
+  std::map<std::string, StageTool> tools_;
+  std::map<std::size_t, std::string> params_;
+  std::map<std::size_t, std::filesystem::path> workdirs_;
+  std::map<std::size_t, EntryMeta> building_;
+  std::map<std::size_t, Store::Lock> locks_;
+  std::map<std::string, EntryMeta> previous_;  ///< last run's record per instance label
+};
+
+/// Set by SIGINT/SIGTERM while a run is in progress; the run stops its jobs and returns.
+bool interrupted();
+void install_interrupt_handlers();
+
+}  // namespace tidepile::workflow

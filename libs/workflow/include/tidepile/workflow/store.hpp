@@ -1,0 +1,69 @@
+#pragma once
+#include <filesystem>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace tidepile::workflow {
+
+/// What the store keeps about one entry beside its output (meta.yaml).
+struct EntryMeta {
+  std::string key;
+  std::string executable;
+  std::string version;
+  std::string params_yaml;                          ///< canonical, from the executable itself
+  std::map<std::string, std::string> input_hashes;  ///< input name -> content hash
+  std::string output_hash;                          ///< content hash of the output ("" if none)
+  double wall_time_s = 0;
+  std::string label;  ///< the instance that produced it first, for humans
+};
+
+/// Cache key of a stage run: SHA-256 over the executable, its version, its canonical
+/// parameters and the content hash of each input (DVC's run-cache, Bazel's action key).
+std::string cache_key(const EntryMeta& ingredients);
+
+/// Content-addressed store of stage outputs: <root>/objects/<k0k1>/<key>/ holds output.h5 (and
+/// whatever else the stage wrote), log.txt and meta.yaml. Entries appear by an atomic rename of
+/// a finished work directory, so a killed run never leaves a half entry; per-key file locks keep
+/// two runners from building the same entry at once.
+class Store {
+ public:
+  explicit Store(std::filesystem::path root);
+  [[nodiscard]] const std::filesystem::path& root() const { return root_; }
+  [[nodiscard]] std::filesystem::path entry(const std::string& key) const;
+  [[nodiscard]] bool has(const std::string& key) const;
+  [[nodiscard]] std::optional<EntryMeta> meta(const std::string& key) const;
+  /// A fresh private directory to run a stage in.
+  [[nodiscard]] std::filesystem::path make_workdir(const std::string& key) const;
+  /// Writes meta.yaml into `workdir` and renames it into place (replacing an existing entry).
+  void publish(const std::filesystem::path& workdir, const EntryMeta& meta) const;
+  void remove(const std::string& key) const;
+  [[nodiscard]] std::vector<std::string> keys() const;
+
+  /// An exclusive lock on one key (flock: released by the kernel if the holder dies).
+  class Lock {
+   public:
+    Lock() = default;
+    explicit Lock(int fd) : fd_(fd) {}
+    Lock(Lock&& other) noexcept;
+    Lock& operator=(Lock&& other) noexcept;
+    Lock(const Lock&) = delete;
+    Lock& operator=(const Lock&) = delete;
+    ~Lock();
+    [[nodiscard]] bool held() const { return fd_ >= 0; }
+
+   private:
+    int fd_ = -1;
+  };
+  /// Non-blocking: an unheld Lock when another process holds the key.
+  [[nodiscard]] Lock try_lock(const std::string& key) const;
+
+ private:
+  std::filesystem::path root_;
+};
+
+std::string meta_to_yaml(const EntryMeta& meta);
+EntryMeta meta_from_yaml(const std::string& yaml_text);
+
+}  // namespace tidepile::workflow

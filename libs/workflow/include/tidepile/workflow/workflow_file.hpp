@@ -1,0 +1,57 @@
+#pragma once
+#include <filesystem>
+#include <map>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace tidepile::workflow {
+
+/// Where a stage input comes from: another stage's output, or a file.
+struct InputRef {
+  std::string stage;           ///< upstream stage name (empty for a file)
+  std::filesystem::path file;  ///< absolute path of a file input (empty for a stage)
+  [[nodiscard]] bool is_file() const { return stage.empty(); }
+};
+
+/// One stage as written in the workflow file, before matrix expansion.
+struct StageDecl {
+  std::string name;
+  std::string run;  ///< executable tidepile-<run>
+  /// Parameter block in file order: key -> value text (a YAML scalar, or a flow list "[a, b]"),
+  /// possibly holding ${axis} placeholders.
+  std::vector<std::pair<std::string, std::string>> params;
+  std::map<std::string, InputRef> inputs;
+  std::vector<std::string> over;  ///< axes varied explicitly (beyond those its parameters and inputs use)
+  int threads = 0;                ///< 0: the runner divides its threads among parallel jobs
+  int line = 0;                   ///< line of the stage in the file, for messages
+};
+
+struct Axis {
+  std::string name;
+  std::vector<std::string> values;
+};
+
+struct Workflow {
+  std::string source;  ///< file path, or "<embedded default>"
+  std::string name;    ///< file stem: names the run's manifest and link tree
+  std::string description;
+  std::filesystem::path store;  ///< content-addressed store directory
+  std::vector<Axis> matrix;
+  std::vector<StageDecl> stages;
+  [[nodiscard]] const StageDecl* find(const std::string& stage) const;
+};
+
+/// Parses and validates a workflow (format: schemas/workflow.schema.json). Every error is an
+/// InputError naming `source`, the line and the key. Relative file inputs and the store are
+/// resolved against `base_dir`.
+Workflow parse_workflow(const std::string& yaml_text, const std::string& source, const std::string& name,
+                        const std::filesystem::path& base_dir);
+Workflow load_workflow(const std::filesystem::path& file);
+
+/// The ${axis} names a text refers to, in order of appearance.
+std::vector<std::string> placeholders(const std::string& text);
+/// Replaces each ${axis} by its value in `binding`.
+std::string substitute(const std::string& text, const std::map<std::string, std::string>& binding);
+
+}  // namespace tidepile::workflow

@@ -1,0 +1,469 @@
+#include "tidepile/workflow/runner.hpp"
+
+#include <fmt/format.h>
+#include <signal.h>
+#include <spdlog/spdlog.h>
+#include <unistd.h>
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <csignal>
+#include <fstream>
+#include <sstream>
+#include <thread>
+
+#include "tidepile/artifact/reader.hpp"
+#include "tidepile/core/error.hpp"
+#include "tidepile/core/hash.hpp"
+#include "tidepile/core/progress.hpp"
+
+namespace tidepile::workflow {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+volatile std::sig_atomic_t g_interrupted = 0;
+void on_signal(int) { g_interrupted = 1; }
+
+std::string slurp(const fs::path& file) {
+  std::ifstream in(file);
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+std::string last_lines(const std::string& text, std::size_t count) {
+  std::vector<std::string> lines;
+  std::istringstream in(text);
+  for (std::string line; std::getline(in, line);)
+    if (!line.empty()) lines.push_back(line);
+  std::string out;
+  for (std::size_t i = lines.size() > count ? lines.size() - count : 0; i < lines.size(); ++i)
+    out += (out.empty() ? "" : "\n") + lines[i];
+  return out;
+}
+
+/// Content hash of an input file: the artifact content hash for HDF5, the byte hash otherwise.
+std::string file_hash(const fs::path& file) {
+  try {
+    return artifact::content_hash(file);
+  } catch (const InputError&) {
+    return sha256_file(file);  // not an HDF5 artifact; throws naming the file if unreadable
+  }
+}
+
+std::string block_yaml(const std::vector<std::pair<std::string, std::string>>& params) {
+  std::string out;
+  for (const auto& [key, text] : params) {
+    if (!text.empty() && text.front() == '[') {
+      out += key + ": " + text + "\n";
+      continue;
+    }
+    YAML::Emitter e;
+    e << YAML::BeginMap << YAML::Key << key << YAML::Value << text << YAML::EndMap;
+    out += std::string(e.c_str()) + "\n";
+  }
+  return out;
+}
+
+fs::path self_dir() {
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  return ec ? fs::path() : exe.parent_path();
+}
+
+std::vector<fs::path> search_path(const std::vector<fs::path>& configured) {
+  std::vector<fs::path> dirs = configured;
+  if (const char* env = std::getenv("TIDEPILE_STAGE_PATH")) {
+    std::stringstream in(env);
+    for (std::string d; std::getline(in, d, ':');)
+      if (!d.empty()) dirs.emplace_back(d);
+  }
+  if (!self_dir().empty()) dirs.push_back(self_dir());
+  if (const char* env = std::getenv("PATH")) {
+    std::stringstream in(env);
+    for (std::string d; std::getline(in, d, ':');)
+      if (!d.empty()) dirs.emplace_back(d);
+  }
+  return dirs;
+}
+
+std::string output_name(const Instance& inst) {
+  std::string name;
+  for (const auto& [axis, value] : inst.binding) name += (name.empty() ? "" : ",") + axis + "=" + value;
+  return name.empty() ? inst.stage : name;
+}
+
+}  // namespace
+
+bool interrupted() { return g_interrupted != 0; }
+
+void install_interrupt_handlers() {
+  struct sigaction action {};
+  action.sa_handler = on_signal;
+  sigemptyset(&action.sa_mask);
+  action.sa_flags = 0;  // no SA_RESTART: waitpid returns so the loop can stop its jobs
+  sigaction(SIGINT, &action, nullptr);
+  sigaction(SIGTERM, &action, nullptr);
+}
+
+std::string to_string(Status status) {
+  switch (status) {
+    case Status::cached:
+      return "cached";
+    case Status::will_run:
+      return "will run";
+    case Status::ran:
+      return "ran";
+    case Status::failed:
+      return "FAILED";
+    case Status::skipped:
+      return "skipped";
+  }
+  return "?";
+}
+
+Runner::Runner(const Workflow& workflow, const Graph& graph, RunOptions options)
+    : workflow_(workflow), graph_(graph), options_(std::move(options)), store_(workflow.store) {
+  const fs::path manifest = run_dir() / "manifest.yaml";
+  if (!fs::exists(manifest)) return;
+  for (const auto& entry : YAML::LoadFile(manifest.string())["instances"]) {
+    const std::string key = entry["key"].as<std::string>("");
+    if (const auto meta = key.empty() ? std::nullopt : store_.meta(key))
+      previous_[entry["label"].as<std::string>()] = *meta;
+  }
+}
+
+fs::path Runner::run_dir() const { return store_.root() / "runs" / workflow_.name; }
+
+const StageTool& Runner::tool(const std::string& run) {
+  if (const auto it = tools_.find(run); it != tools_.end()) return it->second;
+  const std::string name = "tidepile-" + run;
+  for (const auto& dir : search_path(options_.stage_path)) {
+    const fs::path exe = dir / name;
+    if (::access(exe.c_str(), X_OK) != 0) continue;
+    const Captured version = run_and_capture({exe.string(), "--version"});
+    if (version.exit_code != 0) continue;
+    StageTool t{exe, last_lines(version.out, 1), true};
+    t.writes_artifact = run_and_capture({exe.string(), "--emit-schema", "artifact"}).exit_code == 0;
+    return tools_[run] = t;
+  }
+  const StageDecl* decl = nullptr;
+  for (const auto& s : workflow_.stages)
+    if (s.run == run) decl = &s;
+  throw InputError(InputProblem{fmt::format("{}:{}", workflow_.source, decl ? decl->line : 0),
+                                decl ? "stages." + decl->name + ".run" : "run", "'" + run + "'",
+                                "a stage whose executable " + name + " is installed (next to tidepile or on PATH)"});
+}
+
+const std::string& Runner::canonical_params(std::size_t i) {
+  if (const auto it = params_.find(i); it != params_.end()) return it->second;
+  const Instance& inst = graph_.instances[i];
+  const fs::path block = store_.root() / "tmp" / fmt::format("params-{}-{}.yaml", ::getpid(), i);
+  std::ofstream(block) << block_yaml(inst.params);
+  const Captured c = run_and_capture({tool(inst.run).exe.string(), "--print-params", "--config", block.string()});
+  fs::remove(block);
+  if (c.exit_code != 0) {
+    const StageDecl* decl = workflow_.find(inst.stage);
+    std::string why = last_lines(c.err, 3);
+    const auto at = why.find(block.string());
+    if (at != std::string::npos) why.replace(at, block.string().size(), "params");
+    throw InputError(InputProblem{fmt::format("{}:{}", workflow_.source, decl->line),
+                                  "stages." + inst.stage + ".params", why,
+                                  "parameters tidepile-" + inst.run + " accepts"});
+  }
+  return params_[i] = c.out;
+}
+
+std::optional<std::map<std::string, std::string>> Runner::input_hashes(std::size_t i,
+                                                                       const std::vector<Outcome>& outcomes,
+                                                                       std::string& pending) {
+  std::map<std::string, std::string> hashes;
+  const Instance& inst = graph_.instances[i];
+  for (const auto& [name, up] : inst.input_instances) {
+    const Outcome& o = outcomes[up];
+    if (o.status == Status::failed || o.status == Status::skipped) {
+      pending = "failed:" + graph_.instances[up].label();
+      return std::nullopt;
+    }
+    if (o.status != Status::cached && o.status != Status::ran) {
+      pending = fmt::format("input {} is rebuilt by {}", name, graph_.instances[up].label());
+      return std::nullopt;
+    }
+    hashes[name] = store_.meta(o.key)->output_hash;
+  }
+  for (const auto& [name, file] : inst.input_files) {
+    if (!fs::exists(file)) {
+      const StageDecl* decl = workflow_.find(inst.stage);
+      throw InputError(InputProblem{fmt::format("{}:{}", workflow_.source, decl->line),
+                                    "stages." + inst.stage + ".inputs." + name, file.string() + " (missing)",
+                                    "an existing input file"});
+    }
+    hashes[name] = file_hash(file);
+  }
+  return hashes;
+}
+
+EntryMeta Runner::ingredients(std::size_t i, const std::map<std::string, std::string>& hashes) {
+  const Instance& inst = graph_.instances[i];
+  EntryMeta m;
+  m.executable = "tidepile-" + inst.run;
+  m.version = tool(inst.run).version;
+  m.params_yaml = canonical_params(i);
+  m.input_hashes = hashes;
+  m.label = inst.label();
+  m.key = cache_key(m);
+  return m;
+}
+
+std::string Runner::reason_for(std::size_t i, const EntryMeta& now) const {
+  const Instance& inst = graph_.instances[i];
+  if (options_.force.count(inst.stage)) return "forced (--force " + inst.stage + ")";
+  const auto it = previous_.find(inst.label());
+  if (it == previous_.end()) return "new";
+  const EntryMeta& before = it->second;
+  if (before.version != now.version) return "code changed (" + before.version + " -> " + now.version + ")";
+  if (before.params_yaml != now.params_yaml) return "parameters changed";
+  for (const auto& [name, hash] : now.input_hashes)
+    if (!before.input_hashes.count(name) || before.input_hashes.at(name) != hash) return "input changed (" + name + ")";
+  return "not in the store (removed by gc?)";
+}
+
+std::vector<Outcome> Runner::plan() {
+  std::vector<Outcome> outcomes(graph_.instances.size());
+  for (std::size_t i = 0; i < outcomes.size(); ++i) {
+    std::string pending;
+    const auto hashes = input_hashes(i, outcomes, pending);
+    if (!hashes) {
+      outcomes[i].reason = pending;
+      canonical_params(i);  // still validate the parameters now
+      continue;
+    }
+    const EntryMeta m = ingredients(i, *hashes);
+    outcomes[i].key = m.key;
+    if (store_.has(m.key) && !options_.force.count(graph_.instances[i].stage)) {
+      outcomes[i] = {
+          Status::cached, "cached", m.key, store_.meta(m.key)->wall_time_s, store_.entry(m.key) / "output.h5", ""};
+    } else {
+      outcomes[i].reason = reason_for(i, m);
+    }
+  }
+  return outcomes;
+}
+
+Job Runner::make_job(std::size_t i, const fs::path& workdir, const std::vector<Outcome>& outcomes) {
+  const Instance& inst = graph_.instances[i];
+  const StageTool& t = tool(inst.run);
+  std::ofstream(workdir / "params.yaml") << block_yaml(inst.params);
+  const int total = options_.threads > 0 ? options_.threads : static_cast<int>(std::thread::hardware_concurrency());
+  Job job;
+  job.instance = i;
+  job.workdir = workdir;
+  job.threads = inst.threads > 0 ? inst.threads : std::max(1, total / static_cast<int>(options_.jobs));
+  job.argv = {t.exe.string(), "--config", (workdir / "params.yaml").string(), "--threads", std::to_string(job.threads)};
+  if (t.writes_artifact) job.argv.insert(job.argv.end(), {"--out", (workdir / "output.h5").string()});
+  for (const auto& [name, up] : inst.input_instances)
+    job.argv.push_back("--in=" + name + "=" + outcomes[up].output.string());
+  for (const auto& [name, file] : inst.input_files) job.argv.push_back("--in=" + name + "=" + file.string());
+  job.stdout_file = workdir / "stdout.txt";
+  job.stderr_file = workdir / "log.txt";
+  return job;
+}
+
+void Runner::finish(std::size_t i, const Completion& done, std::vector<Outcome>& outcomes) {
+  const Instance& inst = graph_.instances[i];
+  const fs::path workdir = workdirs_.at(i);
+  EntryMeta meta = building_.at(i);
+  Outcome& o = outcomes[i];
+  o.wall_s = done.wall_s;
+  const bool artifact = tool(inst.run).writes_artifact;
+  const fs::path produced = workdir / (artifact ? "output.h5" : "stdout.txt");
+  if (done.exit_code == 0 && fs::exists(produced)) {
+    meta.output_hash = artifact ? artifact::content_hash(produced) : sha256_file(produced);
+    meta.wall_time_s = done.wall_s;
+    store_.publish(workdir, meta);
+    o.status = Status::ran;
+    o.output = store_.entry(meta.key) / (artifact ? "output.h5" : "stdout.txt");
+  } else {
+    o.status = Status::failed;
+    o.message = done.exit_code == 0 ? "exited 0 without writing its output" : last_lines(slurp(workdir / "log.txt"), 4);
+    fs::create_directories(run_dir() / "logs");
+    fs::copy_file(workdir / "log.txt", run_dir() / "logs" / (inst.label() + ".log"),
+                  fs::copy_options::overwrite_existing);
+    fs::remove_all(workdir);
+  }
+  locks_.erase(i);
+  workdirs_.erase(i);
+  building_.erase(i);
+}
+
+void Runner::clean_stale_workdirs() const {
+  for (const auto& e : fs::directory_iterator(store_.root() / "tmp")) {
+    const std::string name = e.path().filename().string();
+    const auto dot = name.find('.');
+    const auto dot2 = name.find('.', dot + 1);
+    if (dot == std::string::npos || dot2 == std::string::npos) continue;
+    const int pid = std::atoi(name.substr(dot + 1, dot2 - dot - 1).c_str());
+    if (pid > 0 && ::kill(pid, 0) != 0 && errno == ESRCH) fs::remove_all(e.path());
+  }
+}
+
+std::vector<Outcome> Runner::run(Executor& executor) {
+  install_interrupt_handlers();
+  clean_stale_workdirs();
+  const std::size_t n = graph_.instances.size();
+  std::vector<Outcome> outcomes(n);
+  std::vector<std::size_t> waiting(n);
+  for (std::size_t i = 0; i < n; ++i) waiting[i] = i;
+  std::vector<bool> started(n, false);
+  Progress clock("tidepile", 0.0);
+  double ran_wall = 0;
+  std::size_t ran = 0;
+  while (!waiting.empty() || executor.running() > 0) {
+    bool progressed = false;
+    for (auto it = waiting.begin(); it != waiting.end();) {
+      const std::size_t i = *it;
+      std::string pending;
+      const auto hashes = input_hashes(i, outcomes, pending);
+      if (!hashes && pending.rfind("failed:", 0) == 0) {
+        outcomes[i] = {Status::skipped, "input from " + pending.substr(7) + " failed", "", 0, {}, ""};
+        it = waiting.erase(it);
+        progressed = true;
+        continue;
+      }
+      if (!hashes) {
+        ++it;
+        continue;
+      }
+      EntryMeta m = ingredients(i, *hashes);
+      const bool forced = options_.force.count(graph_.instances[i].stage) > 0;
+      if (store_.has(m.key) && !forced) {
+        outcomes[i] = {
+            Status::cached, "cached", m.key, store_.meta(m.key)->wall_time_s, store_.entry(m.key) / "output.h5", ""};
+        if (!tool(graph_.instances[i].run).writes_artifact) outcomes[i].output = store_.entry(m.key) / "stdout.txt";
+        it = waiting.erase(it);
+        progressed = true;
+        continue;
+      }
+      if (executor.running() >= executor.slots()) {
+        ++it;
+        continue;
+      }
+      Store::Lock lock = store_.try_lock(m.key);
+      if (!lock.held()) {  // another runner is building this key: wait for its entry
+        ++it;
+        continue;
+      }
+      if (store_.has(m.key) && !forced) continue;  // it finished meanwhile: cached on the next pass
+      outcomes[i].key = m.key;
+      outcomes[i].reason = reason_for(i, m);
+      const fs::path workdir = store_.make_workdir(m.key);
+      workdirs_[i] = workdir;
+      building_[i] = m;
+      locks_[i] = std::move(lock);
+      executor.start(make_job(i, workdir, outcomes));
+      spdlog::info("start {} ({})", graph_.instances[i].label(), outcomes[i].reason);
+      it = waiting.erase(it);
+      progressed = true;
+    }
+    if (interrupted()) break;
+    if (executor.running() > 0 && (!progressed || executor.running() >= executor.slots() || waiting.empty())) {
+      const Completion done = executor.wait_any();
+      if (interrupted()) break;
+      finish(done.instance, done, outcomes);
+      const Outcome& o = outcomes[done.instance];
+      if (o.status == Status::ran) ran_wall += o.wall_s, ++ran;
+      const std::size_t left = waiting.size();
+      const double eta = ran > 0 ? ran_wall / ran * static_cast<double>(left + executor.running()) /
+                                       static_cast<double>(executor.slots())
+                                 : 0.0;
+      spdlog::info("{} {} in {:.1f} s  [{} running, {} waiting, wall {}, ETA {}]", to_string(o.status),
+                   graph_.instances[done.instance].label(), o.wall_s, executor.running(), left,
+                   format_duration(clock.elapsed_s()), ran > 0 ? format_duration(eta) : "?");
+      if (o.status == Status::failed)
+        spdlog::error("{} failed:\n{}", graph_.instances[done.instance].label(), o.message);
+    } else if (!progressed && !waiting.empty()) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));  // another runner holds a lock we need
+    }
+  }
+  if (interrupted()) {
+    executor.terminate_all();
+    for (const auto& [i, dir] : workdirs_) fs::remove_all(dir);
+    throw Error(ExitCode::internal, "interrupted: finished stages are kept in the store; run again to resume");
+  }
+  write_records(outcomes);
+  return outcomes;
+}
+
+void Runner::write_records(const std::vector<Outcome>& outcomes) const {
+  const fs::path dir = run_dir();
+  fs::create_directories(dir);
+  YAML::Emitter out;
+  out << YAML::BeginMap << YAML::Key << "workflow" << YAML::Value << workflow_.source;
+  out << YAML::Key << "instances" << YAML::Value << YAML::BeginSeq;
+  for (std::size_t i = 0; i < outcomes.size(); ++i) {
+    const Outcome& o = outcomes[i];
+    out << YAML::BeginMap << YAML::Key << "label" << YAML::Value << graph_.instances[i].label();
+    out << YAML::Key << "stage" << YAML::Value << graph_.instances[i].stage;
+    out << YAML::Key << "status" << YAML::Value << to_string(o.status);
+    out << YAML::Key << "key" << YAML::Value << o.key;
+    out << YAML::Key << "wall_s" << YAML::Value << o.wall_s;
+    out << YAML::Key << "output" << YAML::Value << o.output.string() << YAML::EndMap;
+  }
+  out << YAML::EndSeq << YAML::EndMap;
+  const fs::path temp = dir / fmt::format("manifest.yaml.tmp-{}", ::getpid());
+  std::ofstream(temp) << out.c_str() << "\n";
+  fs::rename(temp, dir / "manifest.yaml");
+  // Human-readable view: outputs/<stage>/<axis=value,...>.h5 -> the store entry.
+  fs::remove_all(dir / "outputs");
+  for (std::size_t i = 0; i < outcomes.size(); ++i) {
+    if (outcomes[i].output.empty()) continue;
+    const Instance& inst = graph_.instances[i];
+    const fs::path link = dir / "outputs" / inst.stage / (output_name(inst) + outcomes[i].output.extension().string());
+    fs::create_directories(link.parent_path());
+    fs::create_symlink(outcomes[i].output, link);
+  }
+  if (!graph_.matrix_points.empty() && !workflow_.matrix.empty()) write_campaign_table(outcomes);
+}
+
+void Runner::write_campaign_table(const std::vector<Outcome>& outcomes) const {
+  // Error-estimate columns per stage: the union over that stage's artifacts.
+  std::map<std::string, std::vector<std::pair<std::string, std::string>>> estimate_columns;
+  std::map<std::size_t, artifact::Provenance> provenance;
+  for (std::size_t i = 0; i < outcomes.size(); ++i) {
+    if (outcomes[i].output.extension() != ".h5" || !fs::exists(outcomes[i].output)) continue;
+    provenance[i] = artifact::Reader(outcomes[i].output).provenance();
+    auto& columns = estimate_columns[graph_.instances[i].stage];
+    for (const auto& e : provenance[i].error_estimates)
+      if (std::none_of(columns.begin(), columns.end(), [&](const auto& c) { return c.first == e.name; }))
+        columns.emplace_back(e.name, e.unit);
+  }
+  std::string csv;
+  for (const auto& axis : workflow_.matrix) csv += axis.name + ",";
+  for (const auto& stage : graph_.stage_order) {
+    csv += stage + ".status," + stage + ".wall_time_s,";
+    for (const auto& [name, unit] : estimate_columns[stage]) csv += fmt::format("{}.{} [{}],", stage, name, unit);
+  }
+  csv.back() = '\n';
+  for (const auto& point : graph_.matrix_points) {
+    for (const auto& axis : workflow_.matrix) csv += point.at(axis.name) + ",";
+    for (const auto& stage : graph_.stage_order) {
+      const std::size_t i = graph_.instance_for(stage, point);
+      csv += fmt::format("{},{},", to_string(outcomes[i].status), outcomes[i].wall_s);
+      for (const auto& [name, unit] : estimate_columns[stage]) {
+        std::string value;
+        if (provenance.count(i))
+          for (const auto& e : provenance.at(i).error_estimates)
+            if (e.name == name) value = fmt::format("{}", e.value);
+        csv += value + ",";
+      }
+    }
+    csv.back() = '\n';
+  }
+  const fs::path temp = run_dir() / fmt::format("campaign.csv.tmp-{}", ::getpid());
+  std::ofstream(temp) << csv;
+  fs::rename(temp, run_dir() / "campaign.csv");
+}
+
+}  // namespace tidepile::workflow

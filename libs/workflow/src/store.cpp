@@ -1,0 +1,134 @@
+#include "tidepile/workflow/store.hpp"
+
+#include <fcntl.h>
+#include <fmt/format.h>
+#include <sys/file.h>
+#include <unistd.h>
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <atomic>
+#include <fstream>
+#include <sstream>
+#include <utility>
+
+#include "tidepile/core/error.hpp"
+#include "tidepile/core/hash.hpp"
+
+namespace tidepile::workflow {
+
+namespace fs = std::filesystem;
+
+std::string cache_key(const EntryMeta& m) {
+  Sha256 h;
+  h.update("tidepile cache key v1\n");
+  h.update("executable=" + m.executable + "\nversion=" + m.version + "\nparams=\n" + m.params_yaml + "\n");
+  for (const auto& [name, hash] : m.input_hashes) h.update("input " + name + "=" + hash + "\n");
+  return h.hex();
+}
+
+std::string meta_to_yaml(const EntryMeta& m) {
+  YAML::Emitter out;
+  out << YAML::BeginMap;
+  out << YAML::Key << "key" << YAML::Value << m.key;
+  out << YAML::Key << "executable" << YAML::Value << m.executable;
+  out << YAML::Key << "version" << YAML::Value << m.version;
+  out << YAML::Key << "label" << YAML::Value << m.label;
+  out << YAML::Key << "wall_time_s" << YAML::Value << m.wall_time_s;
+  out << YAML::Key << "output_hash" << YAML::Value << m.output_hash;
+  out << YAML::Key << "input_hashes" << YAML::Value << YAML::BeginMap;
+  for (const auto& [name, hash] : m.input_hashes) out << YAML::Key << name << YAML::Value << hash;
+  out << YAML::EndMap;
+  out << YAML::Key << "params_yaml" << YAML::Value << YAML::Literal << m.params_yaml;
+  out << YAML::EndMap;
+  return std::string(out.c_str()) + "\n";
+}
+
+EntryMeta meta_from_yaml(const std::string& text) {
+  const YAML::Node n = YAML::Load(text);
+  EntryMeta m;
+  m.key = n["key"].as<std::string>();
+  m.executable = n["executable"].as<std::string>();
+  m.version = n["version"].as<std::string>();
+  m.label = n["label"].as<std::string>("");
+  m.wall_time_s = n["wall_time_s"].as<double>(0.0);
+  m.output_hash = n["output_hash"].as<std::string>("");
+  for (const auto& e : n["input_hashes"]) m.input_hashes[e.first.as<std::string>()] = e.second.as<std::string>();
+  m.params_yaml = n["params_yaml"].as<std::string>("");
+  return m;
+}
+
+Store::Store(fs::path root) : root_(std::move(root)) {
+  for (const char* sub : {"objects", "tmp", "locks", "runs"}) fs::create_directories(root_ / sub);
+}
+
+fs::path Store::entry(const std::string& key) const { return root_ / "objects" / key.substr(0, 2) / key; }
+
+bool Store::has(const std::string& key) const { return fs::exists(entry(key) / "meta.yaml"); }
+
+std::optional<EntryMeta> Store::meta(const std::string& key) const {
+  std::ifstream in(entry(key) / "meta.yaml");
+  if (!in) return std::nullopt;
+  std::stringstream text;
+  text << in.rdbuf();
+  return meta_from_yaml(text.str());
+}
+
+fs::path Store::make_workdir(const std::string& key) const {
+  static std::atomic<int> counter{0};
+  const fs::path dir = root_ / "tmp" / fmt::format("{}.{}.{}", key.substr(0, 16), ::getpid(), counter++);
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+
+void Store::publish(const fs::path& workdir, const EntryMeta& meta) const {
+  {
+    std::ofstream out(workdir / "meta.yaml");
+    out << meta_to_yaml(meta);
+  }
+  const fs::path target = entry(meta.key);
+  fs::create_directories(target.parent_path());
+  if (fs::exists(target)) {  // --force: move the old entry aside first, then drop it
+    const fs::path old = make_workdir(meta.key + "-old");
+    fs::remove(old);
+    fs::rename(target, old);
+    fs::remove_all(old);
+  }
+  fs::rename(workdir, target);
+}
+
+void Store::remove(const std::string& key) const { fs::remove_all(entry(key)); }
+
+std::vector<std::string> Store::keys() const {
+  std::vector<std::string> out;
+  for (const auto& prefix : fs::directory_iterator(root_ / "objects"))
+    for (const auto& e : fs::directory_iterator(prefix.path())) out.push_back(e.path().filename().string());
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+Store::Lock::Lock(Lock&& other) noexcept : fd_(std::exchange(other.fd_, -1)) {}
+Store::Lock& Store::Lock::operator=(Lock&& other) noexcept {
+  if (this != &other) {
+    if (fd_ >= 0) ::close(fd_);
+    fd_ = std::exchange(other.fd_, -1);
+  }
+  return *this;
+}
+Store::Lock::~Lock() {
+  if (fd_ >= 0) ::close(fd_);  // closing releases the flock
+}
+
+Store::Lock Store::try_lock(const std::string& key) const {
+  const fs::path file = root_ / "locks" / (key + ".lock");
+  const int fd = ::open(file.c_str(), O_CREAT | O_RDWR | O_CLOEXEC, 0644);
+  if (fd < 0) throw Error(ExitCode::internal, "cannot open lock file " + file.string());
+  if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
+    ::close(fd);
+    return Lock();
+  }
+  return Lock(fd);
+}
+
+}  // namespace tidepile::workflow

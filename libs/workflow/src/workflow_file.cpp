@@ -1,0 +1,221 @@
+#include "tidepile/workflow/workflow_file.hpp"
+
+#include <fmt/format.h>
+#include <yaml-cpp/yaml.h>
+
+#include <fstream>
+#include <regex>
+#include <set>
+#include <sstream>
+
+#include "tidepile/core/error.hpp"
+
+namespace tidepile::workflow {
+
+namespace {
+
+const std::regex& name_pattern() {
+  static const std::regex pattern("^[a-z][a-z0-9_]*$");
+  return pattern;
+}
+
+struct Context {
+  std::string source;
+  std::filesystem::path base_dir;
+  [[nodiscard]] std::string at(const YAML::Node& node) const {
+    return fmt::format("{}:{}", source, node.Mark().line + 1);
+  }
+  [[noreturn]] void fail(const YAML::Node& node, const std::string& key, const std::string& found,
+                         const std::string& expected) const {
+    throw InputError(InputProblem{at(node), key, found, expected});
+  }
+};
+
+std::string describe(const YAML::Node& node) {
+  if (node.IsScalar()) return "'" + node.Scalar() + "'";
+  if (node.IsSequence()) return "a list";
+  if (node.IsMap()) return "a map";
+  return "nothing";
+}
+
+void check_keys(const Context& ctx, const YAML::Node& map, const std::string& where,
+                const std::set<std::string>& allowed) {
+  for (const auto& entry : map) {
+    const std::string key = entry.first.as<std::string>();
+    if (allowed.count(key)) continue;
+    std::string list;
+    for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
+    ctx.fail(entry.first, where + key, "an unknown key", "one of " + list);
+  }
+}
+
+std::string value_text(const Context& ctx, const YAML::Node& node, const std::string& key) {
+  if (node.IsScalar()) return node.Scalar();
+  if (node.IsSequence()) {
+    std::string text = "[";
+    for (std::size_t i = 0; i < node.size(); ++i) {
+      if (!node[i].IsScalar()) ctx.fail(node[i], key, describe(node[i]), "a list of scalars");
+      text += (i ? ", " : "") + node[i].Scalar();
+    }
+    return text + "]";
+  }
+  ctx.fail(node, key, describe(node), "a scalar or a list of scalars");
+}
+
+std::vector<Axis> parse_matrix(const Context& ctx, const YAML::Node& node) {
+  std::vector<Axis> axes;
+  if (!node) return axes;
+  if (!node.IsMap()) ctx.fail(node, "matrix", describe(node), "a map of axis: [values]");
+  for (const auto& entry : node) {
+    Axis axis{entry.first.as<std::string>(), {}};
+    if (!std::regex_match(axis.name, name_pattern()))
+      ctx.fail(entry.first, "matrix." + axis.name, "'" + axis.name + "'", "an axis name of [a-z0-9_]");
+    if (!entry.second.IsSequence() || entry.second.size() == 0)
+      ctx.fail(entry.second, "matrix." + axis.name, describe(entry.second), "a non-empty list of values");
+    for (const auto& v : entry.second) {
+      if (!v.IsScalar()) ctx.fail(v, "matrix." + axis.name, describe(v), "scalar values");
+      axis.values.push_back(v.Scalar());
+    }
+    axes.push_back(std::move(axis));
+  }
+  return axes;
+}
+
+InputRef parse_input(const Context& ctx, const YAML::Node& node, const std::string& key) {
+  if (node.IsScalar()) {
+    if (!std::regex_match(node.Scalar(), name_pattern()))
+      ctx.fail(node, key, describe(node), "a stage name, or {file: PATH}");
+    return {node.Scalar(), {}};
+  }
+  if (node.IsMap() && node.size() == 1 && node["file"] && node["file"].IsScalar()) {
+    std::filesystem::path file = node["file"].Scalar();
+    if (file.is_relative()) file = ctx.base_dir / file;
+    return {"", std::filesystem::absolute(file).lexically_normal()};
+  }
+  ctx.fail(node, key, describe(node), "a stage name, or {file: PATH}");
+}
+
+StageDecl parse_stage(const Context& ctx, const std::string& name, const YAML::Node& node) {
+  const std::string where = "stages." + name + ".";
+  if (!std::regex_match(name, name_pattern()))
+    ctx.fail(node, "stages." + name, "'" + name + "'", "a stage name of [a-z0-9_]");
+  if (!node.IsMap()) ctx.fail(node, "stages." + name, describe(node), "a map with run, params, inputs");
+  check_keys(ctx, node, where, {"run", "params", "inputs", "over", "threads"});
+  StageDecl s;
+  s.name = name;
+  s.line = node.Mark().line + 1;
+  if (!node["run"] || !node["run"].IsScalar())
+    ctx.fail(node, where + "run", node["run"] ? describe(node["run"]) : "nothing",
+             "the stage's executable name, e.g. sandpile");
+  s.run = node["run"].Scalar();
+  if (const auto params = node["params"]) {
+    if (!params.IsMap()) ctx.fail(params, where + "params", describe(params), "a map of parameter: value");
+    for (const auto& entry : params) {
+      const std::string key = entry.first.as<std::string>();
+      s.params.emplace_back(key, value_text(ctx, entry.second, where + "params." + key));
+    }
+  }
+  if (const auto inputs = node["inputs"]) {
+    if (!inputs.IsMap()) ctx.fail(inputs, where + "inputs", describe(inputs), "a map of input: stage or {file: PATH}");
+    for (const auto& entry : inputs) {
+      const std::string key = entry.first.as<std::string>();
+      s.inputs[key] = parse_input(ctx, entry.second, where + "inputs." + key);
+    }
+  }
+  if (const auto over = node["over"]) {
+    if (!over.IsSequence()) ctx.fail(over, where + "over", describe(over), "a list of matrix axes");
+    for (const auto& axis : over) s.over.push_back(axis.as<std::string>());
+  }
+  if (const auto threads = node["threads"]) {
+    int n = 0;
+    if (!threads.IsScalar() || !YAML::convert<int>::decode(threads, n) || n < 1)
+      ctx.fail(threads, where + "threads", describe(threads), "an integer >= 1");
+    s.threads = n;
+  }
+  return s;
+}
+
+void check_references(const Context& ctx, const Workflow& wf, const YAML::Node& stages) {
+  std::set<std::string> axes;
+  for (const auto& a : wf.matrix) axes.insert(a.name);
+  for (const auto& s : wf.stages) {
+    const YAML::Node node = stages[s.name];
+    for (const auto& [input, ref] : s.inputs)
+      if (!ref.is_file() && wf.find(ref.stage) == nullptr)
+        ctx.fail(node["inputs"][input], "stages." + s.name + ".inputs." + input, "'" + ref.stage + "'",
+                 "the name of a stage of this workflow (dangling input)");
+    for (const auto& [key, text] : s.params)
+      for (const auto& axis : placeholders(text))
+        if (!axes.count(axis))
+          ctx.fail(node["params"][key], "stages." + s.name + ".params." + key, "${" + axis + "}",
+                   "a matrix axis (declared under matrix:)");
+    for (const auto& axis : s.over)
+      if (!axes.count(axis)) ctx.fail(node["over"], "stages." + s.name + ".over", "'" + axis + "'", "a matrix axis");
+  }
+}
+
+}  // namespace
+
+const StageDecl* Workflow::find(const std::string& stage) const {
+  for (const auto& s : stages)
+    if (s.name == stage) return &s;
+  return nullptr;
+}
+
+std::vector<std::string> placeholders(const std::string& text) {
+  static const std::regex pattern(R"(\$\{([A-Za-z0-9_]+)\})");
+  std::vector<std::string> names;
+  for (auto it = std::sregex_iterator(text.begin(), text.end(), pattern); it != std::sregex_iterator(); ++it)
+    names.push_back((*it)[1]);
+  return names;
+}
+
+std::string substitute(const std::string& text, const std::map<std::string, std::string>& binding) {
+  std::string out = text;
+  for (const auto& [axis, value] : binding) {
+    const std::string token = "${" + axis + "}";
+    for (auto pos = out.find(token); pos != std::string::npos; pos = out.find(token, pos + value.size()))
+      out.replace(pos, token.size(), value);
+  }
+  return out;
+}
+
+Workflow parse_workflow(const std::string& yaml_text, const std::string& source, const std::string& name,
+                        const std::filesystem::path& base_dir) {
+  const Context ctx{source, base_dir};
+  YAML::Node root;
+  try {
+    root = YAML::Load(yaml_text);
+  } catch (const YAML::Exception& e) {
+    throw InputError(InputProblem{fmt::format("{}:{}", source, e.mark.line + 1), "", "invalid YAML (" + e.msg + ")",
+                                  "a workflow (schemas/workflow.schema.json)"});
+  }
+  if (!root.IsMap()) ctx.fail(root, "", describe(root), "a workflow map with version and stages");
+  check_keys(ctx, root, "", {"version", "description", "store", "matrix", "stages"});
+  if (!root["version"] || !root["version"].IsScalar() || root["version"].Scalar() != "1")
+    ctx.fail(root["version"] ? root["version"] : root, "version",
+             root["version"] ? describe(root["version"]) : "nothing", "1");
+  Workflow wf;
+  wf.source = source;
+  wf.name = name;
+  wf.description = root["description"] ? root["description"].as<std::string>() : "";
+  wf.store = base_dir / (root["store"] ? root["store"].as<std::string>() : ".tidepile");
+  wf.matrix = parse_matrix(ctx, root["matrix"]);
+  const YAML::Node stages = root["stages"];
+  if (!stages || !stages.IsMap() || stages.size() == 0)
+    ctx.fail(stages ? stages : root, "stages", stages ? describe(stages) : "nothing", "a non-empty map of stages");
+  for (const auto& entry : stages) wf.stages.push_back(parse_stage(ctx, entry.first.as<std::string>(), entry.second));
+  check_references(ctx, wf, stages);
+  return wf;
+}
+
+Workflow load_workflow(const std::filesystem::path& file) {
+  std::ifstream in(file);
+  if (!in) throw InputError(InputProblem{file.string(), "", "no readable file", "a workflow YAML file"});
+  std::stringstream text;
+  text << in.rdbuf();
+  const auto dir = std::filesystem::absolute(file).parent_path();
+  return parse_workflow(text.str(), file.string(), file.stem().string(), dir);
+}
+
+}  // namespace tidepile::workflow
