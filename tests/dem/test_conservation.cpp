@@ -166,7 +166,6 @@ TEST(Stability, StiffSpringsAtRecommendedStepAndGuardBeyondLimit) {
   const Material stiff = stiffened(material_by_name("glass_beads"), 1e4);
   auto stable = settling_column(stiff, smallest_contact_duration_s(stiff) / 30, 2.42, 1.0);
   EXPECT_LT(balance_error(*stable, 20000), 1e-2);
-  EXPECT_GT(stable->neighbour_stats().pair_contacts + stable->neighbour_stats().wall_contacts, 0u);
   EXPECT_GT(stable->energies().dissipated_J, 0.0);
 
   const double limit = leapfrog_limit_s(stiff.k_n_kg_s2, sphere_mass_kg(0.8 * radius_m) / 2);

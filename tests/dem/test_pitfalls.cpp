@@ -1,0 +1,173 @@
+// The pitfalls of SPEC §4 other codes fell into: energy gained at grazing frictional impacts,
+// tangential history from inconsistent half-steps, restarts that lose the contact history;
+// and bit-identical results for any thread count.
+#include <gtest/gtest.h>
+#include <omp.h>
+
+#include <cmath>
+#include <cstring>
+
+#include "dem_scenes.hpp"
+#include "tidepile/core/rng.hpp"
+
+using namespace tidepile;
+using namespace tidepile::dem;
+using namespace tidepile::dem::test;
+
+namespace {
+double total_kinetic(const Simulation& sim) { return sim.energies().kinetic(); }
+}  // namespace
+
+// Elastic normal (ε_n = 1), undamped tangential spring (ε_t = 1), μ_s = 0.5: a grazing impact may
+// lose energy to the slider or to the spring energy left at separation, but never gain any. The
+// slack 1e-7 is above the leapfrog error of the elastic normal part alone at dt = t_c/1000 (~1e-9).
+TEST(Pitfalls, GrazingFrictionalImpactGainsNoEnergy) {
+  const Material m = custom_material(0.5, 0, 0, 1.0, 1.0, 83.3, 23.8);
+  const double t_c = contact_duration_s(m.k_n_kg_s2, sphere_mass_kg() / 2, 1.0);
+  for (double impact_parameter : {0.1, 0.5, 0.8, 0.95, 0.99}) {
+    for (bool spinning : {false, true}) {
+      Particles p;
+      const double b = impact_parameter * 2 * radius_m;
+      p.add(1, Vec3(0, 0, 0), radius_m, sphere_mass_kg(), 0, false);
+      p.add(2, Vec3(-std::sqrt(4.0 * radius_m * radius_m - b * b) - 2e-4, b, 0), radius_m, sphere_mass_kg(), 0, false);
+      p.velocity_m_s[1] = Vec3(0.01, 0, 0);
+      if (spinning) p.spin_rad_s[1] = Vec3(0.2, 0.5, 3.0);
+      Simulation sim(std::move(p), {m}, open_config(t_c / 1000));
+      const double before = total_kinetic(sim);
+      sim.step(static_cast<std::int64_t>((0.02 + 2 * t_c) / (t_c / 1000)));  // well past separation
+      EXPECT_EQ(sim.neighbour_stats().pair_contacts, 0u);
+      EXPECT_LE(total_kinetic(sim) / before - 1, 1e-7) << "b = " << impact_parameter << " spin " << spinning;
+    }
+  }
+  // the same against a wall, obliquely
+  for (double angle_deg : {10.0, 45.0, 80.0, 89.0}) {
+    auto sim = sphere_on_plane(m, 0.0, t_c / 1000);
+    Particles& p = sim->particles_mut();
+    p.position_m[0].z() = radius_m + 1e-4;
+    const double a = angle_deg * rad_per_deg;
+    p.velocity_m_s[0] = 0.01 * Vec3(std::sin(a), 0, -std::cos(a));
+    p.spin_rad_s[0] = Vec3(1.0, -2.0, 0.5);
+    const double before = total_kinetic(*sim);
+    sim->step(static_cast<std::int64_t>(4 * t_c / (t_c / 1000)));
+    EXPECT_EQ(sim->neighbour_stats().wall_contacts, 0u);
+    EXPECT_LE(total_kinetic(*sim) / before - 1, 1e-7) << "angle " << angle_deg;
+  }
+}
+
+// A sphere held by friction (stick) on a plane and nudged sideways oscillates on the tangential
+// spring. The spring advances with the half-step contact displacement (the one the drift made),
+// so this oscillator is integrated like a leapfrog position and keeps its energy; history built
+// from velocities of another half step damps it by a factor (1 − (ω dt)²/2) per step.
+TEST(Pitfalls, TangentialHistoryFromConsistentHalfSteps) {
+  const double k_n = 1e4;
+  const Material m = custom_material(10.0, 0, 0, 1.0, 1.0, k_n, 2.0 / 7.0 * k_n);
+  const double dt = contact_duration_s(k_n, sphere_mass_kg(), 1.0) / 30;
+  auto sim = sphere_on_plane(m, 9.81, dt);
+  sim->particles_mut().velocity_m_s[0] = Vec3(1e-3, 0, 0);
+  sim->step(0);
+  const double e0 = sim->energies().balance();
+  const double oscillation = 0.5 * sphere_mass_kg() * 1e-6;  // the energy given to the oscillator
+  sim->step(20000);                                          // ~ 600 tangential periods
+  EXPECT_LT(std::abs(sim->energies().balance() - e0), 1e-2 * oscillation);
+  EXPECT_GT(sim->energies().spring_tangential_J + sim->energies().kinetic(), 0.5 * oscillation);
+}
+
+namespace {
+/// A periodic bed of 640 grains over a floor whose lowest layer is fixed on a checkerboard, gravel
+/// with twisting, settling under gravity: every code path (pairs, fixed grains, walls,
+/// friction parts, rebuilds).
+std::unique_ptr<Simulation> busy_bed() {
+  Rng rng(2029);
+  Particles p;
+  const double box = 0.2;
+  const int per_side = 8;
+  const double spacing = box / per_side;
+  std::int64_t id = 0;
+  for (int layer = 0; layer < 10; ++layer) {
+    for (int ix = 0; ix < per_side; ++ix) {
+      for (int iy = 0; iy < per_side; ++iy) {
+        const bool fixed = layer == 0 && (ix + iy) % 2 == 0;
+        const double r = fixed ? 0.011 : rng.uniform(0.009, 0.0115);
+        const Vec3 x((ix + 0.5) * spacing + rng.uniform(-1e-3, 1e-3), (iy + 0.5) * spacing + rng.uniform(-1e-3, 1e-3),
+                     (fixed ? 0.011 : 0.0116) + layer * 0.0232);
+        const std::size_t i = p.add_with_density(id++, x, r, density_kg_m3, 0, fixed);
+        if (!fixed) p.velocity_m_s[i] = 0.01 * Vec3(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 0));
+      }
+    }
+  }
+  Material m = material_by_name("gravel");
+  m.mu_t = 0.05;
+  m.k_n_kg_s2 *= 100;  // overlaps ≤ 2% at the impact speeds of this drop
+  m.k_t_kg_s2 *= 100;
+  SimulationConfig config = open_config(contact_duration_s(m.k_n_kg_s2, sphere_mass_kg(0.009) / 2, m.eps_n) / 30, 2e-3);
+  config.box = Box{true, true, Vec3::Zero(), Vec3(box, box, 0)};
+  auto sim = std::make_unique<Simulation>(std::move(p), std::vector<Material>{m}, config);
+  sim->add_wall(PlaneWall{Vec3::Zero(), Vec3::UnitZ(), 0});
+  sim->add_force_term(std::make_unique<UniformGravity>(Vec3(0, 0, -0.2)));
+  return sim;
+}
+
+bool bit_identical(const std::vector<Vec3>& a, const std::vector<Vec3>& b) {
+  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(Vec3)) == 0;
+}
+
+struct ThreadCount {
+  explicit ThreadCount(int n) : saved(omp_get_max_threads()) { omp_set_num_threads(n); }
+  ~ThreadCount() { omp_set_num_threads(saved); }
+  int saved;
+};
+}  // namespace
+
+TEST(Determinism, OneAndTwoThreadsBitIdenticalAfter10000Steps) {
+  std::vector<std::unique_ptr<Simulation>> runs;
+  for (int threads : {1, 2}) {
+    ThreadCount scope(threads);
+    runs.push_back(busy_bed());
+    runs.back()->step(10000);
+  }
+  const Particles& a = runs[0]->particles();
+  const Particles& b = runs[1]->particles();
+  EXPECT_GT(runs[0]->neighbour_stats().rebuilds, 1);
+  EXPECT_GT(runs[0]->neighbour_stats().pair_contacts, 100u);
+  EXPECT_TRUE(bit_identical(a.position_m, b.position_m));
+  EXPECT_TRUE(bit_identical(a.velocity_m_s, b.velocity_m_s));
+  EXPECT_TRUE(bit_identical(a.spin_rad_s, b.spin_rad_s));
+  EXPECT_EQ(runs[0]->energies().dissipated_J, runs[1]->energies().dissipated_J);
+}
+
+// Export after 8000 steps, restore into a freshly built scene, continue: bit-identical to the
+// uninterrupted run, tangential springs included (and on another thread count).
+TEST(Determinism, RestartWithContactHistoryIsExact) {
+  auto reference = busy_bed();
+  reference->step(8000);
+  const RestartState state = reference->export_state();
+  EXPECT_GT(state.pair_id_p.size(), 50u);
+  EXPECT_GT(state.wall_index.size(), 0u);
+  reference->step(1000);
+
+  ThreadCount scope(1);
+  auto restarted = busy_bed();
+  restarted->import_state(state);
+  EXPECT_EQ(restarted->step_count(), 8000);
+  restarted->step(1000);
+  EXPECT_TRUE(bit_identical(reference->particles().position_m, restarted->particles().position_m));
+  EXPECT_TRUE(bit_identical(reference->particles().spin_rad_s, restarted->particles().spin_rad_s));
+  EXPECT_EQ(reference->energies().balance(), restarted->energies().balance());
+
+  // without the history the continuation differs: the test can see a lost history
+  RestartState amnesic = state;
+  amnesic.pair_id_p.clear();
+  amnesic.pair_id_q.clear();
+  amnesic.pair_tangential_spring_m.resize(0, 3);
+  auto forgetful = busy_bed();
+  forgetful->import_state(amnesic);
+  forgetful->step(1000);
+  EXPECT_FALSE(bit_identical(reference->particles().position_m, forgetful->particles().position_m));
+}
+
+TEST(Determinism, ImportRejectsAnotherScene) {
+  auto sim = busy_bed();
+  RestartState state = sim->export_state();
+  state.id.pop_back();
+  EXPECT_THROW(sim->import_state(state), InputError);
+}
