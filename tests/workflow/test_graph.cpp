@@ -1,0 +1,115 @@
+#include <gtest/gtest.h>
+
+#include <functional>
+
+#include "tidepile/core/error.hpp"
+#include "tidepile/workflow/graph.hpp"
+
+using namespace tidepile;
+using namespace tidepile::workflow;
+
+namespace {
+
+Workflow parse(const std::string& text) { return parse_workflow(text, "wf.yaml", "wf", "/tmp"); }
+
+std::string error_of(const std::string& text) {
+  try {
+    build_graph(parse(text));
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "no InputError";
+}
+
+const char* campaign = R"(version: 1
+matrix:
+  material: [gravel, glass_beads, smooth]
+  site: [p_x, p_y, p_z]
+  trajectory: [1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12]
+stages:
+  body: {run: rubblepile}
+  pile: {run: sandpile, params: {material: "${material}"}}
+  flyby: {run: flyby, params: {trajectory: "${trajectory}"}, inputs: {body: body}}
+  forcing: {run: forcing, params: {site: "${site}"}, inputs: {flyby: flyby, body: body}}
+  local: {run: local, inputs: {sandpile: pile, forcing: forcing}}
+)";
+
+}  // namespace
+
+// 3 materials × 3 sites × 12 trajectories: each stage runs once per point of the axes it depends on.
+TEST(Graph, CampaignExpandsToTheAxesEachStageUses) {
+  const Graph g = build_graph(parse(campaign));
+  EXPECT_EQ(g.instances_of("body").size(), 1u);
+  EXPECT_EQ(g.instances_of("pile").size(), 3u);
+  EXPECT_EQ(g.instances_of("flyby").size(), 12u);
+  EXPECT_EQ(g.instances_of("forcing").size(), 36u);
+  EXPECT_EQ(g.instances_of("local").size(), 108u);
+  EXPECT_EQ(g.instances.size(), 1u + 3 + 12 + 36 + 108);
+  EXPECT_EQ(g.matrix_points.size(), 108u);
+  // Inputs come before their consumers, and a local run reads the matching pile and forcing.
+  for (const auto& inst : g.instances)
+    for (const auto& [name, up] : inst.input_instances) EXPECT_LT(up, inst.id);
+  const Instance& local =
+      g.instances[g.instance_for("local", {{"material", "smooth"}, {"site", "p_y"}, {"trajectory", "7"}})];
+  EXPECT_EQ(g.instances[local.input_instances.at("sandpile")].binding.at("material"), "smooth");
+  EXPECT_EQ(g.instances[local.input_instances.at("forcing")].binding.at("trajectory"), "7");
+  EXPECT_EQ(local.label(), "local[material=smooth,site=p_y,trajectory=7]");
+}
+
+TEST(Graph, IdenticalInstancesMerge) {
+  const Graph g = build_graph(parse(R"(version: 1
+matrix: {x: [1, 2]}
+stages:
+  a: {run: teststage, params: {value: 3}}
+  b: {run: teststage, params: {value: 3}}
+  c: {run: teststage, params: {value: 3}, over: [x]}
+  d: {run: teststage, inputs: {a: c}}
+)"));
+  // a, b and both points of c have the same executable, parameters and inputs: one instance.
+  EXPECT_EQ(g.instances_of("a"), g.instances_of("b"));
+  EXPECT_EQ(g.instances_of("c"), g.instances_of("a"));
+  EXPECT_EQ(g.instances_of("d").size(), 1u);
+  EXPECT_EQ(g.instances.size(), 2u);
+}
+
+TEST(Graph, CycleNamesTheStages) {
+  const std::string msg = error_of(R"(version: 1
+stages:
+  a: {run: teststage, inputs: {a: c}}
+  b: {run: teststage, inputs: {a: a}}
+  c: {run: teststage, inputs: {a: b}}
+)");
+  EXPECT_NE(msg.find("a cycle a -> c -> b -> a"), std::string::npos) << msg;
+}
+
+TEST(Graph, ValidationErrorsNameFileLineAndKey) {
+  const auto expect = [](const std::string& text, const std::string& where) {
+    const std::string msg = error_of(text);
+    EXPECT_NE(msg.find(where), std::string::npos) << msg;
+  };
+  expect("version: 1\nstages:\n  a: {run: teststage, inputs: {a: nowhere}}\n",
+         "wf.yaml:3: 'stages.a.inputs.a': found 'nowhere', expected the name of a stage");
+  expect("version: 1\nstages:\n  a:\n    run: teststage\n    params: {value: \"${nope}\"}\n",
+         "wf.yaml:5: 'stages.a.params.value': found ${nope}, expected a matrix axis");
+  expect("version: 1\nstages:\n  a: {run: teststage, thread: 2}\n", "'stages.a.thread': found an unknown key");
+  expect("version: 1\nstages:\n  a: {params: {}}\n", "'stages.a.run': found nothing");
+  expect("version: 2\nstages: {a: {run: x}}\n", "wf.yaml:1: 'version': found '2', expected 1");
+  expect("version: 1\nmatrix: {x: []}\nstages: {a: {run: x}}\n", "'matrix.x'");
+  expect("version: 1\nstages: {a: {run: x, threads: 0}}\n", "'stages.a.threads': found '0'");
+  expect("version: 1\nstages: [a, b]\n", "'stages': found a list");
+  expect("version: 1\nstages: {a: {run: x}\n", "invalid YAML");
+}
+
+TEST(Graph, SubstitutionAndPlaceholders) {
+  EXPECT_EQ(placeholders("${a}-${b}-x"), (std::vector<std::string>{"a", "b"}));
+  EXPECT_EQ(substitute("${a}/${a}-${b}", {{"a", "1"}, {"b", "two"}}), "1/1-two");
+}
+
+TEST(Graph, DotNamesEveryInstanceAndEdge) {
+  const Graph g = build_graph(parse(campaign));
+  const std::string dot = graph_dot(g);
+  std::size_t edges = 0;
+  for (auto pos = dot.find("->"); pos != std::string::npos; pos = dot.find("->", pos + 2)) ++edges;
+  EXPECT_EQ(edges, 12u + 2 * 36 + 2 * 108);
+  EXPECT_NE(dot.find("label=\"pile[material=gravel]\""), std::string::npos);
+}

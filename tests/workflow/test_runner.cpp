@@ -1,0 +1,245 @@
+// The runner end to end: the real `tidepile` executable on workflows of the stand-in stage
+// tidepile-teststage (value = its parameter + its inputs' values).
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <regex>
+#include <thread>
+
+#include "run_process.hpp"
+#include "tidepile/artifact/reader.hpp"
+
+namespace fs = std::filesystem;
+using tidepile::testing::bin;
+using tidepile::testing::run_process;
+
+namespace {
+
+struct Sandbox {
+  fs::path dir;
+  explicit Sandbox(const std::string& name) {
+    dir = fs::temp_directory_path() / ("tidepile-runner-" + name + "-" + std::to_string(::getpid()));
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+  }
+  ~Sandbox() { fs::remove_all(dir); }
+  fs::path write(const std::string& file, const std::string& text) const {
+    std::ofstream(dir / file) << text;
+    return dir / file;
+  }
+  [[nodiscard]] tidepile::testing::ProcessResult tidepile(const std::string& args) const {
+    return run_process("cd " + dir.string() + " && " + bin("tidepile") + " " + args);
+  }
+  [[nodiscard]] double value(const std::string& stage_output) const {
+    return tidepile::artifact::Reader(dir / ".tidepile/runs/wf/outputs" / stage_output).scalar("/value");
+  }
+  [[nodiscard]] std::size_t entries() const {
+    std::size_t n = 0;
+    for (const auto& p : fs::recursive_directory_iterator(dir / ".tidepile/objects"))
+      if (p.path().filename() == "meta.yaml") ++n;
+    return n;
+  }
+};
+
+int count(const std::string& output, const std::string& what) {
+  const std::regex pattern("(\\d+) " + what);
+  std::smatch m;
+  return std::regex_search(output, m, pattern) ? std::stoi(m[1]) : -1;
+}
+
+// a -> b -> c, and d alone; b takes its value from the matrix.
+const char* chain = R"(version: 1
+stages:
+  a: {run: teststage, params: {value: 1}}
+  b: {run: teststage, params: {value: 10}, inputs: {a: a}}
+  c: {run: teststage, params: {value: 100}, inputs: {a: b}}
+  d: {run: teststage, params: {value: 1000}}
+)";
+
+}  // namespace
+
+TEST(Runner, RunsTheGraphThenCachesEverything) {
+  Sandbox box("cache");
+  box.write("wf.yaml", chain);
+  const auto first = box.tidepile("run wf.yaml -j 2");
+  ASSERT_EQ(first.exit_code, 0) << first.output;
+  EXPECT_EQ(count(first.output, "ran"), 4) << first.output;
+  EXPECT_DOUBLE_EQ(box.value("c/c.h5"), 111.0);  // 100 + (10 + 1)
+  const auto second = box.tidepile("run wf.yaml");
+  EXPECT_EQ(second.exit_code, 0);
+  EXPECT_EQ(count(second.output, "ran"), 0) << second.output;
+  EXPECT_EQ(count(second.output, "cached"), 4) << second.output;
+}
+
+TEST(Runner, OneChangedParameterRerunsExactlyItsDownstream) {
+  Sandbox box("param");
+  box.write("wf.yaml", chain);
+  ASSERT_EQ(box.tidepile("run wf.yaml").exit_code, 0);
+  std::string changed = chain;
+  changed.replace(changed.find("value: 10}"), 10, "value: 20}");
+  box.write("wf.yaml", changed);
+  const auto dry = box.tidepile("run wf.yaml --dry-run");
+  EXPECT_NE(dry.output.find("b                                            parameters changed"), std::string::npos)
+      << dry.output;
+  EXPECT_NE(dry.output.find("input a is rebuilt by b"), std::string::npos) << dry.output;
+  const auto rerun = box.tidepile("run wf.yaml");
+  EXPECT_EQ(count(rerun.output, "ran"), 2) << rerun.output;  // b and c; a and d cached
+  EXPECT_EQ(count(rerun.output, "cached"), 2) << rerun.output;
+  EXPECT_DOUBLE_EQ(box.value("c/c.h5"), 121.0);
+}
+
+TEST(Runner, FileInputsAreHashedByContent) {
+  Sandbox box("file");
+  ASSERT_EQ(box.tidepile("run wf.yaml").exit_code, 2);  // no such workflow yet: bad input
+  box.write("seed.yaml", "a: {run: teststage, params: {value: 5}}\n");
+  box.write("make.yaml",
+            std::string("version: 1\nstore: .seed\nstages:\n  ") + "a: {run: teststage, params: {value: 5}}\n");
+  ASSERT_EQ(box.tidepile("run make.yaml").exit_code, 0);
+  fs::copy_file(box.dir / ".seed/runs/make/outputs/a/a.h5", box.dir / "input.h5");
+  box.write("wf.yaml",
+            "version: 1\nstages:\n  use: {run: teststage, params: {value: 1}, inputs: {a: {file: input.h5}}}\n");
+  ASSERT_EQ(count(box.tidepile("run wf.yaml").output, "ran"), 1);
+  fs::last_write_time(box.dir / "input.h5", fs::file_time_type::clock::now());  // touched, same content
+  EXPECT_EQ(count(box.tidepile("run wf.yaml").output, "ran"), 0);
+  box.write("make.yaml",
+            std::string("version: 1\nstore: .seed\nstages:\n  ") + "a: {run: teststage, params: {value: 6}}\n");
+  ASSERT_EQ(box.tidepile("run make.yaml").exit_code, 0);
+  fs::copy_file(box.dir / ".seed/runs/make/outputs/a/a.h5", box.dir / "input.h5", fs::copy_options::overwrite_existing);
+  const auto dry = box.tidepile("run wf.yaml -n");
+  EXPECT_NE(dry.output.find("input changed (a)"), std::string::npos) << dry.output;
+  EXPECT_EQ(count(box.tidepile("run wf.yaml").output, "ran"), 1);
+  EXPECT_DOUBLE_EQ(box.value("use/use.h5"), 7.0);
+}
+
+TEST(Runner, AFailedStageSkipsOnlyItsDependents) {
+  Sandbox box("fail");
+  std::string failing = chain;
+  failing.replace(failing.find("value: 10}"), 10, "value: 10, fail: true}");
+  box.write("wf.yaml", failing);
+  const auto r = box.tidepile("run wf.yaml -j 2");
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_EQ(count(r.output, "ran"), 2) << r.output;  // a and d
+  EXPECT_EQ(count(r.output, "failed"), 1) << r.output;
+  EXPECT_EQ(count(r.output, "skipped"), 1) << r.output;
+  EXPECT_NE(r.output.find("teststage asked to fail"), std::string::npos) << r.output;
+  EXPECT_TRUE(fs::exists(box.dir / ".tidepile/runs/wf/logs/b.log"));
+}
+
+TEST(Runner, BadParametersAreReportedBeforeAnythingRuns) {
+  Sandbox box("badparam");
+  box.write("wf.yaml", "version: 1\nstages:\n  a: {run: teststage, params: {valeu: 1}}\n");
+  const auto r = box.tidepile("run wf.yaml");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("wf.yaml:3: 'stages.a.params'"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("did you mean 'value'"), std::string::npos) << r.output;
+  box.write("wf.yaml", "version: 1\nstages:\n  a: {run: nosuchstage}\n");
+  const auto missing = box.tidepile("run wf.yaml");
+  EXPECT_EQ(missing.exit_code, 2);
+  EXPECT_NE(missing.output.find("tidepile-nosuchstage"), std::string::npos) << missing.output;
+}
+
+TEST(Runner, KilledRunLeavesNoHalfEntryAndResumesToTheSameResult) {
+  Sandbox box("kill");
+  const std::string slow =
+      "version: 1\nstages:\n  a: {run: teststage, params: {value: 1}}\n"
+      "  b: {run: teststage, params: {value: 2, sleep_s: 2}, inputs: {a: a}}\n";
+  box.write("wf.yaml", slow);
+  const auto killed = box.tidepile("run wf.yaml & pid=$!; sleep 1.5; kill -9 $pid; wait $pid; true");
+  EXPECT_EQ(box.entries(), 1u) << killed.output;  // a finished, b was interrupted: no entry for b
+  const auto resumed = box.tidepile("run wf.yaml");
+  ASSERT_EQ(resumed.exit_code, 0) << resumed.output;
+  EXPECT_EQ(count(resumed.output, "ran"), 1);
+  EXPECT_EQ(count(resumed.output, "cached"), 1);
+  Sandbox clean("kill-reference");
+  clean.write("wf.yaml", slow);
+  ASSERT_EQ(clean.tidepile("run wf.yaml").exit_code, 0);
+  EXPECT_EQ(tidepile::artifact::content_hash(box.dir / ".tidepile/runs/wf/outputs/b/b.h5"),
+            tidepile::artifact::content_hash(clean.dir / ".tidepile/runs/wf/outputs/b/b.h5"));
+}
+
+TEST(Runner, ConcurrentRunnersShareOneEntryPerKey) {
+  Sandbox box("concurrent");
+  box.write("wf.yaml",
+            "version: 1\nmatrix: {x: [1, 2, 3]}\nstages:\n"
+            "  a: {run: teststage, params: {value: \"${x}\", sleep_s: 0.3}}\n"
+            "  b: {run: teststage, params: {value: 1}, inputs: {a: a}}\n");
+  const std::string runner = bin("tidepile") + " run wf.yaml -j 2";
+  const auto both = run_process("cd " + box.dir.string() + "; " + runner + " > one.log 2>&1 & " + runner +
+                                " > two.log 2>&1; r2=$?; wait $!; r1=$?; echo rc=$r1,$r2");
+  EXPECT_NE(both.output.find("rc=0,0"), std::string::npos) << both.output;
+  EXPECT_EQ(box.entries(), 6u);
+  std::ifstream one(box.dir / "one.log"), two(box.dir / "two.log");
+  const std::string log1((std::istreambuf_iterator<char>(one)), {}), log2((std::istreambuf_iterator<char>(two)), {});
+  EXPECT_EQ(count(log1, "ran") + count(log2, "ran"), 6) << log1 << log2;  // each key built exactly once
+}
+
+TEST(Runner, CampaignTableHasOneRowPerMatrixPoint) {
+  Sandbox box("campaign");
+  box.write("wf.yaml",
+            "version: 1\nmatrix: {x: [1, 2], y: [a, b, c]}\nstages:\n"
+            "  s: {run: teststage, params: {value: \"${x}\", tag: \"${y}\"}}\n");
+  ASSERT_EQ(box.tidepile("run wf.yaml -j 2").exit_code, 0);
+  std::ifstream in(box.dir / ".tidepile/runs/wf/campaign.csv");
+  std::vector<std::string> rows;
+  for (std::string line; std::getline(in, line);) rows.push_back(line);
+  ASSERT_EQ(rows.size(), 7u);
+  EXPECT_EQ(rows[0], "x,y,s.status,s.wall_time_s,s.made_up_error [1]");
+  EXPECT_EQ(rows[1].rfind("1,a,ran,", 0), 0u) << rows[1];
+  EXPECT_NE(rows[6].find(",0.002"), std::string::npos) << rows[6];  // 1e-3 × value 2
+}
+
+TEST(Runner, ShowStatusDagAndGc) {
+  Sandbox box("tools");
+  box.write("wf.yaml", chain);
+  ASSERT_EQ(box.tidepile("run wf.yaml").exit_code, 0);
+  const auto show = box.tidepile("show c wf.yaml");
+  EXPECT_NE(show.output.find("producer: tidepile-teststage"), std::string::npos) << show.output;
+  EXPECT_NE(show.output.find("error made_up_error: 0.111"), std::string::npos) << show.output;
+  EXPECT_NE(show.output.find("value: 100.0"), std::string::npos) << show.output;
+  EXPECT_NE(box.tidepile("status wf.yaml").output.find("c                   1 cached    0 to run"), std::string::npos);
+  EXPECT_NE(box.tidepile("dag wf.yaml --format dot").output.find("->"), std::string::npos);
+  box.write("wf.yaml", "version: 1\nstages:\n  a: {run: teststage, params: {value: 1}}\n");
+  ASSERT_EQ(box.tidepile("run wf.yaml").exit_code, 0);
+  const auto gc = box.tidepile("gc wf.yaml");
+  EXPECT_NE(gc.output.find("removed 3 unreferenced"), std::string::npos) << gc.output;
+  EXPECT_EQ(box.entries(), 1u);
+}
+
+TEST(Runner, EmbeddedDefaultWorkflowRunsThenIsCached) {
+  Sandbox box("default");
+  const auto first = box.tidepile("run -j 2");
+  ASSERT_EQ(first.exit_code, 0) << first.output;
+  EXPECT_EQ(count(first.output, "cached"), 0) << first.output;
+  const auto second = box.tidepile("");
+  ASSERT_EQ(second.exit_code, 0) << second.output;
+  EXPECT_EQ(count(second.output, "ran"), 0) << second.output;
+}
+
+TEST(Runner, ForceAndCodeChangeRerunWithTheirReasons) {
+  Sandbox box("force");
+  // A stage whose --version we control: a wrapper around the test stage.
+  const fs::path stages = box.dir / "stages";
+  fs::create_directories(stages);
+  box.write("version.txt", "tidepile-versioned 1.0\n");
+  const fs::path wrapper = box.write("stages/tidepile-versioned", "#!/bin/sh\n[ \"$1\" = --version ] && exec cat " +
+                                                                      (box.dir / "version.txt").string() + "\nexec " +
+                                                                      bin("tidepile-teststage") + " \"$@\"\n");
+  fs::permissions(wrapper, fs::perms::owner_all);
+  box.write("wf.yaml",
+            "version: 1\nstages:\n  a: {run: versioned, params: {value: 1}}\n"
+            "  b: {run: teststage, inputs: {a: a}}\n");
+  const std::string args = " wf.yaml --stage-path " + stages.string();
+  ASSERT_EQ(box.tidepile("run" + args).exit_code, 0);
+  const auto forced = box.tidepile("run" + args + " --force a -n");
+  EXPECT_NE(forced.output.find("forced (--force a)"), std::string::npos) << forced.output;
+  EXPECT_NE(forced.output.find("input a is rebuilt by a"), std::string::npos) << forced.output;
+  const auto forced_run = box.tidepile("run" + args + " --force a");
+  EXPECT_EQ(count(forced_run.output, "ran"), 1) << forced_run.output;  // same output: b stays cached
+  box.write("version.txt", "tidepile-versioned 1.1\n");
+  const auto changed = box.tidepile("run" + args + " -n");
+  EXPECT_NE(changed.output.find("code changed (tidepile-versioned 1.0 -> tidepile-versioned 1.1)"), std::string::npos)
+      << changed.output;
+  EXPECT_EQ(box.tidepile("run wf.yaml --force nosuch").exit_code, 2);
+}
