@@ -15,6 +15,7 @@ add_subdirectory(artifact)
 add_subdirectory(cli)
 add_subdirectory(dem)
 add_subdirectory(workflow)
+add_subdirectory(frames)
 add_subdirectory(body)
 
 # Every schema file must be valid JSON (they are written by hand or generated).

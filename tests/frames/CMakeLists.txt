@@ -1,0 +1,1 @@
+tidepile_add_test(test_frames LABELS unit physics SOURCES test_frames.cpp DEPS tidepile::frames)
