@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <ctime>
 #include <fstream>
 #include <iostream>
 #include <numeric>
@@ -144,6 +145,7 @@ void run(const std::vector<Grain>& grains, const Options& o, double lx, double l
   sim->step(o.warmup);
   const auto rebuilds_before = sim->neighbour_stats().rebuilds;
   const auto start = std::chrono::steady_clock::now();
+  const std::clock_t cpu_start = std::clock();
   std::int64_t steps = 0;
   double elapsed = 0;
   double contacts = 0;
@@ -157,13 +159,16 @@ void run(const std::vector<Grain>& grains, const Options& o, double lx, double l
     ++samples;
     elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   }
+  const double cpu_seconds = static_cast<double>(std::clock() - cpu_start) / CLOCKS_PER_SEC;
   const NeighbourStats s = sim->neighbour_stats();
   std::printf(
       "scene=%s N=%zu material=%s walls=%s order=%s threads=%d steps=%lld seconds=%.2f "
-      "Mparticle-steps/s=%.3f contacts/grain=%.2f list_pairs/grain=%.2f rebuilds=%lld variant=[%s]\n",
+      "Mparticle-steps/s=%.3f per-cpu-second=%.3f contacts/grain=%.2f list_pairs/grain=%.2f rebuilds=%lld "
+      "variant=[%s]\n",
       o.scene.c_str(), grains.size(), o.material.c_str(), o.walls ? "on" : "off", o.order.c_str(), threads,
       static_cast<long long>(steps), elapsed, static_cast<double>(grains.size()) * steps / elapsed / 1e6,
-      contacts / samples, static_cast<double>(s.pairs_in_list) / static_cast<double>(grains.size()),
+      static_cast<double>(grains.size()) * steps / cpu_seconds / 1e6, contacts / samples,
+      static_cast<double>(s.pairs_in_list) / static_cast<double>(grains.size()),
       static_cast<long long>(s.rebuilds - rebuilds_before), sim->variant().c_str());
   std::fflush(stdout);
 }

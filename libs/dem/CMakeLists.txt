@@ -5,3 +5,5 @@ tidepile_add_library(dem
 # Bit-identical results for any thread count need the same rounding in every inlined copy of
 # the contact kernel: forbid the compiler from fusing a*b+c differently in different places.
 target_compile_options(tidepile_dem PRIVATE -ffp-contract=off)
+# sqrt without the errno branch: the kernel never takes roots of negatives and nothing reads errno.
+target_compile_options(tidepile_dem PRIVATE -fno-math-errno)

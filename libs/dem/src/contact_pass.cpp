@@ -11,11 +11,7 @@ template <class Model>
 class ContactPassFor final : public ContactPass {
  public:
   void run(EngineState& s, const ForcePass& pass) const override {
-    if (pass_threads(s.particles.size(), omp_get_max_threads()) == 1) {
-      pairs_serial(s, pass);
-    } else {
-      pairs_threaded(s, pass);
-    }
+    pairs(s, pass);
     walls(s, pass);
   }
   [[nodiscard]] std::string variant() const override { return Model::name(); }
@@ -35,7 +31,8 @@ class ContactPassFor final : public ContactPass {
       if constexpr (Model::needs_history) list.spring_m[k].setZero();
       return false;
     }
-    const ContactGeometry g = sphere_contact_geometry(dx, distance2, parts.radius_m[p], parts.radius_m[q]);
+    const ContactGeometry g =
+        sphere_contact_geometry(dx, distance2, parts.radius_m[p], parts.radius_m[q], list.reduced_radius_m[k]);
     out = Model::respond(g, s.kinematics(p), s.kinematics(q), s.material(parts.material[p], parts.material[q]),
                          list.damping_n_kg_s[k], list.damping_t_kg_s[k], s.config.dt_s, pass.spring_dt_s,
                          list.spring_m[k]);
@@ -43,76 +40,70 @@ class ContactPassFor final : public ContactPass {
     return true;
   }
 
-  /// One thread: scatter each pair's result to both particles as it is computed. Per particle the
-  /// additions arrive in ascending partner order, the order the threaded gather reproduces.
-  static void pairs_serial(EngineState& s, const ForcePass& pass) {
+  /// The pairs in a fixed decomposition into index blocks (PairList::block_start), independent of
+  /// the thread count: a block's rows are processed in order by one thread, which adds each
+  /// result directly to p and, when q is in the same block, to q; a result for a q in another
+  /// block goes to its cross slot. Then every particle adds its cross slots by ascending row.
+  /// Each particle thus sums the same terms in the same order for 1, 2 or N threads.
+  static void pairs(EngineState& s, const ForcePass& pass) {
+    PairList& list = s.pairs;
+    const auto blocks = static_cast<std::ptrdiff_t>(list.block_start.size() - 1);
+    const auto n = static_cast<std::ptrdiff_t>(s.particles.size());
+    const int threads = pass_threads(s.particles.size(), omp_get_max_threads());
+    s.cross_results.resize(list.cross_slot_count);
+    std::size_t touching = 0;
+#pragma omp parallel num_threads(threads)
+    {
+#pragma omp for schedule(dynamic, 1) reduction(+ : touching)
+      for (std::ptrdiff_t b = 0; b < blocks; ++b) touching += block_rows(s, pass, static_cast<std::size_t>(b));
+#pragma omp for schedule(static)
+      for (std::ptrdiff_t i = 0; i < n; ++i) add_cross_slots(s, static_cast<std::size_t>(i));
+    }
+    s.stats.pair_contacts = touching;
+  }
+
+  static std::size_t block_rows(EngineState& s, const ForcePass& pass, std::size_t block) {
     const PairList& list = s.pairs;
     std::size_t touching = 0;
     ContactForces out;
-    for (std::size_t p = 0; p + 1 < list.row_start.size(); ++p) {
+    for (auto p = static_cast<std::size_t>(list.block_start[block]);
+         p < static_cast<std::size_t>(list.block_start[block + 1]); ++p) {
       for (auto k = static_cast<std::size_t>(list.row_start[p]); k < static_cast<std::size_t>(list.row_start[p + 1]);
            ++k) {
         if (!pair(s, pass, p, k, out)) continue;
-        const auto q = static_cast<std::size_t>(list.partner[k]);
-        s.contact_force_N[p] += out.force_p_N;
-        s.contact_force_N[q] -= out.force_p_N;
-        s.torque_Nm[p] += out.torque_p_Nm;
-        s.torque_Nm[q] += out.torque_q_Nm;
-        if constexpr (Model::has_friction_torque) {
-          s.friction_torque_Nm[p] += out.friction_torque_p_Nm;
-          s.friction_torque_Nm[q] -= out.friction_torque_p_Nm;
-        }
-        s.dissipated_J[p] += out.dissipated_J;
         ++touching;
-      }
-    }
-    s.stats.pair_contacts = touching;
-  }
-
-  /// Several threads: every pair writes its own slot, then each particle gathers its slots in the
-  /// fixed order (column pairs by ascending row, then its own row): bit-identical to pairs_serial.
-  static void pairs_threaded(EngineState& s, const ForcePass& pass) {
-    const PairList& list = s.pairs;
-    const auto n = static_cast<std::ptrdiff_t>(list.row_start.size() - 1);
-    s.pair_results.resize(list.size());
-    s.pair_touching.resize(list.size());
-    std::size_t touching = 0;
-#pragma omp parallel num_threads(pass_threads(s.particles.size(), omp_get_max_threads()))
-    {
-#pragma omp for schedule(static) reduction(+ : touching)
-      for (std::ptrdiff_t p = 0; p < n; ++p) {
-        for (auto k = static_cast<std::size_t>(list.row_start[static_cast<std::size_t>(p)]);
-             k < static_cast<std::size_t>(list.row_start[static_cast<std::size_t>(p) + 1]); ++k) {
-          const bool t = pair(s, pass, static_cast<std::size_t>(p), k, s.pair_results[k]);
-          s.pair_touching[k] = t ? 1 : 0;
-          touching += t ? 1 : 0;
+        s.contact_force_N[p] += out.force_p_N;
+        s.torque_Nm[p] += out.torque_p_Nm;
+        if constexpr (Model::has_friction_torque) s.friction_torque_Nm[p] += out.friction_torque_p_Nm;
+        s.dissipated_J[p] += out.dissipated_J;
+        const int slot = list.cross_slot[k];
+        if (slot >= 0) {
+          CrossResult& r = s.cross_results[static_cast<std::size_t>(slot)];
+          r.force_N = -out.force_p_N;
+          r.torque_Nm = out.torque_q_Nm;
+          if constexpr (Model::has_friction_torque) r.friction_torque_Nm = -out.friction_torque_p_Nm;
+          continue;
         }
+        const auto q = static_cast<std::size_t>(list.partner[k]);
+        s.contact_force_N[q] -= out.force_p_N;
+        s.torque_Nm[q] += out.torque_q_Nm;
+        if constexpr (Model::has_friction_torque) s.friction_torque_Nm[q] -= out.friction_torque_p_Nm;
       }
-#pragma omp for schedule(static)
-      for (std::ptrdiff_t ip = 0; ip < n; ++ip) gather(s, static_cast<std::size_t>(ip));
     }
-    s.stats.pair_contacts = touching;
+    return touching;
   }
 
-  static void gather(EngineState& s, std::size_t i) {
+  /// Cross-block contributions to particle i, by ascending row; a slot of a pair that did not
+  /// touch this step holds zeros (cleared below once read, so it never carries stale values).
+  static void add_cross_slots(EngineState& s, std::size_t i) {
     const PairList& list = s.pairs;
-    Vec3& force = s.contact_force_N[i];
-    Vec3& torque = s.torque_Nm[i];
-    for (auto c = static_cast<std::size_t>(list.col_start[i]); c < static_cast<std::size_t>(list.col_start[i + 1]);
-         ++c) {
-      const auto k = static_cast<std::size_t>(list.col_pair[c]);
-      if (!s.pair_touching[k]) continue;
-      force -= s.pair_results[k].force_p_N;
-      torque += s.pair_results[k].torque_q_Nm;
-      if constexpr (Model::has_friction_torque) s.friction_torque_Nm[i] -= s.pair_results[k].friction_torque_p_Nm;
-    }
-    for (auto k = static_cast<std::size_t>(list.row_start[i]); k < static_cast<std::size_t>(list.row_start[i + 1]);
-         ++k) {
-      if (!s.pair_touching[k]) continue;
-      force += s.pair_results[k].force_p_N;
-      torque += s.pair_results[k].torque_p_Nm;
-      if constexpr (Model::has_friction_torque) s.friction_torque_Nm[i] += s.pair_results[k].friction_torque_p_Nm;
-      s.dissipated_J[i] += s.pair_results[k].dissipated_J;
+    for (auto c = static_cast<std::size_t>(list.cross_col_start[i]);
+         c < static_cast<std::size_t>(list.cross_col_start[i + 1]); ++c) {
+      CrossResult& r = s.cross_results[c];
+      s.contact_force_N[i] += r.force_N;
+      s.torque_Nm[i] += r.torque_Nm;
+      if constexpr (Model::has_friction_torque) s.friction_torque_Nm[i] += r.friction_torque_Nm;
+      r = CrossResult{};
     }
   }
 
@@ -150,10 +141,9 @@ class ContactPassFor final : public ContactPass {
         continue;
       }
       const ContactGeometry g = wall_contact_geometry(dx, distance2, p.radius_m[i]);
-      const SphereKinematics still{Vec3::Zero(), Vec3::Zero(), Vec3::Zero(), Vec3::Zero(), 0.0, 0.0};
-      ContactForces out =
-          Model::respond(g, s.kinematics(i), still, s.material(p.material[i], wall.material), list.damping_n_kg_s[k],
-                         list.damping_t_kg_s[k], s.config.dt_s, pass.spring_dt_s, list.spring_m[k]);
+      ContactForces out = Model::respond(g, s.kinematics(i), immovable, s.material(p.material[i], wall.material),
+                                         list.damping_n_kg_s[k], list.damping_t_kg_s[k], s.config.dt_s,
+                                         pass.spring_dt_s, list.spring_m[k]);
       s.contact_force_N[i] += out.force_p_N;
       s.torque_Nm[i] += out.torque_p_Nm;
       if constexpr (Model::has_friction_torque) s.friction_torque_Nm[i] += out.friction_torque_p_Nm;

@@ -21,8 +21,25 @@ struct PairList {
   std::vector<int> col_pair;
   std::vector<double> damping_n_kg_s;
   std::vector<double> damping_t_kg_s;
+  std::vector<double> reduced_radius_m;
   std::vector<Vec3> spring_m;  ///< tangential history, zero when not touching
+  // Fixed decomposition of the rows into index blocks for threading (see contact_pass.cpp):
+  std::vector<int> block_start;      ///< first particle of each block, and N
+  std::vector<int> cross_slot;       ///< per pair: its slot when q lies in another block than p, else −1
+  std::vector<int> cross_col_start;  ///< per particle: its cross slots, contiguous, by ascending row
+  std::size_t cross_slot_count = 0;
   [[nodiscard]] std::size_t size() const { return partner.size(); }
+};
+
+/// Number of index blocks the pair rows are split into: fixed, so results do not depend on the
+/// thread count (parallelism is capped at this many threads for the pair pass).
+inline constexpr int pair_blocks = 16;
+
+/// What a pair whose q lies in another block leaves for q.
+struct CrossResult {
+  Vec3 force_N = Vec3::Zero();
+  Vec3 torque_Nm = Vec3::Zero();
+  Vec3 friction_torque_Nm = Vec3::Zero();
 };
 
 /// Particles within reach of each wall (global wall index: planes, disks, cylinders, cones).
@@ -63,8 +80,7 @@ struct EngineState {
   std::vector<double> dissipated_J, external_work_J;
   PairList pairs;
   WallList wall_list;
-  std::vector<ContactForces> pair_results;  ///< per-pair results of the threaded pass
-  std::vector<std::uint8_t> pair_touching;
+  std::vector<CrossResult> cross_results;  ///< per cross slot, zero unless written this pass
   std::int64_t step = 0;
   bool forces_valid = false;
   NeighbourStats stats;

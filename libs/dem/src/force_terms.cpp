@@ -5,7 +5,11 @@
 namespace tidepile::dem {
 
 void UniformGravity::add_forces(const ForceContext& context, std::span<Vec3> force_N) const {
-  for (std::size_t i = 0; i < force_N.size(); ++i) force_N[i] += context.mass_kg[i] * acceleration_m_s2_;
+  const auto n = static_cast<std::ptrdiff_t>(force_N.size());
+#pragma omp parallel for schedule(static) if (n > 4096)
+  for (std::ptrdiff_t i = 0; i < n; ++i) {
+    force_N[static_cast<std::size_t>(i)] += context.mass_kg[static_cast<std::size_t>(i)] * acceleration_m_s2_;
+  }
 }
 
 std::unique_ptr<ForceTerm> make_force_term(const std::string& name, const Vec3& vector_parameter) {

@@ -130,6 +130,35 @@ void collect_partners(const EngineState& s, const CellGrid& grid, std::size_t i,
 
 double reduced_mass(double inv_mass_p, double inv_mass_q) { return 1.0 / (inv_mass_p + inv_mass_q); }
 
+/// Blocks of consecutive indices, and a slot for every pair whose members fall in different
+/// blocks; a particle's slots are contiguous and ordered by ascending row (from the column view).
+void assign_cross_slots(PairList& list, std::size_t n) {
+  const auto blocks = static_cast<std::size_t>(std::min<std::size_t>(pair_blocks, std::max<std::size_t>(n, 1)));
+  list.block_start.resize(blocks + 1);
+  for (std::size_t b = 0; b <= blocks; ++b) list.block_start[b] = static_cast<int>(b * n / blocks);
+  std::vector<int> block_of(n);
+  for (std::size_t b = 0; b < blocks; ++b) {
+    for (int i = list.block_start[b]; i < list.block_start[b + 1]; ++i)
+      block_of[static_cast<std::size_t>(i)] = static_cast<int>(b);
+  }
+  std::vector<int> row_of(list.partner.size());
+  for (std::size_t i = 0; i < n; ++i) {
+    for (int k = list.row_start[i]; k < list.row_start[i + 1]; ++k)
+      row_of[static_cast<std::size_t>(k)] = static_cast<int>(i);
+  }
+  list.cross_slot.assign(list.partner.size(), -1);
+  list.cross_col_start.assign(n + 1, 0);
+  int slot = 0;
+  for (std::size_t q = 0; q < n; ++q) {
+    for (int c = list.col_start[q]; c < list.col_start[q + 1]; ++c) {
+      const auto k = static_cast<std::size_t>(list.col_pair[static_cast<std::size_t>(c)]);
+      if (block_of[static_cast<std::size_t>(row_of[k])] != block_of[q]) list.cross_slot[k] = slot++;
+    }
+    list.cross_col_start[q + 1] = slot;
+  }
+  list.cross_slot_count = static_cast<std::size_t>(slot);
+}
+
 void build_pairs(EngineState& s) {
   const Particles& p = s.particles;
   const std::size_t n = p.size();
@@ -154,6 +183,8 @@ void build_pairs(EngineState& s) {
       const double mu = reduced_mass(p.inv_mass_1_kg[i], p.inv_mass_1_kg[static_cast<std::size_t>(j)]);
       list.damping_n_kg_s.push_back(m.damping_n_per_sqrt_kg * std::sqrt(mu));
       list.damping_t_kg_s.push_back(m.damping_t_per_sqrt_kg * std::sqrt(mu));
+      const double r_q = p.radius_m[static_cast<std::size_t>(j)];
+      list.reduced_radius_m.push_back(p.radius_m[i] * r_q / (p.radius_m[i] + r_q));
     }
     list.row_start[i + 1] = static_cast<int>(list.partner.size());
   }
@@ -166,6 +197,7 @@ void build_pairs(EngineState& s) {
   for (std::size_t k = 0; k < list.partner.size(); ++k) {
     list.col_pair[static_cast<std::size_t>(fill[static_cast<std::size_t>(list.partner[k])]++)] = static_cast<int>(k);
   }
+  assign_cross_slots(list, n);
 }
 
 template <class WallType>

@@ -81,11 +81,8 @@ void wrap_position(const Box& box, Vec3& x) {
 
 void evaluate_forces(EngineState& s, const detail::ContactPass& pass, const detail::ForcePass& mode) {
   const std::size_t n = s.particles.size();
-  std::fill(s.contact_force_N.begin(), s.contact_force_N.end(), Vec3::Zero());
-  std::fill(s.torque_Nm.begin(), s.torque_Nm.end(), Vec3::Zero());
-  std::fill(s.friction_torque_Nm.begin(), s.friction_torque_Nm.end(), Vec3::Zero());
+  // the force arrays were zeroed by kick_drift once it had used them
   if (!s.force_terms.empty()) {
-    std::fill(s.external_force_N.begin(), s.external_force_N.end(), Vec3::Zero());
     const ForceContext context{static_cast<double>(s.step) * s.config.dt_s, s.particles.position_m, s.velocity_pred,
                                s.particles.mass_kg};
     for (const auto& term : s.force_terms) term->add_forces(context, std::span<Vec3>(s.external_force_N.data(), n));
@@ -134,6 +131,11 @@ double kick_drift(EngineState& s) {
     max_displacement2 = std::max(max_displacement2, s.displacement_m[i].squaredNorm());
     s.velocity_pred[i] = v_half + dv;
     s.spin_pred[i] = p.spin_rad_s[i] + dw;
+    // used: clear for the next evaluation
+    s.contact_force_N[i].setZero();
+    s.torque_Nm[i].setZero();
+    if (!s.friction_torque_Nm.empty()) s.friction_torque_Nm[i].setZero();
+    if constexpr (external) s.external_force_N[i].setZero();
   }
   return max_displacement2;
 }

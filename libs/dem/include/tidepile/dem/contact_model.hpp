@@ -46,13 +46,17 @@ struct ContactGeometry {
 /// Velocities of one body: at the half step (what the drift used) and predicted to the force
 /// evaluation time t_{n+1} (v_{n+1/2} + a_n dt/2), plus inverse mass and inertia (0: fixed or wall).
 struct SphereKinematics {
-  Vec3 velocity_half;
-  Vec3 spin_half;
-  Vec3 velocity_pred;
-  Vec3 spin_pred;
+  const Vec3& velocity_half;  // references into the engine's arrays: nothing is copied per contact
+  const Vec3& spin_half;
+  const Vec3& velocity_pred;
+  const Vec3& spin_pred;
   double inv_mass = 0;
   double inv_inertia = 0;
 };
+
+/// A wall or any body at rest with infinite mass.
+inline const Vec3 zero_vector = Vec3::Zero();
+inline const SphereKinematics immovable{zero_vector, zero_vector, zero_vector, zero_vector, 0.0, 0.0};
 
 /// What a contact does in one step: force on p (q gets minus it), torques on p and q, the
 /// energy it dissipated (J) by damping and sliding during the step, and the rolling + twisting
@@ -68,15 +72,16 @@ struct ContactForces {
 
 /// Sphere–sphere geometry for centres dx = x_q − x_p apart, |dx|² = distance2 < (s_p + s_q)² (SPEC §4).
 TIDEPILE_DEM_KERNEL ContactGeometry sphere_contact_geometry(const Vec3& dx, double distance2, double radius_p,
-                                                            double radius_q) {
+                                                            double radius_q, double reduced_radius) {
   ContactGeometry g;
   const double distance = std::sqrt(distance2);
-  g.normal = dx / distance;
+  const double inv_distance = 1.0 / distance;
+  g.normal = dx * inv_distance;
   g.overlap_m = radius_p + radius_q - distance;
   // SRM12 §2: lever arm to the centre of the intersection circle
-  g.lever_p_m = (radius_p * radius_p - radius_q * radius_q + distance2) / (2.0 * distance);
+  g.lever_p_m = (radius_p * radius_p - radius_q * radius_q + distance2) * (0.5 * inv_distance);
   g.lever_q_m = distance - g.lever_p_m;
-  g.reduced_radius_m = radius_p * radius_q / (radius_p + radius_q);
+  g.reduced_radius_m = reduced_radius;  // s_p s_q / (s_p + s_q), precomputed per pair
   g.radius_p_m = radius_p;
   return g;
 }
@@ -99,7 +104,7 @@ TIDEPILE_DEM_KERNEL ContactGeometry wall_contact_geometry(const Vec3& dx, double
 /// (Derived from v + ω × (lever vector); SPEC §4 prints "− l_p n×ω_p", see docs/physics.md.)
 TIDEPILE_DEM_KERNEL Vec3 contact_velocity(const ContactGeometry& g, const Vec3& v_p, const Vec3& w_p, const Vec3& v_q,
                                           const Vec3& w_q) {
-  return v_q - v_p + g.lever_q_m * g.normal.cross(w_q) + g.lever_p_m * g.normal.cross(w_p);
+  return v_q - v_p + g.normal.cross(g.lever_q_m * w_q + g.lever_p_m * w_p);
 }
 
 /// Everything a friction part needs besides geometry.
@@ -154,8 +159,9 @@ struct TangentialSpring {
     }
     out.force_p_N += force;
     // force on p acts at x_p + l_p n, −force on q at x_q − l_q n
-    out.torque_p_Nm += in.geometry.lever_p_m * n.cross(force);
-    out.torque_q_Nm += in.geometry.lever_q_m * n.cross(force);
+    const Vec3 arm = n.cross(force);
+    out.torque_p_Nm += in.geometry.lever_p_m * arm;
+    out.torque_q_Nm += in.geometry.lever_q_m * arm;
     out.dissipated_J += damping_t * u_t_pred.squaredNorm() * in.dt_s + friction_loss_J;
   }
 };
@@ -175,7 +181,7 @@ struct RollingConstantTorque {
   static constexpr const char* name = "srm12";
   TIDEPILE_DEM_KERNEL static void apply(const FrictionInputs& in, ContactForces& out) {
     const ContactGeometry& g = in.geometry;
-    const Vec3 v_rot = g.lever_p_m * in.p.spin_pred.cross(g.normal) - g.lever_q_m * in.q.spin_pred.cross(g.normal);
+    const Vec3 v_rot = (g.lever_p_m * in.p.spin_pred - g.lever_q_m * in.q.spin_pred).cross(g.normal);
     const double speed = v_rot.norm();
     if (speed == 0) return;
     // d|v_rot|/dt per unit torque magnitude: l_p/I_p + l_q/I_q
@@ -237,8 +243,9 @@ struct ContactModel {
                                                    [[maybe_unused]] Vec3& spring_m) {
     ContactForces out;
     const Vec3& n = g.normal;
-    const Vec3 u_pred = contact_velocity(g, p.velocity_pred, p.spin_pred, q.velocity_pred, q.spin_pred);
-    const double u_n_pred = u_pred.dot(n);
+    // the spin terms of u are normal to n: u·n needs the centre velocities only
+    const Vec3 dv_pred = q.velocity_pred - p.velocity_pred;
+    const double u_n_pred = dv_pred.dot(n);
     // SRM12 eq. 16: F_N = −k_n x n + C_n u_n, on p
     const double normal_N = -material.k_n_kg_s2 * g.overlap_m + damping_n * u_n_pred;
     out.force_p_N = normal_N * n;
@@ -247,7 +254,11 @@ struct ContactModel {
     if constexpr (Tangential::active) {
       const Vec3 u_half = contact_velocity(g, p.velocity_half, p.spin_half, q.velocity_half, q.spin_half);
       const Vec3 u_t_half = u_half - u_half.dot(n) * n;
-      const Vec3 u_t_pred = u_pred - u_n_pred * n;
+      Vec3 u_t_pred = Vec3::Zero();  // only the tangential dashpot needs it
+      if (damping_t != 0) {
+        const Vec3 u_pred = dv_pred + n.cross(g.lever_q_m * q.spin_pred + g.lever_p_m * p.spin_pred);
+        u_t_pred = u_pred - u_n_pred * n;
+      }
       Tangential::apply(in, u_t_half, u_t_pred, damping_t, spring_m, out);
     }
     if constexpr (Rolling::active) Rolling::apply(in, out);
