@@ -189,7 +189,7 @@ VecX DenseStep::at(double t) const {
   // y(t_old + x h) = y_old + x(F₀ + (1−x)(F₁ + x(F₂ + (1−x)(F₃ + x(F₄ + (1−x)(F₅ + x F₆)))))).
   const double x = (t - t_old) / (t_new - t_old);
   VecX acc = coefficients.col(6);
-  for (int k = 5; k >= 0; --k) acc = coefficients.col(k) + ((k % 2 == 0) ? x : 1.0 - x) * acc;
+  for (int k = 5; k >= 0; --k) acc = coefficients.col(k) + ((k % 2 == 1) ? x : 1.0 - x) * acc;
   return y_old + x * acc;
 }
 

@@ -71,6 +71,14 @@ SpinEpoch spin_epoch_from_name(const std::string& name) {
 
 std::string to_string(SpinEpoch epoch) { return epoch == SpinEpoch::perigee ? "perigee" : "start"; }
 
+double automatic_cadence_s(double perigee_distance_m, double perigee_speed_m_s) {
+  const double limit = perigee_distance_m / perigee_speed_m_s / 400.0;
+  const double decade = std::pow(10.0, std::floor(std::log10(limit)));
+  for (double mantissa : {5.0, 2.0, 1.0})
+    if (mantissa * decade <= limit) return mantissa * decade;
+  return decade;
+}
+
 namespace {
 
 RigidState perigee_state(const FlybyConfig& c, const Vec3& omega_body) {

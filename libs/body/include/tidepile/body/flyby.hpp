@@ -49,9 +49,15 @@ struct FlybyConfig {
   Quat perigee_attitude = Quat::Identity();
   Vec3 spin_omega_body_rad_s = Vec3::Zero();  ///< ω in BDY at the spin epoch
   SpinEpoch spin_epoch = SpinEpoch::perigee;
-  double rtol = 1e-12;
-  double cadence_s = 10.0;
+  double rtol = 1e-12;      ///< the default: see the work-precision table in docs/flyby.md
+  double cadence_s = 10.0;  ///< sample interval
 };
+
+/// The default sample interval: the largest value 1, 2 or 5 × 10^k s not above τ/400, τ = r_p/v_p
+/// the perigee-passage time scale, so that 4-point cubic interpolation of the record stays below
+/// the integration error near perigee at the default tolerance (docs/flyby.md: 10 s at 5.6 R_E,
+/// 5 s at 4.0 R_E, 2 s at 2.0 R_E for 8.4 km/s).
+double automatic_cadence_s(double perigee_distance_m, double perigee_speed_m_s);
 
 /// Error estimates of a flyby (all dimensionless unless named).
 struct FlybyErrors {
