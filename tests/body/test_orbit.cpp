@@ -49,3 +49,25 @@ TEST(Orbit, EllipticFlybyFollowsKeplersEquation) {
 }
 
 }  // namespace
+
+namespace {
+using namespace tidepile;
+using namespace tidepile::body;
+
+TEST(Orbit, FiducialTrajectoriesFollowTheNumbering) {
+  // Sets: planet along +x (1–4), +y (5–8), +z (9–12); planes {1,2,5,6} xy, {3,4,9,10} xz,
+  // {7,8,11,12} yz (paper §3.2); odd numbers in the xy plane are prograde with the spin (+z).
+  const int plane_normal_axis[12] = {2, 2, 1, 1, 2, 2, 0, 0, 1, 1, 0, 0};
+  for (int n = 1; n <= 12; ++n) {
+    const Quat q = perigee_attitude(fiducial_geometry(n));
+    // SPC at perigee: the body at +x r_p moving along +y; the planet at the origin.
+    const Vec3 r(1, 0, 0), v(0, 1, 0);
+    const Vec3 planet_body = q.conjugate() * Vec3(-r);
+    const Vec3 normal_body = q.conjugate() * Vec3(r.cross(v));
+    EXPECT_LT((planet_body - Vec3::Unit((n - 1) / 4)).norm(), 1e-15) << n;
+    const double sense = n % 2 == 1 ? 1.0 : -1.0;
+    EXPECT_LT((normal_body - sense * Vec3::Unit(plane_normal_axis[n - 1])).norm(), 1e-15) << n;
+  }
+}
+
+}  // namespace
