@@ -2,8 +2,8 @@
 // pile-2000 bed and on a 20000-grain bed tiled from it, for chosen threads, materials and walls.
 //
 //   tidepile-bench-dem [--scene pile2000|bed20000] [--threads 1,2] [--material glass_beads]
-//                      [--walls on|off] [--order file|morton|shuffled] [--seconds 20] [--warmup 1000]
-//                      [--csv PATH]
+//                      [--walls on|off] [--order file|morton|shuffled] [--dt 1.5e-3] [--gravity 1e-4]
+//                      [--seconds 20] [--warmup 1000] [--csv PATH]
 #include <omp.h>
 
 #include <algorithm>
@@ -71,6 +71,8 @@ struct Options {
   std::string scene = "pile2000", material = "glass_beads", order = "file", csv;
   std::vector<int> threads{1, 2};
   bool walls = true;
+  double dt_s = 1.5e-3;        // bench/README; a tiny dt freezes the bed to compare variants on one configuration
+  double gravity_m_s2 = 1e-4;  // along −z; 0 leaves the force-term pass out
   double seconds = 20;
   int warmup = 1000;
 };
@@ -88,6 +90,10 @@ Options parse(int argc, char** argv) {
       o.walls = value == "on";
     } else if (key == "--order") {
       o.order = value;
+    } else if (key == "--dt") {
+      o.dt_s = std::stod(value);
+    } else if (key == "--gravity") {
+      o.gravity_m_s2 = std::stod(value);
     } else if (key == "--seconds") {
       o.seconds = std::stod(value);
     } else if (key == "--warmup") {
@@ -99,8 +105,9 @@ Options parse(int argc, char** argv) {
       std::istringstream list(value);
       for (std::string t; std::getline(list, t, ',');) o.threads.push_back(std::stoi(t));
     } else {
-      throw InputError(InputProblem{"command line", key, value,
-                                    "--scene --threads --material --walls --order --seconds --warmup --csv"});
+      throw InputError(
+          InputProblem{"command line", key, value,
+                       "--scene --threads --material --walls --order --dt --gravity --seconds --warmup --csv"});
     }
   }
   return o;
@@ -130,12 +137,12 @@ std::unique_ptr<Simulation> make_scene(const std::vector<Grain>& grains, const O
     p.add(static_cast<std::int64_t>(i), g.position_m, g.radius_m, g.mass_kg, 0, g.fixed);
   }
   SimulationConfig config;
-  config.dt_s = 1.5e-3;
+  config.dt_s = o.dt_s;
   config.skin_m = 3e-3;
   config.box = Box{true, true, Vec3::Zero(), Vec3(length_x, length_y, 0)};
   auto sim = std::make_unique<Simulation>(std::move(p), std::vector<Material>{material_by_name(o.material)}, config);
   if (o.walls) sim->add_wall(PlaneWall{Vec3::Zero(), Vec3::UnitZ(), 0});
-  sim->add_force_term(std::make_unique<UniformGravity>(Vec3(0, 0, -1e-4)));
+  if (o.gravity_m_s2 != 0) sim->add_force_term(std::make_unique<UniformGravity>(Vec3(0, 0, -o.gravity_m_s2)));
   return sim;
 }
 
@@ -162,11 +169,12 @@ void run(const std::vector<Grain>& grains, const Options& o, double lx, double l
   const double cpu_seconds = static_cast<double>(std::clock() - cpu_start) / CLOCKS_PER_SEC;
   const NeighbourStats s = sim->neighbour_stats();
   std::printf(
-      "scene=%s N=%zu material=%s walls=%s order=%s threads=%d steps=%lld seconds=%.2f "
+      "scene=%s N=%zu material=%s walls=%s order=%s dt=%g g=%g threads=%d steps=%lld seconds=%.2f "
       "Mparticle-steps/s=%.3f per-cpu-second=%.3f contacts/grain=%.2f list_pairs/grain=%.2f rebuilds=%lld "
       "variant=[%s]\n",
-      o.scene.c_str(), grains.size(), o.material.c_str(), o.walls ? "on" : "off", o.order.c_str(), threads,
-      static_cast<long long>(steps), elapsed, static_cast<double>(grains.size()) * steps / elapsed / 1e6,
+      o.scene.c_str(), grains.size(), o.material.c_str(), o.walls ? "on" : "off", o.order.c_str(), o.dt_s,
+      o.gravity_m_s2, threads, static_cast<long long>(steps), elapsed,
+      static_cast<double>(grains.size()) * steps / elapsed / 1e6,
       static_cast<double>(grains.size()) * steps / cpu_seconds / 1e6, contacts / samples,
       static_cast<double>(s.pairs_in_list) / static_cast<double>(grains.size()),
       static_cast<long long>(s.rebuilds - rebuilds_before), sim->variant().c_str());

@@ -73,20 +73,20 @@ class ContactPassFor final : public ContactPass {
         if (!pair(s, pass, p, k, out)) continue;
         ++touching;
         s.contact_force_N[p] += out.force_p_N;
-        s.torque_Nm[p] += out.torque_p_Nm;
+        if constexpr (Model::has_torque) s.torque_Nm[p] += out.torque_p_Nm;
         if constexpr (Model::has_friction_torque) s.friction_torque_Nm[p] += out.friction_torque_p_Nm;
         s.dissipated_J[p] += out.dissipated_J;
         const int slot = list.cross_slot[k];
         if (slot >= 0) {
           CrossResult& r = s.cross_results[static_cast<std::size_t>(slot)];
           r.force_N = -out.force_p_N;
-          r.torque_Nm = out.torque_q_Nm;
+          if constexpr (Model::has_torque) r.torque_Nm = out.torque_q_Nm;
           if constexpr (Model::has_friction_torque) r.friction_torque_Nm = -out.friction_torque_p_Nm;
           continue;
         }
         const auto q = static_cast<std::size_t>(list.partner[k]);
         s.contact_force_N[q] -= out.force_p_N;
-        s.torque_Nm[q] += out.torque_q_Nm;
+        if constexpr (Model::has_torque) s.torque_Nm[q] += out.torque_q_Nm;
         if constexpr (Model::has_friction_torque) s.friction_torque_Nm[q] -= out.friction_torque_p_Nm;
       }
     }
@@ -101,7 +101,7 @@ class ContactPassFor final : public ContactPass {
          c < static_cast<std::size_t>(list.cross_col_start[i + 1]); ++c) {
       CrossResult& r = s.cross_results[c];
       s.contact_force_N[i] += r.force_N;
-      s.torque_Nm[i] += r.torque_Nm;
+      if constexpr (Model::has_torque) s.torque_Nm[i] += r.torque_Nm;
       if constexpr (Model::has_friction_torque) s.friction_torque_Nm[i] += r.friction_torque_Nm;
       r = CrossResult{};
     }

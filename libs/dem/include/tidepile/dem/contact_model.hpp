@@ -231,6 +231,7 @@ struct ContactModel {
   using twisting = Twisting;
   static constexpr bool needs_history = Tangential::active;
   static constexpr bool has_friction_torque = Rolling::active || Twisting::active;
+  static constexpr bool has_torque = Tangential::active || has_friction_torque;  ///< else contacts are central
 
   static std::string name() {
     return std::string("tangential=") + Tangential::name + " rolling=" + Rolling::name + " twisting=" + Twisting::name;
