@@ -189,10 +189,11 @@ void fill_record(const RigidBody& body, const MatN3& markers, const std::vector<
     rec.time_s(i) = times[static_cast<std::size_t>(i)];
     rec.position_m.row(i) = s.position_m.transpose();
     rec.velocity_m_s.row(i) = s.velocity_m_s.transpose();
-    rec.acceleration_m_s2.row(i) = body.acceleration(s).transpose();
+    const Loads loads = body.loads(s.position_m, s.attitude.toRotationMatrix());
+    rec.acceleration_m_s2.row(i) = (loads.force_N / body.mass_kg()).transpose();
     rec.quaternion.row(i) << s.attitude.w(), s.attitude.x(), s.attitude.y(), s.attitude.z();
     rec.omega_rad_s.row(i) = s.omega_rad_s.transpose();
-    rec.omega_dot_rad_s2.row(i) = body.angular_acceleration(s).transpose();
+    rec.omega_dot_rad_s2.row(i) = body.angular_acceleration(s.omega_rad_s, loads.torque_body_N_m).transpose();
     for (int k = 0; k < 3; ++k)
       rec.marker_position_m.block<1, 3>(i, 3 * k) =
           (s.position_m + s.attitude * Vec3(markers.row(k).transpose())).transpose();

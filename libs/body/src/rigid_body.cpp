@@ -90,14 +90,16 @@ VecX RigidBody::derivative(const VecX& y) const {
   dy.segment<3>(0) = s.velocity_m_s;
   dy.segment<3>(3) = l.force_N / mass_;
   dy.segment<4>(6) << 0.5 * qdot.w(), 0.5 * qdot.x(), 0.5 * qdot.y(), 0.5 * qdot.z();
-  dy.segment<3>(10) = inertia_inv_ * (l.torque_body_N_m - w.cross(inertia_ * w));  // Euler's equations
+  dy.segment<3>(10) = angular_acceleration(w, l.torque_body_N_m);
   return dy;
 }
 
 Vec3 RigidBody::angular_acceleration(const RigidState& s) const {
-  const Loads l = loads(s.position_m, s.attitude.toRotationMatrix());
-  const Vec3& w = s.omega_rad_s;
-  return inertia_inv_ * (l.torque_body_N_m - w.cross(inertia_ * w));
+  return angular_acceleration(s.omega_rad_s, loads(s.position_m, s.attitude.toRotationMatrix()).torque_body_N_m);
+}
+
+Vec3 RigidBody::angular_acceleration(const Vec3& w, const Vec3& torque) const {
+  return inertia_inv_ * (torque - w.cross(inertia_ * w));  // Euler's equations
 }
 
 Vec3 RigidBody::acceleration(const RigidState& s) const {

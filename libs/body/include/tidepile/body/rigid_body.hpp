@@ -49,6 +49,8 @@ class RigidBody {
   [[nodiscard]] VecX derivative(const VecX& y) const;
   /// dω/dt in BDY from Euler's equations with the torque at this state.
   [[nodiscard]] Vec3 angular_acceleration(const RigidState& s) const;
+  /// The same for a known torque (BDY): I⁻¹(τ − ω × Iω).
+  [[nodiscard]] Vec3 angular_acceleration(const Vec3& omega_rad_s, const Vec3& torque_body_N_m) const;
   [[nodiscard]] Vec3 acceleration(const RigidState& s) const;
 
   /// Total energy: translational + rotational + potential of the model (−GM Σ m_i/|R+ρ_i| for
