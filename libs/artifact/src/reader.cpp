@@ -226,6 +226,26 @@ std::string Reader::attribute_string(const std::string& object_path, const std::
   return read_vlen_string(attr.get(), true);
 }
 
+std::vector<std::pair<std::string, double>> Reader::scalars_below(const std::string& group_path) const {
+  std::vector<std::pair<std::string, double>> out;
+  if (!has(group_path)) return out;
+  for (const auto& name : members(group_path)) {
+    const std::string where = group_path + "/" + name;
+    H5O_info_t info;
+    if (H5Oget_info_by_name(impl_->file.get(), where.c_str(), &info, H5P_DEFAULT) < 0) continue;
+    if (info.type == H5O_TYPE_GROUP) {
+      for (auto& [sub, value] : scalars_below(where)) out.emplace_back(name + "/" + sub, value);
+      continue;
+    }
+    const h5::Handle dset(H5Dopen2(impl_->file.get(), where.c_str(), H5P_DEFAULT), H5Dclose);
+    const h5::Handle type(H5Dget_type(dset.get()), H5Tclose);
+    DType found{};
+    if (!h5::dtype_of(type.get(), found) || found != DType::f64 || !dims_of(dset.get()).empty()) continue;
+    out.emplace_back(name, scalar(where));
+  }
+  return out;
+}
+
 Provenance Reader::provenance() const {
   Provenance p;
   p.producer = attribute_string("/", "producer");

@@ -428,22 +428,31 @@ void Runner::write_records(const std::vector<Outcome>& outcomes) const {
 }
 
 void Runner::write_campaign_table(const std::vector<Outcome>& outcomes) const {
-  // Error-estimate columns per stage: the union over that stage's artifacts.
-  std::map<std::string, std::vector<std::pair<std::string, std::string>>> estimate_columns;
-  std::map<std::size_t, artifact::Provenance> provenance;
+  // Columns per stage: its status and run time, then the union over its artifacts of their error
+  // estimates and of the scalars under /summary (e.g. the largest slope change of a forcing).
+  struct Column {
+    std::string name, unit;
+  };
+  std::map<std::string, std::vector<Column>> columns;
+  std::map<std::size_t, std::map<std::string, double>> values;
   for (std::size_t i = 0; i < outcomes.size(); ++i) {
     if (outcomes[i].output.extension() != ".h5" || !fs::exists(outcomes[i].output)) continue;
-    provenance[i] = artifact::Reader(outcomes[i].output).provenance();
-    auto& columns = estimate_columns[graph_.instances[i].stage];
-    for (const auto& e : provenance[i].error_estimates)
-      if (std::none_of(columns.begin(), columns.end(), [&](const auto& c) { return c.first == e.name; }))
-        columns.emplace_back(e.name, e.unit);
+    const artifact::Reader reader(outcomes[i].output);
+    auto& stage_columns = columns[graph_.instances[i].stage];
+    const auto add = [&](const std::string& name, const std::string& unit, double value) {
+      values[i][name] = value;
+      if (std::none_of(stage_columns.begin(), stage_columns.end(), [&](const Column& c) { return c.name == name; }))
+        stage_columns.push_back({name, unit});
+    };
+    for (const auto& e : reader.provenance().error_estimates) add(e.name, e.unit, e.value);
+    for (const auto& [name, value] : reader.scalars_below("/summary"))
+      add("summary/" + name, reader.attribute_string("/summary/" + name, "unit"), value);
   }
   std::string csv;
   for (const auto& axis : workflow_.matrix) csv += axis.name + ",";
   for (const auto& stage : graph_.stage_order) {
     csv += stage + ".status," + stage + ".wall_time_s,";
-    for (const auto& [name, unit] : estimate_columns[stage]) csv += fmt::format("{}.{} [{}],", stage, name, unit);
+    for (const auto& c : columns[stage]) csv += fmt::format("{}.{} [{}],", stage, c.name, c.unit);
   }
   csv.back() = '\n';
   for (const auto& point : graph_.matrix_points) {
@@ -451,12 +460,9 @@ void Runner::write_campaign_table(const std::vector<Outcome>& outcomes) const {
     for (const auto& stage : graph_.stage_order) {
       const std::size_t i = graph_.instance_for(stage, point);
       csv += fmt::format("{},{},", to_string(outcomes[i].status), outcomes[i].wall_s);
-      for (const auto& [name, unit] : estimate_columns[stage]) {
-        std::string value;
-        if (provenance.count(i))
-          for (const auto& e : provenance.at(i).error_estimates)
-            if (e.name == name) value = fmt::format("{}", e.value);
-        csv += value + ",";
+      for (const auto& c : columns[stage]) {
+        const auto it = values[i].find(c.name);
+        csv += (it == values[i].end() ? std::string() : fmt::format("{}", it->second)) + ",";
       }
     }
     csv.back() = '\n';

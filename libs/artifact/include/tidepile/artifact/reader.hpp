@@ -3,6 +3,7 @@
 #include <filesystem>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "tidepile/artifact/layout.hpp"
@@ -39,6 +40,9 @@ class Reader {
   [[nodiscard]] bool has(const std::string& path) const;
   /// Names of the members of a group, in name order (e.g. the snapshots).
   [[nodiscard]] std::vector<std::string> members(const std::string& group_path) const;
+  /// Every scalar float64 dataset below a group, depth first in name order, as (path relative
+  /// to the group, value): what the runner's campaign table collects from /summary.
+  [[nodiscard]] std::vector<std::pair<std::string, double>> scalars_below(const std::string& group_path) const;
   [[nodiscard]] Provenance provenance() const;
   [[nodiscard]] const std::filesystem::path& path() const;
 

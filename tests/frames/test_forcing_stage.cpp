@@ -1,0 +1,83 @@
+// tidepile-forcing end to end on a real body model and flyby.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+
+#include "run_process.hpp"
+#include "tidepile/artifact/reader.hpp"
+#include "tidepile/frames/forcing_artifact.hpp"
+
+namespace fs = std::filesystem;
+using tidepile::testing::bin;
+using tidepile::testing::run_process;
+
+namespace {
+
+class ForcingStage : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = fs::temp_directory_path() / ("tidepile-forcing-" + std::to_string(::getpid()));
+    fs::create_directories(dir_);
+    const std::string d = dir_.string();
+    ASSERT_EQ(run_process(bin("tidepile-rubblepile") + " --quiet --out " + d + "/body.h5").exit_code, 0);
+    ASSERT_EQ(run_process(bin("tidepile-flyby") + " --quiet --set trajectory=5 --in body=" + d + "/body.h5 --out " + d +
+                          "/flyby.h5")
+                  .exit_code,
+              0);
+  }
+  static void TearDownTestSuite() { fs::remove_all(dir_); }
+  static tidepile::testing::ProcessResult forcing(const std::string& args, const std::string& out) {
+    const std::string d = dir_.string();
+    return run_process(bin("tidepile-forcing") + " --quiet --in body=" + d + "/body.h5 --in flyby=" + d +
+                       "/flyby.h5 --out " + d + "/" + out + " --set map_longitudes=12 --set map_latitudes=6 " + args);
+  }
+  static inline fs::path dir_;
+};
+
+}  // namespace
+
+TEST_F(ForcingStage, WritesEveryTermAndTheirSumForEachSite) {
+  const auto r = forcing("--set sites=p_y,lat:20:lon:-30", "f.h5");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const tidepile::artifact::Reader f(dir_ / "f.h5", tidepile::frames::forcing_layout());
+  const auto n = f.vector("/time").size();
+  for (const char* site : {"/sites/p_y/", "/sites/lat_20_lon_m30/"}) {
+    const auto total = f.matrix(std::string(site) + "effective_gravity");
+    ASSERT_EQ(total.rows(), n) << site;
+    auto parts = (f.matrix(std::string(site) + "tidal") + f.matrix(std::string(site) + "centrifugal") +
+                  f.matrix(std::string(site) + "ltif"))
+                     .eval();
+    const Eigen::RowVector3d fa = f.vector(std::string(site) + "self_gravity").transpose();
+    parts.rowwise() += fa;
+    EXPECT_LT((parts - total).cwiseAbs().maxCoeff(), 1e-19) << site;
+    EXPECT_EQ(f.vector(std::string(site) + "delta_slope")(0), 0.0);
+  }
+  // The recorded model difference is the one the two recorded F_A give.
+  const double diff = (f.vector("/sites/p_y/self_gravity_spheres") - f.vector("/sites/p_y/self_gravity_ellipsoid")).norm() /
+                      f.vector("/sites/p_y/self_gravity_ellipsoid").norm();
+  double recorded = -1;
+  for (const auto& e : f.provenance().error_estimates)
+    if (e.name == "self_gravity_model_difference") recorded = e.value;
+  EXPECT_GE(recorded, diff);
+  EXPECT_LT(recorded, 0.1);
+  EXPECT_LT(f.scalar("/summary/max_abs_delta_slope"), 2.0 * 3.14159265 / 180.0);  // paper: below 2°
+}
+
+TEST_F(ForcingStage, SameResultForAnyThreadCount) {
+  ASSERT_EQ(forcing("--threads 1", "t1.h5").exit_code, 0);
+  ASSERT_EQ(forcing("--threads 2", "t2.h5").exit_code, 0);
+  EXPECT_EQ(tidepile::artifact::content_hash(dir_ / "t1.h5"), tidepile::artifact::content_hash(dir_ / "t2.h5"));
+}
+
+TEST_F(ForcingStage, BadSiteIsNamedAndExitsTwo) {
+  const auto r = forcing("--set sites=p_y,equator", "bad.h5");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("'sites': found 'equator'"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir_ / "bad.h5"));
+  const auto wrong_input = run_process(bin("tidepile-forcing") + " --quiet --in body=" + dir_.string() +
+                                       "/flyby.h5 --in flyby=" + dir_.string() + "/flyby.h5 --out " + dir_.string() +
+                                       "/x.h5");
+  EXPECT_EQ(wrong_input.exit_code, 2);
+  EXPECT_NE(wrong_input.output.find("expected 'tidepile.body'"), std::string::npos) << wrong_input.output;
+}
