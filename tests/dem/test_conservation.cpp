@@ -180,3 +180,31 @@ TEST(Stability, StiffSpringsAtRecommendedStepAndGuardBeyondLimit) {
     EXPECT_EQ(e.code(), ExitCode::bad_input);
   }
 }
+
+// Critical-speed limiter (SPEC §3, docs/physics.md): a decelerating grain slower than v_c is
+// stopped; a grain at rest that the forces start to move is not held back; off by default.
+TEST(CriticalSpeed, StopsOnlyDeceleratingSlowGrains) {
+  const double v_c = 1e-6;
+  for (const bool decelerating : {true, false}) {
+    Particles p;
+    const std::size_t i = p.add(1, Vec3(0, 0, 0), radius_m, sphere_mass_kg(), 0, false);
+    p.velocity_m_s[i] = Vec3(0, 0, decelerating ? 0.5e-6 : 0.0);
+    SimulationConfig config = open_config(1e-3);
+    config.critical_speed_m_s = v_c;
+    Simulation sim(std::move(p), {elastic_smooth}, config);
+    sim.add_force_term(std::make_unique<UniformGravity>(Vec3(0, 0, -1e-4)));
+    sim.step(1);
+    if (decelerating) {
+      EXPECT_EQ(sim.particles().velocity_m_s[0].z(), 0.0);
+    } else {
+      EXPECT_LT(sim.particles().velocity_m_s[0].z(), 0.0);  // falling from rest is not held
+    }
+  }
+  Particles p;
+  p.add(1, Vec3(0, 0, 0), radius_m, sphere_mass_kg(), 0, false);
+  p.velocity_m_s[0] = Vec3(0, 0, 0.5e-6);
+  Simulation off(std::move(p), {elastic_smooth}, open_config(1e-3));
+  off.add_force_term(std::make_unique<UniformGravity>(Vec3(0, 0, -1e-4)));
+  off.step(1);
+  EXPECT_NE(off.particles().velocity_m_s[0].z(), 0.0);
+}
