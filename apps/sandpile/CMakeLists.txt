@@ -1,0 +1,1 @@
+# tidepile-sandpile (issue 4)

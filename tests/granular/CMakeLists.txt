@@ -1,0 +1,1 @@
+# tests of libs/granular and tidepile-sandpile (issue 4)
