@@ -24,7 +24,7 @@ cli::StageSpec make_spec() {
   namespace scene = default_scene;
   cli::ParamTable t;
   t.real("planet_gm", "m^3/s^2", scene::planet_gm_m3_s2, "planet's GM (a point mass at the SPC origin)",
-         cli::non_negative())
+         cli::positive())
       .real("planet_radius", "m", scene::planet_radius_m, "planet radius: the unit of the distances below",
             cli::positive())
       .real("perigee_distance", "planet_radius", scene::perigee_distance_planet_radii,
