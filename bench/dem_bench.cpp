@@ -3,7 +3,7 @@
 //
 //   tidepile-bench-dem [--scene pile2000|bed20000] [--threads 1,2] [--material glass_beads]
 //                      [--walls on|off] [--order file|morton|shuffled] [--dt 1.5e-3] [--gravity 1e-4]
-//                      [--seconds 20] [--warmup 1000] [--csv PATH]
+//                      [--seconds 20 | --steps N] [--warmup 1000] [--csv PATH]
 #include <omp.h>
 
 #include <algorithm>
@@ -74,6 +74,7 @@ struct Options {
   double dt_s = 1.5e-3;        // bench/README; a tiny dt freezes the bed to compare variants on one configuration
   double gravity_m_s2 = 1e-4;  // along −z; 0 leaves the force-term pass out
   double seconds = 20;
+  long long steps = 0;  // > 0: time exactly this many steps instead of `seconds`
   int warmup = 1000;
 };
 
@@ -96,6 +97,8 @@ Options parse(int argc, char** argv) {
       o.gravity_m_s2 = std::stod(value);
     } else if (key == "--seconds") {
       o.seconds = std::stod(value);
+    } else if (key == "--steps") {
+      o.steps = std::stoll(value);
     } else if (key == "--warmup") {
       o.warmup = std::stoi(value);
     } else if (key == "--csv") {
@@ -107,7 +110,7 @@ Options parse(int argc, char** argv) {
     } else {
       throw InputError(
           InputProblem{"command line", key, value,
-                       "--scene --threads --material --walls --order --dt --gravity --seconds --warmup --csv"});
+                       "--scene --threads --material --walls --order --dt --gravity --seconds --steps --warmup --csv"});
     }
   }
   return o;
@@ -157,7 +160,7 @@ void run(const std::vector<Grain>& grains, const Options& o, double lx, double l
   double elapsed = 0;
   double contacts = 0;
   int samples = 0;
-  while (elapsed < o.seconds) {
+  while (o.steps > 0 ? steps < o.steps : elapsed < o.seconds) {
     sim->step(200);
     steps += 200;
     const NeighbourStats s = sim->neighbour_stats();
