@@ -30,6 +30,7 @@ const Layout& demo_layout() {
                                  {"/series/kinetic_energy", DType::f32, {-1}, "J", "kinetic energy", true, true},
                                  {"/summary/gravity", DType::f64, {}, "m/s^2", "gravity"},
                                  {"/summary/note", DType::str, {}, "", "free text"},
+                                 {"/summary/labels", DType::str, {-1}, "", "one label per particle"},
                                  {"/snapshots/*/position", DType::f64, {-1, 3}, "m", "snapshot positions", false},
                                  {"/optional/extra", DType::f64, {-1}, "1", "optional", false},
                              }};
@@ -67,6 +68,7 @@ void write_demo(const fs::path& path, double shift = 0.0, double wall_time = 1.5
   w.write("/series/kinetic_energy", ke);
   w.write_scalar("/summary/gravity", 1e-4);
   w.write_string("/summary/note", "ünïcode ok");
+  w.write_strings("/summary/labels", {"a", "", "p_y", "lat:10"});
   w.write("/snapshots/000001/position", demo_positions());
   w.write_attribute("/snapshots/000001", "time_s", 12.5);
   w.commit(demo_provenance(wall_time, threads));
@@ -95,6 +97,7 @@ TEST(Artifact, RoundTripKeepsValuesShapesAttributesAndProvenance) {
   EXPECT_FLOAT_EQ(r.vector<float>("/series/kinetic_energy")(4999), 1.0f);
   EXPECT_EQ(r.scalar("/summary/gravity"), 1e-4);
   EXPECT_EQ(r.string("/summary/note"), "ünïcode ok");
+  EXPECT_EQ(r.strings("/summary/labels"), (std::vector<std::string>{"a", "", "p_y", "lat:10"}));
   EXPECT_EQ(r.attribute_string("/particles/position", "unit"), "m");
   EXPECT_EQ(r.attribute_double("/snapshots/000001", "time_s"), 12.5);
   EXPECT_EQ(r.members("/snapshots"), std::vector<std::string>{"000001"});

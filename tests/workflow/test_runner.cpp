@@ -188,6 +188,11 @@ TEST(Runner, CampaignTableHasOneRowPerMatrixPoint) {
   EXPECT_EQ(rows[0], "x,y,s.status,s.wall_time_s,s.made_up_error [1]");
   EXPECT_EQ(rows[1].rfind("1,a,ran,", 0), 0u) << rows[1];
   EXPECT_NE(rows[6].find(",0.002"), std::string::npos) << rows[6];  // 1e-3 × value 2
+  const tidepile::artifact::Reader h5(box.dir / ".tidepile/runs/wf/campaign.h5");
+  EXPECT_EQ(h5.strings("/axes/y"), (std::vector<std::string>{"a", "b", "c", "a", "b", "c"}));
+  EXPECT_EQ(h5.strings("/stages/s/status")[0], "ran");
+  EXPECT_DOUBLE_EQ(h5.vector("/stages/s/values/made_up_error")(5), 2e-3);
+  EXPECT_EQ(h5.attribute_string("/stages/s/values/made_up_error", "column_unit"), "1");
 }
 
 TEST(Runner, ShowStatusDagAndGc) {

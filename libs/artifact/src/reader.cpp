@@ -109,7 +109,7 @@ struct Reader::Impl {
 
   void check_dataset(const DatasetSpec& spec, const std::string& where) const {
     if (spec.dtype == DType::str) {
-      (void)open_dataset(where, DType::str, 0);
+      (void)open_dataset(where, DType::str, spec.shape.size());
       return;
     }
     const h5::Handle dset = open_dataset(where, spec.dtype, spec.shape.size());
@@ -206,6 +206,21 @@ double Reader::scalar(const std::string& where) const {
 std::string Reader::string(const std::string& where) const {
   const h5::Handle dset = impl_->open_dataset(where, DType::str, 0);
   return read_vlen_string(dset.get(), false);
+}
+
+std::vector<std::string> Reader::strings(const std::string& where) const {
+  const h5::Handle dset = impl_->open_dataset(where, DType::str, 1);
+  const auto dims = dims_of(dset.get());
+  std::vector<char*> raw(static_cast<std::size_t>(dims[0]), nullptr);
+  const h5::Handle type = h5::string_type();
+  if (!raw.empty() && H5Dread(dset.get(), type.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, raw.data()) < 0)
+    mismatch(impl_->path, where, "unreadable strings", "a string dataset");
+  std::vector<std::string> out;
+  for (char* text : raw) {
+    out.emplace_back(text ? text : "");
+    H5free_memory(text);
+  }
+  return out;
 }
 
 double Reader::attribute_double(const std::string& object_path, const std::string& name) const {

@@ -239,6 +239,18 @@ void Writer::write_string(const std::string& path, const std::string& text) {
   require(H5Dwrite(dset.get(), type.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, &chars) >= 0, "cannot write dataset " + path);
 }
 
+void Writer::write_strings(const std::string& path, const std::vector<std::string>& texts) {
+  const DatasetSpec& spec = impl_->spec_for(path, DType::str, {static_cast<long long>(texts.size())});
+  const h5::Handle type = h5::string_type();
+  const std::vector<hsize_t> dims{texts.size()};
+  const h5::Handle space(H5Screate_simple(1, dims.data(), nullptr), H5Sclose);
+  const h5::Handle dset = impl_->create_dataset(path, spec, type.get(), space.get(), dims);
+  std::vector<const char*> chars;
+  for (const auto& t : texts) chars.push_back(t.c_str());
+  require(texts.empty() || H5Dwrite(dset.get(), type.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, chars.data()) >= 0,
+          "cannot write dataset " + path);
+}
+
 void Writer::write_attribute(const std::string& object_path, const std::string& name, double value) {
   write_double_attribute(impl_->open_object(object_path).get(), name, value);
 }

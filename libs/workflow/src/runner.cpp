@@ -13,6 +13,7 @@
 #include <thread>
 
 #include "tidepile/artifact/reader.hpp"
+#include "tidepile/artifact/writer.hpp"
 #include "tidepile/core/error.hpp"
 #include "tidepile/core/hash.hpp"
 #include "tidepile/core/progress.hpp"
@@ -427,49 +428,120 @@ void Runner::write_records(const std::vector<Outcome>& outcomes) const {
   if (!graph_.matrix_points.empty() && !workflow_.matrix.empty()) write_campaign_table(outcomes);
 }
 
-void Runner::write_campaign_table(const std::vector<Outcome>& outcomes) const {
-  // Columns per stage: its status and run time, then the union over its artifacts of their error
-  // estimates and of the scalars under /summary (e.g. the largest slope change of a forcing).
+namespace {
+
+/// The campaign table: one row per matrix point; per stage its status, run time, then the union
+/// over its artifacts of their error estimates and the scalars under /summary.
+struct CampaignTable {
   struct Column {
     std::string name, unit;
+    std::vector<double> values;  ///< NaN where the artifact lacks it
   };
-  std::map<std::string, std::vector<Column>> columns;
-  std::map<std::size_t, std::map<std::string, double>> values;
+  struct StageColumns {
+    std::string stage;
+    std::vector<std::string> status;
+    std::vector<double> wall_time_s;
+    std::vector<Column> columns;
+  };
+  std::vector<std::pair<std::string, std::vector<std::string>>> axes;
+  std::vector<StageColumns> stages;
+};
+
+const artifact::Layout& campaign_layout() {
+  using artifact::DType;
+  static const artifact::Layout layout{
+      "tidepile.campaign",
+      1,
+      "A campaign's table: one row per matrix point (the runner's campaign.csv as HDF5)",
+      {{"/axes/*", DType::str, {-1}, "", "matrix axis values, one per row"},
+       {"/stages/*/status", DType::str, {-1}, "", "ran, cached, FAILED, skipped"},
+       {"/stages/*/wall_time_s", DType::f64, {-1}, "s", "run time of the instance serving the row"},
+       {"/stages/*/values/*",
+        DType::f64,
+        {-1},
+        "see attribute column_unit",
+        "an error estimate or a /summary scalar of the stage's artifact; attributes name and column_unit"}}};
+  return layout;
+}
+
+std::string dataset_name(const std::string& column) {
+  std::string out = column;
+  std::replace(out.begin(), out.end(), '/', '.');
+  return out;
+}
+
+}  // namespace
+
+void Runner::write_campaign_table(const std::vector<Outcome>& outcomes) const {
+  std::map<std::size_t, std::map<std::string, std::pair<std::string, double>>>
+      values;  // instance -> name -> (unit, value)
   for (std::size_t i = 0; i < outcomes.size(); ++i) {
     if (outcomes[i].output.extension() != ".h5" || !fs::exists(outcomes[i].output)) continue;
     const artifact::Reader reader(outcomes[i].output);
-    auto& stage_columns = columns[graph_.instances[i].stage];
-    const auto add = [&](const std::string& name, const std::string& unit, double value) {
-      values[i][name] = value;
-      if (std::none_of(stage_columns.begin(), stage_columns.end(), [&](const Column& c) { return c.name == name; }))
-        stage_columns.push_back({name, unit});
-    };
-    for (const auto& e : reader.provenance().error_estimates) add(e.name, e.unit, e.value);
+    for (const auto& e : reader.provenance().error_estimates) values[i][e.name] = {e.unit, e.value};
     for (const auto& [name, value] : reader.scalars_below("/summary"))
-      add("summary/" + name, reader.attribute_string("/summary/" + name, "unit"), value);
+      values[i]["summary/" + name] = {reader.attribute_string("/summary/" + name, "unit"), value};
   }
-  std::string csv;
-  for (const auto& axis : workflow_.matrix) csv += axis.name + ",";
+  CampaignTable table;
+  for (const auto& axis : workflow_.matrix) {
+    std::vector<std::string> column;
+    for (const auto& point : graph_.matrix_points) column.push_back(point.at(axis.name));
+    table.axes.emplace_back(axis.name, std::move(column));
+  }
   for (const auto& stage : graph_.stage_order) {
-    csv += stage + ".status," + stage + ".wall_time_s,";
-    for (const auto& c : columns[stage]) csv += fmt::format("{}.{} [{}],", stage, c.name, c.unit);
+    CampaignTable::StageColumns sc{stage, {}, {}, {}};
+    for (const auto i : graph_.instances_of(stage))
+      for (const auto& [name, uv] : values[i])
+        if (std::none_of(sc.columns.begin(), sc.columns.end(), [&](const auto& c) { return c.name == name; }))
+          sc.columns.push_back({name, uv.first, {}});
+    for (const auto& point : graph_.matrix_points) {
+      const std::size_t i = graph_.instance_for(stage, point);
+      sc.status.push_back(to_string(outcomes[i].status));
+      sc.wall_time_s.push_back(outcomes[i].wall_s);
+      for (auto& c : sc.columns) {
+        const auto it = values[i].find(c.name);
+        c.values.push_back(it == values[i].end() ? std::nan("") : it->second.second);
+      }
+    }
+    table.stages.push_back(std::move(sc));
+  }
+  // CSV: the same table, for spreadsheets and scripts.
+  std::string csv;
+  for (const auto& [axis, column] : table.axes) csv += axis + ",";
+  for (const auto& sc : table.stages) {
+    csv += sc.stage + ".status," + sc.stage + ".wall_time_s,";
+    for (const auto& c : sc.columns) csv += fmt::format("{}.{} [{}],", sc.stage, c.name, c.unit);
   }
   csv.back() = '\n';
-  for (const auto& point : graph_.matrix_points) {
-    for (const auto& axis : workflow_.matrix) csv += point.at(axis.name) + ",";
-    for (const auto& stage : graph_.stage_order) {
-      const std::size_t i = graph_.instance_for(stage, point);
-      csv += fmt::format("{},{},", to_string(outcomes[i].status), outcomes[i].wall_s);
-      for (const auto& c : columns[stage]) {
-        const auto it = values[i].find(c.name);
-        csv += (it == values[i].end() ? std::string() : fmt::format("{}", it->second)) + ",";
-      }
+  for (std::size_t row = 0; row < graph_.matrix_points.size(); ++row) {
+    for (const auto& [axis, column] : table.axes) csv += column[row] + ",";
+    for (const auto& sc : table.stages) {
+      csv += fmt::format("{},{},", sc.status[row], sc.wall_time_s[row]);
+      for (const auto& c : sc.columns)
+        csv += (std::isnan(c.values[row]) ? std::string() : fmt::format("{}", c.values[row])) + ",";
     }
     csv.back() = '\n';
   }
   const fs::path temp = run_dir() / fmt::format("campaign.csv.tmp-{}", ::getpid());
   std::ofstream(temp) << csv;
   fs::rename(temp, run_dir() / "campaign.csv");
+  artifact::Writer h5(run_dir() / "campaign.h5", campaign_layout());
+  for (const auto& [axis, column] : table.axes) h5.write_strings("/axes/" + axis, column);
+  for (const auto& sc : table.stages) {
+    const std::string g = "/stages/" + sc.stage + "/";
+    h5.write_strings(g + "status", sc.status);
+    h5.write(g + "wall_time_s", sc.wall_time_s);
+    for (const auto& c : sc.columns) {
+      const std::string path = g + "values/" + dataset_name(c.name);
+      h5.write(path, c.values);
+      h5.write_attribute(path, "name", c.name);
+      h5.write_attribute(path, "column_unit", c.unit);
+    }
+  }
+  artifact::Provenance p;
+  p.producer = "tidepile";
+  p.parameters_yaml = "workflow: " + workflow_.source + "\n";
+  h5.commit(p);
 }
 
 }  // namespace tidepile::workflow

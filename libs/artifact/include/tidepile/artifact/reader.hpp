@@ -34,6 +34,7 @@ class Reader {
   [[nodiscard]] Eigen::Matrix<T, Eigen::Dynamic, 1> vector(const std::string& path) const;
   [[nodiscard]] double scalar(const std::string& path) const;
   [[nodiscard]] std::string string(const std::string& path) const;
+  [[nodiscard]] std::vector<std::string> strings(const std::string& path) const;  ///< 1-D string dataset
   [[nodiscard]] double attribute_double(const std::string& object_path, const std::string& name) const;
   [[nodiscard]] std::string attribute_string(const std::string& object_path, const std::string& name) const;
 

@@ -29,6 +29,8 @@ class Writer {
   void write(const std::string& path, const std::vector<double>& values);
   void write_scalar(const std::string& path, double value);
   void write_string(const std::string& path, const std::string& text);
+  /// A 1-D dataset of variable-length UTF-8 strings (layout shape {-1}).
+  void write_strings(const std::string& path, const std::vector<std::string>& texts);
   /// Attribute on an already-written dataset or group (e.g. a snapshot's time).
   void write_attribute(const std::string& object_path, const std::string& name, double value);
   void write_attribute(const std::string& object_path, const std::string& name, const std::string& value);
