@@ -117,10 +117,13 @@ TEST(Conservation, LinearAndAngularMomentum) {
 namespace {
 /// A column of grains (spacing × r apart, lowest layer touching the floor) settling in a cylinder
 /// under gravity g: all the ledgers move.
-std::unique_ptr<Simulation> settling_column(const Material& m, double dt_s, double spacing, double g_m_s2) {
+std::unique_ptr<Simulation> settling_column(const Material& m, double dt_s, double spacing, double g_m_s2,
+                                            RollingModel rolling = RollingModel::constant_torque) {
   Particles p = cluster(40, 11, 0.005, spacing);
   for (Vec3& x : p.position_m) x += Vec3(-0.04, -0.04, 1.25 * radius_m);
-  auto sim = std::make_unique<Simulation>(std::move(p), std::vector<Material>{m}, open_config(dt_s));
+  SimulationConfig config = open_config(dt_s);
+  config.rolling_model = rolling;
+  auto sim = std::make_unique<Simulation>(std::move(p), std::vector<Material>{m}, config);
   sim->add_wall(PlaneWall{Vec3::Zero(), Vec3::UnitZ(), 0});
   sim->add_wall(CylinderWall{Vec3::Zero(), Vec3::UnitZ(), 0.08, 0.2, 0});
   sim->add_force_term(std::make_unique<UniformGravity>(Vec3(0, 0, -g_m_s2)));
@@ -158,6 +161,12 @@ TEST(Conservation, EnergyBalanceClosesWithFrictionAndDamping) {
     EXPECT_LT(error, 1e-2) << name;
     EXPECT_GT(sim->energies().dissipated_J, 0.0) << name;
   }
+  // the spring–dashpot–slider rolling model, whose rolling spring holds energy too
+  const Material gravel = stiffened(material_by_name("gravel"), 10);
+  auto sds =
+      settling_column(gravel, smallest_contact_duration_s(gravel) / 50, 2.6, 0.01, RollingModel::spring_dashpot_slider);
+  EXPECT_LT(balance_error(*sds, 30000), 1e-2);
+  EXPECT_GT(sds->energies().spring_rolling_J, 0.0);
 }
 
 // k_n × 10⁴ at dt = t_c/30 (the recommended sampling) stays stable and keeps the balance; at

@@ -120,3 +120,30 @@ TEST(Friction, TwistingFrictionDecaysSpinLinearly) {
   EXPECT_GE(sim->particles().spin_rad_s[0].z(), 0.0);
   EXPECT_LT(sim->particles().spin_rad_s[0].z(), 1e-6 * w0);
 }
+
+// Spring–dashpot–slider rolling (Jiang 2015, Zhang 2017; docs/physics.md): the rolling spring
+// holds a sphere on an incline below tan θ = μ_r β R*/l_p ≈ μ_r β exactly (no creep); above it the
+// limit torque μ_r βR*|F_N| acts like the constant torque: a = 5/7 g (sin θ − μ_r β cos θ).
+TEST(Friction, SpringDashpotSliderRollingHoldsBelowAndRollsAbove) {
+  const double mu_r = 0.1, beta = RollingSpringDashpotSlider::beta;
+  const Material m = custom_material(1.0, mu_r, 0, 0.5, 0.3, k_n, k_t);
+  const double theta_c = std::atan(mu_r * beta);
+  for (double factor : {0.5, 2.0}) {
+    const double theta = factor * theta_c;
+    auto sim = sphere_on_plane(m, g_m_s2, time_step(m), Vec3(std::sin(theta), 0, -std::cos(theta)),
+                               RollingModel::spring_dashpot_slider);
+    sim->step(3000);  // transient (the rolling spring takes up the load)
+    EXPECT_NE(sim->variant().find("rolling=sds"), std::string::npos);
+    const double x0 = sim->particles().position_m[0].x();
+    sim->step(4000);
+    const double distance = sim->particles().position_m[0].x() - x0;
+    if (factor < 1) {
+      EXPECT_LT(std::abs(distance), 1e-9);  // held: no creep of order dt
+    } else {
+      const double v0 = sim->particles().velocity_m_s[0].x();
+      sim->step(1000);
+      const double a = (sim->particles().velocity_m_s[0].x() - v0) / (1000 * sim->config().dt_s);
+      EXPECT_NEAR(a / (5.0 / 7.0 * g_m_s2 * (std::sin(theta) - mu_r * beta * std::cos(theta))), 1.0, 0.01);
+    }
+  }
+}

@@ -76,7 +76,7 @@ namespace {
 /// A periodic bed of 640 grains over a floor whose lowest layer is fixed on a checkerboard, gravel
 /// with twisting, settling under gravity: every code path (pairs, fixed grains, walls,
 /// friction parts, rebuilds).
-std::unique_ptr<Simulation> busy_bed() {
+std::unique_ptr<Simulation> busy_bed(RollingModel rolling = RollingModel::constant_torque) {
   Rng rng(2029);
   Particles p;
   const double box = 0.2;
@@ -101,6 +101,7 @@ std::unique_ptr<Simulation> busy_bed() {
   m.k_t_kg_s2 *= 100;
   SimulationConfig config = open_config(contact_duration_s(m.k_n_kg_s2, sphere_mass_kg(0.009) / 2, m.eps_n) / 30, 2e-3);
   config.box = Box{true, true, Vec3::Zero(), Vec3(box, box, 0)};
+  config.rolling_model = rolling;
   auto sim = std::make_unique<Simulation>(std::move(p), std::vector<Material>{m}, config);
   sim->add_wall(PlaneWall{Vec3::Zero(), Vec3::UnitZ(), 0});
   sim->add_force_term(std::make_unique<UniformGravity>(Vec3(0, 0, -0.2)));
@@ -163,6 +164,19 @@ TEST(Determinism, RestartWithContactHistoryIsExact) {
   forgetful->import_state(amnesic);
   forgetful->step(1000);
   EXPECT_FALSE(bit_identical(reference->particles().position_m, forgetful->particles().position_m));
+}
+
+TEST(Determinism, RestartWithRollingSpringHistoryIsExact) {
+  auto reference = busy_bed(RollingModel::spring_dashpot_slider);
+  reference->step(8000);
+  const RestartState state = reference->export_state();
+  EXPECT_GT(state.pair_rolling_spring_rad.rows(), 50);
+  reference->step(500);
+  auto restarted = busy_bed(RollingModel::spring_dashpot_slider);
+  restarted->import_state(state);
+  restarted->step(500);
+  EXPECT_TRUE(bit_identical(reference->particles().position_m, restarted->particles().position_m));
+  EXPECT_TRUE(bit_identical(reference->particles().spin_rad_s, restarted->particles().spin_rad_s));
 }
 
 TEST(Determinism, ImportRejectsAnotherScene) {

@@ -29,13 +29,14 @@ class ContactPassFor final : public ContactPass {
     const double reach = parts.radius_m[p] + parts.radius_m[q];
     if (distance2 >= reach * reach) {
       if constexpr (Model::needs_history) list.spring_m[k].setZero();
+      if constexpr (Model::has_rolling_history) list.rolling_rad[k].setZero();
       return false;
     }
     const ContactGeometry g =
         sphere_contact_geometry(dx, distance2, parts.radius_m[p], parts.radius_m[q], list.reduced_radius_m[k]);
     out = Model::respond(g, s.kinematics(p), s.kinematics(q), s.material(parts.material[p], parts.material[q]),
                          list.damping_n_kg_s[k], list.damping_t_kg_s[k], s.config.dt_s, pass.spring_dt_s,
-                         list.spring_m[k]);
+                         list.spring_m[k], list.rolling_rad[k]);
     if (!pass.record_dissipation) out.dissipated_J = 0;
     return true;
   }
@@ -138,12 +139,13 @@ class ContactPassFor final : public ContactPass {
       const double distance2 = dx.squaredNorm();
       if (distance2 >= p.radius_m[i] * p.radius_m[i]) {
         if constexpr (Model::needs_history) list.spring_m[k].setZero();
+        if constexpr (Model::has_rolling_history) list.rolling_rad[k].setZero();
         continue;
       }
       const ContactGeometry g = wall_contact_geometry(dx, distance2, p.radius_m[i]);
       ContactForces out = Model::respond(g, s.kinematics(i), immovable, s.material(p.material[i], wall.material),
                                          list.damping_n_kg_s[k], list.damping_t_kg_s[k], s.config.dt_s,
-                                         pass.spring_dt_s, list.spring_m[k]);
+                                         pass.spring_dt_s, list.spring_m[k], list.rolling_rad[k]);
       s.contact_force_N[i] += out.force_p_N;
       s.torque_Nm[i] += out.torque_p_Nm;
       if constexpr (Model::has_friction_torque) s.friction_torque_Nm[i] += out.friction_torque_p_Nm;
@@ -161,22 +163,23 @@ std::unique_ptr<ContactPass> with_twisting(bool twisting) {
 }
 
 template <class T>
-std::unique_ptr<ContactPass> with_rolling(bool rolling, bool twisting) {
-  if (rolling) return with_twisting<T, RollingConstantTorque>(twisting);
-  return with_twisting<T, NoRolling>(twisting);
+std::unique_ptr<ContactPass> with_rolling(bool rolling, RollingModel model, bool twisting) {
+  if (!rolling) return with_twisting<T, NoRolling>(twisting);
+  if (model == RollingModel::spring_dashpot_slider) return with_twisting<T, RollingSpringDashpotSlider>(twisting);
+  return with_twisting<T, RollingConstantTorque>(twisting);
 }
 
 }  // namespace
 
-std::unique_ptr<ContactPass> make_contact_pass(const std::vector<PairMaterial>& pair_materials) {
+std::unique_ptr<ContactPass> make_contact_pass(const std::vector<PairMaterial>& pair_materials, RollingModel model) {
   bool sliding = false, rolling = false, twisting = false;
   for (const PairMaterial& m : pair_materials) {
     sliding = sliding || m.mu_s > 0;
     rolling = rolling || m.mu_r > 0;
     twisting = twisting || m.mu_t > 0;
   }
-  if (sliding) return with_rolling<TangentialSpring>(rolling, twisting);
-  return with_rolling<NoTangential>(rolling, twisting);
+  if (sliding) return with_rolling<TangentialSpring>(rolling, model, twisting);
+  return with_rolling<NoTangential>(rolling, model, twisting);
 }
 
 }  // namespace tidepile::dem::detail

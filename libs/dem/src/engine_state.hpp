@@ -22,7 +22,8 @@ struct PairList {
   std::vector<double> damping_n_kg_s;
   std::vector<double> damping_t_kg_s;
   std::vector<double> reduced_radius_m;
-  std::vector<Vec3> spring_m;  ///< tangential history, zero when not touching
+  std::vector<Vec3> spring_m;     ///< tangential history, zero when not touching
+  std::vector<Vec3> rolling_rad;  ///< rolling-spring history of the SDS model, zero otherwise
   // Fixed decomposition of the rows into index blocks for threading (see contact_pass.cpp):
   std::vector<int> block_start;      ///< first particle of each block, and N
   std::vector<int> cross_slot;       ///< per pair: its slot when q lies in another block than p, else −1
@@ -49,6 +50,7 @@ struct WallList {
   std::vector<double> damping_n_kg_s;
   std::vector<double> damping_t_kg_s;
   std::vector<Vec3> spring_m;
+  std::vector<Vec3> rolling_rad;
 };
 
 /// What one force evaluation does besides forces: the initial evaluation neither advances springs
@@ -126,6 +128,6 @@ class ContactPass {
 };
 
 /// Picks the instantiation for the friction coefficients present (contact_pass.cpp).
-std::unique_ptr<ContactPass> make_contact_pass(const std::vector<PairMaterial>& pair_materials);
+std::unique_ptr<ContactPass> make_contact_pass(const std::vector<PairMaterial>& pair_materials, RollingModel rolling);
 
 }  // namespace tidepile::dem::detail

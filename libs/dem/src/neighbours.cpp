@@ -179,6 +179,7 @@ void build_pairs(EngineState& s) {
       const bool carried = k_old < k_old_end && old.partner[static_cast<std::size_t>(k_old)] == j;
       list.partner.push_back(j);
       list.spring_m.push_back(carried ? old.spring_m[static_cast<std::size_t>(k_old)] : Vec3::Zero());
+      list.rolling_rad.push_back(carried ? old.rolling_rad[static_cast<std::size_t>(k_old)] : Vec3::Zero());
       const PairMaterial& m = s.material(p.material[i], p.material[static_cast<std::size_t>(j)]);
       const double mu = reduced_mass(p.inv_mass_1_kg[i], p.inv_mass_1_kg[static_cast<std::size_t>(j)]);
       list.damping_n_kg_s.push_back(m.damping_n_per_sqrt_kg * std::sqrt(mu));
@@ -215,6 +216,7 @@ void collect_wall(EngineState& s, const WallList& old, int& wall_index, const Wa
     const bool carried = k_old < k_old_end && old.particle[static_cast<std::size_t>(k_old)] == static_cast<int>(i);
     list.particle.push_back(static_cast<int>(i));
     list.spring_m.push_back(carried ? old.spring_m[static_cast<std::size_t>(k_old)] : Vec3::Zero());
+    list.rolling_rad.push_back(carried ? old.rolling_rad[static_cast<std::size_t>(k_old)] : Vec3::Zero());
     const PairMaterial& m = s.material(p.material[i], wall.material);
     const double mu = p.mass_kg[i];
     list.damping_n_kg_s.push_back(m.damping_n_per_sqrt_kg * std::sqrt(mu));

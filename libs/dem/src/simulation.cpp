@@ -273,7 +273,7 @@ void Simulation::start() {
   s->velocity_pred = particles_.velocity_m_s;
   s->spin_pred = particles_.spin_rad_s;
   for (Vec3& x : particles_.position_m) wrap_position(config_.box, x);
-  pass_ = detail::make_contact_pass(s->pair_materials);
+  pass_ = detail::make_contact_pass(s->pair_materials, config_.rolling_model);
   if (pass_->has_friction_torque()) s->friction_torque_Nm.assign(n, Vec3::Zero());
   state_ = std::move(s);
   detail::rebuild_lists(*state_);
@@ -324,6 +324,8 @@ Energies Simulation::energies() const {
       const PairMaterial& m = s.material(p.material[i], p.material[j]);
       e.spring_normal_J += 0.5 * m.k_n_kg_s2 * overlap * overlap;
       e.spring_tangential_J += 0.5 * m.k_t_kg_s2 * list.spring_m[k].squaredNorm();
+      e.spring_rolling_J += 0.5 * RollingSpringDashpotSlider::stiffness(m.k_n_kg_s2, list.reduced_radius_m[k]) *
+                            list.rolling_rad[k].squaredNorm();
     }
   }
   int wall_index = 0;
@@ -340,6 +342,8 @@ Energies Simulation::energies() const {
               const PairMaterial& m = s.material(p.material[i], wall.material);
               e.spring_normal_J += 0.5 * m.k_n_kg_s2 * overlap * overlap;
               e.spring_tangential_J += 0.5 * m.k_t_kg_s2 * s.wall_list.spring_m[k].squaredNorm();
+              e.spring_rolling_J += 0.5 * RollingSpringDashpotSlider::stiffness(m.k_n_kg_s2, p.radius_m[i]) *
+                                    s.wall_list.rolling_rad[k].squaredNorm();
             }
           }
         }());
@@ -379,28 +383,33 @@ RestartState Simulation::export_state() const {
   r.friction_torque_Nm = rows_of(s.friction_torque_Nm);
   r.dissipated_J = Eigen::Map<const VecX>(s.dissipated_J.data(), static_cast<Eigen::Index>(p.size()));
   r.external_work_J = Eigen::Map<const VecX>(s.external_work_J.data(), static_cast<Eigen::Index>(p.size()));
-  std::vector<Vec3> springs;
+  std::vector<Vec3> springs, rolling;
   for (std::size_t i = 0; i + 1 < s.pairs.row_start.size(); ++i) {
     for (auto k = static_cast<std::size_t>(s.pairs.row_start[i]);
          k < static_cast<std::size_t>(s.pairs.row_start[i + 1]); ++k) {
-      if (s.pairs.spring_m[k].isZero(0)) continue;
+      if (s.pairs.spring_m[k].isZero(0) && s.pairs.rolling_rad[k].isZero(0)) continue;
       r.pair_id_p.push_back(p.id[i]);
       r.pair_id_q.push_back(p.id[static_cast<std::size_t>(s.pairs.partner[k])]);
       springs.push_back(s.pairs.spring_m[k]);
+      rolling.push_back(s.pairs.rolling_rad[k]);
     }
   }
   r.pair_tangential_spring_m = rows_of(springs);
+  r.pair_rolling_spring_rad = rows_of(rolling);
   springs.clear();
+  rolling.clear();
   for (std::size_t w = 0; w + 1 < s.wall_list.wall_start.size(); ++w) {
     for (auto k = static_cast<std::size_t>(s.wall_list.wall_start[w]);
          k < static_cast<std::size_t>(s.wall_list.wall_start[w + 1]); ++k) {
-      if (s.wall_list.spring_m[k].isZero(0)) continue;
+      if (s.wall_list.spring_m[k].isZero(0) && s.wall_list.rolling_rad[k].isZero(0)) continue;
       r.wall_index.push_back(static_cast<std::int64_t>(w));
       r.wall_particle_id.push_back(p.id[static_cast<std::size_t>(s.wall_list.particle[k])]);
       springs.push_back(s.wall_list.spring_m[k]);
+      rolling.push_back(s.wall_list.rolling_rad[k]);
     }
   }
   r.wall_tangential_spring_m = rows_of(springs);
+  r.wall_rolling_spring_rad = rows_of(rolling);
   return r;
 }
 
@@ -426,8 +435,11 @@ void restore_pair_history(EngineState& s, const RestartState& r) {
                                     std::to_string(r.pair_id_p[c]) + "-" + std::to_string(r.pair_id_q[c]),
                                     "a pair within reach in the restored positions"});
     }
-    s.pairs.spring_m[static_cast<std::size_t>(it - s.pairs.partner.begin())] =
-        r.pair_tangential_spring_m.row(static_cast<Eigen::Index>(c)).transpose();
+    const auto k = static_cast<std::size_t>(it - s.pairs.partner.begin());
+    s.pairs.spring_m[k] = r.pair_tangential_spring_m.row(static_cast<Eigen::Index>(c)).transpose();
+    if (r.pair_rolling_spring_rad.rows() == r.pair_tangential_spring_m.rows()) {
+      s.pairs.rolling_rad[k] = r.pair_rolling_spring_rad.row(static_cast<Eigen::Index>(c)).transpose();
+    }
   }
 }
 
@@ -445,8 +457,11 @@ void restore_wall_history(EngineState& s, const RestartState& r) {
       throw InputError(InputProblem{"", "restart wall contact", std::to_string(r.wall_particle_id[c]),
                                     "a particle within reach of wall " + std::to_string(w)});
     }
-    s.wall_list.spring_m[static_cast<std::size_t>(it - s.wall_list.particle.begin())] =
-        r.wall_tangential_spring_m.row(static_cast<Eigen::Index>(c)).transpose();
+    const auto k = static_cast<std::size_t>(it - s.wall_list.particle.begin());
+    s.wall_list.spring_m[k] = r.wall_tangential_spring_m.row(static_cast<Eigen::Index>(c)).transpose();
+    if (r.wall_rolling_spring_rad.rows() == r.wall_tangential_spring_m.rows()) {
+      s.wall_list.rolling_rad[k] = r.wall_rolling_spring_rad.row(static_cast<Eigen::Index>(c)).transpose();
+    }
   }
 }
 }  // namespace

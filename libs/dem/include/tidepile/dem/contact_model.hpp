@@ -116,7 +116,17 @@ struct FrictionInputs {
   double normal_force_N;  ///< |F_N|, including the damping part
   double dt_s;
   double spring_dt_s;  ///< dt, or 0 for the initial evaluation (no drift happened)
+  double damping_n;    ///< C_n of this pair (the rolling dashpot of the SDS model scales it)
 };
+
+/// Projects a history vector onto the tangent plane of n keeping its length (the LAMMPS choice).
+TIDEPILE_DEM_KERNEL void keep_in_tangent_plane(Vec3& history, const Vec3& n) {
+  const double length2 = history.squaredNorm();
+  if (length2 == 0) return;
+  const Vec3 projected = history - history.dot(n) * n;
+  const double projected2 = projected.squaredNorm();
+  history = projected2 > 0 ? Vec3(projected * std::sqrt(length2 / projected2)) : Vec3::Zero();
+}
 
 // ---- tangential part ----
 
@@ -138,12 +148,7 @@ struct TangentialSpring {
   TIDEPILE_DEM_KERNEL static void apply(const FrictionInputs& in, const Vec3& u_t_half, const Vec3& u_t_pred,
                                         double damping_t, Vec3& spring_m, ContactForces& out) {
     const Vec3& n = in.geometry.normal;
-    const double length2 = spring_m.squaredNorm();
-    if (length2 > 0) {
-      const Vec3 projected = spring_m - spring_m.dot(n) * n;
-      const double projected2 = projected.squaredNorm();
-      spring_m = projected2 > 0 ? Vec3(projected * std::sqrt(length2 / projected2)) : Vec3::Zero();
-    }
+    keep_in_tangent_plane(spring_m, n);
     const double k_t = in.material.k_t_kg_s2;
     spring_m += u_t_half * in.spring_dt_s;
     Vec3 force = k_t * spring_m + damping_t * u_t_pred;
@@ -170,16 +175,18 @@ struct TangentialSpring {
 
 struct NoRolling {
   static constexpr bool active = false;
+  static constexpr bool dissipative_torque = false;
   static constexpr const char* name = "none";
-  static void apply(const FrictionInputs&, ContactForces&) {}
+  static void apply(const FrictionInputs&, Vec3&, ContactForces&) {}
 };
 
 /// SRM12 eq. 20: torque of constant magnitude μ_r R* |F_N| opposing v_rot = l_p ω_p×n − l_q ω_q×n,
 /// capped so that within one step it at most stops v_rot (cannot reverse it).
 struct RollingConstantTorque {
   static constexpr bool active = true;
+  static constexpr bool dissipative_torque = true;  ///< no potential: the integrator books its work
   static constexpr const char* name = "srm12";
-  TIDEPILE_DEM_KERNEL static void apply(const FrictionInputs& in, ContactForces& out) {
+  TIDEPILE_DEM_KERNEL static void apply(const FrictionInputs& in, Vec3& /*history*/, ContactForces& out) {
     const ContactGeometry& g = in.geometry;
     const Vec3 v_rot = (g.lever_p_m * in.p.spin_pred - g.lever_q_m * in.q.spin_pred).cross(g.normal);
     const double speed = v_rot.norm();
@@ -195,10 +202,49 @@ struct RollingConstantTorque {
   }
 };
 
+/// Spring–dashpot–slider rolling resistance (Jiang et al. 2015, Zhang et al. 2017; SPEC §4):
+/// θ accumulates the tangential part of (ω_p − ω_q)(t_{n+1/2}) dt (kept in the tangent plane like
+/// S); M_p = −k_r θ − C_r ω_r(t_{n+1}) with k_r = k_n (βR*)², C_r = C_n (βR*)², |M| ≤ μ_r βR* |F_N|
+/// (θ rescaled at the limit); M_q = −M_p. β = 0.5. Holds a grain below the threshold exactly.
+struct RollingSpringDashpotSlider {
+  static constexpr bool active = true;
+  static constexpr bool dissipative_torque = false;  ///< has a potential ½ k_r |θ|²: booked like S
+  static constexpr const char* name = "sds";
+  static constexpr double beta = 0.5;
+  TIDEPILE_DEM_KERNEL static void apply(const FrictionInputs& in, Vec3& theta_rad, ContactForces& out) {
+    const Vec3& n = in.geometry.normal;
+    const double arm2 = beta * beta * in.geometry.reduced_radius_m * in.geometry.reduced_radius_m;
+    const double k_r = in.material.k_n_kg_s2 * arm2, c_r = in.damping_n * arm2;
+    keep_in_tangent_plane(theta_rad, n);
+    const Vec3 w_half = in.p.spin_half - in.q.spin_half;
+    theta_rad += (w_half - w_half.dot(n) * n) * in.spring_dt_s;
+    const Vec3 w_pred_all = in.p.spin_pred - in.q.spin_pred;
+    const Vec3 w_pred = w_pred_all - w_pred_all.dot(n) * n;
+    Vec3 torque = -k_r * theta_rad - c_r * w_pred;
+    const double limit = in.material.mu_r * beta * in.geometry.reduced_radius_m * in.normal_force_N;
+    const double torque2 = torque.squaredNorm();
+    double slider_loss_J = 0;
+    if (torque2 > limit * limit) {
+      const double trial2 = theta_rad.squaredNorm();
+      torque *= limit / std::sqrt(torque2);
+      theta_rad = -(torque + c_r * w_pred) / k_r;
+      slider_loss_J = 0.5 * k_r * (trial2 - theta_rad.squaredNorm());
+    }
+    out.torque_p_Nm += torque;
+    out.torque_q_Nm -= torque;
+    out.dissipated_J += c_r * w_pred.squaredNorm() * in.dt_s + slider_loss_J;
+  }
+  /// Rolling spring constant k_r = k_n (βR*)² of a contact.
+  static double stiffness(double k_n, double reduced_radius) {
+    return k_n * beta * beta * reduced_radius * reduced_radius;
+  }
+};
+
 // ---- twisting part ----
 
 struct NoTwisting {
   static constexpr bool active = false;
+  static constexpr bool dissipative_torque = false;
   static constexpr const char* name = "none";
   static void apply(const FrictionInputs&, ContactForces&) {}
 };
@@ -207,6 +253,7 @@ struct NoTwisting {
 /// r_c² = s_p² − l_p² the contact-circle radius; capped so it at most stops ω_tw within one step.
 struct TwistingConstantTorque {
   static constexpr bool active = true;
+  static constexpr bool dissipative_torque = true;
   static constexpr const char* name = "srm12";
   TIDEPILE_DEM_KERNEL static void apply(const FrictionInputs& in, ContactForces& out) {
     const ContactGeometry& g = in.geometry;
@@ -230,8 +277,10 @@ struct ContactModel {
   using rolling = Rolling;
   using twisting = Twisting;
   static constexpr bool needs_history = Tangential::active;
-  static constexpr bool has_friction_torque = Rolling::active || Twisting::active;
-  static constexpr bool has_torque = Tangential::active || has_friction_torque;  ///< else contacts are central
+  static constexpr bool has_friction_torque = Rolling::dissipative_torque || Twisting::dissipative_torque;
+  static constexpr bool has_rolling_history = Rolling::active && !Rolling::dissipative_torque;
+  static constexpr bool has_torque =
+      Tangential::active || Rolling::active || Twisting::active;  ///< else contacts are central
 
   static std::string name() {
     return std::string("tangential=") + Tangential::name + " rolling=" + Rolling::name + " twisting=" + Twisting::name;
@@ -240,8 +289,8 @@ struct ContactModel {
   TIDEPILE_DEM_KERNEL static ContactForces respond(const ContactGeometry& g, const SphereKinematics& p,
                                                    const SphereKinematics& q, const PairMaterial& material,
                                                    double damping_n, [[maybe_unused]] double damping_t, double dt_s,
-                                                   [[maybe_unused]] double spring_dt_s,
-                                                   [[maybe_unused]] Vec3& spring_m) {
+                                                   [[maybe_unused]] double spring_dt_s, [[maybe_unused]] Vec3& spring_m,
+                                                   [[maybe_unused]] Vec3& rolling_rad) {
     ContactForces out;
     const Vec3& n = g.normal;
     // the spin terms of u are normal to n: u·n needs the centre velocities only
@@ -251,7 +300,7 @@ struct ContactModel {
     const double normal_N = -material.k_n_kg_s2 * g.overlap_m + damping_n * u_n_pred;
     out.force_p_N = normal_N * n;
     out.dissipated_J = damping_n * u_n_pred * u_n_pred * dt_s;
-    [[maybe_unused]] const FrictionInputs in{g, p, q, material, std::abs(normal_N), dt_s, spring_dt_s};
+    [[maybe_unused]] const FrictionInputs in{g, p, q, material, std::abs(normal_N), dt_s, spring_dt_s, damping_n};
     if constexpr (Tangential::active) {
       const Vec3 u_half = contact_velocity(g, p.velocity_half, p.spin_half, q.velocity_half, q.spin_half);
       const Vec3 u_t_half = u_half - u_half.dot(n) * n;
@@ -262,7 +311,7 @@ struct ContactModel {
       }
       Tangential::apply(in, u_t_half, u_t_pred, damping_t, spring_m, out);
     }
-    if constexpr (Rolling::active) Rolling::apply(in, out);
+    if constexpr (Rolling::active) Rolling::apply(in, rolling_rad, out);
     if constexpr (Twisting::active) Twisting::apply(in, out);
     return out;
   }

@@ -21,6 +21,12 @@ struct Box {
   Vec3 hi_m = Vec3::Zero();
 };
 
+/// Rolling-resistance model (SPEC §4), chosen per scene.
+enum class RollingModel {
+  constant_torque,        ///< SRM12 eq. 20 (the paper's): constant μ_r R*|F_N|, capped
+  spring_dashpot_slider,  ///< Jiang 2015 / Zhang 2017: k_r = k_n (βR*)², C_r = C_n (βR*)², limit μ_r βR*|F_N|
+};
+
 struct SimulationConfig {
   double dt_s = 0;
   double skin_m = 0;  ///< Verlet skin; the list is rebuilt when a grain moved more than skin/2
@@ -31,6 +37,7 @@ struct SimulationConfig {
   int guard_interval_steps = 50;
   /// Critical-speed limiter (SPEC §3, paper §3.3); off when empty. See docs/physics.md for the rule.
   std::optional<double> critical_speed_m_s;
+  RollingModel rolling_model = RollingModel::constant_torque;
 };
 
 /// Energy bookkeeping (J). balance() = kinetic + potential + dissipated − external_work is
@@ -40,11 +47,12 @@ struct Energies {
   double kinetic_rotational_J = 0;
   double spring_normal_J = 0;      ///< Σ ½ k_n x²
   double spring_tangential_J = 0;  ///< Σ ½ k_t |S|²
+  double spring_rolling_J = 0;     ///< Σ ½ k_r |θ|² (spring–dashpot–slider rolling model only)
   double dissipated_J = 0;         ///< damping + sliding, rolling and twisting friction, since the start
   double external_work_J = 0;      ///< work done by the force terms since the start
   [[nodiscard]] double kinetic() const { return kinetic_translational_J + kinetic_rotational_J; }
   [[nodiscard]] double balance() const {
-    return kinetic() + spring_normal_J + spring_tangential_J + dissipated_J - external_work_J;
+    return kinetic() + spring_normal_J + spring_tangential_J + spring_rolling_J + dissipated_J - external_work_J;
   }
 };
 
@@ -59,8 +67,10 @@ struct RestartState {
   VecX dissipated_J, external_work_J;                  ///< per-particle energy ledgers
   std::vector<std::int64_t> pair_id_p, pair_id_q;      ///< pair contacts with history (stable ids)
   MatN3 pair_tangential_spring_m;
+  MatN3 pair_rolling_spring_rad;
   std::vector<std::int64_t> wall_index, wall_particle_id;  ///< wall contacts: global wall index, particle
   MatN3 wall_tangential_spring_m;
+  MatN3 wall_rolling_spring_rad;
 };
 
 /// Statistics of the neighbour search, for benchmarks and tests.
