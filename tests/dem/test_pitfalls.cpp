@@ -167,6 +167,7 @@ TEST(Determinism, RestartWithContactHistoryIsExact) {
 }
 
 TEST(Determinism, RestartWithRollingSpringHistoryIsExact) {
+  ThreadCount scope(1);
   auto reference = busy_bed(RollingModel::spring_dashpot_slider);
   reference->step(8000);
   const RestartState state = reference->export_state();
