@@ -19,3 +19,7 @@ stages:
   contact:
     run: params
     params: {material: "${material}"}
+  report:
+    run: report
+    params: {title: "Apophis 2029 quick look"}
+    inputs: {body: body, forcing: forcing}

@@ -11,6 +11,7 @@
 #include "tidepile/artifact/reader.hpp"
 #include "tidepile/core/error.hpp"
 #include "tidepile/core/log.hpp"
+#include "tidepile/core/text_file.hpp"
 #include "tidepile/core/version.hpp"
 
 namespace tidepile::cli {
@@ -31,12 +32,10 @@ struct CommandLine {
   std::map<std::string, std::vector<std::string>> extra;
 };
 
-std::string read_text_file(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError(InputProblem{path, "--config", "no readable file", "a YAML parameter file"});
-  std::stringstream text;
-  text << in.rdbuf();
-  return text.str();
+std::string read_config(const std::string& path) {
+  const auto text = read_text_file(path);
+  if (!text) throw InputError(InputProblem{path, "--config", "no readable file", "a YAML parameter file"});
+  return *text;
 }
 
 std::string footer(const StageSpec& spec) {
@@ -96,7 +95,7 @@ std::map<std::string, std::filesystem::path> resolve_inputs(const StageSpec& spe
 int run_body(const StageSpec& spec, CommandLine& cl, const StageBody& body) {
   init_logging(cl.quiet ? "warn" : cl.log_level);
   Params params(spec.params);
-  if (!cl.config.empty()) params.apply_yaml(read_text_file(cl.config), cl.config);
+  if (!cl.config.empty()) params.apply_yaml(read_config(cl.config), cl.config);
   for (const auto& assignment : cl.sets) params.apply_assignment(assignment);
   if (cl.print_params) {
     std::cout << params.to_yaml();

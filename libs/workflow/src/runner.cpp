@@ -16,7 +16,9 @@
 #include "tidepile/artifact/writer.hpp"
 #include "tidepile/core/error.hpp"
 #include "tidepile/core/hash.hpp"
+#include "tidepile/core/process.hpp"
 #include "tidepile/core/progress.hpp"
+#include "tidepile/core/text_file.hpp"
 
 namespace tidepile::workflow {
 
@@ -26,13 +28,6 @@ namespace {
 
 volatile std::sig_atomic_t g_interrupted = 0;
 void on_signal(int) { g_interrupted = 1; }
-
-std::string slurp(const fs::path& file) {
-  std::ifstream in(file);
-  std::stringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
 
 std::string last_lines(const std::string& text, std::size_t count) {
   std::vector<std::string> lines;
@@ -288,7 +283,8 @@ void Runner::finish(std::size_t i, const Completion& done, std::vector<Outcome>&
     o.output = store_.entry(meta.key) / (artifact ? "output.h5" : "stdout.txt");
   } else {
     o.status = Status::failed;
-    o.message = done.exit_code == 0 ? "exited 0 without writing its output" : last_lines(slurp(workdir / "log.txt"), 4);
+    o.message = done.exit_code == 0 ? "exited 0 without writing its output"
+                                    : last_lines(read_text_file(workdir / "log.txt").value_or(""), 4);
     fs::create_directories(run_dir() / "logs");
     fs::copy_file(workdir / "log.txt", run_dir() / "logs" / (inst.label() + ".log"),
                   fs::copy_options::overwrite_existing);
@@ -416,7 +412,7 @@ void Runner::write_records(const std::vector<Outcome>& outcomes) const {
   const fs::path temp = dir / fmt::format("manifest.yaml.tmp-{}", ::getpid());
   std::ofstream(temp) << out.c_str() << "\n";
   fs::rename(temp, dir / "manifest.yaml");
-  // Human-readable view: outputs/<stage>/<axis=value,...>.h5 -> the store entry.
+  // Human-readable view: outputs/<stage>/<axis=value,...>.h5 -> the store entry's artifact ...
   fs::remove_all(dir / "outputs");
   for (std::size_t i = 0; i < outcomes.size(); ++i) {
     if (outcomes[i].output.empty()) continue;
@@ -424,6 +420,9 @@ void Runner::write_records(const std::vector<Outcome>& outcomes) const {
     const fs::path link = dir / "outputs" / inst.stage / (output_name(inst) + outcomes[i].output.extension().string());
     fs::create_directories(link.parent_path());
     fs::create_symlink(outcomes[i].output, link);
+    // ... and <name>.d/ -> the whole entry (logs, sidecars, a report's figures and index.html).
+    fs::create_directory_symlink(outcomes[i].output.parent_path(),
+                                 dir / "outputs" / inst.stage / (output_name(inst) + ".d"));
   }
   if (!graph_.matrix_points.empty() && !workflow_.matrix.empty()) write_campaign_table(outcomes);
 }

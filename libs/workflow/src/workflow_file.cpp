@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "tidepile/core/error.hpp"
+#include "tidepile/core/text_file.hpp"
 
 namespace tidepile::workflow {
 
@@ -210,12 +211,10 @@ Workflow parse_workflow(const std::string& yaml_text, const std::string& source,
 }
 
 Workflow load_workflow(const std::filesystem::path& file) {
-  std::ifstream in(file);
-  if (!in) throw InputError(InputProblem{file.string(), "", "no readable file", "a workflow YAML file"});
-  std::stringstream text;
-  text << in.rdbuf();
+  const auto text = read_text_file(file);
+  if (!text) throw InputError(InputProblem{file.string(), "", "no readable file", "a workflow YAML file"});
   const auto dir = std::filesystem::absolute(file).parent_path();
-  return parse_workflow(text.str(), file.string(), file.stem().string(), dir);
+  return parse_workflow(*text, file.string(), file.stem().string(), dir);
 }
 
 }  // namespace tidepile::workflow

@@ -47,3 +47,17 @@ inline constexpr double start_distance_planet_radii = 18.0;
 inline constexpr double end_distance_planet_radii = 18.0;
 
 }  // namespace tidepile::default_scene
+
+namespace tidepile::default_scene {
+
+// Sandpile construction (tidepile-sandpile, docs/sandpile.md): not given by the paper, which says
+// only "dropped through a funnel from a low height onto the rough surface" (§2.1).
+/// Rough-floor disk radius: keeps the widest default pile (smooth) off the edge.
+inline constexpr double sandpile_floor_radius_m = 0.8;
+/// Funnel outlet above the floor plane, its radius, top (hopper) radius and cone length.
+inline constexpr double sandpile_funnel_outlet_height_m = 0.25;
+inline constexpr double sandpile_funnel_outlet_radius_m = 0.12;
+inline constexpr double sandpile_funnel_top_radius_m = 0.3;
+inline constexpr double sandpile_funnel_cone_height_m = 0.2;
+
+}  // namespace tidepile::default_scene

@@ -58,13 +58,4 @@ class LocalExecutor final : public Executor {
   std::map<int, Child> children_;  // pid -> job
 };
 
-/// Runs a command to completion and returns its exit code, stdout and stderr (for the
-/// runner's queries: --version, --print-params, --emit-schema).
-struct Captured {
-  int exit_code = -1;
-  std::string out;
-  std::string err;
-};
-Captured run_and_capture(const std::vector<std::string>& argv);
-
 }  // namespace tidepile::workflow

@@ -1,0 +1,100 @@
+// tidepile-report: the figures of a run, drawn from its artifacts by the field's standard tools
+// (matplotlib, through scripts/report/tidepile_report.py), with an index page; the artifact
+// report.h5 lists them. The artifacts are checked against their layouts here, before drawing.
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <sstream>
+
+#include "tidepile/artifact/reader.hpp"
+#include "tidepile/artifact/writer.hpp"
+#include "tidepile/body/layouts.hpp"
+#include "tidepile/cli/stage.hpp"
+#include "tidepile/core/error.hpp"
+#include "tidepile/core/process.hpp"
+#include "tidepile/frames/forcing_artifact.hpp"
+
+using namespace tidepile;
+namespace fs = std::filesystem;
+
+namespace {
+
+const artifact::Layout& report_layout() {
+  using artifact::DType;
+  static const artifact::Layout layout{"tidepile.report",
+                                       1,
+                                       "Index of a report: figure files (beside this file) and their captions",
+                                       {{"/figures", DType::str, {-1}, "", "figure file names, relative to this file"},
+                                        {"/captions", DType::str, {-1}, "", "one caption per figure"},
+                                        {"/index", DType::str, {}, "", "the HTML index page, relative to this file"}}};
+  return layout;
+}
+
+cli::StageSpec make_spec() {
+  cli::ParamTable t;
+  t.text("title", "tidepile report", "title of the index page")
+      .integer("dpi", "1", 100, "resolution of the PNG figures", cli::closed(30, 600))
+      .flag("svg", false, "also write each figure as SVG");
+  return {"report",
+          "Figures and an index page drawn from a run's artifacts",
+          "Draws, for each input given: the body model in three projections with its markers (paper Figs. 4-5); "
+          "for a forcing: the slope change at the poles against time with the planet distance (Fig. 11), the "
+          "surface maps of the slope change at perigee (Fig. 10) and of its largest value, and F, theta, alpha "
+          "against time at each site (Fig. 7). Writes PNG files and index.html beside the output artifact, which "
+          "lists them. Needs python3 with matplotlib and h5py (Debian: python3-matplotlib python3-h5py).",
+          std::move(t),
+          {{"body", "tidepile.body", "the body model", false}, {"forcing", "tidepile.forcing", "a forcing", false}},
+          &report_layout(),
+          "report/report.h5",
+          {}};
+}
+
+std::string configured(const char* env, const char* fallback) {
+  const char* value = std::getenv(env);
+  return value != nullptr && *value != '\0' ? value : fallback;
+}
+
+void check_inputs(const cli::StageContext& ctx) {
+  if (ctx.inputs.empty())
+    throw InputError(InputProblem{"command line", "--in", "no inputs", "--in body=... and/or --in forcing=..."});
+  if (ctx.inputs.count("body")) (void)artifact::Reader(ctx.input("body"), body::body_layout());
+  if (ctx.inputs.count("forcing")) (void)artifact::Reader(ctx.input("forcing"), frames::forcing_layout());
+}
+
+void run(cli::StageContext& ctx) {
+  check_inputs(ctx);
+  const fs::path dir = fs::absolute(ctx.output).parent_path();
+  std::vector<std::string> argv = {configured("TIDEPILE_PYTHON", TIDEPILE_PYTHON),
+                                   configured("TIDEPILE_REPORT_SCRIPT", TIDEPILE_REPORT_SCRIPT),
+                                   "--out-dir",
+                                   dir.string(),
+                                   "--title",
+                                   ctx.params.text("title"),
+                                   "--dpi",
+                                   std::to_string(ctx.params.integer("dpi"))};
+  if (ctx.params.flag("svg")) argv.emplace_back("--svg");
+  for (const auto& [name, path] : ctx.inputs) argv.insert(argv.end(), {"--" + name, fs::absolute(path).string()});
+  const Captured drawn = run_and_capture(argv);
+  if (drawn.exit_code != 0)
+    throw InputError(fmt::format("drawing failed ({} exited {}): {}", argv[1], drawn.exit_code, drawn.err));
+  std::vector<std::string> figures, captions;
+  std::istringstream lines(drawn.out);
+  for (std::string line; std::getline(lines, line);) {
+    const auto tab = line.find('\t');
+    if (tab == std::string::npos) continue;
+    figures.push_back(line.substr(0, tab));
+    captions.push_back(line.substr(tab + 1));
+  }
+  artifact::Writer w(ctx.output, report_layout());
+  w.write_strings("/figures", figures);
+  w.write_strings("/captions", captions);
+  w.write_string("/index", "index.html");
+  w.commit(ctx.provenance({}));
+  spdlog::info("{} figures and {}", figures.size(), (dir / "index.html").string());
+}
+
+}  // namespace
+
+int main(int argc, char** argv) { return cli::run_stage(argc, argv, make_spec(), run); }

@@ -1,0 +1,152 @@
+#!/usr/bin/env python3
+"""Figures of a tidepile run (paper Figs. 4-5, 7, 10-11), drawn with matplotlib from the artifacts.
+
+Called by tidepile-report (which checks the artifacts' layouts first); usable by hand:
+    python3 tidepile_report.py --out-dir DIR [--body body.h5] [--flyby flyby.h5] [--forcing forcing.h5]
+Writes DIR/<figure>.png (and .svg with --svg) and DIR/index.html; prints one line per figure:
+"<file>\t<caption>". A missing dataset is an error naming the file and the dataset (exit 2).
+"""
+import argparse
+import html
+import math
+import os
+import sys
+
+import h5py
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+from matplotlib.collections import PatchCollection  # noqa: E402
+from matplotlib.patches import Circle  # noqa: E402
+import numpy as np  # noqa: E402
+
+DEG = 180.0 / math.pi
+POLE_COLOURS = {"p_x": "tab:red", "p_y": "tab:green", "p_z": "tab:blue"}
+
+
+class MissingData(Exception):
+    pass
+
+
+def dataset(f, path):
+    if path not in f:
+        raise MissingData(f"{f.filename}: dataset '{path}' is missing (expected by the report)")
+    return f[path][()]
+
+
+class Figures:
+    def __init__(self, out_dir, dpi, svg):
+        self.out_dir, self.dpi, self.svg, self.made = out_dir, dpi, svg, []
+
+    def save(self, fig, name, caption):
+        png = os.path.join(self.out_dir, name + ".png")
+        fig.savefig(png, dpi=self.dpi, metadata={"Software": None})
+        if self.svg:
+            fig.savefig(os.path.join(self.out_dir, name + ".svg"), metadata={"Date": None})
+        plt.close(fig)
+        self.made.append((name + ".png", caption))
+
+
+def body_projections(figs, path):
+    with h5py.File(path, "r") as f:
+        centre = dataset(f, "spheres/position")
+        radius = dataset(f, "spheres/radius")
+        markers = dataset(f, "markers/index")
+        sigma = float(dataset(f, "mass_properties/shape_factor"))
+    fig, axes = plt.subplots(1, 3, figsize=(12, 4.2))
+    for ax, (i, j, label) in zip(axes, [(0, 1, "x-y"), (0, 2, "x-z"), (1, 2, "y-z")]):
+        order = np.argsort(centre[:, 3 - i - j])  # far spheres first
+        ax.add_collection(PatchCollection([Circle((centre[k, i], centre[k, j]), radius[k]) for k in order],
+                                          facecolor="0.75", edgecolor="0.35", linewidth=0.3))
+        ax.add_collection(PatchCollection([Circle((centre[k, i], centre[k, j]), radius[k]) for k in markers],
+                                          facecolor="tab:red", edgecolor="k", linewidth=0.6, zorder=5))
+        lim = 1.15 * np.abs(centre).max() + radius.max()
+        ax.set(xlim=(-lim, lim), ylim=(-lim, lim), aspect="equal", title=f"{label} projection",
+               xlabel="xyz"[i] + " [m]", ylabel="xyz"[j] + " [m]")
+    fig.suptitle(f"Body model: {len(radius)} spheres, shape factor σ = {sigma:.4f}; markers in red")
+    fig.tight_layout()
+    figs.save(fig, "body-projections", "Body model in three projections with the attitude markers (paper Figs. 4-5)")
+
+
+def forcing_figures(figs, path):
+    with h5py.File(path, "r") as f:
+        t = dataset(f, "time_from_perigee") / 60.0
+        distance = dataset(f, "planet_distance")
+        poles = {p: dataset(f, f"poles/{p}/delta_slope") * DEG for p in POLE_COLOURS}
+        fig, ax = plt.subplots(figsize=(8, 4.5))
+        for p, dtheta in poles.items():
+            ax.plot(t, dtheta, color=POLE_COLOURS[p], label=p)
+        ax.set(xlabel="time from perigee [min]", ylabel="Δθ [°]", title="Slope-angle change at the poles")
+        ax.axvline(0, color="0.6", lw=0.8)
+        ax.legend()
+        twin = ax.twinx()
+        twin.plot(t, distance / 6.371e6, color="0.5", ls="--", lw=0.8)
+        twin.set_ylabel("planet distance [R_E]", color="0.4")
+        fig.tight_layout()
+        figs.save(fig, "forcing-poles-delta-slope", "Δθ(t) at p_x, p_y, p_z (paper Fig. 11)")
+        lon = dataset(f, "map/longitude") * DEG
+        lat = dataset(f, "map/latitude") * DEG
+        for name, title, caption in [
+                ("delta_slope_perigee", "Δθ at perigee [°]", "Surface map of Δθ at perigee (paper Fig. 10)"),
+                ("max_abs_delta_slope", "max |Δθ| over the encounter [°]", "Surface map of the largest |Δθ|")]:
+            grid = dataset(f, f"map/{name}") * DEG
+            fig, ax = plt.subplots(figsize=(8, 4.2))
+            lim = np.abs(grid).max() or 1.0
+            mesh = ax.pcolormesh(lon, lat, grid, shading="nearest", cmap="RdBu_r" if "perigee" in name else "viridis",
+                                 vmin=-lim if "perigee" in name else 0, vmax=lim)
+            fig.colorbar(mesh, ax=ax, label=title)
+            ax.set(xlabel="longitude [°]", ylabel="latitude [°]", title=title, aspect="equal")
+            fig.tight_layout()
+            figs.save(fig, "forcing-map-" + name.replace("_", "-"), caption)
+        for key in f["sites"]:
+            site = f["sites"][key]
+            name = site["name"][()].decode() if isinstance(site["name"][()], bytes) else str(site["name"][()])
+            fig, axes = plt.subplots(3, 1, figsize=(8, 7), sharex=True)
+            axes[0].plot(t, dataset(f, f"sites/{key}/magnitude") * 1e6)
+            axes[0].set_ylabel("F [µm/s²]")
+            axes[1].plot(t, dataset(f, f"sites/{key}/slope") * DEG)
+            axes[1].set_ylabel("θ [°]")
+            axes[2].plot(t, dataset(f, f"sites/{key}/deflection") * DEG)
+            axes[2].set(ylabel="α [°]", xlabel="time from perigee [min]")
+            axes[0].set_title(f"Effective gravity at {name}: magnitude, slope, deflection")
+            fig.tight_layout()
+            figs.save(fig, f"forcing-site-{key}", f"F, θ, α against time at {name} (paper Fig. 7's quantities)")
+
+
+def write_index(figs, title):
+    items = "\n".join(f'<figure><img src="{html.escape(n)}" style="max-width:100%"><figcaption>{html.escape(c)}'
+                      f"</figcaption></figure>" for n, c in figs.made)
+    with open(os.path.join(figs.out_dir, "index.html"), "w") as out:
+        out.write(f"<!doctype html><meta charset=utf-8><title>{html.escape(title)}</title>\n"
+                  f"<h1>{html.escape(title)}</h1>\n{items}\n")
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--out-dir", required=True)
+    ap.add_argument("--body")
+    ap.add_argument("--flyby")
+    ap.add_argument("--forcing")
+    ap.add_argument("--title", default="tidepile report")
+    ap.add_argument("--dpi", type=int, default=100)
+    ap.add_argument("--svg", action="store_true")
+    args = ap.parse_args()
+    os.makedirs(args.out_dir, exist_ok=True)
+    figs = Figures(args.out_dir, args.dpi, args.svg)
+    try:
+        if args.body:
+            body_projections(figs, args.body)
+        if args.forcing:
+            forcing_figures(figs, args.forcing)
+    except MissingData as e:
+        print(e, file=sys.stderr)
+        return 2
+    write_index(figs, args.title)
+    for name, caption in figs.made:
+        print(f"{name}\t{caption}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

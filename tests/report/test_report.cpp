@@ -1,0 +1,98 @@
+// tidepile-report: figures drawn from artifacts made in the test.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "run_process.hpp"
+#include "tidepile/artifact/reader.hpp"
+#include "tidepile/core/hash.hpp"
+
+namespace fs = std::filesystem;
+using tidepile::testing::bin;
+using tidepile::testing::run_process;
+
+namespace {
+
+/// Width and height from a PNG's IHDR chunk (bytes 16–23, big-endian).
+std::pair<int, int> png_size(const fs::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  unsigned char header[24] = {};
+  in.read(reinterpret_cast<char*>(header), sizeof header);
+  if (header[1] != 'P' || header[2] != 'N' || header[3] != 'G') return {0, 0};
+  const auto be32 = [&](int at) {
+    return header[at] << 24 | header[at + 1] << 16 | header[at + 2] << 8 | header[at + 3];
+  };
+  return {be32(16), be32(20)};
+}
+
+class ReportStage : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = fs::temp_directory_path() / ("tidepile-report-" + std::to_string(::getpid()));
+    fs::create_directories(dir_);
+    ASSERT_EQ(sh(bin("tidepile-rubblepile") + " --quiet --out body.h5").exit_code, 0);
+    for (const char* trajectory : {"1", "9"}) {
+      ASSERT_EQ(sh(bin("tidepile-flyby") + " --quiet --set trajectory=" + trajectory +
+                   " --in body=body.h5 --out flyby" + trajectory + ".h5")
+                    .exit_code,
+                0);
+      ASSERT_EQ(
+          sh(bin("tidepile-forcing") + " --quiet --set map_longitudes=12 --set map_latitudes=6 --in body=body.h5" +
+             " --in flyby=flyby" + trajectory + ".h5 --out forcing" + trajectory + ".h5")
+              .exit_code,
+          0);
+    }
+  }
+  static void TearDownTestSuite() { fs::remove_all(dir_); }
+  static tidepile::testing::ProcessResult sh(const std::string& command) {
+    return run_process("cd " + dir_.string() + " && " + command);
+  }
+  static tidepile::testing::ProcessResult report(const std::string& forcing, const std::string& out) {
+    return sh(bin("tidepile-report") + " --quiet --set dpi=50 --in body=body.h5 --in forcing=" + forcing + " --out " +
+              out + "/report.h5");
+  }
+  static inline fs::path dir_;
+};
+
+}  // namespace
+
+TEST_F(ReportStage, EveryFigureKindRendersAtTheExpectedSize) {
+  const auto r = report("forcing1.h5", "a");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const tidepile::artifact::Reader index(dir_ / "a/report.h5");
+  const auto figures = index.strings("/figures");
+  EXPECT_EQ(figures.size(), 7u);  // body, poles, two maps, three sites
+  for (const auto& f : figures) {
+    EXPECT_GT(fs::file_size(dir_ / "a" / f), 5000u) << f;
+    EXPECT_NE(png_size(dir_ / "a" / f).first, 0) << f;
+  }
+  EXPECT_EQ(png_size(dir_ / "a/forcing-poles-delta-slope.png"),
+            (std::pair<int, int>{400, 225}));  // 8 × 4.5 in at 50 dpi
+  EXPECT_EQ(png_size(dir_ / "a/body-projections.png"), (std::pair<int, int>{600, 210}));
+  std::ifstream html(dir_ / "a/index.html");
+  const std::string page((std::istreambuf_iterator<char>(html)), {});
+  for (const auto& f : figures) EXPECT_NE(page.find("src=\"" + f + "\""), std::string::npos) << f;
+}
+
+TEST_F(ReportStage, TheImagesComeFromTheData) {
+  ASSERT_EQ(report("forcing1.h5", "b").exit_code, 0);
+  ASSERT_EQ(report("forcing1.h5", "c").exit_code, 0);
+  ASSERT_EQ(report("forcing9.h5", "d").exit_code, 0);
+  const auto hash = [&](const std::string& f) { return tidepile::sha256_file(dir_ / f); };
+  EXPECT_EQ(hash("b/forcing-poles-delta-slope.png"), hash("c/forcing-poles-delta-slope.png"));  // same data, same image
+  EXPECT_NE(hash("b/forcing-poles-delta-slope.png"), hash("d/forcing-poles-delta-slope.png"));  // other trajectory
+  EXPECT_NE(hash("b/forcing-map-delta-slope-perigee.png"), hash("d/forcing-map-delta-slope-perigee.png"));
+  EXPECT_EQ(hash("b/body-projections.png"), hash("d/body-projections.png"));  // the body did not change
+}
+
+TEST_F(ReportStage, AMissingDatasetIsNamed) {
+  fs::copy_file(dir_ / "forcing1.h5", dir_ / "broken.h5", fs::copy_options::overwrite_existing);
+  ASSERT_EQ(sh("/usr/bin/python3 -c \"import h5py; f = h5py.File('broken.h5', 'a'); del f['map/latitude']\"").exit_code,
+            0);
+  const auto r = report("broken.h5", "e");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("broken.h5: '/map/latitude': found nothing"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir_ / "e/report.h5"));
+}
