@@ -3,5 +3,5 @@
 # per-site forcing series and the surface map of slope change (the forcing stage's physics).
 tidepile_add_library(frames
   SOURCES src/local_frame.cpp src/forcing.cpp src/gravity.cpp src/interpolation.cpp src/sites.cpp
-          src/site_forcing.cpp src/surface_map.cpp src/forcing_artifact.cpp
-  DEPS tidepile::core tidepile::artifact OpenMP::OpenMP_CXX)
+          src/site_forcing.cpp src/surface_map.cpp src/forcing_artifact.cpp src/local_frame_force.cpp
+  DEPS tidepile::core tidepile::artifact tidepile::dem OpenMP::OpenMP_CXX)

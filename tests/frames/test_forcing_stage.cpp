@@ -6,7 +6,9 @@
 
 #include "run_process.hpp"
 #include "tidepile/artifact/reader.hpp"
+#include "tidepile/core/error.hpp"
 #include "tidepile/frames/forcing_artifact.hpp"
+#include "tidepile/frames/local_frame_force.hpp"
 
 namespace fs = std::filesystem;
 using tidepile::testing::bin;
@@ -54,14 +56,30 @@ TEST_F(ForcingStage, WritesEveryTermAndTheirSumForEachSite) {
     EXPECT_EQ(f.vector(std::string(site) + "delta_slope")(0), 0.0);
   }
   // The recorded model difference is the one the two recorded F_A give.
-  const double diff = (f.vector("/sites/p_y/self_gravity_spheres") - f.vector("/sites/p_y/self_gravity_ellipsoid")).norm() /
-                      f.vector("/sites/p_y/self_gravity_ellipsoid").norm();
+  const double diff =
+      (f.vector("/sites/p_y/self_gravity_spheres") - f.vector("/sites/p_y/self_gravity_ellipsoid")).norm() /
+      f.vector("/sites/p_y/self_gravity_ellipsoid").norm();
   double recorded = -1;
   for (const auto& e : f.provenance().error_estimates)
     if (e.name == "self_gravity_model_difference") recorded = e.value;
   EXPECT_GE(recorded, diff);
   EXPECT_LT(recorded, 0.1);
   EXPECT_LT(f.scalar("/summary/max_abs_delta_slope"), 2.0 * 3.14159265 / 180.0);  // paper: below 2°
+}
+
+// What the local stage reads back reproduces F_E at the site (uniform form) at every record time.
+TEST_F(ForcingStage, SiteRecordRoundTripsToTheUniformForm) {
+  ASSERT_EQ(forcing("--set sites=p_y", "r.h5").exit_code, 0);
+  const auto rec = tidepile::frames::read_site_record(dir_ / "r.h5", "p_y");
+  const tidepile::frames::SiteInterpolant interp(rec);
+  tidepile::frames::LocalTerms uniform;
+  uniform.full_form = false;
+  for (Eigen::Index k = 0; k < rec.time_s.size(); k += 97) {
+    const auto a = tidepile::frames::local_acceleration(rec, interp.at(rec.time_s(k)), uniform, {}, {});
+    // Tidal = F_P − d²R_C/dt² cancels two terms of |d²R_C/dt²| ~ 0.3 m/s²: rounding at that scale.
+    EXPECT_LT((a - rec.effective_gravity.row(k).transpose()).norm(), 1e-15 * rec.com_acceleration.row(k).norm()) << k;
+  }
+  EXPECT_THROW(tidepile::frames::read_site_record(dir_ / "r.h5", "p_q"), tidepile::InputError);
 }
 
 TEST_F(ForcingStage, SameResultForAnyThreadCount) {
@@ -75,9 +93,9 @@ TEST_F(ForcingStage, BadSiteIsNamedAndExitsTwo) {
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.output.find("'sites': found 'equator'"), std::string::npos) << r.output;
   EXPECT_FALSE(fs::exists(dir_ / "bad.h5"));
-  const auto wrong_input = run_process(bin("tidepile-forcing") + " --quiet --in body=" + dir_.string() +
-                                       "/flyby.h5 --in flyby=" + dir_.string() + "/flyby.h5 --out " + dir_.string() +
-                                       "/x.h5");
+  const auto wrong_input =
+      run_process(bin("tidepile-forcing") + " --quiet --in body=" + dir_.string() +
+                  "/flyby.h5 --in flyby=" + dir_.string() + "/flyby.h5 --out " + dir_.string() + "/x.h5");
   EXPECT_EQ(wrong_input.exit_code, 2);
   EXPECT_NE(wrong_input.output.find("expected 'tidepile.body'"), std::string::npos) << wrong_input.output;
 }

@@ -36,8 +36,10 @@ double number(const std::string& text, const std::string& token) {
 std::string key_of(const std::string& name) {
   std::string key;
   for (const char c : name) {
-    if (c == '-') key.push_back('m');
-    else key.push_back(std::isalnum(static_cast<unsigned char>(c)) || c == '.' ? c : '_');
+    if (c == '-')
+      key.push_back('m');
+    else
+      key.push_back(std::isalnum(static_cast<unsigned char>(c)) || c == '.' ? c : '_');
   }
   return key;
 }
