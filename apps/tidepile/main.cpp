@@ -1,6 +1,7 @@
 // tidepile: the workflow runner. Reads a workflow YAML (or the embedded default), expands its
 // matrix, and runs the stage executables that are not already in the content-addressed store.
-// Unlike the stages it has subcommands, so it parses its own command line with CLI11 directly.
+// Unlike the stages it has subcommands, so it declares its own CLI11 options; parsing and exit
+// codes go through libs/cli like every stage.
 #include <spdlog/spdlog.h>
 #include <yaml-cpp/yaml.h>
 
@@ -11,6 +12,7 @@
 #include <sstream>
 
 #include "tidepile/artifact/reader.hpp"
+#include "tidepile/cli/command_line.hpp"
 #include "tidepile/core/error.hpp"
 #include "tidepile/core/log.hpp"
 #include "tidepile/core/version.hpp"
@@ -192,29 +194,14 @@ int main(int argc, char** argv) {
       app.add_subcommand("show", "Parameters, provenance, error estimates and run time of a stage's artifacts");
   show->add_option("stage", o.stage, "Stage name")->required();
   add_workflow_options(show, o);
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::CallForHelp&) {
-    std::cout << app.help();
-    return 0;
-  } catch (const CLI::ParseError& e) {
-    if (e.get_exit_code() == 0) return app.exit(e);
-    std::cerr << "tidepile: " << e.what() << " (see --help)\n";
-    return 2;
-  }
+  if (const auto code = cli::parse_or_exit(app, argc, argv, "tidepile")) return *code;
   if (show_version) return std::cout << "tidepile " << version() << "\n", 0;
-  try {
+  return cli::run_guarded([&] {
     init_logging(o.log_level);
     if (*status) return cmd_status(o);
     if (*dag) return cmd_dag(o);
     if (*gc) return cmd_gc(o);
     if (*show) return cmd_show(o);
     return cmd_run(o);  // `tidepile` alone runs the embedded default workflow
-  } catch (const Error& e) {
-    spdlog::error("{}", e.what());
-    return static_cast<int>(e.code());
-  } catch (const std::exception& e) {
-    spdlog::error("internal error: {}", e.what());
-    return 1;
-  }
+  });
 }

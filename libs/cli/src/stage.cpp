@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "tidepile/artifact/reader.hpp"
+#include "tidepile/cli/command_line.hpp"
 #include "tidepile/core/error.hpp"
 #include "tidepile/core/log.hpp"
 #include "tidepile/core/text_file.hpp"
@@ -156,15 +157,7 @@ int run_stage(int argc, char** argv, const StageSpec& spec, const StageBody& bod
   app.get_formatter()->column_width(34);
   CommandLine cl;
   add_options(app, cl, spec);
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::CallForHelp&) {
-    std::cout << app.help();
-    return 0;
-  } catch (const CLI::ParseError& e) {
-    std::cerr << spec.executable() << ": " << e.what() << " (see --help)\n";
-    return static_cast<int>(ExitCode::bad_input);
-  }
+  if (const auto code = parse_or_exit(app, argc, argv, spec.executable())) return *code;
   if (cl.version) {
     std::cout << spec.executable() << " " << version() << "\n";
     return 0;
@@ -178,15 +171,7 @@ int run_stage(int argc, char** argv, const StageSpec& spec, const StageBody& bod
     std::cout << artifact::layout_to_json(*spec.output);
     return 0;
   }
-  try {
-    return run_body(spec, cl, body);
-  } catch (const Error& e) {
-    spdlog::error("{}", e.what());
-    return static_cast<int>(e.code());
-  } catch (const std::exception& e) {
-    spdlog::error("internal error: {}", e.what());
-    return static_cast<int>(ExitCode::internal);
-  }
+  return run_guarded([&] { return run_body(spec, cl, body); });
 }
 
 }  // namespace tidepile::cli
