@@ -8,6 +8,7 @@
 #include "tidepile/artifact/reader.hpp"
 #include "tidepile/core/error.hpp"
 #include "tidepile/frames/forcing_artifact.hpp"
+#include "tidepile/frames/interpolation.hpp"
 #include "tidepile/frames/local_frame_force.hpp"
 
 namespace fs = std::filesystem;
@@ -80,6 +81,34 @@ TEST_F(ForcingStage, SiteRecordRoundTripsToTheUniformForm) {
     EXPECT_LT((a - rec.effective_gravity.row(k).transpose()).norm(), 1e-15 * rec.com_acceleration.row(k).norm()) << k;
   }
   EXPECT_THROW(tidepile::frames::read_site_record(dir_ / "r.h5", "p_q"), tidepile::InputError);
+}
+
+// The interpolation error estimate (odd samples from even ones) against the true error: a record
+// at 100 s cadence interpolated onto a 10 s record of the same flyby.
+TEST_F(ForcingStage, InterpolationErrorEstimateMatchesADenseReference) {
+  const std::string d = dir_.string();
+  for (const char* cadence : {"10", "100"})
+    ASSERT_EQ(
+        run_process(bin("tidepile-flyby") + " --quiet --set trajectory=5 --set cadence=" + cadence + " --in body=" + d +
+                    "/body.h5 --out " + d + "/flyby-" + cadence + ".h5 && " + bin("tidepile-forcing") +
+                    " --quiet --set sites=p_x --set map_longitudes=4 --set map_latitudes=2 --in body=" + d +
+                    "/body.h5 --in flyby=" + d + "/flyby-" + cadence + ".h5 --out " + d + "/forcing-" + cadence + ".h5")
+            .exit_code,
+        0);
+  const tidepile::artifact::Reader dense(dir_ / "forcing-10.h5", tidepile::frames::forcing_layout());
+  const tidepile::artifact::Reader coarse(dir_ / "forcing-100.h5", tidepile::frames::forcing_layout());
+  const tidepile::frames::CubicSeries interpolated(coarse.vector("/time"),
+                                                   coarse.matrix("/sites/p_x/effective_gravity"));
+  const auto t = dense.vector("/time");
+  const auto reference = dense.matrix("/sites/p_x/effective_gravity");
+  double actual = 0;
+  for (Eigen::Index k = 0; k < t.size(); ++k)
+    actual = std::max(actual, (interpolated.at(t(k)) - reference.row(k).transpose()).norm());
+  double estimate = 0;
+  for (const auto& e : coarse.provenance().error_estimates)
+    if (e.name == "interpolation_error_effective_gravity") estimate = e.value;
+  EXPECT_GT(estimate, actual / 3) << actual;  // the estimate is honest to a small factor
+  EXPECT_LT(estimate, actual * 3) << actual;
 }
 
 TEST_F(ForcingStage, SameResultForAnyThreadCount) {
