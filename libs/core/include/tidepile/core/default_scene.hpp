@@ -55,9 +55,9 @@ namespace tidepile::default_scene {
 /// Rough-floor disk radius: keeps the widest default pile (smooth) off the edge.
 inline constexpr double sandpile_floor_radius_m = 0.8;
 /// Funnel outlet above the floor plane, its radius, top (hopper) radius and cone length.
-inline constexpr double sandpile_funnel_outlet_height_m = 0.25;
-inline constexpr double sandpile_funnel_outlet_radius_m = 0.12;
+inline constexpr double sandpile_funnel_outlet_height_m = 0.15;
+inline constexpr double sandpile_funnel_outlet_radius_m = 0.15;
 inline constexpr double sandpile_funnel_top_radius_m = 0.3;
-inline constexpr double sandpile_funnel_cone_height_m = 0.2;
+inline constexpr double sandpile_funnel_cone_height_m = 0.25;
 
 }  // namespace tidepile::default_scene

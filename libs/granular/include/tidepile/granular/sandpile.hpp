@@ -1,0 +1,106 @@
+#pragma once
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "tidepile/dem/material.hpp"
+#include "tidepile/dem/particles.hpp"
+#include "tidepile/dem/simulation.hpp"
+#include "tidepile/granular/radius_distribution.hpp"
+#include "tidepile/granular/rough_floor.hpp"
+
+namespace tidepile::granular {
+
+/// The funnel (docs/sandpile.md): a cone frustum from the outlet (radius outlet_radius_m, at
+/// outlet_height_m above the floor plane z = 0) up to top_radius_m over cone_height_m, continued by a
+/// cylinder (the hopper) of radius top_radius_m and length hopper_height_m, both on the z axis.
+struct Funnel {
+  double outlet_height_m = 0;
+  double outlet_radius_m = 0;
+  double top_radius_m = 0;
+  double cone_height_m = 0;
+  double hopper_height_m = 0;  ///< set by the builder to hold the initial lattice
+};
+
+/// When a pile counts as settled: translational kinetic energy per free grain below the threshold at every check
+/// for hold_time_s, with checks every check_interval_s; not settled by max_time_s is an error.
+struct SettleCriterion {
+  double kinetic_energy_per_grain_J = 0;
+  double hold_time_s = 0;
+  double check_interval_s = 0;
+  double max_time_s = 0;
+};
+
+struct SandpileConfig {
+  dem::Material material;
+  /// Material of the floor plane under the rough disk: only grains that ran off the disk touch it,
+  /// and a frictional ground stops them (a frictionless grain on a frictionless plane never settles).
+  dem::Material ground_material;
+  PowerLawRadii radii;
+  double density_kg_m3 = 0;
+  double gravity_m_s2 = 0;  ///< magnitude, along -z
+  std::size_t free_grains = 0;
+  double floor_radius_m = 0;
+  Funnel funnel;
+  double lattice_gap = 0.1;  ///< initial lattice spacing = 2 r_max (1 + gap)
+  double max_pour_time_s = 0;
+  double pour_stall_time_s = 0;  ///< the pour also ends when no grain left the funnel for this long
+  SettleCriterion settle;
+  double dt_s = 0;
+  double skin_m = 0;
+  double overlap_limit_fraction = 0.05;
+  std::optional<double> critical_speed_m_s;
+  std::uint64_t seed = 1;
+};
+
+/// One sample of the build's kinetic-energy history.
+struct HistorySample {
+  double time_s = 0;
+  double kinetic_J = 0;  ///< translational + rotational
+  double kinetic_translational_J = 0;
+  int phase = 0;  ///< 0 pour (funnel in place), 1 settle (funnel removed)
+};
+
+/// The settled pile and the record of how it was built.
+struct Sandpile {
+  dem::Particles particles;  ///< free grains first (ids 0..N-1), then the fixed floor spheres
+  RoughFloor floor;
+  Funnel funnel;
+  std::vector<HistorySample> history;
+  std::string pour_end;  ///< "all grains below the outlet", "flow stalled" or "max_pour_time reached"
+  double pour_end_time_s = 0;
+  double settled_time_s = 0;
+  std::int64_t steps = 0;
+  double final_kinetic_per_grain_J = 0;
+  double energy_balance_error_J = 0;   ///< drift of kinetic + springs + dissipated - external work, both phases
+  double energy_turnover_J = 0;        ///< kinetic + dissipated + |external work| at the end (the scale of the above)
+  double funnel_removal_energy_J = 0;  ///< spring energy of the funnel contacts dropped at its removal
+};
+
+/// Progress callback at every check: simulated time, phase ("pour", "settle"), kinetic energy per free grain.
+using BuildProgress = std::function<void(double sim_time_s, const char* phase, double kinetic_per_grain_J)>;
+
+/// Draws the grains (seeded), packs the floor, fills the funnel with a loose jittered lattice, pours
+/// under uniform gravity, removes the funnel once every grain is below the outlet, and settles
+/// (docs/sandpile.md). Throws NumericalError if the pile does not settle by settle.max_time_s.
+Sandpile build_sandpile(const SandpileConfig& config, const BuildProgress& progress = {});
+
+/// Radii of the free grains then of the floor, as build_sandpile draws them from the seed.
+struct GrainDraw {
+  std::vector<double> free_radii_m;
+  RoughFloor floor;
+};
+GrainDraw draw_grains(const SandpileConfig& config);
+
+/// Initial centres of `radii` in the funnel: a square lattice of spacing 2 r_max (1 + gap), odd layers
+/// shifted by half a cell, from the outlet up, jittered horizontally; sets funnel.hopper_height_m.
+std::vector<Vec3> fill_funnel(Funnel& funnel, const std::vector<double>& radii, double radius_max_m, double gap,
+                              Rng& rng);
+
+/// The funnel with hopper_height_m set as build_sandpile will set it (for the time-step analysis,
+/// whose impact speed follows from the drop height of the highest grain).
+Funnel filled_funnel(const SandpileConfig& config);
+
+}  // namespace tidepile::granular

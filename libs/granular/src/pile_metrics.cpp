@@ -1,0 +1,143 @@
+#include "tidepile/granular/pile_metrics.hpp"
+
+#include <Eigen/Core>
+#include <algorithm>
+#include <cmath>
+#include <unordered_map>
+#include <vector>
+
+namespace tidepile::granular {
+
+namespace {
+
+struct Contacts {
+  double coordination = 0;
+  double max_overlap_fraction = 0;
+};
+
+/// Contacts from exact distances on a cell grid (cell = 2 r_max): pairs with at least one free grain.
+Contacts count_contacts(const dem::Particles& p, std::size_t free_count) {
+  const double r_max = *std::max_element(p.radius_m.begin(), p.radius_m.end());
+  const double cell = 2.0 * r_max;
+  const auto cell_of = [&](const Vec3& x) {
+    return Eigen::Vector3i(static_cast<int>(std::floor(x.x() / cell)), static_cast<int>(std::floor(x.y() / cell)),
+                           static_cast<int>(std::floor(x.z() / cell)));
+  };
+  const auto key = [](const Eigen::Vector3i& c) {
+    return (static_cast<long long>(c.x()) * 1000003LL + c.y()) * 1000033LL + c.z();
+  };
+  std::unordered_map<long long, std::vector<std::size_t>> cells;
+  for (std::size_t i = 0; i < p.size(); ++i) cells[key(cell_of(p.position_m[i]))].push_back(i);
+  Contacts out;
+  long long ends = 0;  // contact ends on free grains
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const Eigen::Vector3i ci = cell_of(p.position_m[i]);
+    if (!p.fixed[i]) {
+      const double plane_overlap = p.radius_m[i] - p.position_m[i].z();
+      if (plane_overlap > 0) {
+        ++ends;
+        out.max_overlap_fraction = std::max(out.max_overlap_fraction, plane_overlap / p.radius_m[i]);
+      }
+    }
+    for (int dx = -1; dx <= 1; ++dx)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dz = -1; dz <= 1; ++dz) {
+          const auto it = cells.find(key(ci + Eigen::Vector3i(dx, dy, dz)));
+          if (it == cells.end()) continue;
+          for (const std::size_t j : it->second) {
+            if (j <= i || (p.fixed[i] && p.fixed[j])) continue;
+            const double overlap = p.radius_m[i] + p.radius_m[j] - (p.position_m[j] - p.position_m[i]).norm();
+            if (overlap <= 0) continue;
+            ends += (p.fixed[i] ? 0 : 1) + (p.fixed[j] ? 0 : 1);
+            out.max_overlap_fraction =
+                std::max(out.max_overlap_fraction, overlap / std::min(p.radius_m[i], p.radius_m[j]));
+          }
+        }
+  }
+  out.coordination = free_count == 0 ? 0.0 : static_cast<double>(ends) / static_cast<double>(free_count);
+  return out;
+}
+
+/// A grain is on the surface when the vertical ray up from its centre meets no other free grain.
+std::vector<std::size_t> surface_grains(const dem::Particles& p, const std::vector<std::size_t>& free) {
+  std::vector<std::size_t> surface;
+  for (const std::size_t i : free) {
+    bool covered = false;
+    for (const std::size_t j : free) {
+      if (j == i || p.position_m[j].z() <= p.position_m[i].z()) continue;
+      const double dx = p.position_m[j].x() - p.position_m[i].x(), dy = p.position_m[j].y() - p.position_m[i].y();
+      if (dx * dx + dy * dy < p.radius_m[j] * p.radius_m[j]) {
+        covered = true;
+        break;
+      }
+    }
+    if (!covered) surface.push_back(i);
+  }
+  return surface;
+}
+
+}  // namespace
+
+PileMetrics measure_pile(const dem::Particles& p, double floor_top_m, ConeFitBand band) {
+  PileMetrics m;
+  std::vector<std::size_t> free;
+  for (std::size_t i = 0; i < p.size(); ++i)
+    if (!p.fixed[i]) free.push_back(i);
+  if (free.empty()) return m;
+  for (const std::size_t i : free) {
+    m.axis_x_m += p.position_m[i].x() / static_cast<double>(free.size());
+    m.axis_y_m += p.position_m[i].y() / static_cast<double>(free.size());
+  }
+  const auto rho = [&](std::size_t i) {
+    return std::hypot(p.position_m[i].x() - m.axis_x_m, p.position_m[i].y() - m.axis_y_m);
+  };
+  const auto top = [&](std::size_t i) { return p.position_m[i].z() + p.radius_m[i] - floor_top_m; };
+
+  std::vector<double> reach;
+  m.min_bottom_height_m = std::numeric_limits<double>::infinity();
+  for (const std::size_t i : free) {
+    m.height_m = std::max(m.height_m, top(i));
+    reach.push_back(rho(i) + p.radius_m[i]);
+    m.min_bottom_height_m = std::min(m.min_bottom_height_m, p.position_m[i].z() - p.radius_m[i]);
+    m.max_distance_from_centre_m =
+        std::max(m.max_distance_from_centre_m, std::hypot(p.position_m[i].x(), p.position_m[i].y()));
+  }
+  std::sort(reach.begin(), reach.end());
+  m.base_radius_m = reach[static_cast<std::size_t>(0.95 * static_cast<double>(reach.size() - 1))];
+
+  // Least-squares line top = c0 + c1 rho through the surface grains of the band; θ_S = atan(-c1).
+  const std::vector<std::size_t> surface = surface_grains(p, free);
+  m.surface_grains = surface.size();
+  double n = 0, sx = 0, sy = 0, sxx = 0, sxy = 0;
+  std::vector<std::pair<double, double>> points;
+  for (const std::size_t i : surface) {
+    const double h = top(i);
+    if (h < band.low * m.height_m || h > band.high * m.height_m) continue;
+    points.emplace_back(rho(i), h);
+    n += 1;
+    sx += rho(i);
+    sy += h;
+    sxx += rho(i) * rho(i);
+    sxy += rho(i) * h;
+  }
+  m.fitted_grains = points.size();
+  const double sxx_centred = sxx - sx * sx / n;
+  if (points.size() >= 3 && sxx_centred > 0) {
+    const double c1 = (sxy - sx * sy / n) / sxx_centred;
+    const double c0 = (sy - c1 * sx) / n;
+    double residual2 = 0;
+    for (const auto& [x, y] : points) residual2 += (y - c0 - c1 * x) * (y - c0 - c1 * x);
+    m.cone_fit_rms_m = std::sqrt(residual2 / n);
+    m.slope_angle_rad = std::atan(-c1);
+    // Standard error of a least-squares slope: sqrt(s² / Σ(x - x̄)²), s² = Σ residual² / (n - 2).
+    const double slope_se = std::sqrt(residual2 / (n - 2.0) / sxx_centred);
+    m.slope_angle_stderr_rad = slope_se / (1.0 + c1 * c1);
+    m.cone_base_radius_m = c1 < 0 ? -c0 / c1 : 0.0;
+  }
+  const Contacts contacts = count_contacts(p, free.size());
+  m.coordination_number = contacts.coordination;
+  m.max_overlap_fraction = contacts.max_overlap_fraction;
+  return m;
+}
+
+}  // namespace tidepile::granular

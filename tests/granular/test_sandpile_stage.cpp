@@ -1,0 +1,122 @@
+// tidepile-sandpile end to end on a small pile (N = 200, a small low funnel): determinism, the
+// pile's geometry and contacts checked from the artifact's own arrays, settling, the error path,
+// and the ordering of the slope angle across the SPEC materials.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+
+#include "run_process.hpp"
+#include "tidepile/artifact/reader.hpp"
+#include "tidepile/granular/layout.hpp"
+
+namespace {
+using namespace tidepile;
+using tidepile::testing::bin;
+using tidepile::testing::run_process;
+
+/// A small pile: the parameters are the test's, the settling criterion is the stage's default.
+const std::string kSmallPile =
+    " --quiet --set free_grains=200 --set floor_radius=0.4 --set outlet_height=0.08 --set outlet_radius=0.08"
+    " --set top_radius=0.15 --set cone_height=0.12 --set max_time=2500";
+constexpr double kSettleThresholdJ = 1e-10;  // the stage's default settle_kinetic_energy
+
+std::filesystem::path scratch() {
+  static const auto dir = [] {
+    auto d = std::filesystem::temp_directory_path() / ("tidepile-sandpile-" + std::to_string(::getpid()));
+    std::filesystem::create_directories(d);
+    return d;
+  }();
+  return dir;
+}
+
+/// Builds (once per name) a pile with extra settings and returns its path.
+std::filesystem::path pile(const std::string& name, const std::string& settings) {
+  const auto out = scratch() / (name + ".h5");
+  if (!std::filesystem::exists(out)) {
+    const auto made = run_process(bin("tidepile-sandpile") + kSmallPile + settings + " --out " + out.string());
+    EXPECT_EQ(made.exit_code, 0) << made.output;
+  }
+  return out;
+}
+
+std::filesystem::path gravel() { return pile("gravel-1t", " --set material=gravel --threads 1"); }
+
+TEST(Sandpile, SameSeedIsBitIdenticalOnOneAndTwoThreadsAnotherSeedDiffers) {
+  const auto one = gravel();
+  const auto two = pile("gravel-2t", " --set material=gravel --threads 2");
+  const auto other = pile("gravel-seed2", " --set material=gravel --set seed=2 --threads 2");
+  EXPECT_EQ(artifact::content_hash(one), artifact::content_hash(two));
+  EXPECT_NE(artifact::content_hash(one), artifact::content_hash(other));
+}
+
+TEST(Sandpile, GrainsLieAboveTheFloorAndInsideTheDisk) {
+  const artifact::Reader r(gravel(), granular::sandpile_layout());
+  const auto x = r.matrix<double>("/grains/position");
+  const auto radius = r.vector<double>("/grains/radius");
+  const auto fixed = r.vector<std::uint8_t>("/grains/fixed");
+  const double disk = r.scalar("/floor/disk_radius");
+  ASSERT_EQ(r.scalar("/summary/free_grains"), 200.0);
+  for (Eigen::Index i = 0; i < x.rows(); ++i) {
+    EXPECT_LE(std::hypot(x(i, 0), x(i, 1)), disk) << "grain " << i;
+    // On the plane or on the floor: the bottom may dip into the plane by at most the overlap bound.
+    EXPECT_GE(x(i, 2) - radius(i), -0.01 * radius(i)) << "grain " << i;
+    if (!fixed(i)) {
+      EXPECT_GT(x(i, 2), radius(i)) << "free grain " << i << " is not above the floor layer's base";
+    }
+  }
+}
+
+TEST(Sandpile, LargestOverlapBelowOnePercentOfTheRadius) {
+  const artifact::Reader r(gravel(), granular::sandpile_layout());
+  const auto x = r.matrix<double>("/grains/position");
+  const auto radius = r.vector<double>("/grains/radius");
+  const auto fixed = r.vector<std::uint8_t>("/grains/fixed");
+  double worst = 0;  // all pairs, brute force: independent of the stage's cell search
+  for (Eigen::Index i = 0; i < x.rows(); ++i)
+    for (Eigen::Index j = i + 1; j < x.rows(); ++j) {
+      if (fixed(i) && fixed(j)) continue;
+      const double overlap = radius(i) + radius(j) - (x.row(i) - x.row(j)).norm();
+      worst = std::max(worst, overlap / std::min(radius(i), radius(j)));
+    }
+  EXPECT_LT(worst, 0.01);
+  EXPECT_NEAR(r.scalar("/summary/max_overlap_fraction"), worst, 1e-12);
+}
+
+TEST(Sandpile, KineticEnergyBelowTheThreshold) {
+  const artifact::Reader r(gravel(), granular::sandpile_layout());
+  const auto v = r.matrix<double>("/grains/velocity");
+  const auto mass = r.vector<double>("/grains/mass");
+  const auto fixed = r.vector<std::uint8_t>("/grains/fixed");
+  double kinetic = 0, free = 0;
+  for (Eigen::Index i = 0; i < v.rows(); ++i)
+    if (!fixed(i)) {
+      kinetic += 0.5 * mass(i) * v.row(i).squaredNorm();
+      free += 1;
+    }
+  EXPECT_LT(kinetic / free, kSettleThresholdJ);
+  EXPECT_GT(r.scalar("/summary/coordination_number"), 1.0);
+}
+
+TEST(Sandpile, NotSettledIsExitTwoWithTheEnergyAndNoArtifact) {
+  const auto out = scratch() / "unsettled.h5";
+  const auto run = run_process(bin("tidepile-sandpile") + kSmallPile +
+                               " --set material=gravel --set max_time=50 --out " + out.string());
+  EXPECT_EQ(run.exit_code, 2) << run.output;
+  EXPECT_NE(run.output.find("did not settle"), std::string::npos) << run.output;
+  EXPECT_NE(run.output.find("kinetic energy per grain"), std::string::npos) << run.output;
+  EXPECT_FALSE(std::filesystem::exists(out));
+}
+
+TEST(SandpileMaterials, SlopeAngleOrdersSmoothBelowGlassBeadsBelowGravel) {
+  const auto slope = [](const std::filesystem::path& path) {
+    return artifact::Reader(path, granular::sandpile_layout()).scalar("/summary/slope_angle_deg");
+  };
+  const double theta_gravel = slope(gravel());
+  const double theta_glass = slope(pile("glass_beads", " --set material=glass_beads --threads 2"));
+  const double theta_smooth = slope(pile("smooth", " --set material=smooth --threads 2"));
+  EXPECT_LT(theta_smooth, theta_glass);
+  EXPECT_LT(theta_glass, theta_gravel);
+}
+
+}  // namespace
