@@ -65,8 +65,13 @@ void add_options(CLI::App& app, CommandLine& cl, const StageSpec& spec) {
   app.add_flag("--print-params", cl.print_params, "Print the resolved parameters as YAML, with units, and exit");
   app.add_option("--emit-schema", cl.emit_schema, "Print a JSON schema and exit: 'params' or 'artifact'")
       ->check(CLI::IsMember({"params", "artifact"}));
-  for (const auto& extra : spec.extra_options)
-    app.add_option(extra.flag, cl.extra[extra.flag], extra.doc)->type_name(extra.value_name);
+  for (const auto& extra : spec.extra_options) {
+    if (extra.is_flag)
+      app.add_flag_callback(
+          extra.flag, [&cl, flag = extra.flag] { cl.extra[flag] = {"true"}; }, extra.doc);
+    else
+      app.add_option(extra.flag, cl.extra[extra.flag], extra.doc)->type_name(extra.value_name);
+  }
 }
 
 std::map<std::string, std::filesystem::path> resolve_inputs(const StageSpec& spec,

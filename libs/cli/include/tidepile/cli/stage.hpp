@@ -21,10 +21,12 @@ struct InputSpec {
 };
 
 /// A stage-specific repeatable option beyond the conventions (e.g. tidepile-params' --check).
+/// A flag (is_flag) does not change the result, so it is not a parameter: e.g. --resume.
 struct ExtraOption {
   std::string flag;        ///< "--check"
-  std::string value_name;  ///< "KEY=VALUE"
+  std::string value_name;  ///< "KEY=VALUE" (ignored for a flag)
   std::string doc;
+  bool is_flag = false;  ///< present: extra[flag] = {"true"}
 };
 
 /// Everything the conventions need to know about one stage: its name, its parameter table

@@ -1,0 +1,263 @@
+// tidepile-local: stage two of the paper's method (§3.3) — a sandpile in the LOC frame of a
+// surface site, driven through the encounter by the forcing recorded there.
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+
+#include <filesystem>
+
+#include "tidepile/artifact/reader.hpp"
+#include "tidepile/artifact/writer.hpp"
+#include "tidepile/artifact/xdmf.hpp"
+#include "tidepile/cli/stage.hpp"
+#include "tidepile/core/default_scene.hpp"
+#include "tidepile/core/error.hpp"
+#include "tidepile/dem/timestep.hpp"
+#include "tidepile/frames/forcing_artifact.hpp"
+#include "tidepile/frames/local_frame_force.hpp"
+#include "tidepile/granular/layout.hpp"
+#include "tidepile/local/checkpoint.hpp"
+#include "tidepile/local/local_artifact.hpp"
+#include "tidepile/local/local_run.hpp"
+
+using namespace tidepile;
+namespace fs = std::filesystem;
+
+namespace {
+
+cli::StageSpec make_spec() {
+  cli::ParamTable t;
+  t.text("site", "p_y", "site of forcing.h5 to drive the pile with (its group name: p_y, mp_x, lat_20_lon_m30, ...)")
+      .choice("form", "full", {"full", "uniform"},
+              "full: paper Eq. 5 at each grain's l + r with Coriolis; uniform: F_E at the site (paper Eq. 7)")
+      .flag("self_gravity", true, "asteroid's gravity F_A (with its gradient in the full form)")
+      .flag("tidal", true, "tidal acceleration F_P - d2R_C/dt2")
+      .flag("centrifugal", true, "centrifugal acceleration -w x (w x p)")
+      .flag("ltif", true, "librational transport inertia force -(dw/dt) x p")
+      .flag("coriolis", true, "Coriolis acceleration -2 w x v (full form only)")
+      .real("start_distance", "planet_radius", 18.0, "window start: planet distance inbound", cli::positive())
+      .real("end_distance", "planet_radius", 18.0, "window end: planet distance outbound", cli::positive())
+      .real("planet_radius", "m", default_scene::planet_radius_m, "unit of the distances above", cli::positive())
+      .real("hold", "s", 300.0, "re-equilibration under the forcing at the window start, before the window",
+            cli::non_negative())
+      .flag("no_flyby", false, "reference run: the forcing held at its start value for the same duration")
+      .real("critical_speed", "m/s", default_scene::critical_speed_m_s,
+            "speeds (and spins x radius) below it are zeroed when decelerating (paper §3.3); 0: off",
+            cli::non_negative())
+      .real("dt", "s", 0.0, "time step; 0: t_c / samples_per_contact (dem::analyse_contacts)", cli::non_negative())
+      .real("samples_per_contact", "1", 30.0, "steps per contact duration when dt = 0", cli::at_least(10))
+      .real("skin", "m", 0.003, "Verlet skin", cli::positive())
+      .real("overlap_limit", "1", 0.05, "stop when an overlap exceeds this fraction of the smaller radius",
+            {0.0, 0.5, true, false})
+      .real("energy_interval", "s", 10.0, "kinetic-energy sampling interval", cli::positive())
+      .real("snapshot_interval", "s", 3600.0, "snapshot interval outside the dense window", cli::positive())
+      .real("dense_snapshot_interval", "s", 120.0, "snapshot interval within the dense window", cli::positive())
+      .real("dense_window", "s", 1800.0, "dense snapshots within this time either side of perigee", cli::non_negative())
+      .real("checkpoint_interval", "s", 300.0, "wall time between checkpoints (<out>.checkpoint.h5)", cli::positive());
+  return {"local",
+          "A sandpile driven through the encounter in the local frame of a surface site",
+          "Places the settled pile of sandpile.h5 in the LOC frame of one site of forcing.h5 (its down is -z of LOC), "
+          "lets it re-equilibrate for `hold` under the forcing at the window start, then integrates it through the "
+          "window with the equation of motion of the rotating frame (paper Eq. 5, or the uniform F_E of Eq. 7). "
+          "Records kinetic energies, largest speed and planet distance at a fine cadence, snapshots (dense near "
+          "perigee), the final state, the energy balance and the displacement summary. Checkpoints every "
+          "checkpoint_interval of wall time; --resume continues from the last checkpoint to a bit-identical result.",
+          std::move(t),
+          {{"sandpile", "tidepile.sandpile", "the settled pile (tidepile-sandpile)"},
+           {"forcing", "tidepile.forcing", "the forcing at the site (tidepile-forcing)"}},
+          &local::local_layout(),
+          "local.h5",
+          {{"--resume", "", "Continue from <out>.checkpoint.h5 if it exists (same parameters and inputs)", true}}};
+}
+
+struct Pile {
+  dem::Particles grains;
+  dem::Material material;
+  double radius_min_m = 0, radius_max_m = 0, density_kg_m3 = 0;
+};
+
+Pile read_pile(const fs::path& path) {
+  const artifact::Reader r(path, granular::sandpile_layout());
+  const Vec3 normal = r.vector("/floor/plane_normal");
+  if ((normal - Vec3::UnitZ()).norm() > 1e-12)
+    throw InputError(InputProblem{path.string(), "/floor/plane_normal",
+                                  fmt::format("({}, {}, {})", normal.x(), normal.y(), normal.z()), "(0, 0, 1)"});
+  const Vec3 floor = r.vector("/floor/plane_point");
+  const auto position = r.matrix("/grains/position");
+  const auto velocity = r.matrix("/grains/velocity");
+  const auto spin = r.matrix("/grains/spin");
+  const auto radius = r.vector("/grains/radius");
+  const auto mass = r.vector("/grains/mass");
+  const auto fixed = r.vector<std::uint8_t>("/grains/fixed");
+  const auto id = r.vector<std::int64_t>("/grains/id");
+  Pile pile;
+  pile.material = {r.string("/material/name"), r.scalar("/material/mu_s"),  r.scalar("/material/mu_r"),
+                   r.scalar("/material/mu_t"), r.scalar("/material/eps_n"), r.scalar("/material/eps_t"),
+                   r.scalar("/material/k_n"),  r.scalar("/material/k_t")};
+  pile.density_kg_m3 = r.scalar("/material/density");
+  pile.radius_min_m = radius.minCoeff();
+  pile.radius_max_m = radius.maxCoeff();
+  for (Eigen::Index i = 0; i < position.rows(); ++i) {
+    // The LOC origin is the floor plane under the pile's axis: r = x − floor point.
+    const std::size_t k =
+        pile.grains.add(id(i), position.row(i).transpose() - floor, radius(i), mass(i), 0, fixed(i) != 0);
+    if (!fixed(i)) {
+      pile.grains.velocity_m_s[k] = velocity.row(i).transpose();
+      pile.grains.spin_rad_s[k] = spin.row(i).transpose();
+    }
+  }
+  return pile;
+}
+
+frames::LocalTerms terms_from(const cli::Params& p) {
+  return {p.text("form") == "full", p.flag("self_gravity"), p.flag("tidal"),
+          p.flag("centrifugal"),    p.flag("ltif"),         p.flag("coriolis")};
+}
+
+double time_step(const cli::Params& p, const Pile& pile, double gravity_m_s2) {
+  const dem::ContactReport report =
+      dem::analyse_contacts({pile.material, pile.radius_min_m, pile.radius_max_m, pile.density_kg_m3, gravity_m_s2, 0.0,
+                             0.0, 0.6, p.real("samples_per_contact")});
+  const double dt = p.real("dt") > 0 ? p.real("dt") : report.dt_recommended_s;
+  const auto problems = dem::check_timestep(report, dt, 1.0);
+  if (!problems.empty()) throw InputError(InputProblem{"parameters", "dt", fmt::format("{} s", dt), problems.front()});
+  return dt;
+}
+
+std::string fingerprint(const cli::StageContext& ctx) {
+  std::string text = ctx.params.to_yaml();
+  for (const auto& [name, hash] : ctx.provenance({}).input_hashes) text += name + ": " + hash + "\n";
+  return text;
+}
+
+void write_output(const cli::StageContext& ctx, const dem::Simulation& sim, const local::Record& record,
+                  const local::Window& window, double hold_s, const frames::LocalTerms& terms, bool no_flyby) {
+  const std::size_t n_samples = record.energy.size();
+  VecX t(n_samples), tf(n_samples), kt(n_samples), kr(n_samples), vmax(n_samples), dist(n_samples), bal(n_samples);
+  for (std::size_t k = 0; k < n_samples; ++k) {
+    const auto& e = record.energy[k];
+    const auto i = static_cast<Eigen::Index>(k);
+    t(i) = e.time_s, tf(i) = e.forcing_time_s, kt(i) = e.kinetic_translational_J, kr(i) = e.kinetic_rotational_J;
+    vmax(i) = e.max_speed_m_s, dist(i) = e.planet_distance_m, bal(i) = e.energy_balance_J;
+  }
+  artifact::Writer w(ctx.output, local::local_layout());
+  w.write("/series/time", t);
+  w.write("/series/forcing_time", tf);
+  w.write("/series/kinetic_translational", kt);
+  w.write("/series/kinetic_rotational", kr);
+  w.write("/series/max_speed", vmax);
+  w.write("/series/planet_distance", dist);
+  w.write("/series/energy_balance", bal);
+  Eigen::MatrixXd times(static_cast<Eigen::Index>(record.snapshots.size()), 2);
+  std::vector<artifact::XdmfFrame> frames_xdmf;
+  for (std::size_t k = 0; k < record.snapshots.size(); ++k) {
+    const auto& s = record.snapshots[k];
+    const std::string g = fmt::format("/snapshots/{:06d}/", k);
+    w.write(g + "position", s.position_m);
+    w.write(g + "velocity", s.velocity_m_s);
+    times.row(static_cast<Eigen::Index>(k)) << s.time_s, s.forcing_time_s;
+    frames_xdmf.push_back({s.forcing_time_s,
+                           g + "position",
+                           {{"velocity", g + "velocity", 3, artifact::DType::f64},
+                            {"radius", "/grains/radius", 1, artifact::DType::f64},
+                            {"fixed", "/grains/fixed", 1, artifact::DType::u8}}});
+  }
+  w.write("/snapshot_times", times);
+  const auto& p = sim.particles();
+  const Eigen::Index n = static_cast<Eigen::Index>(p.size());
+  VecX radius(n), mass(n);
+  Eigen::Matrix<std::uint8_t, -1, 1> fixed(n);
+  Eigen::Matrix<std::int64_t, -1, 1> id(n);
+  MatN3 pos(n, 3), vel(n, 3), spin(n, 3);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const auto k = static_cast<std::size_t>(i);
+    radius(i) = p.radius_m[k], mass(i) = p.mass_kg[k], fixed(i) = p.fixed[k], id(i) = p.id[k];
+    pos.row(i) = p.position_m[k], vel.row(i) = p.velocity_m_s[k], spin.row(i) = p.spin_rad_s[k];
+  }
+  w.write("/grains/radius", radius);
+  w.write("/grains/mass", mass);
+  w.write("/grains/fixed", fixed);
+  w.write("/grains/id", id);
+  w.write("/final/position", pos);
+  w.write("/final/velocity", vel);
+  w.write("/final/spin", spin);
+  w.write_scalar("/window/start_time", window.start_s);
+  w.write_scalar("/window/end_time", window.end_s);
+  w.write_scalar("/window/hold", hold_s);
+  w.write_scalar("/window/dt", sim.config().dt_s);
+  w.write_string("/window/mode", no_flyby ? "no_flyby" : "flyby");
+  w.write_string("/terms", terms.describe());
+  // Summary over the window (after the hold): the start snapshot is the one at the hold's end.
+  const auto in_window = [&](double time) { return time >= hold_s; };
+  Eigen::Index peak = -1;
+  for (Eigen::Index i = 0; i < static_cast<Eigen::Index>(n_samples); ++i)
+    if (in_window(t(i)) && (peak < 0 || kt(i) + kr(i) > kt(peak) + kr(peak))) peak = i;
+  const auto first = std::find_if(record.snapshots.begin(), record.snapshots.end(),
+                                  [&](const local::Snapshot& s) { return in_window(s.time_s); });
+  const local::Displacement moved = local::displacement(first->position_m, pos, p);
+  w.write_scalar("/summary/max_kinetic_energy", kt(peak) + kr(peak));
+  w.write_scalar("/summary/forcing_time_of_max_kinetic_energy", tf(peak));
+  w.write_scalar("/summary/final_kinetic_energy", kt(n_samples - 1) + kr(n_samples - 1));
+  w.write_scalar("/summary/max_speed", vmax.tail(static_cast<Eigen::Index>(n_samples) - peak).maxCoeff());
+  w.write_scalar("/summary/max_displacement", moved.max_m);
+  w.write_scalar("/summary/max_displacement_over_radius", moved.max_over_radius);
+  w.write_scalar("/summary/displaced_grains", static_cast<double>(moved.grains_beyond_tenth_radius));
+  const double drift = (bal.array() - bal(0)).abs().maxCoeff();
+  const double scale = std::max((kt + kr).maxCoeff(), 1e-300);
+  w.commit(
+      ctx.provenance({{"energy_balance_drift", drift, "J", "max |balance(t) - balance(0)| (docs/physics.md)"},
+                      {"energy_balance_drift_relative", drift / scale, "1", "the same / the largest kinetic energy"}}));
+  artifact::write_xdmf(fs::path(ctx.output).replace_extension(".xdmf"), ctx.output, n, frames_xdmf);
+  spdlog::info(
+      "peak kinetic energy {:.3e} J at {:.1f} min from perigee; largest displacement {:.3f} radii ({} grains "
+      "beyond 0.1 radius)",
+      kt(peak) + kr(peak), tf(peak) / 60.0, moved.max_over_radius, moved.grains_beyond_tenth_radius);
+}
+
+void run(cli::StageContext& ctx) {
+  const auto& p = ctx.params;
+  Pile pile = read_pile(ctx.input("sandpile"));
+  const frames::SiteRecord site = frames::read_site_record(ctx.input("forcing"), p.text("site"));
+  const artifact::Reader forcing(ctx.input("forcing"), frames::forcing_layout());
+  const local::Window window = local::window_from_distances(
+      forcing.vector("/time"), forcing.vector("/planet_distance"), forcing.scalar("/perigee_time"),
+      p.real("start_distance") * p.real("planet_radius"), p.real("end_distance") * p.real("planet_radius"));
+  const frames::ForcingClock clock{window.start_s, p.real("hold"), p.flag("no_flyby")};
+  const frames::SiteInterpolant interpolant(site);
+  const double dt = time_step(p, pile, interpolant.at(window.start_s).effective.norm());
+  dem::SimulationConfig config;
+  config.dt_s = dt;
+  config.skin_m = p.real("skin");
+  config.overlap_limit_fraction = p.real("overlap_limit");
+  if (p.real("critical_speed") > 0) config.critical_speed_m_s = p.real("critical_speed");
+  dem::Simulation sim(std::move(pile.grains), {pile.material}, config);
+  sim.add_wall(dem::PlaneWall{Vec3::Zero(), Vec3::UnitZ(), 0});
+  const frames::LocalTerms terms = terms_from(p);
+  sim.add_force_term(frames::make_local_frame_force(site, terms, clock));
+  const double duration = p.real("hold") + (window.end_s - window.start_s);
+  const local::Schedule schedule = local::make_schedule(dt, duration, p.real("energy_interval"),
+                                                        p.real("snapshot_interval"), p.real("dense_snapshot_interval"),
+                                                        forcing.scalar("/perigee_time"), p.real("dense_window"), clock);
+  const fs::path checkpoint_file = local::checkpoint_path(ctx.output);
+  const std::string print = fingerprint(ctx);
+  local::Record record;
+  if (ctx.extra.count("--resume") && fs::exists(checkpoint_file)) {
+    local::Checkpoint c = local::read_checkpoint(checkpoint_file);
+    if (c.fingerprint != print)
+      throw InputError(InputProblem{checkpoint_file.string(), "--resume", "a checkpoint of another run",
+                                    "the same parameters and inputs (delete the checkpoint to start afresh)"});
+    sim.import_state(c.state);
+    record = std::move(c.record);
+    spdlog::info("resuming at step {} of {}", c.state.step, schedule.total_steps);
+  }
+  spdlog::info("{} grains, {}, dt {:.4g} s, {} steps ({:.2f} h simulated, window {:.2f} h)", sim.particles().size(),
+               terms.describe(), dt, schedule.total_steps, duration / 3600, (window.end_s - window.start_s) / 3600);
+  local::run(sim, schedule, clock, interpolant, record, p.real("checkpoint_interval"), [&](const local::Record& r) {
+    local::write_checkpoint(checkpoint_file, {sim.export_state(), r, print});
+  });
+  write_output(ctx, sim, record, window, p.real("hold"), terms, p.flag("no_flyby"));
+  fs::remove(checkpoint_file);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) { return cli::run_stage(argc, argv, make_spec(), run); }

@@ -1,0 +1,74 @@
+#pragma once
+// Stage two of the paper's method (§3.3): a sandpile driven through the encounter in the LOC
+// frame of a surface site. The driver, its schedule of outputs and its exact checkpoints.
+#include <cstdint>
+#include <functional>
+#include <vector>
+
+#include "tidepile/core/vec.hpp"
+#include "tidepile/dem/simulation.hpp"
+#include "tidepile/frames/local_frame_force.hpp"
+
+namespace tidepile::local {
+
+/// The encounter window in forcing time (the flyby record's, t = 0 at perigee).
+struct Window {
+  double start_s = 0;
+  double end_s = 0;
+};
+
+/// From planet distances: the last inbound time the planet is beyond `start_m` and the first
+/// outbound time it is beyond `end_m` (linear interpolation between samples). InputError when the
+/// record does not reach that far, naming the distance the record starts or ends at.
+Window window_from_distances(const VecX& time_s, const VecX& distance_m, double perigee_time_s, double start_m,
+                             double end_m);
+
+/// When to record: steps of the energy samples and of the snapshots (both include 0 and the end).
+struct Schedule {
+  double dt_s = 0;
+  std::int64_t total_steps = 0;
+  std::int64_t energy_every_steps = 1;
+  std::vector<std::int64_t> snapshot_steps;  ///< sorted, unique
+};
+
+/// Snapshots at start and end, every `interval_s` of simulated time, and every `dense_interval_s`
+/// within ±dense_half_width_s of the forcing time `dense_centre_s` (perigee).
+Schedule make_schedule(double dt_s, double duration_s, double energy_interval_s, double interval_s,
+                       double dense_interval_s, double dense_centre_s, double dense_half_width_s,
+                       const frames::ForcingClock& clock);
+
+struct EnergySample {
+  double time_s = 0, forcing_time_s = 0;
+  double kinetic_translational_J = 0, kinetic_rotational_J = 0;
+  double max_speed_m_s = 0, planet_distance_m = 0;
+  double energy_balance_J = 0;  ///< Energies::balance(): constant up to the integration error
+};
+static constexpr int energy_sample_fields = 7;
+
+struct Snapshot {
+  std::int64_t step = 0;
+  double time_s = 0, forcing_time_s = 0;
+  MatN3 position_m, velocity_m_s;
+};
+
+/// What a run records; with the engine's RestartState it is everything a resume needs.
+struct Record {
+  std::vector<EnergySample> energy;
+  std::vector<Snapshot> snapshots;
+};
+
+/// Advances `sim` from its current step to schedule.total_steps, recording at the scheduled steps.
+/// `checkpoint(record)` is called at recording points once `checkpoint_interval_s` of wall time has
+/// passed since the last one (its result cannot depend on when: the steps are the same).
+void run(dem::Simulation& sim, const Schedule& schedule, const frames::ForcingClock& clock,
+         const frames::SiteInterpolant& forcing, Record& record, double checkpoint_interval_s,
+         const std::function<void(const Record&)>& checkpoint);
+
+/// Largest displacement of a free grain between two snapshots, in metres and in its radii.
+struct Displacement {
+  double max_m = 0, max_over_radius = 0;
+  std::int64_t grains_beyond_tenth_radius = 0;
+};
+Displacement displacement(const MatN3& before_m, const MatN3& after_m, const dem::Particles& grains);
+
+}  // namespace tidepile::local
