@@ -158,7 +158,8 @@ Sandpile build_sandpile(const SandpileConfig& config, const BuildProgress& progr
   pile.pour_end = "max_pour_time reached";
   std::size_t in_funnel = n;
   double last_outflow_s = -1;  // the stall clock starts with the first grain out
-  while (sim->time_s() < c.max_pour_time_s) {
+  // The pour counts against max_time too: a pile must be settled by then, pour included.
+  while (sim->time_s() < std::min(c.max_pour_time_s, c.settle.max_time_s)) {
     sim->step(check_steps);
     record(0);
     const std::size_t now_in_funnel = grains_in_funnel(sim->particles(), n, c.funnel.outlet_height_m);
