@@ -3,7 +3,6 @@
 #include <Eigen/Core>
 #include <cmath>
 #include <limits>
-#include <numbers>
 #include <optional>
 #include <unordered_map>
 
