@@ -2,7 +2,6 @@
 // pile's geometry and contacts checked from the artifact's own arrays, settling, the error path,
 // and the ordering of the slope angle across the SPEC materials.
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <filesystem>
 
@@ -21,9 +20,13 @@ const std::string kSmallPile =
     " --set top_radius=0.15 --set cone_height=0.12 --set max_time=2500";
 constexpr double kSettleThresholdJ = 1e-10;  // the stage's default settle_kinetic_energy
 
+/// Piles shared by the tests of one build of the stage (each test runs in its own process): keyed by
+/// the executable's modification time, so a rebuilt stage builds them afresh. Two tests building the
+/// same pile at once is harmless: artifacts are renamed into place whole and are deterministic.
 std::filesystem::path scratch() {
   static const auto dir = [] {
-    auto d = std::filesystem::temp_directory_path() / ("tidepile-sandpile-" + std::to_string(::getpid()));
+    const auto stamp = std::filesystem::last_write_time(bin("tidepile-sandpile")).time_since_epoch().count();
+    auto d = std::filesystem::temp_directory_path() / ("tidepile-sandpile-tests-" + std::to_string(stamp));
     std::filesystem::create_directories(d);
     return d;
   }();
@@ -34,7 +37,10 @@ std::filesystem::path scratch() {
 std::filesystem::path pile(const std::string& name, const std::string& settings) {
   const auto out = scratch() / (name + ".h5");
   if (!std::filesystem::exists(out)) {
-    const auto made = run_process(bin("tidepile-sandpile") + kSmallPile + settings + " --out " + out.string());
+    // Passive OpenMP waiting: on a machine busy with other jobs, spinning barriers make the
+    // 2-thread runs minutes instead of seconds (measured); results do not depend on it.
+    const auto made = run_process("OMP_WAIT_POLICY=passive " + bin("tidepile-sandpile") + kSmallPile + settings +
+                                  " --out " + out.string());
     EXPECT_EQ(made.exit_code, 0) << made.output;
   }
   return out;
