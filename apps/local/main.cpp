@@ -167,19 +167,18 @@ void write_output(const cli::StageContext& ctx, const dem::Simulation& sim, cons
   VecX radius(n), mass(n);
   Eigen::Matrix<std::uint8_t, -1, 1> fixed(n);
   Eigen::Matrix<std::int64_t, -1, 1> id(n);
-  MatN3 pos(n, 3), vel(n, 3), spin(n, 3);
   for (Eigen::Index i = 0; i < n; ++i) {
     const auto k = static_cast<std::size_t>(i);
     radius(i) = p.radius_m[k], mass(i) = p.mass_kg[k], fixed(i) = p.fixed[k], id(i) = p.id[k];
-    pos.row(i) = p.position_m[k], vel.row(i) = p.velocity_m_s[k], spin.row(i) = p.spin_rad_s[k];
   }
+  const MatN3 pos = to_rows(p.position_m);
   w.write("/grains/radius", radius);
   w.write("/grains/mass", mass);
   w.write("/grains/fixed", fixed);
   w.write("/grains/id", id);
   w.write("/final/position", pos);
-  w.write("/final/velocity", vel);
-  w.write("/final/spin", spin);
+  w.write("/final/velocity", to_rows(p.velocity_m_s));
+  w.write("/final/spin", to_rows(p.spin_rad_s));
   w.write_scalar("/window/start_time", window.start_s);
   w.write_scalar("/window/end_time", window.end_s);
   w.write_scalar("/window/hold", hold_s);

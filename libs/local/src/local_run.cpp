@@ -35,12 +35,8 @@ EnergySample sample(const dem::Simulation& sim, const frames::ForcingClock& cloc
 
 Snapshot snapshot(const dem::Simulation& sim, const frames::ForcingClock& clock) {
   const auto& p = sim.particles();
-  Snapshot s{sim.step_count(), sim.time_s(), clock.forcing_time(sim.time_s()), MatN3(p.size(), 3), MatN3(p.size(), 3)};
-  for (std::size_t i = 0; i < p.size(); ++i) {
-    s.position_m.row(static_cast<Eigen::Index>(i)) = p.position_m[i];
-    s.velocity_m_s.row(static_cast<Eigen::Index>(i)) = p.velocity_m_s[i];
-  }
-  return s;
+  return {sim.step_count(), sim.time_s(), clock.forcing_time(sim.time_s()), to_rows(p.position_m),
+          to_rows(p.velocity_m_s)};
 }
 
 }  // namespace

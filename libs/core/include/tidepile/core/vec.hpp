@@ -1,6 +1,7 @@
 #pragma once
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <vector>
 
 namespace tidepile {
 using Vec3 = Eigen::Vector3d;
@@ -12,4 +13,11 @@ using MatN3f = Eigen::Matrix<float, Eigen::Dynamic, 3, Eigen::RowMajor>;
 using MatN3i = Eigen::Matrix<int, Eigen::Dynamic, 3, Eigen::RowMajor>;
 using VecX = Eigen::VectorXd;
 using VecXi = Eigen::VectorXi;
+
+/// Rows of an N×3 matrix from a vector of 3-vectors (particle arrays to artifact layout).
+inline MatN3 to_rows(const std::vector<Vec3>& vectors) {
+  MatN3 rows(static_cast<Eigen::Index>(vectors.size()), 3);
+  for (std::size_t i = 0; i < vectors.size(); ++i) rows.row(static_cast<Eigen::Index>(i)) = vectors[i];
+  return rows;
+}
 }  // namespace tidepile
