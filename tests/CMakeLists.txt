@@ -7,7 +7,10 @@ function(tidepile_add_test name)
   target_include_directories(${name} PRIVATE ${CMAKE_SOURCE_DIR}/tests/support)
   target_compile_definitions(${name} PRIVATE TIDEPILE_BIN_DIR="${CMAKE_BINARY_DIR}/bin"
     TIDEPILE_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
-  gtest_discover_tests(${name} PROPERTIES LABELS "${ARG_LABELS}" DISCOVERY_TIMEOUT 60)
+  # Passive OpenMP waiting: ctest -j runs several multi-threaded stages on few cores, where
+  # spinning threads would starve each other (results do not depend on it).
+  gtest_discover_tests(${name} PROPERTIES LABELS "${ARG_LABELS}" ENVIRONMENT "OMP_WAIT_POLICY=passive"
+    DISCOVERY_TIMEOUT 60)
 endfunction()
 
 add_subdirectory(core)

@@ -51,7 +51,7 @@ std::filesystem::path gravel() { return pile("gravel-1t", " --set material=grave
 TEST(Sandpile, SameSeedIsBitIdenticalOnOneAndTwoThreadsAnotherSeedDiffers) {
   const auto one = gravel();
   const auto two = pile("gravel-2t", " --set material=gravel --threads 2");
-  const auto other = pile("gravel-seed2", " --set material=gravel --set seed=2 --threads 2");
+  const auto other = pile("gravel-seed2", " --set material=gravel --set seed=2 --threads 1");
   EXPECT_EQ(artifact::content_hash(one), artifact::content_hash(two));
   EXPECT_NE(artifact::content_hash(one), artifact::content_hash(other));
 }
@@ -107,7 +107,7 @@ TEST(Sandpile, KineticEnergyBelowTheThreshold) {
 TEST(Sandpile, NotSettledIsExitTwoWithTheEnergyAndNoArtifact) {
   const auto out = scratch() / "unsettled.h5";
   const auto run = run_process(bin("tidepile-sandpile") + kSmallPile +
-                               " --set material=gravel --set max_time=50 --out " + out.string());
+                               " --set material=gravel --set max_time=50 --threads 1 --out " + out.string());
   EXPECT_EQ(run.exit_code, 2) << run.output;
   EXPECT_NE(run.output.find("did not settle"), std::string::npos) << run.output;
   EXPECT_NE(run.output.find("kinetic energy per grain"), std::string::npos) << run.output;
@@ -119,8 +119,8 @@ TEST(SandpileMaterials, SlopeAngleOrdersSmoothBelowGlassBeadsBelowGravel) {
     return artifact::Reader(path, granular::sandpile_layout()).scalar("/summary/slope_angle_deg");
   };
   const double theta_gravel = slope(gravel());
-  const double theta_glass = slope(pile("glass_beads", " --set material=glass_beads --threads 2"));
-  const double theta_smooth = slope(pile("smooth", " --set material=smooth --threads 2"));
+  const double theta_glass = slope(pile("glass_beads", " --set material=glass_beads --threads 1"));
+  const double theta_smooth = slope(pile("smooth", " --set material=smooth --threads 1"));
   EXPECT_LT(theta_smooth, theta_glass);
   EXPECT_LT(theta_glass, theta_gravel);
 }
