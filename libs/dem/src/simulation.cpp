@@ -66,6 +66,25 @@ NeighbourStats Simulation::neighbour_stats() const { return state_ ? state_->sta
 
 namespace {
 
+/// Calls visit(wall, wall index, list entry k, particle i) for every wall-contact candidate of the
+/// list, walls in their global order (the types of the tuple in turn).
+template <class List, class Walls, class Visit>
+void for_each_wall_candidate(const List& list, const Walls& walls, Visit&& visit) {
+  std::size_t wall_index = 0;
+  std::apply(
+      [&](const auto&... per_type) {
+        (..., [&] {
+          for (const auto& wall : per_type) {
+            const std::size_t w = wall_index++;
+            for (auto k = static_cast<std::size_t>(list.wall_start[w]);
+                 k < static_cast<std::size_t>(list.wall_start[w + 1]); ++k)
+              visit(wall, w, k, static_cast<std::size_t>(list.particle[k]));
+          }
+        }());
+      },
+      walls);
+}
+
 /// Keeps positions inside [lo, hi) on periodic axes.
 void wrap_position(const Box& box, Vec3& x) {
   const auto wrap = [](double& v, double lo, double hi) {
@@ -214,28 +233,15 @@ void guard(const EngineState& s) {
       }
     }
   }
-  int wall_index = 0;
   std::size_t worst_wall = 0;
-  std::apply(
-      [&](const auto&... per_type) {
-        (..., [&] {
-          for (const auto& wall : per_type) {
-            const auto w = static_cast<std::size_t>(wall_index++);
-            for (auto k = static_cast<std::size_t>(s.wall_list.wall_start[w]);
-                 k < static_cast<std::size_t>(s.wall_list.wall_start[w + 1]); ++k) {
-              const auto i = static_cast<std::size_t>(s.wall_list.particle[k]);
-              const double fraction =
-                  1.0 - (wall.closest_point(p.position_m[i]) - p.position_m[i]).norm() / p.radius_m[i];
-              if (fraction > worst) {
-                worst = fraction;
-                worst_p = worst_q = i;
-                worst_wall = w;
-              }
-            }
-          }
-        }());
-      },
-      s.walls.walls);
+  for_each_wall_candidate(s.wall_list, s.walls.walls, [&](const auto& wall, std::size_t w, std::size_t, std::size_t i) {
+    const double fraction = 1.0 - (wall.closest_point(p.position_m[i]) - p.position_m[i]).norm() / p.radius_m[i];
+    if (fraction > worst) {
+      worst = fraction;
+      worst_p = worst_q = i;
+      worst_wall = w;
+    }
+  });
   if (worst > s.config.overlap_limit_fraction && worst_p == worst_q) {
     std::ostringstream m;
     m << "DEM stability guard at step " << s.step << ": particle id " << p.id[worst_p] << " overlaps wall "
@@ -328,27 +334,15 @@ Energies Simulation::energies() const {
                             list.rolling_rad[k].squaredNorm();
     }
   }
-  int wall_index = 0;
-  std::apply(
-      [&](const auto&... per_type) {
-        (..., [&] {
-          for (const auto& wall : per_type) {
-            const auto w = static_cast<std::size_t>(wall_index++);
-            for (auto k = static_cast<std::size_t>(s.wall_list.wall_start[w]);
-                 k < static_cast<std::size_t>(s.wall_list.wall_start[w + 1]); ++k) {
-              const auto i = static_cast<std::size_t>(s.wall_list.particle[k]);
-              const double overlap = p.radius_m[i] - (wall.closest_point(p.position_m[i]) - p.position_m[i]).norm();
-              if (overlap <= 0) continue;
-              const PairMaterial& m = s.material(p.material[i], wall.material);
-              e.spring_normal_J += 0.5 * m.k_n_kg_s2 * overlap * overlap;
-              e.spring_tangential_J += 0.5 * m.k_t_kg_s2 * s.wall_list.spring_m[k].squaredNorm();
-              e.spring_rolling_J += 0.5 * RollingSpringDashpotSlider::stiffness(m.k_n_kg_s2, p.radius_m[i]) *
-                                    s.wall_list.rolling_rad[k].squaredNorm();
-            }
-          }
-        }());
-      },
-      walls_.walls);
+  for_each_wall_candidate(s.wall_list, walls_.walls, [&](const auto& wall, std::size_t, std::size_t k, std::size_t i) {
+    const double overlap = p.radius_m[i] - (wall.closest_point(p.position_m[i]) - p.position_m[i]).norm();
+    if (overlap <= 0) return;
+    const PairMaterial& m = s.material(p.material[i], wall.material);
+    e.spring_normal_J += 0.5 * m.k_n_kg_s2 * overlap * overlap;
+    e.spring_tangential_J += 0.5 * m.k_t_kg_s2 * s.wall_list.spring_m[k].squaredNorm();
+    e.spring_rolling_J += 0.5 * RollingSpringDashpotSlider::stiffness(m.k_n_kg_s2, p.radius_m[i]) *
+                          s.wall_list.rolling_rad[k].squaredNorm();
+  });
   return e;
 }
 
