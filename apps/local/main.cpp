@@ -217,9 +217,9 @@ void run(cli::StageContext& ctx) {
   Pile pile = read_pile(ctx.input("sandpile"));
   const frames::SiteRecord site = frames::read_site_record(ctx.input("forcing"), p.text("site"));
   const artifact::Reader forcing(ctx.input("forcing"), frames::forcing_layout());
-  const local::Window window = local::window_from_distances(
-      forcing.vector("/time"), forcing.vector("/planet_distance"), forcing.scalar("/perigee_time"),
-      p.real("start_distance") * p.real("planet_radius"), p.real("end_distance") * p.real("planet_radius"));
+  const local::Window window = local::window_from_distances(forcing.vector("/time"), forcing.vector("/planet_distance"),
+                                                            p.real("start_distance") * p.real("planet_radius"),
+                                                            p.real("end_distance") * p.real("planet_radius"));
   const frames::ForcingClock clock{window.start_s, p.real("hold"), p.flag("no_flyby")};
   const frames::SiteInterpolant interpolant(site);
   const double dt = time_step(p, pile, interpolant.at(window.start_s).effective.norm());

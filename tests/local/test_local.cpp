@@ -93,10 +93,10 @@ class LocalStage : public ::testing::Test {
 TEST(LocalWindow, CrossingsOfTheRequestedDistances) {
   const VecX t = VecX::LinSpaced(201, -1000.0, 1000.0);
   const VecX d = (1e7 + 10.0 * t.array().abs()).matrix();  // V-shaped pass, perigee at t = 0
-  const local::Window w = local::window_from_distances(t, d, 0.0, 1e7 + 5000.0, 1e7 + 2500.0);
+  const local::Window w = local::window_from_distances(t, d, 1e7 + 5000.0, 1e7 + 2500.0);
   EXPECT_NEAR(w.start_s, -500.0, 1e-9);
   EXPECT_NEAR(w.end_s, 250.0, 1e-9);
-  EXPECT_THROW(local::window_from_distances(t, d, 0.0, 1e7 + 20000.0, 1e7), InputError);
+  EXPECT_THROW(local::window_from_distances(t, d, 1e7 + 20000.0, 1e7), InputError);
 }
 
 TEST(LocalWindow, ScheduleHasStartHoldDenseAndEndSnapshots) {

@@ -41,7 +41,7 @@ Snapshot snapshot(const dem::Simulation& sim, const frames::ForcingClock& clock)
 
 }  // namespace
 
-Window window_from_distances(const VecX& t, const VecX& d, double perigee_time_s, double start_m, double end_m) {
+Window window_from_distances(const VecX& t, const VecX& d, double start_m, double end_m) {
   const Eigen::Index n = t.size();
   Eigen::Index peri = 0;
   d.minCoeff(&peri);
@@ -62,7 +62,6 @@ Window window_from_distances(const VecX& t, const VecX& d, double perigee_time_s
       w.end_s = crossing(t, d, k, end_m);
       break;
     }
-  (void)perigee_time_s;
   return w;
 }
 

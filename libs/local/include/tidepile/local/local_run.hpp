@@ -20,8 +20,7 @@ struct Window {
 /// From planet distances: the last inbound time the planet is beyond `start_m` and the first
 /// outbound time it is beyond `end_m` (linear interpolation between samples). InputError when the
 /// record does not reach that far, naming the distance the record starts or ends at.
-Window window_from_distances(const VecX& time_s, const VecX& distance_m, double perigee_time_s, double start_m,
-                             double end_m);
+Window window_from_distances(const VecX& time_s, const VecX& distance_m, double start_m, double end_m);
 
 /// When to record: steps of the energy samples and of the snapshots (both include 0 and the end).
 struct Schedule {
