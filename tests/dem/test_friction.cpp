@@ -147,3 +147,25 @@ TEST(Friction, SpringDashpotSliderRollingHoldsBelowAndRollsAbove) {
     }
   }
 }
+
+// A gravel sphere (μ_r = 3) set down on a plane under 1e-3 m/s² should come to rest, and the
+// energy ledger should stop growing once it has. DISABLED because it fails today: the kinetic
+// energy stays at ~1.8e-16 J for good while the booked dissipation grows by ~2e-11 J/s (so the
+// balance drifts by the same), i.e. the constant-torque rolling friction with its one-step cap
+// sustains a tiny oscillation it then dissipates. Glass beads (μ_r = 0.1) come to rest (KE 1e-23 J)
+// in the same scene. Likely cause: the cap is computed from the spin predicted to the force time
+// while the torque is applied in two half-kicks. See issues 3 and 7; enable when mended.
+TEST(Friction, DISABLED_GravelSphereOnAPlaneComesToRest) {
+  const double r = 0.015, g = 1e-3;
+  Particles p;
+  p.add_with_density(0, Vec3(0, 0, 0.9999 * r), r, 2500.0, 0, false);
+  p.velocity_m_s[0] = Vec3(1e-4, 0, 0);
+  Simulation sim(std::move(p), {material_by_name("gravel")}, open_config(1e-3, 3e-3));
+  sim.add_wall(PlaneWall{Vec3::Zero(), Vec3::UnitZ(), 0});
+  sim.add_force_term(std::make_unique<UniformGravity>(Vec3(0, 0, -g)));
+  sim.step(20000);
+  const double balance = sim.energies().balance();
+  sim.step(40000);
+  EXPECT_LT(sim.energies().kinetic(), 1e-20);
+  EXPECT_NEAR(sim.energies().balance(), balance, 1e-13);
+}
