@@ -85,8 +85,9 @@ TEST(Friction, InclineBelowRollingThresholdStaysAboveRolls) {
     const double a_roll = 5.0 / 7.0 * g_m_s2 * (std::sin(theta) - mu_r * std::cos(theta));
     if (factor < 1) {
       // stays: the constant-torque model holds a grain only up to a creep of order dt
-      // (docs/physics.md: v_creep ≈ (m r²/I) g sin θ dt = 2.5 g sin θ dt), and it does not accelerate
-      const double creep_bound = 2.5 * g_m_s2 * std::sin(theta) * sim->config().dt_s;
+      // (docs/physics.md: v_creep ≈ (m r²/I) g sin θ dt / f = 2.5 g sin θ dt / f, f the one-step
+      // cap fraction), and it does not accelerate
+      const double creep_bound = 2.5 * g_m_s2 * std::sin(theta) * sim->config().dt_s / one_step_cap_fraction;
       EXPECT_LT(std::abs(distance / duration), 1.2 * creep_bound);
       EXPECT_LT(std::abs(sim->particles().velocity_m_s[0].x()), 1.2 * creep_bound);
       EXPECT_LT(std::abs(distance), 1e-2 * 0.5 * (5.0 / 7.0) * g_m_s2 * std::sin(theta) * duration * duration);
@@ -148,14 +149,11 @@ TEST(Friction, SpringDashpotSliderRollingHoldsBelowAndRollsAbove) {
   }
 }
 
-// A gravel sphere (μ_r = 3) set down on a plane under 1e-3 m/s² should come to rest, and the
-// energy ledger should stop growing once it has. DISABLED because it fails today: the kinetic
-// energy stays at ~1.8e-16 J for good while the booked dissipation grows by ~2e-11 J/s (so the
-// balance drifts by the same), i.e. the constant-torque rolling friction with its one-step cap
-// sustains a tiny oscillation it then dissipates. Glass beads (μ_r = 0.1) come to rest (KE 1e-23 J)
-// in the same scene. Likely cause: the cap is computed from the spin predicted to the force time
-// while the torque is applied in two half-kicks. See issues 3 and 7; enable when mended.
-TEST(Friction, DISABLED_GravelSphereOnAPlaneComesToRest) {
+// A gravel sphere (μ_r = 3) set down on a plane under 1e-3 m/s² comes to rest, and the energy
+// ledger stops growing once it has. With a one-step cap of 1 it did not: the kinetic energy stayed
+// at ~1.8e-16 J for good while the booked dissipation grew by ~2e-11 J/s (the period-2 mode of
+// the capped torque with predicted spins and split kicks; see one_step_cap_fraction).
+TEST(Friction, GravelSphereOnAPlaneComesToRest) {
   const double r = 0.015, g = 1e-3;
   Particles p;
   p.add_with_density(0, Vec3(0, 0, 0.9999 * r), r, 2500.0, 0, false);

@@ -117,13 +117,14 @@ TEST(LocalWindow, ScheduleHasStartHoldDenseAndEndSnapshots) {
 
 // The pile was settled under 1e-3 m/s² along −z: after re-equilibrating (the file holds no
 // contact history, so a cold start slumps a little) the same field should keep it in place.
-// DISABLED: it fails today, and the failure is the engine's, not this stage's — with the engine's
-// own UniformGravity instead of the local force term the result is the same: one or two top grains
-// of the 40-grain gravel pile keep rocking (0.3–0.7 radius back and forth for 1000+ s). The ledger
-// says why: over 160 s the dissipated work (8.7e-7 J) is 2.9× the work gravity did (3.0e-7 J) while
-// the kinetic energy stays ~1e-8 J, so the constant-torque rolling friction at gravel's μ_r = 3
-// injects energy (the smooth material closes the balance to 0.08%). Recorded in issues 3 and 7;
-// enable this test when the engine is mended.
+// DISABLED: it fails today, and the failure is the engine's, not this stage's (the engine's own
+// UniformGravity gives the same): one or two top grains of the 40-grain gravel pile keep rocking
+// (0.3–0.7 radius back and forth for 1000+ s) and over 160 s the ledger's dissipated work is ~2.5×
+// the work gravity did while the kinetic energy stays ~1e-8 J: the constant-torque rolling friction
+// at μ_r = 3 still injects energy where a grain has several contacts. The single-contact mode is
+// mended (one_step_cap_fraction; Friction.GravelSphereOnAPlaneComesToRest); with several contacts
+// each capped torque is computed on its own from the grain's whole inertia, so their sum can
+// overshoot. Recorded in issues 3 and 7; enable this test when the engine caps per grain.
 TEST_F(LocalStage, DISABLED_SteadyFieldKeepsThePileStill) {
   auto sim = pile_under_field(pile_gravity_m_s2, 0.0);
   moved_after(*sim, 50.0);

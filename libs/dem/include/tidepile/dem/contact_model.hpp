@@ -182,6 +182,14 @@ struct NoRolling {
 
 /// SRM12 eq. 20: torque of constant magnitude μ_r R* |F_N| opposing v_rot = l_p ω_p×n − l_q ω_q×n,
 /// capped so that within one step it at most stops v_rot (cannot reverse it).
+/// The constant-torque friction torques are capped so that they remove at most this fraction of
+/// the relative rolling (twisting) rate per step. With the rate predicted to the force time and
+/// the torque applied in two half-kicks, a cap of 1 (stop it within one step) leaves the residual
+/// motion with an eigenvalue −1 — a period-2 oscillation that never decays and that the damping
+/// then dissipates for ever (energy injected); 2/3 gives both eigenvalues ±1/√3, the fastest decay
+/// (docs/physics.md).
+inline constexpr double one_step_cap_fraction = 2.0 / 3.0;
+
 struct RollingConstantTorque {
   static constexpr bool active = true;
   static constexpr bool dissipative_torque = true;  ///< no potential: the integrator books its work
@@ -194,7 +202,7 @@ struct RollingConstantTorque {
     // d|v_rot|/dt per unit torque magnitude: l_p/I_p + l_q/I_q
     const double response = (g.lever_p_m * in.p.inv_inertia + g.lever_q_m * in.q.inv_inertia) * in.dt_s;
     double magnitude = in.material.mu_r * g.reduced_radius_m * in.normal_force_N;
-    if (magnitude * response > speed) magnitude = speed / response;
+    if (magnitude * response > one_step_cap_fraction * speed) magnitude = one_step_cap_fraction * speed / response;
     const Vec3 torque = (magnitude / speed) * v_rot.cross(g.normal);  // M ê×n on p, −M ê×n on q
     out.torque_p_Nm += torque;
     out.torque_q_Nm -= torque;
@@ -262,7 +270,8 @@ struct TwistingConstantTorque {
     const double contact_radius2 = std::max(0.0, g.radius_p_m * g.radius_p_m - g.lever_p_m * g.lever_p_m);
     const double response = (in.p.inv_inertia + in.q.inv_inertia) * in.dt_s;
     double magnitude = in.material.mu_t * std::sqrt(contact_radius2) * in.normal_force_N;
-    if (magnitude * response > std::abs(twist_rad_s)) magnitude = std::abs(twist_rad_s) / response;
+    if (magnitude * response > one_step_cap_fraction * std::abs(twist_rad_s))
+      magnitude = one_step_cap_fraction * std::abs(twist_rad_s) / response;
     const Vec3 torque = (twist_rad_s > 0 ? -magnitude : magnitude) * g.normal;
     out.torque_p_Nm += torque;
     out.torque_q_Nm -= torque;
