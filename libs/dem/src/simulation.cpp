@@ -66,6 +66,19 @@ NeighbourStats Simulation::neighbour_stats() const { return state_ ? state_->sta
 
 namespace {
 
+/// Calls visit(i, j, list entry k, overlap) for every pair of the Verlet list (overlap may be ≤ 0).
+template <class State, class Visit>
+void for_each_listed_pair(const State& s, Visit&& visit) {
+  const auto& list = s.pairs;
+  const auto& p = s.particles;
+  for (std::size_t i = 0; i + 1 < list.row_start.size(); ++i)
+    for (auto k = static_cast<std::size_t>(list.row_start[i]); k < static_cast<std::size_t>(list.row_start[i + 1]);
+         ++k) {
+      const auto j = static_cast<std::size_t>(list.partner[k]);
+      visit(i, j, k, p.radius_m[i] + p.radius_m[j] - s.separation(i, j).norm());
+    }
+}
+
 /// Calls visit(wall, wall index, list entry k, particle i) for every wall-contact candidate of the
 /// list, walls in their global order (the types of the tuple in turn).
 template <class List, class Walls, class Visit>
@@ -219,20 +232,14 @@ void guard(const EngineState& s) {
   }
   double worst = 0;
   std::size_t worst_p = 0, worst_q = 0;
-  const auto& list = s.pairs;
-  for (std::size_t i = 0; i + 1 < list.row_start.size(); ++i) {
-    for (auto k = static_cast<std::size_t>(list.row_start[i]); k < static_cast<std::size_t>(list.row_start[i + 1]);
-         ++k) {
-      const auto j = static_cast<std::size_t>(list.partner[k]);
-      const double overlap = p.radius_m[i] + p.radius_m[j] - s.separation(i, j).norm();
-      const double fraction = overlap / std::min(p.radius_m[i], p.radius_m[j]);
-      if (fraction > worst) {
-        worst = fraction;
-        worst_p = i;
-        worst_q = j;
-      }
+  for_each_listed_pair(s, [&](std::size_t i, std::size_t j, std::size_t, double overlap) {
+    const double fraction = overlap / std::min(p.radius_m[i], p.radius_m[j]);
+    if (fraction > worst) {
+      worst = fraction;
+      worst_p = i;
+      worst_q = j;
     }
-  }
+  });
   std::size_t worst_wall = 0;
   for_each_wall_candidate(s.wall_list, s.walls.walls, [&](const auto& wall, std::size_t w, std::size_t, std::size_t i) {
     const double fraction = 1.0 - (wall.closest_point(p.position_m[i]) - p.position_m[i]).norm() / p.radius_m[i];
@@ -321,19 +328,14 @@ Energies Simulation::energies() const {
     e.external_work_J += s.external_work_J[i];
   }
   const auto& list = s.pairs;
-  for (std::size_t i = 0; i + 1 < list.row_start.size(); ++i) {
-    for (auto k = static_cast<std::size_t>(list.row_start[i]); k < static_cast<std::size_t>(list.row_start[i + 1]);
-         ++k) {
-      const auto j = static_cast<std::size_t>(list.partner[k]);
-      const double overlap = p.radius_m[i] + p.radius_m[j] - s.separation(i, j).norm();
-      if (overlap <= 0) continue;
-      const PairMaterial& m = s.material(p.material[i], p.material[j]);
-      e.spring_normal_J += 0.5 * m.k_n_kg_s2 * overlap * overlap;
-      e.spring_tangential_J += 0.5 * m.k_t_kg_s2 * list.spring_m[k].squaredNorm();
-      e.spring_rolling_J += 0.5 * RollingSpringDashpotSlider::stiffness(m.k_n_kg_s2, list.reduced_radius_m[k]) *
-                            list.rolling_rad[k].squaredNorm();
-    }
-  }
+  for_each_listed_pair(s, [&](std::size_t i, std::size_t j, std::size_t k, double overlap) {
+    if (overlap <= 0) return;
+    const PairMaterial& m = s.material(p.material[i], p.material[j]);
+    e.spring_normal_J += 0.5 * m.k_n_kg_s2 * overlap * overlap;
+    e.spring_tangential_J += 0.5 * m.k_t_kg_s2 * list.spring_m[k].squaredNorm();
+    e.spring_rolling_J += 0.5 * RollingSpringDashpotSlider::stiffness(m.k_n_kg_s2, list.reduced_radius_m[k]) *
+                          list.rolling_rad[k].squaredNorm();
+  });
   for_each_wall_candidate(s.wall_list, walls_.walls, [&](const auto& wall, std::size_t, std::size_t k, std::size_t i) {
     const double overlap = p.radius_m[i] - (wall.closest_point(p.position_m[i]) - p.position_m[i]).norm();
     if (overlap <= 0) return;
