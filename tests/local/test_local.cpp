@@ -118,18 +118,38 @@ TEST(LocalWindow, ScheduleHasStartHoldDenseAndEndSnapshots) {
 // The pile was settled under 1e-3 m/s² along −z: after re-equilibrating (the file holds no
 // contact history, so a cold start slumps a little) the same field should keep it in place.
 // DISABLED: it fails today, and the failure is the engine's, not this stage's (the engine's own
-// UniformGravity gives the same): one or two top grains of the 40-grain gravel pile keep rocking
-// (0.3–0.7 radius back and forth for 1000+ s) and over 160 s the ledger's dissipated work is ~2.5×
-// the work gravity did while the kinetic energy stays ~1e-8 J: the constant-torque rolling friction
-// at μ_r = 3 still injects energy where a grain has several contacts. The single-contact mode is
-// mended (one_step_cap_fraction; Friction.GravelSphereOnAPlaneComesToRest); with several contacts
-// each capped torque is computed on its own from the grain's whole inertia, so their sum can
-// overshoot. Recorded in issues 3 and 7; enable this test when the engine caps per grain.
+// UniformGravity gives the same). The energy ledger now closes (next test), but the pile creeps:
+// the constant-torque rolling friction, once capped, resists rolling in proportion to its rate and
+// so cannot hold a grain statically; the whole pile sinks ~0.03 mm per 40 s, and one top grain
+// rocks 0.4 radius back and forth with a ~30 s period on the moving bed. Recorded in issues 3 and
+// 7; enable when the rolling friction holds a grain at rest (e.g. a static cap that balances the
+// other torques).
 TEST_F(LocalStage, DISABLED_SteadyFieldKeepsThePileStill) {
   auto sim = pile_under_field(pile_gravity_m_s2, 0.0);
   moved_after(*sim, 50.0);
   const local::Displacement d = moved_after(*sim, 100.0);
   EXPECT_EQ(d.grains_beyond_tenth_radius, 0) << d.max_over_radius;
+}
+
+// A grain of the gravel pile has several contacts at once, each with a capped constant-torque
+// rolling friction: the caps share the grain's inertia (EngineState::kinematics), so their sum
+// cannot overshoot and feed the period-2 mode. Energy conservation: the change of kinetic plus
+// spring energy equals the external work minus the dissipated work (before the shares, the ledger
+// booked ~2.5× the external work as dissipated).
+TEST_F(LocalStage, GravelPileEnergyLedgerClosesWithManyContactsPerGrain) {
+  auto sim = pile_under_field(pile_gravity_m_s2, 0.0);
+  sim->step(50000);
+  const auto stored = [](const dem::Energies& e) {
+    return e.kinetic_translational_J + e.kinetic_rotational_J + e.spring_normal_J + e.spring_tangential_J;
+  };
+  const dem::Energies before = sim->energies();
+  sim->step(40000);
+  const dem::Energies after = sim->energies();
+  const double external_J = after.external_work_J - before.external_work_J;
+  const double dissipated_J = after.dissipated_J - before.dissipated_J;
+  ASSERT_GT(external_J, 0);
+  EXPECT_NEAR(stored(after) - stored(before), external_J - dissipated_J, 0.02 * external_J)
+      << "external " << external_J << " J, dissipated " << dissipated_J << " J";
 }
 
 // Tilted beyond the critical slope of gravel (atan 1.31 = 52.6°, paper Eq. 8), the pile slides.

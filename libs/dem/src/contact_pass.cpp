@@ -11,8 +11,10 @@ template <class Model>
 class ContactPassFor final : public ContactPass {
  public:
   void run(EngineState& s, const ForcePass& pass) const override {
+    if constexpr (Model::has_friction_torque) std::fill(s.contacts_now.begin(), s.contacts_now.end(), 0);
     pairs(s, pass);
     walls(s, pass);
+    if constexpr (Model::has_friction_torque) s.contacts_last.swap(s.contacts_now);
   }
   [[nodiscard]] std::string variant() const override { return Model::name(); }
   [[nodiscard]] bool has_friction_torque() const override { return Model::has_friction_torque; }
@@ -73,6 +75,7 @@ class ContactPassFor final : public ContactPass {
            ++k) {
         if (!pair(s, pass, p, k, out)) continue;
         ++touching;
+        if constexpr (Model::has_friction_torque) ++s.contacts_now[p];
         s.contact_force_N[p] += out.force_p_N;
         if constexpr (Model::has_torque) s.torque_Nm[p] += out.torque_p_Nm;
         if constexpr (Model::has_friction_torque) s.friction_torque_Nm[p] += out.friction_torque_p_Nm;
@@ -82,13 +85,19 @@ class ContactPassFor final : public ContactPass {
           CrossResult& r = s.cross_results[static_cast<std::size_t>(slot)];
           r.force_N = -out.force_p_N;
           if constexpr (Model::has_torque) r.torque_Nm = out.torque_q_Nm;
-          if constexpr (Model::has_friction_torque) r.friction_torque_Nm = -out.friction_torque_p_Nm;
+          if constexpr (Model::has_friction_torque) {
+            r.friction_torque_Nm = -out.friction_torque_p_Nm;
+            r.touching = 1;
+          }
           continue;
         }
         const auto q = static_cast<std::size_t>(list.partner[k]);
         s.contact_force_N[q] -= out.force_p_N;
         if constexpr (Model::has_torque) s.torque_Nm[q] += out.torque_q_Nm;
-        if constexpr (Model::has_friction_torque) s.friction_torque_Nm[q] -= out.friction_torque_p_Nm;
+        if constexpr (Model::has_friction_torque) {
+          s.friction_torque_Nm[q] -= out.friction_torque_p_Nm;
+          ++s.contacts_now[q];
+        }
       }
     }
     return touching;
@@ -103,7 +112,10 @@ class ContactPassFor final : public ContactPass {
       CrossResult& r = s.cross_results[c];
       s.contact_force_N[i] += r.force_N;
       if constexpr (Model::has_torque) s.torque_Nm[i] += r.torque_Nm;
-      if constexpr (Model::has_friction_torque) s.friction_torque_Nm[i] += r.friction_torque_Nm;
+      if constexpr (Model::has_friction_torque) {
+        s.friction_torque_Nm[i] += r.friction_torque_Nm;
+        s.contacts_now[i] += r.touching;
+      }
       r = CrossResult{};
     }
   }
@@ -148,7 +160,10 @@ class ContactPassFor final : public ContactPass {
                                          pass.spring_dt_s, list.spring_m[k], list.rolling_rad[k]);
       s.contact_force_N[i] += out.force_p_N;
       s.torque_Nm[i] += out.torque_p_Nm;
-      if constexpr (Model::has_friction_torque) s.friction_torque_Nm[i] += out.friction_torque_p_Nm;
+      if constexpr (Model::has_friction_torque) {
+        s.friction_torque_Nm[i] += out.friction_torque_p_Nm;
+        ++s.contacts_now[i];
+      }
       if (pass.record_dissipation) s.dissipated_J[i] += out.dissipated_J;
       ++touching;
     }

@@ -1,6 +1,7 @@
 #pragma once
 // Private to libs/dem: the integrator's arrays, shared by the non-template integrator
 // (simulation.cpp, neighbours.cpp) and the templated contact passes (contact_pass.hpp).
+#include <algorithm>
 #include <cstdint>
 #include <memory>
 #include <vector>
@@ -41,6 +42,7 @@ struct CrossResult {
   Vec3 force_N = Vec3::Zero();
   Vec3 torque_Nm = Vec3::Zero();
   Vec3 friction_torque_Nm = Vec3::Zero();
+  int touching = 0;  ///< 1 when the pair touched (counted only for the constant-torque caps)
 };
 
 /// Particles within reach of each wall (global wall index: planes, disks, cylinders, cones).
@@ -78,6 +80,9 @@ struct EngineState {
   std::vector<PairMaterial> pair_materials;  ///< [a * material_count + b]
   std::vector<Vec3> contact_force_N, torque_Nm, external_force_N;
   std::vector<Vec3> friction_torque_Nm;  ///< rolling + twisting part of torque_Nm (empty when the model has none)
+  /// Contacts of each grain at the last evaluation, and the count being made by the current one
+  /// (both empty when the model has no constant-torque friction, whose caps share them).
+  std::vector<int> contacts_last, contacts_now;
   std::vector<Vec3> velocity_pred, spin_pred, displacement_m;
   std::vector<double> dissipated_J, external_work_J;
   PairList pairs;
@@ -90,9 +95,14 @@ struct EngineState {
   [[nodiscard]] const PairMaterial& material(int a, int b) const {
     return pair_materials[static_cast<std::size_t>(a * material_count + b)];
   }
+  /// The inverse inertia a constant-torque cap may spend is the grain's 1/I divided among its k
+  /// contacts of the last evaluation: k capped torques then remove at most the cap fraction of the
+  /// rolling rate together (a row-sum bound on the linearised update), not k times it.
   [[nodiscard]] SphereKinematics kinematics(std::size_t i) const {
-    return {particles.velocity_m_s[i],  particles.spin_rad_s[i],         velocity_pred[i], spin_pred[i],
-            particles.inv_mass_1_kg[i], particles.inv_inertia_1_kg_m2[i]};
+    const double shares = contacts_last.empty() ? 1.0 : std::max(1, contacts_last[i]);
+    return {particles.velocity_m_s[i],  particles.spin_rad_s[i],
+            velocity_pred[i],           spin_pred[i],
+            particles.inv_mass_1_kg[i], particles.inv_inertia_1_kg_m2[i] * shares};
   }
   /// x_q − x_p with the minimum-image convention on periodic axes (positions are kept in the box).
   [[nodiscard]] Vec3 separation(std::size_t p, std::size_t q) const {

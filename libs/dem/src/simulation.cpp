@@ -267,6 +267,27 @@ void guard(const EngineState& s) {
   }
 }
 
+/// Each grain's touching contacts at the current positions, by the contact pass's own test: what
+/// the last evaluation saw, so a fresh start and a restart give the caps the same shares.
+void count_contacts(EngineState& s) {
+  const Particles& p = s.particles;
+  std::fill(s.contacts_last.begin(), s.contacts_last.end(), 0);
+  for (std::size_t i = 0; i + 1 < s.pairs.row_start.size(); ++i) {
+    for (auto k = static_cast<std::size_t>(s.pairs.row_start[i]);
+         k < static_cast<std::size_t>(s.pairs.row_start[i + 1]); ++k) {
+      const auto j = static_cast<std::size_t>(s.pairs.partner[k]);
+      const double reach = p.radius_m[i] + p.radius_m[j];
+      if (s.separation(i, j).squaredNorm() >= reach * reach) continue;
+      ++s.contacts_last[i];
+      ++s.contacts_last[j];
+    }
+  }
+  for_each_wall_candidate(s.wall_list, s.walls.walls, [&](const auto& wall, std::size_t, std::size_t, std::size_t i) {
+    if ((wall.closest_point(p.position_m[i]) - p.position_m[i]).squaredNorm() < p.radius_m[i] * p.radius_m[i])
+      ++s.contacts_last[i];
+  });
+}
+
 }  // namespace
 
 void Simulation::start() {
@@ -287,9 +308,14 @@ void Simulation::start() {
   s->spin_pred = particles_.spin_rad_s;
   for (Vec3& x : particles_.position_m) wrap_position(config_.box, x);
   pass_ = detail::make_contact_pass(s->pair_materials, config_.rolling_model);
-  if (pass_->has_friction_torque()) s->friction_torque_Nm.assign(n, Vec3::Zero());
+  if (pass_->has_friction_torque()) {
+    s->friction_torque_Nm.assign(n, Vec3::Zero());
+    s->contacts_last.assign(n, 0);
+    s->contacts_now.assign(n, 0);
+  }
   state_ = std::move(s);
   detail::rebuild_lists(*state_);
+  if (pass_->has_friction_torque()) count_contacts(*state_);
 }
 
 void Simulation::step_once() {

@@ -45,6 +45,7 @@ struct ContactGeometry {
 
 /// Velocities of one body: at the half step (what the drift used) and predicted to the force
 /// evaluation time t_{n+1} (v_{n+1/2} + a_n dt/2), plus inverse mass and inertia (0: fixed or wall).
+/// inv_inertia is what the constant-torque caps may spend: 1/I times the grain's contact count.
 struct SphereKinematics {
   const Vec3& velocity_half;  // references into the engine's arrays: nothing is copied per contact
   const Vec3& spin_half;
@@ -181,7 +182,8 @@ struct NoRolling {
 };
 
 /// SRM12 eq. 20: torque of constant magnitude μ_r R* |F_N| opposing v_rot = l_p ω_p×n − l_q ω_q×n,
-/// capped so that within one step it at most stops v_rot (cannot reverse it).
+/// capped so that within one step it at most stops v_rot (cannot reverse it); a grain with k
+/// contacts gives each cap 1/k of its inertia's budget (EngineState::kinematics).
 /// The constant-torque friction torques are capped so that they remove at most this fraction of
 /// the relative rolling (twisting) rate per step. With the rate predicted to the force time and
 /// the torque applied in two half-kicks, a cap of 1 (stop it within one step) leaves the residual
