@@ -117,13 +117,14 @@ TEST(LocalWindow, ScheduleHasStartHoldDenseAndEndSnapshots) {
 
 // The pile was settled under 1e-3 m/s² along −z: after re-equilibrating (the file holds no
 // contact history, so a cold start slumps a little) the same field should keep it in place.
-// DISABLED: it fails today, and the failure is the engine's, not this stage's (the engine's own
-// UniformGravity gives the same). The energy ledger now closes (next test), but the pile creeps:
-// the constant-torque rolling friction, once capped, resists rolling in proportion to its rate and
-// so cannot hold a grain statically; the whole pile sinks ~0.03 mm per 40 s, and one top grain
-// rocks 0.4 radius back and forth with a ~30 s period on the moving bed. Recorded in issues 3 and
-// 7; enable when the rolling friction holds a grain at rest (e.g. a static cap that balances the
-// other torques).
+// DISABLED: it fails today, for two engine reasons this stage cannot mend (the engine's own
+// UniformGravity gives the same). (1) Creep: the constant-torque rolling friction, once capped,
+// resists rolling in proportion to its rate and so cannot hold a grain statically; the pile sinks
+// (~0.03 mm per 40 s here), and 4x smaller dt gives 4.5x less external work. (2) A free mode: the
+// top grain rests on a single grain, which twists about its own lower contact with μ_t = 0 (the
+// paper's materials) and carries it round like a pendulum (~30 s period, 0.4 radius); with the
+// spring–dashpot–slider rolling model the creep stops and that mode alone remains, undamped.
+// Recorded in issues 3 and 7; enable when the friction torques hold a grain at rest.
 TEST_F(LocalStage, DISABLED_SteadyFieldKeepsThePileStill) {
   auto sim = pile_under_field(pile_gravity_m_s2, 0.0);
   moved_after(*sim, 50.0);
