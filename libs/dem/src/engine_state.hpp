@@ -85,6 +85,9 @@ struct EngineState {
   std::vector<int> contacts_last, contacts_now;
   std::vector<Vec3> velocity_pred, spin_pred, displacement_m;
   std::vector<double> dissipated_J, external_work_J;
+  /// Indices of the particles that move and of the fixed ones, ascending: the kicks and the force
+  /// terms visit only the first (a rough floor of fixed spheres costs nothing there).
+  std::vector<int> moving, fixed;
   PairList pairs;
   WallList wall_list;
   std::vector<CrossResult> cross_results;  ///< per cross slot, zero unless written this pass

@@ -5,9 +5,7 @@
 namespace tidepile::dem {
 
 void UniformGravity::add_forces(const ForceContext& context, std::span<Vec3> force_N) const {
-  const auto n = static_cast<std::ptrdiff_t>(force_N.size());
-#pragma omp parallel for schedule(static) if (n > 4096)
-  for (std::ptrdiff_t i = 0; i < n; ++i) {
+  for (const int i : context.moving) {
     force_N[static_cast<std::size_t>(i)] += context.mass_kg[static_cast<std::size_t>(i)] * acceleration_m_s2_;
   }
 }

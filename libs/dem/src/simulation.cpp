@@ -116,7 +116,7 @@ void evaluate_forces(EngineState& s, const detail::ContactPass& pass, const deta
   // the force arrays were zeroed by kick_drift once it had used them
   if (!s.force_terms.empty()) {
     const ForceContext context{static_cast<double>(s.step) * s.config.dt_s, s.particles.position_m, s.velocity_pred,
-                               s.particles.mass_kg};
+                               s.particles.mass_kg, s.moving};
     for (const auto& term : s.force_terms) term->add_forces(context, std::span<Vec3>(s.external_force_N.data(), n));
   }
   pass.run(s, mode);
@@ -131,6 +131,17 @@ inline void book_friction_torque_work(EngineState& s, std::size_t i, const Vec3&
   s.dissipated_J[i] -= s.friction_torque_Nm[i].dot(w + 0.5 * dw) * half_dt;
 }
 
+/// The contact pass adds reactions to fixed particles too; they are never used (a fixed particle
+/// does not move), and are cleared with the moving ones' so they never accumulate.
+void clear_fixed_accumulators(EngineState& s) {
+  for (const int f : s.fixed) {
+    const auto i = static_cast<std::size_t>(f);
+    s.contact_force_N[i].setZero();
+    s.torque_Nm[i].setZero();
+    if (!s.friction_torque_Nm.empty()) s.friction_torque_Nm[i].setZero();
+  }
+}
+
 /// First half-kick, drift, prediction of v and ω to t_{n+1}; returns the largest squared
 /// displacement since the last list build. With external forces, books their work exactly as
 /// the kick applies it: F·(v_before + v_after)/2 · dt/2.
@@ -139,12 +150,12 @@ double kick_drift(EngineState& s) {
   Particles& p = s.particles;
   const double half_dt = 0.5 * s.config.dt_s;
   const double dt = s.config.dt_s;
-  const auto n = static_cast<std::ptrdiff_t>(p.size());
-  const int threads = detail::pass_threads(p.size(), omp_get_max_threads());
+  const auto n = static_cast<std::ptrdiff_t>(s.moving.size());
+  const int threads = detail::pass_threads(s.moving.size(), omp_get_max_threads());
   double max_displacement2 = 0;
 #pragma omp parallel for schedule(static) reduction(max : max_displacement2) num_threads(threads)
   for (std::ptrdiff_t ii = 0; ii < n; ++ii) {
-    const auto i = static_cast<std::size_t>(ii);
+    const auto i = static_cast<std::size_t>(s.moving[static_cast<std::size_t>(ii)]);
     Vec3 force = s.contact_force_N[i];
     if constexpr (external) force += s.external_force_N[i];
     const Vec3 dv = force * (p.inv_mass_1_kg[i] * half_dt);
@@ -169,6 +180,7 @@ double kick_drift(EngineState& s) {
     if (!s.friction_torque_Nm.empty()) s.friction_torque_Nm[i].setZero();
     if constexpr (external) s.external_force_N[i].setZero();
   }
+  clear_fixed_accumulators(s);
   return max_displacement2;
 }
 
@@ -176,11 +188,11 @@ template <bool external>
 void kick(EngineState& s) {
   Particles& p = s.particles;
   const double half_dt = 0.5 * s.config.dt_s;
-  const auto n = static_cast<std::ptrdiff_t>(p.size());
-  const int threads = detail::pass_threads(p.size(), omp_get_max_threads());
+  const auto n = static_cast<std::ptrdiff_t>(s.moving.size());
+  const int threads = detail::pass_threads(s.moving.size(), omp_get_max_threads());
 #pragma omp parallel for schedule(static) num_threads(threads)
   for (std::ptrdiff_t ii = 0; ii < n; ++ii) {
-    const auto i = static_cast<std::size_t>(ii);
+    const auto i = static_cast<std::size_t>(s.moving[static_cast<std::size_t>(ii)]);
     Vec3 force = s.contact_force_N[i];
     if constexpr (external) force += s.external_force_N[i];
     const Vec3 v_new = p.velocity_m_s[i] + force * (p.inv_mass_1_kg[i] * half_dt);
@@ -198,7 +210,8 @@ void kick(EngineState& s) {
 /// acceleration (it is decelerating) is stopped; likewise a spin below v_c/r opposing its torque.
 void limit_critical_speed(EngineState& s, double v_c) {
   Particles& p = s.particles;
-  for (std::size_t i = 0; i < p.size(); ++i) {
+  for (const int m : s.moving) {
+    const auto i = static_cast<std::size_t>(m);
     Vec3& v = p.velocity_m_s[i];
     const Vec3 force = s.contact_force_N[i] + (s.force_terms.empty() ? Vec3::Zero() : s.external_force_N[i]);
     if (v.squaredNorm() < v_c * v_c && v.dot(force) < 0) v.setZero();
@@ -304,6 +317,7 @@ void Simulation::start() {
   }
   s->dissipated_J.assign(n, 0.0);
   s->external_work_J.assign(n, 0.0);
+  for (std::size_t i = 0; i < n; ++i) (particles_.fixed[i] ? s->fixed : s->moving).push_back(static_cast<int>(i));
   s->velocity_pred = particles_.velocity_m_s;
   s->spin_pred = particles_.spin_rad_s;
   for (Vec3& x : particles_.position_m) wrap_position(config_.box, x);

@@ -44,23 +44,53 @@ Vec3 acceleration(const SiteRecord& rec, const FrameInstant& f, const Vec3& r, c
   }
 }
 
+/// [w×], the matrix of the cross product w × r.
+Mat3 cross_matrix(const Vec3& w) {
+  Mat3 m;
+  m << 0, -w.z(), w.y(), w.z(), 0, -w.x(), -w.y(), w.x(), 0;
+  return m;
+}
+
+/// ∂a/∂r of the position-dependent terms of paper Eq. 5 at the site: a(l + r) = a(l) + A r exactly
+/// for centrifugal −[ω×]²p and LTIF −[dω/dt×]p, to first order for F_A (as recorded) and for the
+/// tide, whose gradient GM (3 d̂d̂ᵀ − I)/|d|³ (d = planet − site) leaves (3/2) GM |r|²/|d|⁴ out.
+template <unsigned Mask>
+Mat3 acceleration_gradient(const SiteRecord& rec, const FrameInstant& f) {
+  Mat3 a = Mat3::Zero();
+  if constexpr (Mask & kSelf) a += rec.self_gravity_gradient;
+  if constexpr (Mask & kTidal) {
+    const Vec3 d = f.planet - rec.site_position;
+    const double distance = d.norm();
+    const Vec3 u = d / distance;
+    a += rec.gm_m3_s2 / (distance * distance * distance) * (3.0 * u * u.transpose() - Mat3::Identity());
+  }
+  if constexpr (Mask & kCentrifugal) a -= cross_matrix(f.omega) * cross_matrix(f.omega);
+  if constexpr (Mask & kLtif) a -= cross_matrix(f.omega_dot);
+  return a;
+}
+
 template <unsigned Mask>
 class LocalFrameForce final : public dem::ForceTerm {
  public:
   LocalFrameForce(const SiteRecord& record, const LocalTerms& terms, const ForcingClock& clock)
       : interpolant_(record), terms_(terms), clock_(clock) {}
   [[nodiscard]] std::string name() const override { return "local_frame(" + terms_.describe() + ")"; }
+  /// The field over the pile is affine in r (plus Coriolis): a0 + A r − 2ω×v, with a0 and A
+  /// evaluated once per step at the site, so a grain costs a matrix–vector product.
   void add_forces(const dem::ForceContext& c, std::span<Vec3> force_N) const override {
     const FrameInstant f = interpolant_.at(clock_.forcing_time(c.time_s));
     const SiteRecord& rec = interpolant_.record();
-    const auto n = static_cast<std::ptrdiff_t>(force_N.size());
+    const Vec3 a0 = acceleration<Mask>(rec, f, Vec3::Zero(), Vec3::Zero());
     if constexpr ((Mask & kFull) == 0) {
-      const Vec3 a = acceleration<Mask>(rec, f, Vec3::Zero(), Vec3::Zero());
-      for (std::ptrdiff_t i = 0; i < n; ++i) force_N[i] += c.mass_kg[i] * a;
+      for (const int i : c.moving) force_N[static_cast<std::size_t>(i)] += c.mass_kg[static_cast<std::size_t>(i)] * a0;
     } else {
-#pragma omp parallel for schedule(static) if (n > 4096)
-      for (std::ptrdiff_t i = 0; i < n; ++i)
-        force_N[i] += c.mass_kg[i] * acceleration<Mask>(rec, f, c.position_m[i], c.velocity_m_s[i]);
+      const Mat3 gradient = acceleration_gradient<Mask>(rec, f);
+      for (const int m : c.moving) {
+        const auto i = static_cast<std::size_t>(m);
+        Vec3 a = a0 + gradient * c.position_m[i];
+        if constexpr (Mask & kCoriolis) a += coriolis(f.omega, c.velocity_m_s[i]);
+        force_N[i] += c.mass_kg[i] * a;
+      }
     }
   }
 

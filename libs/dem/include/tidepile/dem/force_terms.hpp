@@ -15,6 +15,7 @@ struct ForceContext {
   std::span<const Vec3> position_m;
   std::span<const Vec3> velocity_m_s;
   std::span<const double> mass_kg;
+  std::span<const int> moving;  ///< indices of the particles that are not fixed, ascending: the only ones to fill
 };
 
 /// One external force term. The driver calls add_forces once per step for the whole particle set
@@ -23,7 +24,8 @@ class ForceTerm {
  public:
   virtual ~ForceTerm() = default;
   [[nodiscard]] virtual std::string name() const = 0;
-  /// Adds this term's force (N) on each particle to force_N (fixed particles may be included; they never move).
+  /// Adds this term's force (N) on each moving particle (context.moving) to force_N; the entries of
+  /// fixed particles are never read, so a term need not compute them.
   virtual void add_forces(const ForceContext& context, std::span<Vec3> force_N) const = 0;
 };
 
