@@ -43,6 +43,10 @@ cli::StageSpec make_spec() {
       .real("critical_speed", "m/s", default_scene::critical_speed_m_s,
             "speeds (and spins x radius) below it are zeroed when decelerating (paper §3.3); 0: off",
             cli::non_negative())
+      .choice("rolling_model", "srm12", {"srm12", "sds"},
+              "rolling friction: srm12, the paper's constant torque mu_r R* |F_N| (SRM12 eq. 20; cannot hold a "
+              "grain statically, creeps in proportion to dt); sds, spring-dashpot-slider (Jiang et al. 2015; holds "
+              "below its limit) - docs/physics.md")
       .real("dt", "s", 0.0, "time step; 0: t_c / samples_per_contact (dem::analyse_contacts)", cli::non_negative())
       .real("samples_per_contact", "1", 30.0, "steps per contact duration when dt = 0", cli::at_least(10))
       .real("skin", "m", 0.003, "Verlet skin", cli::positive())
@@ -228,6 +232,7 @@ void run(cli::StageContext& ctx) {
   config.skin_m = p.real("skin");
   config.overlap_limit_fraction = p.real("overlap_limit");
   if (p.real("critical_speed") > 0) config.critical_speed_m_s = p.real("critical_speed");
+  if (p.text("rolling_model") == "sds") config.rolling_model = dem::RollingModel::spring_dashpot_slider;
   dem::Simulation sim(std::move(pile.grains), {pile.material}, config);
   sim.add_wall(dem::PlaneWall{Vec3::Zero(), Vec3::UnitZ(), 0});
   const frames::LocalTerms terms = terms_from(p);
