@@ -113,3 +113,31 @@ TEST(Graph, DotNamesEveryInstanceAndEdge) {
   EXPECT_EQ(edges, 12u + 2 * 36 + 2 * 108);
   EXPECT_NE(dot.find("label=\"pile[material=gravel]\""), std::string::npos);
 }
+
+// {gather: STAGE} fans in: a summary over materials gets every local run of its site, tagged by
+// the axes it does not share, and varies only over the axes of its own (site here).
+TEST(Graph, GatherFansInTheInstancesThatAgreeOnTheCommonAxes) {
+  const Graph g = build_graph(parse(std::string(campaign) + R"(  summary:
+    run: report
+    params: {site: "${site}"}
+    inputs: {local: {gather: local}}
+  overview: {run: report, inputs: {pile: {gather: pile}}}
+)"));
+  EXPECT_EQ(g.instances_of("summary").size(), 3u);  // one per site, not per material or trajectory
+  const Instance& summary = g.instances[g.instance_for("summary", {{"site", "p_y"}})];
+  EXPECT_EQ(summary.input_instances.size(), 36u);  // 3 materials × 12 trajectories
+  for (const auto& [name, up] : summary.input_instances) {
+    EXPECT_EQ(g.instances[up].stage, "local");
+    EXPECT_EQ(g.instances[up].binding.at("site"), "p_y");
+    EXPECT_EQ(name, "local" + g.instances[up].label().substr(std::string("local").size()));
+  }
+  EXPECT_TRUE(summary.input_instances.count("local[material=gravel,site=p_y,trajectory=2]"));
+  const Instance& overview = g.instances[g.instance_for("overview", {})];
+  EXPECT_EQ(overview.input_instances.size(), 3u);
+  EXPECT_TRUE(overview.input_instances.count("pile[material=smooth]"));
+}
+
+TEST(Graph, GatherOfAnUnknownStageIsADanglingInput) {
+  EXPECT_NE(error_of("version: 1\nstages:\n  a: {run: report, inputs: {x: {gather: nowhere}}}\n").find("dangling"),
+            std::string::npos);
+}

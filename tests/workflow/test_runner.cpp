@@ -248,3 +248,35 @@ TEST(Runner, ForceAndCodeChangeRerunWithTheirReasons) {
       << changed.output;
   EXPECT_EQ(box.tidepile("run wf.yaml --force nosuch").exit_code, 2);
 }
+
+// {gather: p} passes every instance of p to one stage: the sum sees 1 + 2 + 3.
+TEST(Runner, GatherPassesEveryInstanceOnce) {
+  Sandbox box("gather");
+  box.write("wf.yaml", R"(version: 1
+matrix:
+  v: [1, 2, 3]
+stages:
+  p: {run: teststage, params: {value: "${v}"}}
+  sum: {run: teststage, params: {value: 0}, inputs: {g: {gather: p}}}
+)");
+  const auto r = box.tidepile("run wf.yaml -j 2");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(count(r.output, "ran"), 4) << r.output;
+  EXPECT_DOUBLE_EQ(box.value("sum/sum.h5"), 6.0);
+}
+
+// On the command line a gathered input takes NAME[tag]=PATH or a repeated NAME=PATH; a tag on an
+// input that does not gather is refused with exit 2.
+TEST(Runner, GatheredInputsOnTheCommandLine) {
+  Sandbox box("gather-cli");
+  const std::string stage = bin("tidepile-teststage");
+  ASSERT_EQ(run_process("cd " + box.dir.string() + " && " + stage + " --quiet --set value=2 --out two.h5").exit_code, 0);
+  const auto r = run_process("cd " + box.dir.string() + " && " + stage +
+                             " --in 'g[v=a]=two.h5' --in g=two.h5 --in g=two.h5 --out sum.h5");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("gathered: 3"), std::string::npos) << r.output;
+  EXPECT_DOUBLE_EQ(tidepile::artifact::Reader(box.dir / "sum.h5").scalar("/value"), 7.0);
+  const auto bad = run_process("cd " + box.dir.string() + " && " + stage + " --in 'a[v=1]=two.h5' --out bad.h5");
+  EXPECT_EQ(bad.exit_code, 2) << bad.output;
+  EXPECT_NE(bad.output.find("g[tag]"), std::string::npos) << bad.output;
+}

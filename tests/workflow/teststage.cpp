@@ -9,6 +9,8 @@
 #include "tidepile/cli/stage.hpp"
 #include "tidepile/core/error.hpp"
 
+#include <spdlog/spdlog.h>
+
 using namespace tidepile;
 
 namespace {
@@ -24,6 +26,7 @@ void run(cli::StageContext& ctx) {
   std::this_thread::sleep_for(std::chrono::duration<double>(ctx.params.real("sleep_s")));
   double value = ctx.params.real("value");
   for (const auto& [name, path] : ctx.inputs) value += artifact::Reader(path, layout()).scalar("/value");
+  if (!ctx.gathered("g").empty()) spdlog::info("gathered: {}", ctx.gathered("g").size());
   artifact::Writer w(ctx.output, layout());
   w.write_scalar("/value", value);
   w.commit(ctx.provenance({{"made_up_error", 1e-3 * value, "1", "a stand-in error estimate"}}));
@@ -42,7 +45,9 @@ int main(int argc, char** argv) {
       "Stand-in stage for tests",
       "Adds its value to its inputs' values.",
       t,
-      {{"a", "tidepile.teststage", "first input", false}, {"b", "tidepile.teststage", "second input", false}},
+      {{"a", "tidepile.teststage", "first input", false},
+       {"b", "tidepile.teststage", "second input", false},
+       {"g", "tidepile.teststage", "gathered inputs", false, true}},
       &layout(),
       "teststage.h5",
       {}};

@@ -45,7 +45,9 @@ std::string footer(const StageSpec& spec) {
   if (!spec.inputs.empty()) {
     text += "\nInputs (--in NAME=PATH):\n";
     for (const auto& in : spec.inputs)
-      text += fmt::format("  {:<18} {} artifact{}: {}\n", in.name, in.schema, in.required ? "" : " (optional)", in.doc);
+      text += fmt::format("  {:<18} {} artifact{}: {}\n", in.name + (in.many ? "[tag]" : ""), in.schema,
+                          in.many ? " (any number; a workflow's {gather: STAGE})" : in.required ? "" : " (optional)",
+                          in.doc);
   }
   return text +
          "\nExit codes: 0 success, 2 bad input or numerical failure (the message says which), 1 internal error.\n";
@@ -74,27 +76,53 @@ void add_options(CLI::App& app, CommandLine& cl, const StageSpec& spec) {
   }
 }
 
+/// NAME=PATH, or NAME[tag]=PATH for a gathered input (the tag may itself hold '=').
+std::pair<std::string, std::string> split_input(const std::string& item) {
+  const auto bracket = item.find('[');
+  const auto eq = item.find('=');
+  if (bracket != std::string::npos && bracket < eq) {
+    const auto close = item.find("]=", bracket);
+    if (close != std::string::npos) return {item.substr(0, close + 1), item.substr(close + 2)};
+  }
+  if (eq == std::string::npos) return {"", ""};
+  return {item.substr(0, eq), item.substr(eq + 1)};
+}
+
+const InputSpec* find_input(const StageSpec& spec, const std::string& key) {
+  const std::string base = key.substr(0, key.find('['));
+  for (const auto& s : spec.inputs)
+    if (s.name == base && (s.many || base == key)) return &s;
+  return nullptr;
+}
+
 std::map<std::string, std::filesystem::path> resolve_inputs(const StageSpec& spec,
                                                             const std::vector<std::string>& ins) {
   std::map<std::string, std::filesystem::path> inputs;
   for (const auto& item : ins) {
-    const auto eq = item.find('=');
-    const std::string name = item.substr(0, eq);
-    const bool known =
-        std::any_of(spec.inputs.begin(), spec.inputs.end(), [&](const auto& s) { return s.name == name; });
-    if (eq == std::string::npos || !known) {
+    auto [key, path] = split_input(item);
+    const InputSpec* s = key.empty() ? nullptr : find_input(spec, key);
+    if (s == nullptr) {
       std::string names;
-      for (const auto& s : spec.inputs) names += (names.empty() ? "" : ", ") + s.name;
+      for (const auto& known : spec.inputs) names += (names.empty() ? "" : ", ") + known.name + (known.many ? "[tag]" : "");
       throw InputError(InputProblem{"command line", "--in", "'" + item + "'", "NAME=PATH with NAME one of " + names});
     }
-    inputs[name] = item.substr(eq + 1);
-    if (!std::filesystem::exists(inputs[name]))
-      throw InputError(InputProblem{inputs[name].string(), "--in " + name, "no such file", "an existing artifact"});
+    if (s->many && key == s->name) {  // repeated plain NAME=PATH: tagged by its order
+      const auto n = std::count_if(inputs.begin(), inputs.end(),
+                                   [&](const auto& kv) { return kv.first.rfind(s->name + "[", 0) == 0; });
+      key += "[" + std::to_string(n + 1) + "]";
+    }
+    inputs[key] = path;
+    if (!std::filesystem::exists(inputs[key]))
+      throw InputError(InputProblem{path, "--in " + key, "no such file", "an existing artifact"});
   }
-  for (const auto& s : spec.inputs)
-    if (s.required && !inputs.count(s.name))
+  for (const auto& s : spec.inputs) {
+    const bool given = std::any_of(inputs.begin(), inputs.end(), [&](const auto& kv) {
+      return kv.first == s.name || kv.first.rfind(s.name + "[", 0) == 0;
+    });
+    if (s.required && !given)
       throw InputError(
           InputProblem{"command line", "--in " + s.name, "nothing", "--in " + s.name + "=PATH (" + s.doc + ")"});
+  }
   return inputs;
 }
 
@@ -143,6 +171,15 @@ const std::filesystem::path& StageContext::input(const std::string& name) const 
   if (it == inputs.end())
     throw InputError(InputProblem{"command line", "--in " + name, "nothing", "--in " + name + "=PATH"});
   return it->second;
+}
+
+std::vector<std::pair<std::string, std::filesystem::path>> StageContext::gathered(const std::string& name) const {
+  std::vector<std::pair<std::string, std::filesystem::path>> out;
+  const std::string prefix = name + "[";
+  for (const auto& [key, path] : inputs)
+    if (key.rfind(prefix, 0) == 0 && key.back() == ']')
+      out.emplace_back(key.substr(prefix.size(), key.size() - prefix.size() - 1), path);
+  return out;
 }
 
 artifact::Provenance StageContext::provenance(std::vector<artifact::ErrorEstimate> estimates) const {

@@ -43,7 +43,7 @@ std::vector<std::string> stage_axes(const Workflow& wf, const StageDecl& s,
   for (const auto& [key, text] : s.params)
     for (const auto& axis : placeholders(text)) used.insert(axis);
   for (const auto& [input, ref] : s.inputs)
-    if (!ref.is_file()) used.insert(known.at(ref.stage).begin(), known.at(ref.stage).end());
+    if (!ref.is_file() && !ref.gather) used.insert(known.at(ref.stage).begin(), known.at(ref.stage).end());
   std::vector<std::string> ordered;  // matrix declaration order
   for (const auto& axis : wf.matrix)
     if (used.count(axis.name)) ordered.push_back(axis.name);
@@ -73,18 +73,17 @@ Binding restrict_to(const Binding& point, const std::vector<std::string>& axes) 
   return b;
 }
 
-}  // namespace
-
-std::string Instance::label() const {
-  if (binding.empty()) return stage;
-  std::string text = stage + "[";
-  bool first = true;
-  for (const auto& [axis, value] : binding) {
-    text += (first ? "" : ",") + axis + "=" + value;
-    first = false;
-  }
+/// "[axis=value,...]" of a binding ("" when empty).
+std::string bracketed(const Binding& binding) {
+  if (binding.empty()) return "";
+  std::string text = "[";
+  for (const auto& [axis, value] : binding) text += (text.size() > 1 ? "," : "") + axis + "=" + value;
   return text + "]";
 }
+
+}  // namespace
+
+std::string Instance::label() const { return stage + bracketed(binding); }
 
 std::size_t Graph::instance_for(const std::string& stage, const Binding& point) const {
   return lookup.at({stage, restrict_to(point, axes.at(stage))});
@@ -96,6 +95,22 @@ std::vector<std::size_t> Graph::instances_of(const std::string& stage) const {
     if (key.first == stage) ids.insert(id);
   return {ids.begin(), ids.end()};
 }
+
+namespace {
+/// The instances of `stage` whose bindings agree with `point` on the axes both have, by id.
+std::set<std::size_t> gathered_instances(const Graph& g, const std::string& stage, const Binding& point) {
+  std::set<std::size_t> ids;
+  for (const auto& [key, id] : g.lookup) {
+    if (key.first != stage) continue;
+    const bool agrees = std::all_of(key.second.begin(), key.second.end(), [&](const auto& axis_value) {
+      const auto it = point.find(axis_value.first);
+      return it == point.end() || it->second == axis_value.second;
+    });
+    if (agrees) ids.insert(id);
+  }
+  return ids;
+}
+}  // namespace
 
 Graph build_graph(const Workflow& wf) {
   Graph g;
@@ -119,6 +134,12 @@ Graph build_graph(const Workflow& wf) {
         if (ref.is_file()) {
           inst.input_files[input] = ref.file;
           inst.definition += "file " + input + "=" + ref.file.string() + "\n";
+        } else if (ref.gather) {
+          for (const std::size_t up : gathered_instances(g, ref.stage, binding)) {
+            const std::string tagged = input + bracketed(g.instances[up].binding);
+            inst.input_instances[tagged] = up;
+            inst.definition += fmt::format("input {}=#{}\n", tagged, up);
+          }
         } else {
           const std::size_t up = g.lookup.at({ref.stage, restrict_to(binding, g.axes[ref.stage])});
           inst.input_instances[input] = up;

@@ -85,7 +85,7 @@ std::vector<Axis> parse_matrix(const Context& ctx, const YAML::Node& node) {
 InputRef parse_input(const Context& ctx, const YAML::Node& node, const std::string& key) {
   if (node.IsScalar()) {
     if (!std::regex_match(node.Scalar(), name_pattern()))
-      ctx.fail(node, key, describe(node), "a stage name, or {file: PATH}");
+      ctx.fail(node, key, describe(node), "a stage name, {file: PATH} or {gather: STAGE}");
     return {node.Scalar(), {}};
   }
   if (node.IsMap() && node.size() == 1 && node["file"] && node["file"].IsScalar()) {
@@ -93,7 +93,10 @@ InputRef parse_input(const Context& ctx, const YAML::Node& node, const std::stri
     if (file.is_relative()) file = ctx.base_dir / file;
     return {"", std::filesystem::absolute(file).lexically_normal()};
   }
-  ctx.fail(node, key, describe(node), "a stage name, or {file: PATH}");
+  if (node.IsMap() && node.size() == 1 && node["gather"] && node["gather"].IsScalar() &&
+      std::regex_match(node["gather"].Scalar(), name_pattern()))
+    return {node["gather"].Scalar(), {}, true};
+  ctx.fail(node, key, describe(node), "a stage name, {file: PATH} or {gather: STAGE}");
 }
 
 StageDecl parse_stage(const Context& ctx, const std::string& name, const YAML::Node& node) {
@@ -117,7 +120,7 @@ StageDecl parse_stage(const Context& ctx, const std::string& name, const YAML::N
     }
   }
   if (const auto inputs = node["inputs"]) {
-    if (!inputs.IsMap()) ctx.fail(inputs, where + "inputs", describe(inputs), "a map of input: stage or {file: PATH}");
+    if (!inputs.IsMap()) ctx.fail(inputs, where + "inputs", describe(inputs), "a map of input: stage, {file: PATH} or {gather: STAGE}");
     for (const auto& entry : inputs) {
       const std::string key = entry.first.as<std::string>();
       s.inputs[key] = parse_input(ctx, entry.second, where + "inputs." + key);

@@ -18,6 +18,9 @@ struct InputSpec {
   std::string schema;  ///< the artifact kind expected, e.g. "tidepile.body"
   std::string doc;
   bool required = true;
+  /// Gathered (a workflow's {gather: STAGE}): any number of --in NAME[tag]=PATH (tag e.g.
+  /// material=gravel) or repeated --in NAME=PATH; read them with StageContext::gathered.
+  bool many = false;
 };
 
 /// A stage-specific repeatable option beyond the conventions (e.g. tidepile-params' --check).
@@ -56,6 +59,8 @@ class StageContext {
 
   /// Path of a declared input (InputError if it was not given).
   [[nodiscard]] const std::filesystem::path& input(const std::string& name) const;
+  /// The (tag, path) pairs of a gathered input, by tag (inputs keyed NAME[tag]).
+  [[nodiscard]] std::vector<std::pair<std::string, std::filesystem::path>> gathered(const std::string& name) const;
   /// Provenance for the output: producer, version, resolved parameters, inputs' content
   /// hashes, wall time since the stage started, threads and the stage's error estimates.
   [[nodiscard]] artifact::Provenance provenance(std::vector<artifact::ErrorEstimate> estimates) const;

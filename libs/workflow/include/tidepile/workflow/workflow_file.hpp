@@ -11,6 +11,9 @@ namespace tidepile::workflow {
 struct InputRef {
   std::string stage;           ///< upstream stage name (empty for a file)
   std::filesystem::path file;  ///< absolute path of a file input (empty for a stage)
+  /// {gather: STAGE}: every instance of the stage that agrees with this one on their common axes,
+  /// passed as --in NAME[axis=value,...]=PATH each (Snakemake's expand, a campaign's fan-in).
+  bool gather = false;
   [[nodiscard]] bool is_file() const { return stage.empty(); }
 };
 
