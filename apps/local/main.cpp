@@ -40,6 +40,9 @@ cli::StageSpec make_spec() {
       .real("hold", "s", 300.0, "re-equilibration under the forcing at the window start, before the window",
             cli::non_negative())
       .flag("no_flyby", false, "reference run: the forcing held at its start value for the same duration")
+      .flag("start_at_rest", true,
+            "place the pile at rest: drop the residual velocities and spins of the build (among them free "
+            "twists about a single contact, which mu_t = 0 never damps)")
       .real("critical_speed", "m/s", default_scene::critical_speed_m_s,
             "speeds (and spins x radius) below it are zeroed when decelerating (paper §3.3); 0: off",
             cli::non_negative())
@@ -79,7 +82,7 @@ struct Pile {
   double radius_min_m = 0, radius_max_m = 0, density_kg_m3 = 0;
 };
 
-Pile read_pile(const fs::path& path) {
+Pile read_pile(const fs::path& path, bool at_rest) {
   const artifact::Reader r(path, granular::sandpile_layout());
   const Vec3 normal = r.vector("/floor/plane_normal");
   if ((normal - Vec3::UnitZ()).norm() > 1e-12)
@@ -104,7 +107,7 @@ Pile read_pile(const fs::path& path) {
     // The LOC origin is the floor plane under the pile's axis: r = x − floor point.
     const std::size_t k =
         pile.grains.add(id(i), position.row(i).transpose() - floor, radius(i), mass(i), 0, fixed(i) != 0);
-    if (!fixed(i)) {
+    if (!fixed(i) && !at_rest) {
       pile.grains.velocity_m_s[k] = velocity.row(i).transpose();
       pile.grains.spin_rad_s[k] = spin.row(i).transpose();
     }
@@ -218,7 +221,7 @@ void write_output(const cli::StageContext& ctx, const dem::Simulation& sim, cons
 
 void run(cli::StageContext& ctx) {
   const auto& p = ctx.params;
-  Pile pile = read_pile(ctx.input("sandpile"));
+  Pile pile = read_pile(ctx.input("sandpile"), p.flag("start_at_rest"));
   const frames::SiteRecord site = frames::read_site_record(ctx.input("forcing"), p.text("site"));
   const artifact::Reader forcing(ctx.input("forcing"), frames::forcing_layout());
   const local::Window window = local::window_from_distances(forcing.vector("/time"), forcing.vector("/planet_distance"),
