@@ -122,31 +122,46 @@ TEST(Friction, TwistingFrictionDecaysSpinLinearly) {
   EXPECT_LT(sim->particles().spin_rad_s[0].z(), 1e-6 * w0);
 }
 
-// Spring–dashpot–slider rolling (Jiang 2015, Zhang 2017; docs/physics.md): the rolling spring
-// holds a sphere on an incline below tan θ = μ_r β R*/l_p ≈ μ_r β exactly (no creep); above it the
-// limit torque μ_r βR*|F_N| acts like the constant torque: a = 5/7 g (sin θ − μ_r β cos θ).
-TEST(Friction, SpringDashpotSliderRollingHoldsBelowAndRollsAbove) {
-  const double mu_r = 0.1, beta = RollingSpringDashpotSlider::beta;
+namespace {
+/// A rolling model with a spring below its limit μ_r β_lim R*|F_N| holds a sphere on an incline
+/// below tan θ = μ_r β_lim R*/l_p ≈ μ_r β_lim exactly (no creep of order dt); above it the limit
+/// torque acts like the constant torque: a = 5/7 g (sin θ − μ_r β_lim cos θ).
+void expect_held_below_and_rolling_above(RollingModel model, double limit_beta, const std::string& variant) {
+  const double mu_r = 0.1;
   const Material m = custom_material(1.0, mu_r, 0, 0.5, 0.3, k_n, k_t);
-  const double theta_c = std::atan(mu_r * beta);
-  for (double factor : {0.5, 2.0}) {
+  const double theta_c = std::atan(mu_r * limit_beta);
+  for (double factor : {0.5, 0.9, 2.0}) {
     const double theta = factor * theta_c;
-    auto sim = sphere_on_plane(m, g_m_s2, time_step(m), Vec3(std::sin(theta), 0, -std::cos(theta)),
-                               RollingModel::spring_dashpot_slider);
+    auto sim = sphere_on_plane(m, g_m_s2, time_step(m), Vec3(std::sin(theta), 0, -std::cos(theta)), model);
     sim->step(3000);  // transient (the rolling spring takes up the load)
-    EXPECT_NE(sim->variant().find("rolling=sds"), std::string::npos);
+    EXPECT_NE(sim->variant().find("rolling=" + variant), std::string::npos) << sim->variant();
     const double x0 = sim->particles().position_m[0].x();
     sim->step(4000);
     const double distance = sim->particles().position_m[0].x() - x0;
     if (factor < 1) {
-      EXPECT_LT(std::abs(distance), 1e-9);  // held: no creep of order dt
+      EXPECT_LT(std::abs(distance), 1e-9) << "factor " << factor;  // held: no creep of order dt
     } else {
       const double v0 = sim->particles().velocity_m_s[0].x();
       sim->step(1000);
       const double a = (sim->particles().velocity_m_s[0].x() - v0) / (1000 * sim->config().dt_s);
-      EXPECT_NEAR(a / (5.0 / 7.0 * g_m_s2 * (std::sin(theta) - mu_r * beta * std::cos(theta))), 1.0, 0.01);
+      EXPECT_NEAR(a / (5.0 / 7.0 * g_m_s2 * (std::sin(theta) - mu_r * limit_beta * std::cos(theta))), 1.0, 0.01);
     }
   }
+}
+}  // namespace
+
+// Spring–dashpot–slider rolling (Jiang 2015, Zhang 2017; docs/physics.md), β_lim = β = 0.5.
+TEST(Friction, SpringDashpotSliderRollingHoldsBelowAndRollsAbove) {
+  expect_held_below_and_rolling_above(RollingModel::spring_dashpot_slider, RollingSpringDashpotSlider::limit_beta,
+                                      "sds");
+}
+
+// The paper's constant torque held at rest: the same threshold and rolling deceleration as SRM12
+// eq. 20 (β_lim = 1, compare InclineBelowRollingThresholdStaysAboveRolls), without its creep.
+TEST(Friction, HeldConstantTorqueHoldsBelowTheSrm12ThresholdAndRollsAbove) {
+  EXPECT_EQ(RollingHeldConstantTorque::limit_beta, 1.0);
+  expect_held_below_and_rolling_above(RollingModel::constant_torque_held, RollingHeldConstantTorque::limit_beta,
+                                      "srm12-held");
 }
 
 // A gravel sphere (μ_r = 3) set down on a plane under 1e-3 m/s² comes to rest, and the energy

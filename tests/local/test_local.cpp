@@ -48,7 +48,9 @@ class LocalStage : public ::testing::Test {
   }
 
   /// A simulation of the pile under a uniform field g (m/s²) tilted by `tilt_rad` from −z.
-  static std::unique_ptr<dem::Simulation> pile_under_field(double g, double tilt_rad) {
+  static std::unique_ptr<dem::Simulation> pile_under_field(double g, double tilt_rad,
+                                                           dem::RollingModel rolling = dem::RollingModel::constant_torque,
+                                                           double mu_t = 0.0) {
     const artifact::Reader r(dir_ / "pile.h5", granular::sandpile_layout());
     dem::Particles grains;
     const auto x = r.matrix("/grains/position");
@@ -61,8 +63,10 @@ class LocalStage : public ::testing::Test {
     config.dt_s = 1e-3;
     config.skin_m = 0.003;
     config.critical_speed_m_s = 1e-10;
-    auto sim = std::make_unique<dem::Simulation>(std::move(grains),
-                                                 std::vector<dem::Material>{dem::material_by_name("gravel")}, config);
+    config.rolling_model = rolling;
+    dem::Material gravel = dem::material_by_name("gravel");
+    gravel.mu_t = mu_t;
+    auto sim = std::make_unique<dem::Simulation>(std::move(grains), std::vector<dem::Material>{gravel}, config);
     sim->add_wall(dem::PlaneWall{Vec3(0, 0, r.vector("/floor/plane_point").z()), Vec3::UnitZ(), 0});
     frames::SiteRecord rec;
     rec.time_s = VecX::LinSpaced(3, 0.0, 1e4);
@@ -116,20 +120,24 @@ TEST(LocalWindow, ScheduleHasStartHoldDenseAndEndSnapshots) {
 }
 
 // The pile was settled under 1e-3 m/s² along −z: after re-equilibrating (the file holds no
-// contact history, so a cold start slumps a little) the same field should keep it in place.
-// DISABLED: it fails today, for two engine reasons this stage cannot mend (the engine's own
-// UniformGravity gives the same). (1) Creep: the constant-torque rolling friction, once capped,
-// resists rolling in proportion to its rate and so cannot hold a grain statically; the pile sinks
-// (~0.03 mm per 40 s here), and 4x smaller dt gives 4.5x less external work. (2) A free mode: the
-// top grain rests on a single grain, which twists about its own lower contact with μ_t = 0 (the
-// paper's materials) and carries it round like a pendulum (~30 s period, 0.4 radius); with the
-// spring–dashpot–slider rolling model the creep stops and that mode alone remains, undamped.
-// Recorded in issues 3 and 7; enable when the friction torques hold a grain at rest.
-TEST_F(LocalStage, DISABLED_SteadyFieldKeepsThePileStill) {
-  auto sim = pile_under_field(pile_gravity_m_s2, 0.0);
+// contact history, so a cold start slumps a little) the same field keeps it in place, with the
+// rolling friction held at rest (srm12-held) and a twisting friction. Neither is optional here:
+// the paper's constant torque (srm12) resists a slow roll only in proportion to its rate, so the
+// pile creeps (it sinks ~0.03 mm per 40 s here, 4.5x less at 4x smaller dt); and with the
+// paper's μ_t = 0 the top grain, resting on a single grain that twists freely about its own lower
+// contact, swings round like a pendulum (~30 s period, 0.4 radius) for ever.
+TEST_F(LocalStage, SteadyFieldKeepsThePileStillWhenRollingAndTwistingHold) {
+  auto sim = pile_under_field(pile_gravity_m_s2, 0.0, dem::RollingModel::constant_torque_held, 0.3);
   moved_after(*sim, 50.0);
   const local::Displacement d = moved_after(*sim, 100.0);
   EXPECT_EQ(d.grains_beyond_tenth_radius, 0) << d.max_over_radius;
+}
+
+// The same pile with the paper's materials and model does move: the two effects above.
+TEST_F(LocalStage, SteadyFieldMovesThePileWithThePapersConstantTorqueAndNoTwistingFriction) {
+  auto sim = pile_under_field(pile_gravity_m_s2, 0.0);
+  moved_after(*sim, 50.0);
+  EXPECT_GT(moved_after(*sim, 100.0).max_over_radius, 0.1);
 }
 
 // A grain of the gravel pile has several contacts at once, each with a capped constant-torque

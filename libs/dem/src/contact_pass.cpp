@@ -181,6 +181,7 @@ template <class T>
 std::unique_ptr<ContactPass> with_rolling(bool rolling, RollingModel model, bool twisting) {
   if (!rolling) return with_twisting<T, NoRolling>(twisting);
   if (model == RollingModel::spring_dashpot_slider) return with_twisting<T, RollingSpringDashpotSlider>(twisting);
+  if (model == RollingModel::constant_torque_held) return with_twisting<T, RollingHeldConstantTorque>(twisting);
   return with_twisting<T, RollingConstantTorque>(twisting);
 }
 

@@ -214,13 +214,16 @@ struct RollingConstantTorque {
 
 /// Spring–dashpot–slider rolling resistance (Jiang et al. 2015, Zhang et al. 2017; SPEC §4):
 /// θ accumulates the tangential part of (ω_p − ω_q)(t_{n+1/2}) dt (kept in the tangent plane like
-/// S); M_p = −k_r θ − C_r ω_r(t_{n+1}) with k_r = k_n (βR*)², C_r = C_n (βR*)², |M| ≤ μ_r βR* |F_N|
+/// S); M_p = −k_r θ − C_r ω_r(t_{n+1}) with k_r = k_n (βR*)², C_r = C_n (βR*)², |M| ≤ μ_r β_lim R* |F_N|
 /// (θ rescaled at the limit); M_q = −M_p. β = 0.5. Holds a grain below the threshold exactly.
-struct RollingSpringDashpotSlider {
+/// Arms gives β (stiffness and dashpot) and β_lim (the limit) and the name.
+template <class Arms>
+struct RollingSpringDashpotSliderOf {
   static constexpr bool active = true;
   static constexpr bool dissipative_torque = false;  ///< has a potential ½ k_r |θ|²: booked like S
-  static constexpr const char* name = "sds";
-  static constexpr double beta = 0.5;
+  static constexpr const char* name = Arms::name;
+  static constexpr double beta = Arms::beta;
+  static constexpr double limit_beta = Arms::limit_beta;
   TIDEPILE_DEM_KERNEL static void apply(const FrictionInputs& in, Vec3& theta_rad, ContactForces& out) {
     const Vec3& n = in.geometry.normal;
     const double arm2 = beta * beta * in.geometry.reduced_radius_m * in.geometry.reduced_radius_m;
@@ -231,7 +234,7 @@ struct RollingSpringDashpotSlider {
     const Vec3 w_pred_all = in.p.spin_pred - in.q.spin_pred;
     const Vec3 w_pred = w_pred_all - w_pred_all.dot(n) * n;
     Vec3 torque = -k_r * theta_rad - c_r * w_pred;
-    const double limit = in.material.mu_r * beta * in.geometry.reduced_radius_m * in.normal_force_N;
+    const double limit = in.material.mu_r * limit_beta * in.geometry.reduced_radius_m * in.normal_force_N;
     const double torque2 = torque.squaredNorm();
     double slider_loss_J = 0;
     if (torque2 > limit * limit) {
@@ -249,6 +252,23 @@ struct RollingSpringDashpotSlider {
     return k_n * beta * beta * reduced_radius * reduced_radius;
   }
 };
+
+/// The SDS model as published: limit μ_r βR*|F_N| with the same β = 0.5.
+struct SdsArms {
+  static constexpr const char* name = "sds";
+  static constexpr double beta = 0.5;
+  static constexpr double limit_beta = 0.5;
+};
+/// The paper's constant torque held statically: the SDS spring and dashpot (β = 0.5) below a
+/// limit of SRM12's own magnitude μ_r R*|F_N| (β_lim = 1). Rolling, it is SRM12 eq. 20; below the
+/// threshold it holds like the Coulomb spring of the tangential part instead of creeping.
+struct HeldSrm12Arms {
+  static constexpr const char* name = "srm12-held";
+  static constexpr double beta = 0.5;
+  static constexpr double limit_beta = 1.0;
+};
+using RollingSpringDashpotSlider = RollingSpringDashpotSliderOf<SdsArms>;
+using RollingHeldConstantTorque = RollingSpringDashpotSliderOf<HeldSrm12Arms>;
 
 // ---- twisting part ----
 

@@ -25,6 +25,7 @@ struct Box {
 enum class RollingModel {
   constant_torque,        ///< SRM12 eq. 20 (the paper's): constant μ_r R*|F_N|, capped
   spring_dashpot_slider,  ///< Jiang 2015 / Zhang 2017: k_r = k_n (βR*)², C_r = C_n (βR*)², limit μ_r βR*|F_N|
+  constant_torque_held,   ///< the SDS spring below SRM12's limit μ_r R*|F_N|: eq. 20 when rolling, held at rest
 };
 
 struct SimulationConfig {
