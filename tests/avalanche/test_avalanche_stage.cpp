@@ -1,0 +1,270 @@
+// tidepile-avalanche end to end (issue 7): a synthetic local.h5 with known events and known
+// displaced grains; the artifact and its CSV row must find exactly those. Bad input exits 2.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "run_process.hpp"
+#include "synthetic.hpp"
+#include "tidepile/artifact/reader.hpp"
+#include "tidepile/artifact/writer.hpp"
+#include "tidepile/avalanche/layout.hpp"
+#include "tidepile/local/local_artifact.hpp"
+
+namespace fs = std::filesystem;
+using namespace tidepile;
+using tidepile::testing::bin;
+using tidepile::testing::bump;
+using tidepile::testing::noisy_baseline;
+using tidepile::testing::Pyramid;
+using tidepile::testing::run_process;
+
+namespace {
+
+constexpr double hold_s = 100.0, perigee_s = 2000.0;  // simulation time of perigee
+const Pyramid pile;
+const double r = pile.radius_m;
+// The truth: event 0 (1e-9 J at 1000 s) moves the apex grain 0.5 r and a buried grain 0.3 r;
+// event 1 (3e-10 J at 3000 s) moves a grain of layer 2's outer ring 0.8 r; one grain moves
+// 0.05 r (not displaced); during the hold one grain moves 2 r and the energy peaks (not counted).
+const Eigen::Index apex = pile.at(4, 0, 0), buried = pile.at(1, 0, 0), ring = pile.at(2, 2, 2),
+                   shaken = pile.at(3, 1, 1), settled = pile.at(1, 3, 0);
+
+VecX times_s() { return VecX::LinSpaced(401, 0.0, 4000.0); }
+
+VecX kinetic_J(double second_peak_J) {
+  const VecX t = times_s();
+  return noisy_baseline(t.size(), 1e-12, 0.3, 5) + bump(t, 50, 1e-9, 10) + bump(t, 1000, 1e-9, 30) +
+         bump(t, 3000, second_peak_J, 20);
+}
+
+/// Snapshots at 0, the hold's end, 500, 1500, 2500, 3500 and 4000 s with the known moves.
+std::vector<std::pair<double, MatN3>> snapshots() {
+  std::vector<std::pair<double, MatN3>> s;
+  MatN3 x = pile.position_m;
+  x(settled, 0) += 2 * r;  // before the hold's end: not part of the window
+  s.emplace_back(0.0, x);
+  x(settled, 0) -= 2 * r;
+  s.emplace_back(hold_s, x);
+  s.emplace_back(500.0, x);
+  x(apex, 0) += 0.5 * r, x(buried, 2) += 0.3 * r, x(shaken, 1) += 0.05 * r;
+  s.emplace_back(1500.0, x);
+  s.emplace_back(2500.0, x);
+  x(ring, 0) += 0.8 * r;
+  s.emplace_back(3500.0, x);
+  s.emplace_back(4000.0, x);
+  return s;
+}
+
+/// A local.h5 in the local layout; `skip`: a dataset left out (the layout is told it is absent).
+/// `spin_J`: a constant rotational energy added (grains spinning freely, as on the plane with mu_t = 0).
+void write_local(const fs::path& path, const VecX& kinetic, const std::string& mode, const std::string& skip = "",
+                 double spin_J = 0.0) {
+  artifact::Layout layout = local::local_layout();
+  std::erase_if(layout.datasets, [&](const artifact::DatasetSpec& d) { return d.path == skip; });
+  artifact::Writer w(path, layout);
+  const auto put = [&](const std::string& where, const auto& data) {
+    if (where != skip) w.write(where, data);
+  };
+  const VecX t = times_s();
+  const auto n = pile.position_m.rows();
+  put("/series/time", t);
+  put("/series/forcing_time", (t.array() - perigee_s).matrix());
+  put("/series/kinetic_translational", (0.75 * kinetic).eval());
+  put("/series/kinetic_rotational", (0.25 * kinetic.array() + spin_J).matrix().eval());
+  put("/series/max_speed", VecX::Zero(t.size()));
+  put("/series/planet_distance", (3.5e7 + 1e3 * (t.array() - perigee_s).abs()).matrix());
+  put("/series/energy_balance", VecX::Zero(t.size()));
+  const auto snaps = snapshots();
+  Eigen::MatrixXd times(static_cast<Eigen::Index>(snaps.size()), 2);
+  for (std::size_t k = 0; k < snaps.size(); ++k) {
+    put("/snapshots/00000" + std::to_string(k) + "/position", snaps[k].second);
+    times.row(static_cast<Eigen::Index>(k)) << snaps[k].first, snaps[k].first - perigee_s;
+  }
+  put("/snapshot_times", times);
+  put("/grains/radius", pile.grains.radius_m);
+  put("/grains/mass", pile.grains.mass_kg);
+  put("/grains/fixed", pile.grains.fixed);
+  put("/grains/id", pile.grains.id);
+  put("/final/position", snaps.back().second);
+  put("/final/velocity", MatN3::Zero(n, 3));
+  put("/final/spin", MatN3::Zero(n, 3));
+  for (const char* name : {"/window/start_time", "/window/end_time", "/window/dt"}) w.write_scalar(name, 0.0);
+  w.write_scalar("/window/hold", hold_s);
+  w.write_string("/window/mode", mode);
+  w.write_string("/terms", "synthetic");
+  for (const auto& spec : layout.datasets)
+    if (spec.path.rfind("/summary/", 0) == 0) w.write_scalar(spec.path, 0.0);
+  w.commit(artifact::Provenance{"test_avalanche_stage", "", "", {}, 0.0, 1, {}});
+}
+
+class AvalancheStage : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = fs::temp_directory_path() / ("tidepile-avalanche-" + std::to_string(::getpid()));
+    fs::create_directories(dir_);
+    write_local(dir_ / "local.h5", kinetic_J(3e-10), "flyby");
+    write_local(dir_ / "reference.h5", noisy_baseline(401, 1e-12, 0.3, 9) + bump(times_s(), 2000, 4e-10, 20),
+                "no_flyby");
+    write_local(dir_ / "not-a-reference.h5", kinetic_J(3e-10), "flyby");
+  }
+  static void TearDownTestSuite() { fs::remove_all(dir_); }
+  static tidepile::testing::ProcessResult avalanche(const std::string& args) {
+    return run_process("cd " + dir_.string() + " && " + bin("tidepile-avalanche") + " --quiet " + args);
+  }
+  /// The CSV sidecar as column name -> value.
+  static std::map<std::string, double> csv_row(const fs::path& path) {
+    std::ifstream in(path);
+    std::string header, row, extra;
+    std::getline(in, header);
+    std::getline(in, row);
+    EXPECT_FALSE(std::getline(in, extra)) << "one row only";
+    std::map<std::string, double> out;
+    std::stringstream h(header), v(row);
+    for (std::string name, value; std::getline(h, name, ',') && std::getline(v, value, ',');)
+      out[name.substr(0, name.find(" ["))] = std::stod(value);
+    return out;
+  }
+  static inline fs::path dir_;
+};
+
+}  // namespace
+
+TEST_F(AvalancheStage, FindsTheKnownEventsAndDisplacedGrains) {
+  const auto result = avalanche("--in local=local.h5 --set avalanche_slope_change=0 --out avalanche.h5");
+  ASSERT_EQ(result.exit_code, 0) << result.output;
+  const artifact::Reader a(dir_ / "avalanche.h5", avalanche::avalanche_layout());
+  EXPECT_EQ(a.string("/detection/baseline_source"), "robust");
+  const VecX peak_t = a.vector("/events/peak_time");
+  ASSERT_EQ(peak_t.size(), 2);
+  EXPECT_DOUBLE_EQ(peak_t(0), 1000.0);
+  EXPECT_DOUBLE_EQ(peak_t(1), 3000.0);
+  EXPECT_DOUBLE_EQ(a.vector("/events/peak_forcing_time")(0), 1000.0 - perigee_s);
+  EXPECT_DOUBLE_EQ(a.vector("/events/planet_distance")(0), 3.5e7 + 1e6);
+  EXPECT_NEAR(a.vector("/events/peak_kinetic_energy")(0), 1e-9, 1.3e-12);
+  EXPECT_NEAR(a.vector("/events/peak_kinetic_energy")(1), 3e-10, 1.3e-12);
+  const auto before = a.vector<std::int64_t>("/events/snapshot_before"),
+             after = a.vector<std::int64_t>("/events/snapshot_after");
+  EXPECT_EQ(before(0), 2);  // 500 s
+  EXPECT_EQ(after(0), 3);   // 1500 s
+  EXPECT_EQ(before(1), 4);  // 2500 s
+  EXPECT_EQ(after(1), 5);   // 3500 s
+  EXPECT_EQ(a.vector<std::int64_t>("/events/displaced_grains"), (Eigen::Matrix<std::int64_t, 2, 1>(2, 1)));
+  EXPECT_EQ(a.vector<std::int64_t>("/events/surface_grains"), (Eigen::Matrix<std::int64_t, 2, 1>(1, 1)));
+  EXPECT_NEAR(a.vector("/events/max_displacement_over_radius")(0), 0.5, 1e-12);
+  EXPECT_NEAR(a.vector("/events/max_displacement_over_radius")(1), 0.8, 1e-12);
+  // Per grain: ids of sandpile.h5, in grain order within each event.
+  const auto event_of = a.vector<std::int64_t>("/event_grains/event");
+  const auto id = a.vector<std::int64_t>("/event_grains/grain_id");
+  const auto surface = a.vector<std::uint8_t>("/event_grains/at_surface");
+  ASSERT_EQ(id.size(), 3);
+  const std::int64_t buried_id = pile.grains.id(buried), apex_id = pile.grains.id(apex), ring_id = pile.grains.id(ring);
+  EXPECT_EQ(event_of, (Eigen::Matrix<std::int64_t, 3, 1>(0, 0, 1)));
+  EXPECT_EQ(id, (Eigen::Matrix<std::int64_t, 3, 1>(buried_id, apex_id, ring_id)));
+  EXPECT_EQ(surface, (Eigen::Matrix<std::uint8_t, 3, 1>(0, 1, 1)));
+  EXPECT_DOUBLE_EQ(a.vector("/event_grains/depth_over_radius")(0), 6.0);
+  // The whole window: the same three in grain order, not the grain that settled during the hold.
+  EXPECT_EQ(a.vector<std::int64_t>("/encounter/grain_id"),
+            (Eigen::Matrix<std::int64_t, 3, 1>(buried_id, ring_id, apex_id)));
+  EXPECT_EQ(a.vector<std::int64_t>("/encounter/snapshots"), (Eigen::Matrix<std::int64_t, 2, 1>(1, 6)));
+  EXPECT_DOUBLE_EQ(a.vector("/shape/height_before")(0), 8 * r);
+  EXPECT_EQ(a.string("/classification"), "local_slides");  // 3 of 84 grains < 5 %
+
+  const auto row = csv_row(dir_ / "avalanche.csv");
+  EXPECT_EQ(row.size(), avalanche::summary_fields().size());
+  EXPECT_EQ(row.at("event_count"), 2);
+  EXPECT_EQ(row.at("displaced_grains"), 3);
+  EXPECT_EQ(row.at("displaced_surface_grains"), 2);
+  EXPECT_EQ(row.at("displaced_interior_grains"), 1);
+  EXPECT_NEAR(row.at("max_displacement_over_radius"), 0.8, 1e-9);
+  EXPECT_EQ(row.at("classification_code"), 1);
+  EXPECT_NEAR(row.at("peak_kinetic_energy"), 1e-9, 1.3e-12);  // the hold's peak is not in the window
+  EXPECT_NEAR(row.at("max_event_kinetic_energy"), 1e-9, 1.3e-12);
+  EXPECT_DOUBLE_EQ(a.scalar("/summary/displaced_grains"), 3.0);
+  EXPECT_FALSE(a.attribute_string("/", "input_hashes_yaml").empty());
+  std::map<std::string, double> estimate;
+  for (const auto& e : a.provenance().error_estimates) estimate[e.name] = e.value;
+  EXPECT_NEAR(estimate.at("energy_sample_interval"), 10.0, 1e-9);
+  EXPECT_NEAR(estimate.at("event_bracket_span"), 1000.0, 1e-9);  // 500-1500 s and 2500-3500 s
+}
+
+TEST_F(AvalancheStage, ClassificationThresholdIsAParameter) {
+  const auto result =
+      avalanche("--in local=local.h5 --set avalanche_slope_change=0 --set avalanche_fraction=0.03 --out frac.h5");
+  ASSERT_EQ(result.exit_code, 0) << result.output;
+  EXPECT_EQ(artifact::Reader(dir_ / "frac.h5", avalanche::avalanche_layout()).string("/classification"), "avalanche");
+  EXPECT_EQ(csv_row(dir_ / "frac.csv").at("classification_code"), 2);
+}
+
+TEST_F(AvalancheStage, TranslationalEnergyLeavesOutFreeSpins) {
+  // A constant 1e-6 J of free spin hides both peaks in the total; the translational part keeps them.
+  write_local(dir_ / "spinning.h5", kinetic_J(3e-10), "flyby", "", 1e-6);
+  ASSERT_EQ(avalanche("--in local=spinning.h5 --out spin-total.h5").exit_code, 0);
+  EXPECT_EQ(csv_row(dir_ / "spin-total.csv").at("event_count"), 0);
+  const auto r = avalanche("--in local=spinning.h5 --set kinetic_energy=translational --out spin-translational.h5");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const artifact::Reader a(dir_ / "spin-translational.h5", avalanche::avalanche_layout());
+  ASSERT_EQ(a.vector("/events/peak_time").size(), 2);
+  EXPECT_NEAR(a.vector("/events/peak_kinetic_energy")(0), 0.75e-9, 1.3e-12);  // the translational share
+}
+
+TEST_F(AvalancheStage, TheReferenceRunSuppressesPeaksWithinItsLevel) {
+  // The reference reached 4e-10 J: the 3e-10 J peak at 3000 s is within twice that, 1e-9 J is not.
+  const auto result = avalanche("--in local=local.h5 --in reference=reference.h5 --out with-reference.h5");
+  ASSERT_EQ(result.exit_code, 0) << result.output;
+  const artifact::Reader a(dir_ / "with-reference.h5", avalanche::avalanche_layout());
+  EXPECT_EQ(a.string("/detection/baseline_source"), "reference");
+  ASSERT_EQ(a.vector("/events/peak_time").size(), 1);
+  EXPECT_DOUBLE_EQ(a.vector("/events/peak_time")(0), 1000.0);
+  EXPECT_NEAR(a.scalar("/summary/baseline_kinetic_energy"), 4e-10, 2e-12);
+}
+
+TEST_F(AvalancheStage, BadInputExitsTwoNamingTheFile) {
+  {
+    std::ofstream(dir_ / "text.h5") << "not hdf5";
+    const auto r = avalanche("--in local=text.h5");
+    EXPECT_EQ(r.exit_code, 2);
+    EXPECT_NE(r.output.find("text.h5"), std::string::npos) << r.output;
+  }
+  {
+    // A local.h5 without its rotational kinetic energy.
+    write_local(dir_ / "short.h5", kinetic_J(3e-10), "flyby", "/series/kinetic_rotational");
+    const auto r = avalanche("--in local=short.h5");
+    EXPECT_EQ(r.exit_code, 2);
+    EXPECT_NE(r.output.find("short.h5"), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("/series/kinetic_rotational"), std::string::npos) << r.output;
+  }
+  {
+    // An artifact of another kind.
+    const artifact::Layout other{"tidepile.other", 1, "", {{"/x", artifact::DType::f64, {}, "1", ""}}};
+    artifact::Writer w(dir_ / "other.h5", other);  // the writer keeps a reference to its layout
+    w.write_scalar("/x", 1.0);
+    w.commit(artifact::Provenance{"test", "", "", {}, 0.0, 1, {}});
+    const auto r = avalanche("--in local=other.h5");
+    EXPECT_EQ(r.exit_code, 2);
+    EXPECT_NE(r.output.find("other.h5"), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("tidepile.local"), std::string::npos) << r.output;
+  }
+  {
+    const auto r = avalanche("--in local=local.h5 --in reference=not-a-reference.h5");
+    EXPECT_EQ(r.exit_code, 2);
+    EXPECT_NE(r.output.find("not-a-reference.h5"), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("no_flyby"), std::string::npos) << r.output;
+  }
+  {
+    const auto r = avalanche("--in local=local.h5 --set displacement_threshold=-1");
+    EXPECT_EQ(r.exit_code, 2);
+    EXPECT_NE(r.output.find("displacement_threshold"), std::string::npos) << r.output;
+  }
+}
+
+TEST_F(AvalancheStage, HelpListsEveryParameterWithUnitAndDefault) {
+  const auto r = run_process(bin("tidepile-avalanche") + " --help");
+  EXPECT_EQ(r.exit_code, 0);
+  for (const char* text : {"displacement_threshold", "[grain_radius], default 0.1", "relative_prominence",
+                           "avalanche_fraction", "--in", "reference"})
+    EXPECT_NE(r.output.find(text), std::string::npos) << text;
+}
