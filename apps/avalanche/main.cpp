@@ -115,7 +115,7 @@ avalanche::LocalRun read_local(const fs::path& path, bool with_rotation) {
   if (with_rotation) kinetic_J += read_series(r, "/series/kinetic_rotational", n);
   run.series = {read_series(r, "/series/time", n), read_series(r, "/series/forcing_time", n), kinetic_J,
                 read_series(r, "/series/planet_distance", n)};
-  run.hold_s = r.scalar("/window/hold");
+  run.window_start_s = r.scalar("/window/hold") - 0.5 * r.scalar("/window/dt");
   run.snapshots = read_snapshots(r, run.grains.size());
   return run;
 }

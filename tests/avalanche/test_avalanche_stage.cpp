@@ -25,6 +25,7 @@ using tidepile::testing::run_process;
 namespace {
 
 constexpr double hold_s = 100.0, perigee_s = 2000.0;  // simulation time of perigee
+constexpr double dt_s = 1.0;  // the hold-end snapshot lies at the nearest step, here 0.4 s early
 const Pyramid pile;
 const double r = pile.radius_m;
 // The truth: event 0 (1e-9 J at 1000 s) moves the apex grain 0.5 r and a buried grain 0.3 r;
@@ -48,7 +49,7 @@ std::vector<std::pair<double, MatN3>> snapshots() {
   x(settled, 0) += 2 * r;  // before the hold's end: not part of the window
   s.emplace_back(0.0, x);
   x(settled, 0) -= 2 * r;
-  s.emplace_back(hold_s, x);
+  s.emplace_back(hold_s - 0.4 * dt_s, x);
   s.emplace_back(500.0, x);
   x(apex, 0) += 0.5 * r, x(buried, 2) += 0.3 * r, x(shaken, 1) += 0.05 * r;
   s.emplace_back(1500.0, x);
@@ -92,7 +93,8 @@ void write_local(const fs::path& path, const VecX& kinetic, const std::string& m
   put("/final/position", snaps.back().second);
   put("/final/velocity", MatN3::Zero(n, 3));
   put("/final/spin", MatN3::Zero(n, 3));
-  for (const char* name : {"/window/start_time", "/window/end_time", "/window/dt"}) w.write_scalar(name, 0.0);
+  for (const char* name : {"/window/start_time", "/window/end_time"}) w.write_scalar(name, 0.0);
+  w.write_scalar("/window/dt", dt_s);
   w.write_scalar("/window/hold", hold_s);
   w.write_string("/window/mode", mode);
   w.write_string("/terms", "synthetic");

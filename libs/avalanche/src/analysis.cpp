@@ -14,11 +14,12 @@ Eigen::Index first_at_or_after(const VecX& sorted, double start) {
 }
 
 void require_window(const LocalRun& run, const std::string& source_name) {
-  const Eigen::Index samples = run.series.time_s.size() - first_at_or_after(run.series.time_s, run.hold_s);
+  const Eigen::Index samples = run.series.time_s.size() - first_at_or_after(run.series.time_s, run.window_start_s);
   if (samples < 3)
     throw InputError(InputProblem{source_name, "/series/time", fmt::format("{} samples after the hold", samples),
                                   "at least 3 energy samples in the window"});
-  const Eigen::Index snapshots = run.snapshots.time_s.size() - first_at_or_after(run.snapshots.time_s, run.hold_s);
+  const Eigen::Index snapshots =
+      run.snapshots.time_s.size() - first_at_or_after(run.snapshots.time_s, run.window_start_s);
   if (snapshots < 2)
     throw InputError(InputProblem{source_name, "/snapshots", fmt::format("{} snapshots after the hold", snapshots),
                                   "at least 2 (the window's start and end)"});
@@ -66,13 +67,13 @@ Series Series::from(double start_s) const {
 }
 
 double reference_level_J(const LocalRun& reference) {
-  return reference.series.from(reference.hold_s).kinetic_J.maxCoeff();
+  return reference.series.from(reference.window_start_s).kinetic_J.maxCoeff();
 }
 
 Analysis analyse(const LocalRun& run, const Settings& s, std::optional<double> reference_level,
                  const std::string& source_name) {
   require_window(run, source_name);
-  const Series window = run.series.from(run.hold_s);
+  const Series window = run.series.from(run.window_start_s);
   Analysis a;
   a.baseline_source = reference_level ? "reference" : "robust";
   a.baseline_J = reference_level ? *reference_level : robust_baseline_J(window.kinetic_J, s.mad_factor);
@@ -80,7 +81,7 @@ Analysis analyse(const LocalRun& run, const Settings& s, std::optional<double> r
   a.peak_J = window.kinetic_J.maxCoeff(&peak);
   a.peak_forcing_time_s = window.forcing_time_s(peak);
   a.peak_planet_distance_m = window.planet_distance_m(peak);
-  const Eigen::Index first_snapshot = first_at_or_after(run.snapshots.time_s, run.hold_s);
+  const Eigen::Index first_snapshot = first_at_or_after(run.snapshots.time_s, run.window_start_s);
   for (const Event& e : find_events(window.kinetic_J, a.baseline_J, s.events))
     a.events.push_back(report_event(e, window, run, first_snapshot, s));
   a.encounter_snapshots = {first_snapshot, run.snapshots.time_s.size() - 1};

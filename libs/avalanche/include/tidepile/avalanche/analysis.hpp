@@ -25,12 +25,14 @@ struct Snapshots {
   std::vector<MatN3> position_m;
 };
 
-/// What the analysis reads (the window starts at simulation time hold_s, after the re-equilibration).
+/// What the analysis reads.
 struct LocalRun {
   Series series;
   Snapshots snapshots;
   Grains grains;
-  double hold_s = 0;
+  /// Simulation time the window starts: the hold's end less half a time step (local's hold-end
+  /// snapshot lies at the nearest step, which may be just before it).
+  double window_start_s = 0;
 };
 
 struct Settings {
