@@ -129,7 +129,7 @@ double read_reference_level_J(const fs::path& path, const avalanche::LocalRun& r
   if (reference.grains.size() != run.grains.size() || reference.grains.radius_m != run.grains.radius_m)
     throw InputError(InputProblem{path.string(), "/grains/radius", "other grains than the local run's",
                                   "a reference run of the same pile"});
-  return avalanche::reference_level_J(reference);
+  return avalanche::reference_level_J(reference, path.string());
 }
 
 /// One value per row of `rows`, as a column of type T.

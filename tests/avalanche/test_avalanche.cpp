@@ -3,10 +3,12 @@
 #include <gtest/gtest.h>
 
 #include "synthetic.hpp"
+#include "tidepile/avalanche/analysis.hpp"
 #include "tidepile/avalanche/events.hpp"
 #include "tidepile/avalanche/motion.hpp"
 #include "tidepile/avalanche/shape.hpp"
 #include "tidepile/core/constants.hpp"
+#include "tidepile/core/error.hpp"
 
 using namespace tidepile;
 using namespace tidepile::avalanche;
@@ -71,6 +73,18 @@ TEST(AvalancheEvents, TheReferenceLevelSuppressesPeaksWithinIt) {
   EXPECT_DOUBLE_EQ(times_s()(events[0].peak), 1000.0);
   // The absolute floor acts the same way.
   EXPECT_EQ(find_events(e, 0.0, EventRule{1.0, 3e-10}).size(), 1u);
+}
+
+TEST(AvalancheEvents, TheReferenceLevelIsItsLargestEnergyAfterTheHoldsTail) {
+  LocalRun reference;
+  const VecX t = VecX::LinSpaced(41, 0.0, 400.0);
+  const VecX tail_J = (1e-8 * (-t.array() / 20.0).exp()).matrix();  // still decaying from the hold
+  const VecX e = tail_J + noisy_baseline(41, noise_J, noise_spread, 5) + bump(t, 300, 4e-10, 20);
+  reference.series = {t, t, e, t};
+  reference.snapshots.time_s = Eigen::Vector2d(0.0, 400.0);
+  EXPECT_NEAR(reference_level_J(reference, "reference.h5"), 4e-10, noise_spread * noise_J + noise_J);
+  reference.snapshots.time_s = Eigen::Matrix<double, 1, 1>(0.0);
+  EXPECT_THROW(reference_level_J(reference, "reference.h5"), InputError);  // a window needs two snapshots
 }
 
 TEST(AvalancheEvents, OverlappingPeaksAreSplitAtTheirLowestPoint) {

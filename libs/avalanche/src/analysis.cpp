@@ -66,8 +66,12 @@ Series Series::from(double start_s) const {
   return {time_s.tail(n), forcing_time_s.tail(n), kinetic_J.tail(n), planet_distance_m.tail(n)};
 }
 
-double reference_level_J(const LocalRun& reference) {
-  return reference.series.from(reference.window_start_s).kinetic_J.maxCoeff();
+double reference_level_J(const LocalRun& reference, const std::string& source_name) {
+  require_window(reference, source_name);
+  const VecX e = reference.series.from(reference.window_start_s).kinetic_J;
+  Eigen::Index first = 0;
+  while (first + 1 < e.size() && e(first + 1) < e(first)) ++first;  // the hold's decaying tail (docs/avalanche.md)
+  return e.tail(e.size() - first).maxCoeff();
 }
 
 Analysis analyse(const LocalRun& run, const Settings& s, std::optional<double> reference_level,

@@ -66,8 +66,10 @@ struct Analysis {
   Outcome outcome = Outcome::none;
 };
 
-/// The largest total kinetic energy of a reference run's window: its noise level (docs/avalanche.md).
-double reference_level_J(const LocalRun& reference);
+/// A reference run's noise level: the largest kinetic energy of its window once the decaying tail
+/// of the re-equilibration at the window's start has passed (docs/avalanche.md). InputError naming
+/// `source_name` when its window is too short (as for analyse).
+double reference_level_J(const LocalRun& reference, const std::string& source_name);
 
 /// `reference_level_J`: the baseline when a reference run is given; otherwise the robust one.
 /// InputError when the window holds fewer than 3 energy samples or fewer than 2 snapshots.
