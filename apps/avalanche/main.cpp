@@ -48,7 +48,7 @@ cli::StageSpec make_spec() {
             cli::non_negative());
   return {"avalanche",
           "Avalanche analysis of a local run: events, displaced grains, shape change",
-          "Finds the events of a local run as peaks of its total kinetic energy above the noise floor (robust, or "
+          "Finds the events of a local run as peaks of its kinetic energy above the noise floor (robust, or "
           "the level of a no_flyby reference run), the grains each event displaced between the snapshots that "
           "bracket it (surface or interior), the grains the whole window displaced, the pile's height profile, "
           "slope and outline before and after, and classifies the outcome as none, local slides or avalanche "
@@ -85,10 +85,11 @@ avalanche::Snapshots read_snapshots(const artifact::Reader& r, Eigen::Index grai
   avalanche::Snapshots s{times.col(0), times.col(1), {}};
   for (const auto& name : names) {
     s.position_m.push_back(r.matrix("/snapshots/" + name + "/position"));
-    if (s.position_m.back().rows() != grains)
+    if (s.position_m.back().rows() != grains || !s.position_m.back().allFinite())
       throw InputError(InputProblem{r.path().string(), "/snapshots/" + name + "/position",
-                                    fmt::format("{} rows", s.position_m.back().rows()),
-                                    fmt::format("one per grain of /grains ({})", grains)});
+                                    fmt::format("{} rows{}", s.position_m.back().rows(),
+                                                s.position_m.back().allFinite() ? "" : ", not all finite"),
+                                    fmt::format("one finite row per grain of /grains ({})", grains)});
   }
   return s;
 }

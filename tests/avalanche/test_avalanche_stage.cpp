@@ -240,6 +240,15 @@ TEST_F(AvalancheStage, BadInputExitsTwoNamingTheFile) {
     EXPECT_NE(r.output.find("/series/kinetic_rotational"), std::string::npos) << r.output;
   }
   {
+    VecX kinetic = kinetic_J(3e-10);
+    kinetic(200) = std::nan("");
+    write_local(dir_ / "nan.h5", kinetic, "flyby");
+    const auto r = avalanche("--in local=nan.h5");
+    EXPECT_EQ(r.exit_code, 2);
+    EXPECT_NE(r.output.find("nan.h5"), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("/series/kinetic_translational"), std::string::npos) << r.output;
+  }
+  {
     // An artifact of another kind.
     const artifact::Layout other{"tidepile.other", 1, "", {{"/x", artifact::DType::f64, {}, "1", ""}}};
     artifact::Writer w(dir_ / "other.h5", other);  // the writer keeps a reference to its layout
