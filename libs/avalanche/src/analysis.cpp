@@ -14,8 +14,6 @@ Eigen::Index first_at_or_after(const VecX& sorted, double start) {
 }
 
 void require_window(const LocalRun& run, const std::string& source_name) {
-  if (run.grains.free_count() == 0)
-    throw InputError(InputProblem{source_name, "/grains/fixed", "only floor spheres", "at least one free grain"});
   const Eigen::Index samples = run.series.time_s.size() - first_at_or_after(run.series.time_s, run.window_start_s);
   if (samples < 3)
     throw InputError(InputProblem{source_name, "/series/time", fmt::format("{} samples after the hold", samples),
@@ -79,6 +77,8 @@ double reference_level_J(const LocalRun& reference, const std::string& source_na
 Analysis analyse(const LocalRun& run, const Settings& s, std::optional<double> reference_level,
                  const std::string& source_name) {
   require_window(run, source_name);
+  if (run.grains.free_count() == 0)
+    throw InputError(InputProblem{source_name, "/grains/fixed", "only floor spheres", "at least one free grain"});
   const Series window = run.series.from(run.window_start_s);
   Analysis a;
   a.baseline_source = reference_level ? "reference" : "robust";
