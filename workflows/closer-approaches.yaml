@@ -35,3 +35,7 @@ stages:
   avalanche:
     run: avalanche
     inputs: {local: local, reference: reference}
+  report:
+    run: report
+    params: {title: "Closer approaches: trajectory 1, p_x"}
+    inputs: {local: {gather: local}, reference: {gather: reference}, avalanche: {gather: avalanche}}

@@ -5,7 +5,8 @@ find_program(TIDEPILE_PYTHON_EXECUTABLE NAMES python3 PATHS /usr/bin NO_DEFAULT_
 if(NOT TIDEPILE_PYTHON_EXECUTABLE)
   find_program(TIDEPILE_PYTHON_EXECUTABLE NAMES python3 REQUIRED)
 endif()
-tidepile_add_app(report SOURCES main.cpp DEPS tidepile::cli tidepile::body tidepile::frames)
+tidepile_add_app(report SOURCES main.cpp DEPS tidepile::cli tidepile::body tidepile::frames tidepile::local
+  tidepile::avalanche)
 target_compile_definitions(tidepile-report PRIVATE TIDEPILE_PYTHON="${TIDEPILE_PYTHON_EXECUTABLE}"
   TIDEPILE_REPORT_SCRIPT="${CMAKE_SOURCE_DIR}/scripts/report/tidepile_report.py")
 tidepile_stage_schemas(report ARTIFACT)

@@ -15,6 +15,8 @@
 #include "tidepile/core/error.hpp"
 #include "tidepile/core/process.hpp"
 #include "tidepile/frames/forcing_artifact.hpp"
+#include "tidepile/local/local_artifact.hpp"
+#include "tidepile/avalanche/layout.hpp"
 
 using namespace tidepile;
 namespace fs = std::filesystem;
@@ -42,10 +44,16 @@ cli::StageSpec make_spec() {
           "Draws, for each input given: the body model in three projections with its markers (paper Figs. 4-5); "
           "for a forcing: the slope change at the poles against time with the planet distance (Fig. 11), the "
           "surface maps of the slope change at perigee (Fig. 10) and of its largest value, and F, theta, alpha "
-          "against time at each site (Fig. 7). Writes PNG files and index.html beside the output artifact, which "
+          "against time at each site (Fig. 7); for local runs (and their references): the kinetic energy against time "
+          "from perigee with the planet distance (Figs. 12-13); for avalanche analyses: the height profile of each pile "
+          "before and after the encounter with its events and classification (Fig. 14). Writes PNG files and index.html beside the output artifact, which "
           "lists them. Needs python3 with matplotlib and h5py (Debian: python3-matplotlib python3-h5py).",
           std::move(t),
-          {{"body", "tidepile.body", "the body model", false}, {"forcing", "tidepile.forcing", "a forcing", false}},
+          {{"body", "tidepile.body", "the body model", false},
+           {"forcing", "tidepile.forcing", "a forcing", false},
+           {"local", "tidepile.local", "local runs (kinetic energy against time)", false, true},
+           {"reference", "tidepile.local", "their reference runs (no_flyby), drawn beside them", false, true},
+           {"avalanche", "tidepile.avalanche", "avalanche analyses (pile profile before and after)", false, true}},
           &report_layout(),
           "report/report.h5",
           {}};
@@ -58,9 +66,24 @@ std::string configured(const char* env, const char* fallback) {
 
 void check_inputs(const cli::StageContext& ctx) {
   if (ctx.inputs.empty())
-    throw InputError(InputProblem{"command line", "--in", "no inputs", "--in body=... and/or --in forcing=..."});
+    throw InputError(InputProblem{"command line", "--in", "no inputs", "--in body=..., forcing=..., local=..."});
   if (ctx.inputs.count("body")) (void)artifact::Reader(ctx.input("body"), body::body_layout());
   if (ctx.inputs.count("forcing")) (void)artifact::Reader(ctx.input("forcing"), frames::forcing_layout());
+  for (const std::string name : {"local", "reference"})
+    for (const auto& [tag, path] : ctx.gathered(name)) (void)artifact::Reader(path, local::local_layout());
+  for (const auto& [tag, path] : ctx.gathered("avalanche")) (void)artifact::Reader(path, avalanche::avalanche_layout());
+}
+
+/// --NAME PATH for a single input, --NAME TAG PATH for each of a gathered one.
+void add_input_arguments(const cli::StageContext& ctx, std::vector<std::string>& argv) {
+  for (const auto& spec : ctx.spec.inputs) {
+    if (!spec.many) {
+      if (ctx.inputs.count(spec.name)) argv.insert(argv.end(), {"--" + spec.name, fs::absolute(ctx.input(spec.name))});
+      continue;
+    }
+    for (const auto& [tag, path] : ctx.gathered(spec.name))
+      argv.insert(argv.end(), {"--" + spec.name, tag, fs::absolute(path).string()});
+  }
 }
 
 void run(cli::StageContext& ctx) {
@@ -75,7 +98,7 @@ void run(cli::StageContext& ctx) {
                                    "--dpi",
                                    std::to_string(ctx.params.integer("dpi"))};
   if (ctx.params.flag("svg")) argv.emplace_back("--svg");
-  for (const auto& [name, path] : ctx.inputs) argv.insert(argv.end(), {"--" + name, fs::absolute(path).string()});
+  add_input_arguments(ctx, argv);
   const Captured drawn = run_and_capture(argv);
   if (drawn.exit_code != 0)
     throw InputError(fmt::format("drawing failed ({} exited {}): {}", argv[1], drawn.exit_code, drawn.err));

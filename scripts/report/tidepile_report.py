@@ -1,8 +1,9 @@
 #!/usr/bin/env python3
-"""Figures of a tidepile run (paper Figs. 4-5, 7, 10-11), drawn with matplotlib from the artifacts.
+"""Figures of a tidepile run (paper Figs. 4-5, 7, 10-14), drawn with matplotlib from the artifacts.
 
 Called by tidepile-report (which checks the artifacts' layouts first); usable by hand:
-    python3 tidepile_report.py --out-dir DIR [--body body.h5] [--flyby flyby.h5] [--forcing forcing.h5]
+    python3 tidepile_report.py --out-dir DIR [--body body.h5] [--forcing forcing.h5]
+        [--local TAG local.h5 ...] [--reference TAG local.h5 ...] [--avalanche TAG avalanche.h5 ...]
 Writes DIR/<figure>.png (and .svg with --svg) and DIR/index.html; prints one line per figure:
 "<file>\t<caption>". A missing dataset is an error naming the file and the dataset (exit 2).
 """
@@ -114,6 +115,70 @@ def forcing_figures(figs, path):
             figs.save(fig, f"forcing-site-{key}", f"F, θ, α against time at {name} (paper Fig. 7's quantities)")
 
 
+def text(value):
+    return value.decode() if isinstance(value, bytes) else str(value)
+
+
+def local_energy_figure(figs, runs, references):
+    """Total kinetic energy against time from perigee, one colour per run (paper Figs. 12-13)."""
+    fig, ax = plt.subplots(figsize=(8.5, 4.8))
+    colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    twin = None
+    for k, (tag, path) in enumerate(runs):
+        colour = colours[k % len(colours)]
+        with h5py.File(path, "r") as f:
+            t = dataset(f, "series/forcing_time") / 60.0
+            energy = dataset(f, "series/kinetic_translational") + dataset(f, "series/kinetic_rotational")
+            hold = float(dataset(f, "window/hold"))
+            in_window = dataset(f, "series/time") >= hold
+            ax.semilogy(t[in_window], np.maximum(energy[in_window], 1e-30), color=colour, lw=0.9, label=tag)
+            if twin is None:
+                twin = ax.twinx()
+                twin.plot(t[in_window], dataset(f, "series/planet_distance")[in_window] / 6.371e6, color="0.6",
+                          ls=":", lw=0.8)
+                twin.set_ylabel("planet distance [R_E]", color="0.45")
+        for ref_tag, ref_path in references:
+            if ref_tag != tag:
+                continue
+            with h5py.File(ref_path, "r") as f:
+                t = dataset(f, "series/forcing_time") / 60.0
+                energy = dataset(f, "series/kinetic_translational") + dataset(f, "series/kinetic_rotational")
+                in_window = dataset(f, "series/time") >= float(dataset(f, "window/hold"))
+                ax.semilogy(t[in_window], np.maximum(energy[in_window], 1e-30), color=colour, lw=0.7, ls="--",
+                            label=f"{tag} (no flyby)")
+    ax.axvline(0, color="0.6", lw=0.8)
+    ax.set(xlabel="time from perigee [min]", ylabel="kinetic energy [J]",
+           title="Kinetic energy of the sandpiles through the encounter")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    figs.save(fig, "local-kinetic-energy",
+              "Total kinetic energy against time from perigee, dashed: the reference run without flyby, dotted: "
+              "planet distance (paper Figs. 12-13)")
+
+
+def avalanche_figures(figs, analyses):
+    """Height profile before and after, with the events and the classification (paper Fig. 14)."""
+    for tag, path in analyses:
+        with h5py.File(path, "r") as f:
+            r = dataset(f, "shape/profile_radius")
+            before, after = dataset(f, "shape/height_before"), dataset(f, "shape/height_after")
+            summary = {k: float(f["summary"][k][()]) for k in f["summary"]}
+            label = text(dataset(f, "classification"))
+        fig, axes = plt.subplots(2, 1, figsize=(7.5, 5.5), sharex=True, gridspec_kw={"height_ratios": [3, 1]})
+        axes[0].plot(r * 100, before * 100, color="0.3", label="before")
+        axes[0].plot(r * 100, after * 100, color="tab:red", ls="--", label="after")
+        axes[0].set(ylabel="h [cm]", title=f"{tag}: {label}; {int(summary['event_count'])} events, "
+                    f"{int(summary['displaced_grains'])} grains displaced, largest "
+                    f"{summary['max_displacement_over_radius']:.2f} radii")
+        axes[0].legend(fontsize=8)
+        axes[1].plot(r * 100, (after - before) * 1000, color="tab:red")
+        axes[1].axhline(0, color="0.6", lw=0.8)
+        axes[1].set(xlabel="distance from the pile axis [cm]", ylabel="Δh [mm]")
+        fig.tight_layout()
+        name = "avalanche-profile-" + "".join(c if c.isalnum() else "-" for c in tag).strip("-")
+        figs.save(fig, name, f"{tag}: pile height profile before and after the encounter (paper Fig. 14)")
+
+
 def write_index(figs, title):
     items = "\n".join(f'<figure><img src="{html.escape(n)}" style="max-width:100%"><figcaption>{html.escape(c)}'
                       f"</figcaption></figure>" for n, c in figs.made)
@@ -128,6 +193,8 @@ def main():
     ap.add_argument("--body")
     ap.add_argument("--flyby")
     ap.add_argument("--forcing")
+    for many in ("local", "reference", "avalanche"):
+        ap.add_argument(f"--{many}", nargs=2, action="append", default=[], metavar=("TAG", "PATH"))
     ap.add_argument("--title", default="tidepile report")
     ap.add_argument("--dpi", type=int, default=100)
     ap.add_argument("--svg", action="store_true")
@@ -139,6 +206,10 @@ def main():
             body_projections(figs, args.body)
         if args.forcing:
             forcing_figures(figs, args.forcing)
+        if args.local:
+            local_energy_figure(figs, args.local, args.reference)
+        if args.avalanche:
+            avalanche_figures(figs, args.avalanche)
     except MissingData as e:
         print(e, file=sys.stderr)
         return 2
