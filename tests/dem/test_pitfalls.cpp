@@ -186,3 +186,42 @@ TEST(Determinism, ImportRejectsAnotherScene) {
   state.id.pop_back();
   EXPECT_THROW(sim->import_state(state), InputError);
 }
+
+namespace {
+/// A sphere resting on a fixed sphere 20° off the top, held there by friction (μ_s = 1 > tan 20°).
+std::unique_ptr<Simulation> perched_sphere(const Vec3& position, const Vec3& fixed_position) {
+  Particles p;
+  p.add_with_density(0, fixed_position, radius_m, density_kg_m3, 0, true);
+  p.add_with_density(1, position, radius_m, density_kg_m3, 0, false);
+  const Material m = custom_material(1.0, 2.0, 0, 0.3, 0.3, 1e3, 2.0 / 7.0 * 1e3);  // rolling held too
+  SimulationConfig config = open_config(contact_duration_s(m.k_n_kg_s2, sphere_mass_kg(), m.eps_n) / 50);
+  config.rolling_model = RollingModel::constant_torque_held;
+  auto sim = std::make_unique<Simulation>(std::move(p), std::vector<Material>{m}, config);
+  sim->add_force_term(std::make_unique<UniformGravity>(Vec3(0, 0, -9.81)));
+  return sim;
+}
+}  // namespace
+
+// A settled contact restarted with its springs (e.g. a pile from its build) stays put; restarted
+// with unloaded springs it first slips until they take the load again (the cold start).
+TEST(Determinism, SeededPairHistoryStartsASettledContactLoaded) {
+  const double tilt = 20.0 * pi / 180.0;
+  auto settle = perched_sphere(2 * radius_m * Vec3(std::sin(tilt), 0, std::cos(tilt)), Vec3::Zero());
+  settle->step(20000);
+  const RestartState settled = settle->export_state();
+  ASSERT_EQ(settled.pair_id_p.size(), 1u);
+  const Vec3 at = settle->particles().position_m[1];
+  const auto moved_after_restart = [&](bool seeded) {
+    auto sim = perched_sphere(at, Vec3::Zero());
+    if (seeded) sim->seed_pair_history(settled);
+    sim->step(2000);
+    return (sim->particles().position_m[1] - at).norm();
+  };
+  const double seeded = moved_after_restart(true), cold = moved_after_restart(false);
+  EXPECT_LT(seeded, 1e-3 * cold) << seeded << " m vs " << cold << " m";
+  EXPECT_GT(cold, 1e-6);
+  RestartState far = settled;
+  far.pair_id_q[0] = 7;  // no such grain
+  auto sim = perched_sphere(at, Vec3::Zero());
+  EXPECT_THROW(sim->seed_pair_history(far), InputError);
+}

@@ -502,6 +502,12 @@ void restore_wall_history(EngineState& s, const RestartState& r) {
 }
 }  // namespace
 
+void Simulation::seed_pair_history(const RestartState& r) {
+  require_not_started("a seeded contact history");
+  start();
+  restore_pair_history(*state_, r);
+}
+
 void Simulation::import_state(const RestartState& r) {
   if (r.id != particles_.id) {
     throw InputError(InputProblem{"", "restart.id", std::to_string(r.id.size()) + " ids",

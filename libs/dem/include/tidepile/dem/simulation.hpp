@@ -122,6 +122,11 @@ class Simulation {
   /// Restores a state exported from the same scene (same particles in the same order; walls,
   /// materials and force terms added by the caller first). Throws InputError on a mismatch.
   void import_state(const RestartState& state);
+  /// Before the first step: starts with the pair contact history (tangential and rolling springs,
+  /// by stable ids: state.pair_*) of another run over the same grains, e.g. the build of a pile,
+  /// so a settled pile is not cold-started with unloaded springs. Forces are evaluated afresh;
+  /// throws InputError for a pair not within reach.
+  void seed_pair_history(const RestartState& state);
 
  private:
   void start();  ///< builds the engine state and picks the contact pass (first step or import)
