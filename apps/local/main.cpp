@@ -194,7 +194,8 @@ void write_output(const cli::StageContext& ctx, const dem::Simulation& sim, cons
   w.write_string("/window/mode", no_flyby ? "no_flyby" : "flyby");
   w.write_string("/terms", terms.describe());
   // Summary over the window (after the hold): the start snapshot is the one at the hold's end.
-  const auto in_window = [&](double time) { return time >= hold_s; };
+  // the hold ends at the step nearest hold_s, up to half a step early
+  const auto in_window = [&](double time) { return time >= hold_s - 0.5 * sim.config().dt_s; };
   Eigen::Index peak = -1;
   for (Eigen::Index i = 0; i < static_cast<Eigen::Index>(n_samples); ++i)
     if (in_window(t(i)) && (peak < 0 || kt(i) + kr(i) > kt(peak) + kr(peak))) peak = i;
