@@ -8,6 +8,7 @@
 #include <CLI/CLI.hpp>
 #include <filesystem>
 #include <iostream>
+#include <memory>
 #include <set>
 #include <sstream>
 
@@ -18,6 +19,7 @@
 #include "tidepile/core/version.hpp"
 #include "tidepile/workflow/graph.hpp"
 #include "tidepile/workflow/runner.hpp"
+#include "tidepile/workflow/slurm_executor.hpp"
 
 namespace tidepile {
 std::string_view default_workflow_yaml();
@@ -40,6 +42,9 @@ struct Options {
   std::string format = "text";
   std::string stage;
   std::string log_level = "info";
+  std::string executor = "local";
+  std::vector<std::string> sbatch_args;
+  double poll_s = 10;
 };
 
 Workflow load(const Options& o) {
@@ -90,8 +95,13 @@ int cmd_run(const Options& o) {
     print_plan(g, runner.plan());
     return 0;
   }
-  LocalExecutor executor(std::max<std::size_t>(1, o.jobs));
-  const auto outcomes = runner.run(executor);
+  std::unique_ptr<Executor> executor;
+  if (o.executor == "slurm") {
+    executor = std::make_unique<SlurmExecutor>(SlurmOptions{std::max<std::size_t>(1, o.jobs), o.sbatch_args, o.poll_s});
+  } else {
+    executor = std::make_unique<LocalExecutor>(std::max<std::size_t>(1, o.jobs));
+  }
+  const auto outcomes = runner.run(*executor);
   return summarise(g, outcomes, runner);
 }
 
@@ -182,6 +192,13 @@ int main(int argc, char** argv) {
   run->add_option("--threads", o.threads, "Threads shared by running stages (0: all cores)")->default_str("0");
   run->add_flag("-n,--dry-run", o.dry_run, "Show what would run and why; run nothing");
   run->add_option("--force", o.force, "Rerun this stage even if cached (repeatable)");
+  run->add_option("--executor", o.executor, "local (child processes) or slurm (one sbatch job per stage run)")
+      ->default_str("local")
+      ->check(CLI::IsMember({"local", "slurm"}));
+  run->add_option("--sbatch-arg", o.sbatch_args,
+                  "Extra sbatch argument for --executor slurm, e.g. --sbatch-arg=--partition=long (repeatable)")
+      ->allow_extra_args(false);
+  run->add_option("--poll", o.poll_s, "Seconds between looks for finished Slurm jobs")->default_str("10");
   auto* status = app.add_subcommand("status", "Per stage: how many instances are cached or to run");
   add_workflow_options(status, o);
   auto* dag = app.add_subcommand("dag", "Print the expanded graph of stage instances");

@@ -280,3 +280,42 @@ TEST(Runner, GatheredInputsOnTheCommandLine) {
   EXPECT_EQ(bad.exit_code, 2) << bad.output;
   EXPECT_NE(bad.output.find("g[tag]"), std::string::npos) << bad.output;
 }
+
+namespace {
+/// Stand-ins for sbatch, squeue and scancel: sbatch runs the job script in the background and
+/// keeps a marker while it runs (what squeue reports); every sbatch command line is logged.
+void write_fake_slurm(const Sandbox& box) {
+  fs::create_directories(box.dir / "slurm");
+  box.write("slurm/sbatch",
+            "#!/bin/sh\necho \"$@\" >> \"$FAKE_SLURM/sbatch.log\"\nfor a in \"$@\"; do script=$a; done\n"
+            "id=$$\ntouch \"$FAKE_SLURM/queued.$id\"\n"
+            "(sh \"$script\" > /dev/null 2>&1; rm -f \"$FAKE_SLURM/queued.$id\") > /dev/null 2>&1 &\necho \"$id\"\n");
+  box.write("slurm/squeue",
+            "#!/bin/sh\nfor a in \"$@\"; do case $a in --jobs=*) id=${a#--jobs=};; esac; done\n"
+            "[ -e \"$FAKE_SLURM/queued.$id\" ] && echo \"$id\"\nexit 0\n");
+  box.write("slurm/scancel", "#!/bin/sh\nexit 0\n");
+  for (const char* tool : {"sbatch", "squeue", "scancel"})
+    fs::permissions(box.dir / "slurm" / tool, fs::perms::owner_all, fs::perm_options::add);
+}
+}  // namespace
+
+// --executor slurm: each stage run is a batch job (here the stand-in tools); the results, the
+// cache and a failed job's report are the same as with local processes.
+TEST(Runner, SlurmExecutorRunsEachStageAsABatchJob) {
+  Sandbox box("slurm");
+  write_fake_slurm(box);
+  box.write("wf.yaml", std::string(chain) + "  e: {run: teststage, params: {fail: true}}\n");
+  const std::string env = "FAKE_SLURM=" + (box.dir / "slurm").string() + " PATH=" + (box.dir / "slurm").string() +
+                          ":$PATH ";
+  const auto r = run_process("cd " + box.dir.string() + " && " + env + bin("tidepile") +
+                             " run wf.yaml -j 2 --executor slurm --poll 0.05 --sbatch-arg=--partition=test");
+  EXPECT_EQ(r.exit_code, 1) << r.output;  // e failed
+  EXPECT_EQ(count(r.output, "ran"), 4) << r.output;
+  EXPECT_EQ(count(r.output, "failed"), 1) << r.output;
+  EXPECT_DOUBLE_EQ(box.value("c/c.h5"), 111.0);
+  std::ifstream log(box.dir / "slurm/sbatch.log");
+  const std::string submitted((std::istreambuf_iterator<char>(log)), {});
+  EXPECT_EQ(std::count(submitted.begin(), submitted.end(), '\n'), 5) << submitted;
+  EXPECT_NE(submitted.find("--parsable --partition=test"), std::string::npos) << submitted;
+  EXPECT_EQ(count(box.tidepile("run wf.yaml").output, "cached"), 4);
+}

@@ -26,7 +26,7 @@ struct Completion {
 };
 
 /// Where jobs run. The graph and the cache know only this interface, so a cluster executor
-/// (Slurm: sbatch + sacct polling) plugs in beside the local one without touching them.
+/// (SlurmExecutor, slurm_executor.hpp) plugs in beside the local one without touching them.
 class Executor {
  public:
   virtual ~Executor() = default;
