@@ -6,6 +6,7 @@
 #include <functional>
 
 #include "dem_scenes.hpp"
+#include "tidepile/dem/analytic_cases.hpp"
 
 using namespace tidepile;
 using namespace tidepile::dem;
@@ -13,51 +14,14 @@ using namespace tidepile::dem::test;
 
 namespace {
 
-struct CollisionResult {
-  double restitution = 0;
-  double duration_s = 0;
-};
-
-/// Steps until the gap (from `gap_of`) has closed and reopened; the contact start and end are
-/// interpolated linearly between steps. The approach speed along `normal` is `speed_m_s`.
-CollisionResult collide(Simulation& sim, const std::function<double(const Particles&)>& gap_of,
-                        const std::function<double(const Particles&)>& separation_speed_of, double speed_m_s) {
-  CollisionResult r;
-  double previous_gap = gap_of(sim.particles());
-  double start = -1;
-  for (int k = 0; k < 1000000; ++k) {
-    sim.step();
-    const double gap = gap_of(sim.particles());
-    const double t = sim.time_s();
-    const double dt = sim.config().dt_s;
-    const double crossing = t - dt * gap / (gap - previous_gap);  // time at which gap = 0
-    if (start < 0 && gap < 0 && previous_gap >= 0) start = crossing;
-    if (start >= 0 && gap >= 0 && previous_gap < 0) {
-      r.duration_s = crossing - start;
-      r.restitution = separation_speed_of(sim.particles()) / speed_m_s;
-      return r;
-    }
-    previous_gap = gap;
-  }
-  ADD_FAILURE() << "no collision completed";
-  return r;
-}
+using CollisionResult = CollisionMeasure;
 
 constexpr double approach_m_s = 0.05;
 constexpr double initial_gap_m = 1e-4;
 
 CollisionResult head_on(const Material& m, double dt_per_tc) {
-  const double mass = sphere_mass_kg();
-  const double t_c = contact_duration_s(m.k_n_kg_s2, mass / 2, m.eps_n);
-  Particles p;
-  p.add(1, Vec3(0, 0, 0), radius_m, mass, 0, false);
-  p.add(2, Vec3(2 * radius_m + initial_gap_m, 0, 0), radius_m, mass, 0, false);
-  p.velocity_m_s[0] = Vec3(approach_m_s / 2, 0, 0);
-  p.velocity_m_s[1] = Vec3(-approach_m_s / 2, 0, 0);
-  Simulation sim(std::move(p), {m}, open_config(t_c / dt_per_tc));
-  return collide(
-      sim, [](const Particles& q) { return (q.position_m[1] - q.position_m[0]).norm() - 2 * radius_m; },
-      [](const Particles& q) { return q.velocity_m_s[1].x() - q.velocity_m_s[0].x(); }, approach_m_s);
+  const double t_c = contact_duration_s(m.k_n_kg_s2, sphere_mass_kg() / 2, m.eps_n);
+  return head_on_collision(m, radius_m, density_kg_m3, approach_m_s, t_c / dt_per_tc);
 }
 
 }  // namespace
@@ -70,6 +34,16 @@ TEST(Collision, HeadOnRestitutionAndDuration) {
     EXPECT_NEAR(r.restitution / eps, 1.0, 0.005) << "eps_n = " << eps;
     EXPECT_NEAR(r.duration_s / t_c, 1.0, 0.01) << "eps_n = " << eps;
   }
+}
+
+// The restitution of a damped collision converges at second order in dt (the dashpot uses the
+// velocities predicted to the force time): error ratios ≈ 4 per halving (issue 11: within ±0.2).
+TEST(Collision, RestitutionErrorIsSecondOrderInDt) {
+  const Material m = custom_material(0, 0, 0, 0.55, 1, 83.3, 23.8);
+  const auto error = [&](double per_contact) { return std::abs(head_on(m, per_contact).restitution / 0.55 - 1); };
+  const double e20 = error(20), e40 = error(40), e80 = error(80);
+  EXPECT_NEAR(std::log2(e20 / e40), 2.0, 0.2) << e20 << " " << e40 << " " << e80;
+  EXPECT_NEAR(std::log2(e40 / e80), 2.0, 0.2) << e20 << " " << e40 << " " << e80;
 }
 
 namespace {
@@ -86,7 +60,7 @@ CollisionResult against_obstacle(const Material& m, const Vec3& contact, const V
   p.velocity_m_s[i] = -approach_m_s * inward;
   Simulation sim(std::move(p), {m}, open_config(t_c / 500));
   add_obstacle(sim);
-  return collide(
+  return measure_collision(
       sim, [&](const Particles& q) { return (q.position_m[i] - contact).dot(inward) - radius_m; },
       [&](const Particles& q) { return q.velocity_m_s[i].dot(inward); }, approach_m_s);
 }

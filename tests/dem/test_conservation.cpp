@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "dem_scenes.hpp"
+#include "tidepile/dem/analytic_cases.hpp"
 #include "tidepile/core/rng.hpp"
 
 using namespace tidepile;
@@ -57,31 +58,8 @@ double angular_scale(const Particles& p) {
 
 const Material elastic_smooth = custom_material(0, 0, 0, 1, 1, 83.3, 23.8);
 
-/// Largest |Δ energy| / E over an oblique elastic collision of two unequal spheres with spin (a
-/// smooth, non-chaotic case), averaged over 8 start phases of the contact within a step.
 double elastic_energy_error(double dt_s, double duration_s) {
-  double sum = 0;
-  for (int phase = 0; phase < 8; ++phase) {
-    Particles p;
-    p.add(1, Vec3(0, 0, 0), radius_m, sphere_mass_kg(), 0, false);
-    const double shift = 0.02 * dt_s * phase / 8;  // relative speed 0.02 m/s along x
-    p.add(2, Vec3(2.15 * radius_m + shift, 0.6 * radius_m, 0.2 * radius_m), 1.2 * radius_m,
-          sphere_mass_kg(1.2 * radius_m), 0, false);
-    p.velocity_m_s[0] = Vec3(0.01, 0.001, 0);
-    p.velocity_m_s[1] = Vec3(-0.01, 0, 0.002);
-    p.spin_rad_s[0] = Vec3(0.3, -0.2, 0.5);
-    Simulation sim(std::move(p), {elastic_smooth}, open_config(dt_s));
-    sim.step(0);
-    const double e0 = sim.energies().balance();
-    double worst = 0;
-    const auto steps = static_cast<std::int64_t>(std::llround(duration_s / dt_s));
-    for (std::int64_t k = 0; k < steps; ++k) {
-      sim.step();
-      worst = std::max(worst, std::abs(sim.energies().balance() - e0) / e0);
-    }
-    sum += worst;
-  }
-  return sum / 8;
+  return oblique_elastic_energy_error(elastic_smooth, radius_m, density_kg_m3, dt_s, duration_s);
 }
 
 }  // namespace
@@ -94,8 +72,8 @@ TEST(Conservation, ElasticFrictionlessEnergyErrorIsSecondOrder) {
   const double e2 = elastic_energy_error(t_c / 40, duration);
   const double e3 = elastic_energy_error(t_c / 80, duration);
   const double order_12 = std::log2(e1 / e2), order_23 = std::log2(e2 / e3);
-  EXPECT_NEAR(order_12, 2.0, 0.3) << e1 << " " << e2 << " " << e3;
-  EXPECT_NEAR(order_23, 2.0, 0.3) << e1 << " " << e2 << " " << e3;
+  EXPECT_NEAR(order_12, 2.0, 0.2) << e1 << " " << e2 << " " << e3;
+  EXPECT_NEAR(order_23, 2.0, 0.2) << e1 << " " << e2 << " " << e3;
   EXPECT_LT(e3, 1e-3);
 }
 
