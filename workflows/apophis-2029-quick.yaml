@@ -1,8 +1,11 @@
 # The embedded default workflow (`tidepile run` with no argument): a quick end-to-end pass over
-# the stages that exist, a few seconds on 2 cores. It grows with the pipeline: the sandpile and
-# local simulation stages join it when they land.
+# every stage of the method, a couple of minutes on 2 cores: the body model, the strongest
+# fiducial flyby (trajectory 2), the forcing at the poles, a small 200-grain glass-bead pile,
+# its local run through ±18 min of perigee at p_y with the avalanche analysis, the contact
+# constants of the three materials, and the report. The full-size runs are apophis-2029.yaml
+# (18 R_E to 18 R_E) and apophis-2029-perigee.yaml (6 R_E).
 version: 1
-description: Apophis 2029, quick look - body model, the strongest fiducial flyby, the forcing at the poles, and the contact constants of the three materials
+description: Apophis 2029, quick look - body, the strongest fiducial flyby, forcing at the poles, a small pile through perigee, avalanche analysis, report
 matrix:
   material: [gravel, glass_beads, smooth]
 stages:
@@ -19,7 +22,20 @@ stages:
   contact:
     run: params
     params: {material: "${material}"}
+  pile:
+    run: sandpile
+    params: {material: glass_beads, free_grains: 200, floor_radius: 0.3, outlet_radius: 0.08, top_radius: 0.15,
+             outlet_height: 0.1, cone_height: 0.1}
+    threads: 1
+  local:
+    run: local
+    params: {site: p_y, start_distance: 5.7, end_distance: 5.7, hold: 100}
+    inputs: {sandpile: pile, forcing: forcing}
+    threads: 1
+  avalanche:
+    run: avalanche
+    inputs: {local: local}
   report:
     run: report
     params: {title: "Apophis 2029 quick look"}
-    inputs: {body: body, forcing: forcing}
+    inputs: {body: body, forcing: forcing, local: local, avalanche: avalanche}
