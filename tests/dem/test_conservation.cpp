@@ -195,3 +195,24 @@ TEST(CriticalSpeed, StopsOnlyDeceleratingSlowGrains) {
   off.step(1);
   EXPECT_NE(off.particles().velocity_m_s[0].z(), 0.0);
 }
+
+// A frictionless pair (μ_s = 0) in a scene whose other material has friction, so the tangential
+// part is compiled in and its slider acts at a limit of zero: the ledger must book no slider
+// loss. (Booking ½k_t(|S_trial|² − |S|²) charged ½k_t|u_t dt|² every step: with ε_n = 1 the
+// "dissipated" work then grew without bound while the energy was conserved.)
+TEST(Conservation, FrictionlessContactInAFrictionalSceneBooksNoSliderLoss) {
+  const Material frictionless = custom_material(0, 0, 0, 1, 1, 83.3, 23.8);
+  Particles p;
+  p.add(1, Vec3(0, 0, 0.999 * radius_m), radius_m, sphere_mass_kg(), 0, false);
+  p.velocity_m_s[0] = Vec3(0.02, 0, 0);                           // sliding along the plane
+  p.add(2, Vec3(1, 1, 1), radius_m, sphere_mass_kg(), 1, true);  // a frictional grain far away
+  auto sim = std::make_unique<Simulation>(std::move(p), std::vector<Material>{frictionless, material_by_name("gravel")},
+                                          open_config(contact_duration_s(83.3, sphere_mass_kg(), 1.0) / 50));
+  sim->add_wall(PlaneWall{Vec3::Zero(), Vec3::UnitZ(), 0});
+  sim->add_force_term(std::make_unique<UniformGravity>(Vec3(0, 0, -1e-2)));
+  sim->step(20000);
+  EXPECT_NE(sim->variant().find("tangential=spring"), std::string::npos);
+  const Energies e = sim->energies();
+  EXPECT_LT(std::abs(e.dissipated_J), 1e-12 * e.kinetic_translational_J) << e.dissipated_J;
+  EXPECT_NEAR(sim->particles().velocity_m_s[0].x(), 0.02, 1e-12);  // no friction acted
+}

@@ -151,17 +151,20 @@ struct TangentialSpring {
     const Vec3& n = in.geometry.normal;
     keep_in_tangent_plane(spring_m, n);
     const double k_t = in.material.k_t_kg_s2;
+    const double before2 = spring_m.squaredNorm();
     spring_m += u_t_half * in.spring_dt_s;
     Vec3 force = k_t * spring_m + damping_t * u_t_pred;
     double friction_loss_J = 0;
     const double limit_N = in.material.mu_s * in.normal_force_N;
     const double force2 = force.squaredNorm();
     if (force2 > limit_N * limit_N) {
-      const double trial2 = spring_m.squaredNorm();
       force *= limit_N / std::sqrt(force2);
       spring_m = (force - damping_t * u_t_pred) / k_t;
-      // energy taken out of the spring by the slider: friction work
-      friction_loss_J = 0.5 * k_t * (trial2 - spring_m.squaredNorm());
+      // slider loss: the work the applied spring force takes from the grains, k_t S·u dt, less
+      // what the spring kept (docs/physics.md); not ½k_t(|S_trial|² − |S|²), which books the
+      // trial spring's work and so a phantom ½k_t|u dt|² per step (all of it when μ_s|F_N| = 0)
+      friction_loss_J =
+          k_t * spring_m.dot(u_t_half) * in.spring_dt_s - 0.5 * k_t * (spring_m.squaredNorm() - before2);
     }
     out.force_p_N += force;
     // force on p acts at x_p + l_p n, −force on q at x_q − l_q n
@@ -229,8 +232,10 @@ struct RollingSpringDashpotSliderOf {
     const double arm2 = beta * beta * in.geometry.reduced_radius_m * in.geometry.reduced_radius_m;
     const double k_r = in.material.k_n_kg_s2 * arm2, c_r = in.damping_n * arm2;
     keep_in_tangent_plane(theta_rad, n);
-    const Vec3 w_half = in.p.spin_half - in.q.spin_half;
-    theta_rad += (w_half - w_half.dot(n) * n) * in.spring_dt_s;
+    const double before2 = theta_rad.squaredNorm();
+    const Vec3 w_half_all = in.p.spin_half - in.q.spin_half;
+    const Vec3 w_half = w_half_all - w_half_all.dot(n) * n;
+    theta_rad += w_half * in.spring_dt_s;
     const Vec3 w_pred_all = in.p.spin_pred - in.q.spin_pred;
     const Vec3 w_pred = w_pred_all - w_pred_all.dot(n) * n;
     Vec3 torque = -k_r * theta_rad - c_r * w_pred;
@@ -238,10 +243,10 @@ struct RollingSpringDashpotSliderOf {
     const double torque2 = torque.squaredNorm();
     double slider_loss_J = 0;
     if (torque2 > limit * limit) {
-      const double trial2 = theta_rad.squaredNorm();
       torque *= limit / std::sqrt(torque2);
       theta_rad = -(torque + c_r * w_pred) / k_r;
-      slider_loss_J = 0.5 * k_r * (trial2 - theta_rad.squaredNorm());
+      // as the tangential slider: the spring torque's work on the relative rolling, less what it kept
+      slider_loss_J = k_r * theta_rad.dot(w_half) * in.spring_dt_s - 0.5 * k_r * (theta_rad.squaredNorm() - before2);
     }
     out.torque_p_Nm += torque;
     out.torque_q_Nm -= torque;
