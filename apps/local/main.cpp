@@ -12,6 +12,7 @@
 #include "tidepile/core/default_scene.hpp"
 #include "tidepile/core/error.hpp"
 #include "tidepile/dem/timestep.hpp"
+#include "tidepile/frames/forcing.hpp"
 #include "tidepile/frames/forcing_artifact.hpp"
 #include "tidepile/frames/local_frame_force.hpp"
 #include "tidepile/granular/layout.hpp"
@@ -138,14 +139,18 @@ std::string fingerprint(const cli::StageContext& ctx) {
 }
 
 void write_output(const cli::StageContext& ctx, const dem::Simulation& sim, const local::Record& record,
-                  const local::Window& window, double hold_s, const frames::LocalTerms& terms, bool no_flyby) {
+                  const local::Window& window, double hold_s, const frames::LocalTerms& terms, bool no_flyby,
+                  const frames::SiteInterpolant& interpolant, const frames::ForcingClock& clock) {
   const std::size_t n_samples = record.energy.size();
-  VecX t(n_samples), tf(n_samples), kt(n_samples), kr(n_samples), vmax(n_samples), dist(n_samples), bal(n_samples);
+  VecX t(n_samples), tf(n_samples), kt(n_samples), kr(n_samples), vmax(n_samples), dist(n_samples), bal(n_samples),
+      slope(n_samples);
   for (std::size_t k = 0; k < n_samples; ++k) {
     const auto& e = record.energy[k];
     const auto i = static_cast<Eigen::Index>(k);
     t(i) = e.time_s, tf(i) = e.forcing_time_s, kt(i) = e.kinetic_translational_J, kr(i) = e.kinetic_rotational_J;
     vmax(i) = e.max_speed_m_s, dist(i) = e.planet_distance_m, bal(i) = e.energy_balance_J;
+    // the F_E that drives the pile (held at the start value in a reference run)
+    slope(i) = frames::slope_angles(interpolant.at(clock.forcing_time(e.time_s)).effective).slope_rad;
   }
   artifact::Writer w(ctx.output, local::local_layout());
   w.write("/series/time", t);
@@ -155,6 +160,7 @@ void write_output(const cli::StageContext& ctx, const dem::Simulation& sim, cons
   w.write("/series/max_speed", vmax);
   w.write("/series/planet_distance", dist);
   w.write("/series/energy_balance", bal);
+  w.write("/series/slope_angle", slope);
   Eigen::MatrixXd times(static_cast<Eigen::Index>(record.snapshots.size()), 2);
   std::vector<artifact::XdmfFrame> frames_xdmf;
   for (std::size_t k = 0; k < record.snapshots.size(); ++k) {
@@ -264,7 +270,7 @@ void run(cli::StageContext& ctx) {
   local::run(sim, schedule, clock, interpolant, record, p.real("checkpoint_interval"), [&](const local::Record& r) {
     local::write_checkpoint(checkpoint_file, {sim.export_state(), r, print});
   });
-  write_output(ctx, sim, record, window, p.real("hold"), terms, p.flag("no_flyby"));
+  write_output(ctx, sim, record, window, p.real("hold"), terms, p.flag("no_flyby"), interpolant, clock);
   fs::remove(checkpoint_file);
 }
 

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 
@@ -186,6 +187,13 @@ TEST_F(LocalStage, ResumeAfterAKillIsBitIdentical) {
   EXPECT_EQ(artifact::content_hash(dir_ / "reference.h5"), artifact::content_hash(dir_ / "resumed.h5"));
   const artifact::Reader out(dir_ / "reference.h5", local::local_layout());
   EXPECT_GT(out.vector("/series/time").size(), 10);
+  // the slope of the driving F_E: during the hold, that of forcing.h5 at the window start
+  const artifact::Reader forcing(dir_ / "forcing.h5");
+  const VecX ft = forcing.vector("/time"), fslope = forcing.vector("/sites/p_y/slope");
+  const double start = out.scalar("/window/start_time");
+  const auto k = static_cast<Eigen::Index>(std::upper_bound(ft.data(), ft.data() + ft.size(), start) - ft.data()) - 1;
+  const double expected = fslope(k) + (fslope(k + 1) - fslope(k)) * (start - ft(k)) / (ft(k + 1) - ft(k));
+  EXPECT_NEAR(out.vector("/series/slope_angle")(0), expected, 1e-5);
   EXPECT_TRUE(fs::exists(dir_ / "reference.xdmf"));
 }
 
