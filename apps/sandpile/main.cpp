@@ -39,6 +39,8 @@ cli::StageSpec make_spec() {
       .real("custom_k_t", "kg/s^2", custom.k_t_kg_s2, "tangential spring constant (material=custom)", cli::positive())
       .choice("ground_material", "gravel", {"gravel", "glass_beads", "smooth"},
               "floor plane beyond the rough disk (only grains that ran off the disk touch it)")
+      .choice("floor_material", "ground", {"pile", "ground"},
+              "material of the rigid floor spheres: the pile's own, or ground_material")
       .integer("free_grains", "1", scene::sandpile_free_grains, "number of free grains poured", cli::at_least(1))
       .real("radius_mean", "m", scene::grain_radius_mean_m,
             "mean grain radius (the power-law exponent is solved for it)", cli::positive())
@@ -55,12 +57,16 @@ cli::StageSpec make_spec() {
       .real("outlet_radius", "m", scene::sandpile_funnel_outlet_radius_m, "funnel outlet radius", cli::positive())
       .real("top_radius", "m", scene::sandpile_funnel_top_radius_m, "funnel top (= hopper) radius", cli::positive())
       .real("cone_height", "m", scene::sandpile_funnel_cone_height_m, "funnel cone length", cli::positive())
-      .real("lattice_gap", "1", 0.1, "initial lattice spacing = 2 radius_max (1 + lattice_gap)",
+      .real("lattice_gap", "1", 0.1, "release-site lattice spacing = 2 radius_max (1 + lattice_gap)",
             {0.0, 2.0, true, false})
-      .real("max_pour_time", "s", 400.0, "the funnel is removed at the latest this long after the start",
+      .integer("release_layers", "1", 3,
+               "lattice layers at the bottom of the funnel that parked grains are released into (metered pour)",
+               cli::at_least(1))
+      .real("max_pour_time", "s", 3000.0, "the funnel is removed at the latest this long after the start",
             cli::positive())
-      .real("pour_stall_time", "s", 20.0,
-            "the funnel is also removed when no grain has left it for this long (pile at the outlet, or an arch)",
+      .real("pour_stall_time", "s", 40.0,
+            "the funnel is also removed when no grain was released or left it for this long (pile at the outlet, "
+            "or an arch)",
             cli::positive())
       .real("settle_kinetic_energy", "J", 1e-10, "settled: translational kinetic energy per free grain below this ...",
             cli::positive())
@@ -111,6 +117,7 @@ granular::SandpileConfig config_from(const cli::Params& p) {
   granular::SandpileConfig c;
   c.material = material_from(p);
   c.ground_material = dem::material_by_name(p.text("ground_material"));
+  c.floor_of_ground_material = p.text("floor_material") == "ground";
   c.radii = granular::power_law_with_mean(p.real("radius_min"), p.real("radius_max"), p.real("radius_mean"));
   c.density_kg_m3 = p.real("density");
   c.gravity_m_s2 = p.real("gravity");
@@ -124,6 +131,7 @@ granular::SandpileConfig config_from(const cli::Params& p) {
     throw InputError(InputProblem{"parameters", "outlet_radius", cli::value_text(c.funnel.outlet_radius_m),
                                   ">= 2 radius_max, so that grains can leave the funnel"});
   c.lattice_gap = p.real("lattice_gap");
+  c.release_layers = static_cast<int>(p.integer("release_layers"));
   c.max_pour_time_s = p.real("max_pour_time");
   c.pour_stall_time_s = p.real("pour_stall_time");
   c.settle = {p.real("settle_kinetic_energy"), p.real("hold_time"), p.real("check_interval"), p.real("max_time")};
@@ -200,24 +208,35 @@ void write_material(artifact::Writer& w, const dem::Material& m, const dem::Mate
 void write_build(artifact::Writer& w, const granular::Sandpile& pile, const granular::SandpileConfig& c,
                  const dem::ContactReport& report) {
   const auto samples = static_cast<Eigen::Index>(pile.history.size());
-  VecX time(samples), kinetic(samples), translational(samples);
+  VecX time(samples), kinetic(samples), translational(samples), drift(samples), dissipated(samples), work(samples);
   Eigen::Matrix<std::int32_t, Eigen::Dynamic, 1> phase(samples);
   for (Eigen::Index k = 0; k < samples; ++k) {
     const auto& h = pile.history[static_cast<std::size_t>(k)];
     time(k) = h.time_s;
     kinetic(k) = h.kinetic_J;
     translational(k) = h.kinetic_translational_J;
+    drift(k) = h.ledger_drift_J;
+    dissipated(k) = h.dissipated_J;
+    work(k) = h.external_work_J;
     phase(k) = h.phase;
   }
   w.write("/build/time", time);
   w.write("/build/kinetic_energy", kinetic);
   w.write("/build/kinetic_energy_translational", translational);
+  w.write("/build/ledger_drift", drift);
+  w.write("/build/dissipated", dissipated);
+  w.write("/build/external_work", work);
   w.write("/build/phase", phase);
   w.write_scalar("/build/dt", c.dt_s);
   w.write_scalar("/build/contact_duration", report.contact_duration_s);
   w.write("/build/steps", Eigen::Matrix<std::int64_t, 1, 1>(pile.steps));
   w.write_string("/build/pour_end", pile.pour_end);
   w.write_scalar("/build/pour_end_time", pile.pour_end_time_s);
+  w.write_scalar("/build/released_through_funnel", static_cast<double>(pile.released_through_funnel));
+  w.write_scalar("/build/last_release_time", pile.last_release_time_s);
+  w.write_scalar("/build/releases", static_cast<double>(pile.releases));
+  w.write_scalar("/build/energy_balance_error", pile.energy_balance_error_J);
+  w.write_scalar("/build/energy_turnover", pile.energy_turnover_J);
   w.write_scalar("/build/settled_time", pile.settled_time_s);
   w.write_scalar("/build/funnel/outlet_height", pile.funnel.outlet_height_m);
   w.write_scalar("/build/funnel/outlet_radius", pile.funnel.outlet_radius_m);
@@ -239,6 +258,7 @@ void write_summary(artifact::Writer& w, const granular::Sandpile& pile, const gr
   w.write_scalar("/summary/fitted_grains", static_cast<double>(m.fitted_grains));
   w.write_scalar("/summary/coordination_number", m.coordination_number);
   w.write_scalar("/summary/max_overlap_fraction", m.max_overlap_fraction);
+  w.write_scalar("/summary/max_distance_from_centre", m.max_distance_from_centre_m);
   w.write_scalar("/summary/kinetic_energy_per_grain", pile.final_kinetic_per_grain_J);
   w.write_scalar("/summary/settled_time", pile.settled_time_s);
 }
@@ -297,6 +317,8 @@ void run(cli::StageContext& ctx) {
        "work|)"},
       {"funnel_removal_energy", pile.funnel_removal_energy_J, "J",
        "spring energy of the funnel-wall contacts dropped when the funnel was removed"},
+      {"release_energy", pile.release_energy_J, "J",
+       "ledger change summed over the releases of parked grains (0 unless a parked grain was in contact)"},
       {"max_overlap_fraction", m.max_overlap_fraction, "1", "largest overlap / smaller radius in the settled pile"},
       {"slope_angle_stderr", m.slope_angle_stderr_rad * deg_per_rad, "deg", "standard error of the cone-fit slope"},
       {"kinetic_energy_per_grain", pile.final_kinetic_per_grain_J, "J",

@@ -47,36 +47,212 @@ double kinetic_per_grain(const dem::Simulation& s, std::size_t free_grains) {
   return s.energies().kinetic_translational_J / static_cast<double>(free_grains);
 }
 
-/// Free grains not yet wholly below the outlet plane (still in the funnel).
-std::size_t grains_in_funnel(const dem::Particles& p, std::size_t free_grains, double outlet_height_m) {
+/// Released grains inside the funnel: partly above the outlet plane and within the funnel's radius
+/// (a grain bouncing beside the outlet is not in it).
+std::size_t grains_in_funnel(const dem::Particles& p, std::size_t free_grains, const Funnel& f) {
   std::size_t count = 0;
-  for (std::size_t i = 0; i < free_grains; ++i)
-    if (p.position_m[i].z() + p.radius_m[i] > outlet_height_m) ++count;
+  for (std::size_t i = 0; i < free_grains; ++i) {
+    const Vec3& x = p.position_m[i];
+    if (!p.fixed[i] && x.z() + p.radius_m[i] > f.outlet_height_m &&
+        std::hypot(x.x(), x.y()) < funnel_radius_at(f, x.z()))
+      ++count;
+  }
   return count;
 }
 
-/// The funnel's walls cannot be removed from a Simulation: the state moves to a new one that has only
-/// the floor, keeping the particles, the pair histories and the floor-contact histories exactly.
-std::unique_ptr<dem::Simulation> without_funnel(const dem::Simulation& poured, const SandpileConfig& c) {
-  dem::RestartState state = poured.export_state();
-  std::vector<std::int64_t> wall_index, wall_particle;
-  std::vector<Eigen::Index> kept_rows;
-  for (std::size_t k = 0; k < state.wall_index.size(); ++k)
-    if (state.wall_index[k] == kFloorWallIndex) {
-      wall_index.push_back(kFloorWallIndex);
-      wall_particle.push_back(state.wall_particle_id[k]);
-      kept_rows.push_back(static_cast<Eigen::Index>(k));
-    }
-  MatN3 springs(static_cast<Eigen::Index>(kept_rows.size()), 3);
-  for (std::size_t k = 0; k < kept_rows.size(); ++k)
-    springs.row(static_cast<Eigen::Index>(k)) = state.wall_tangential_spring_m.row(kept_rows[k]);
+/// Keeps the listed rows of a history matrix (a model without that history has 0 rows: kept as is).
+MatN3 keep_rows(const MatN3& m, const std::vector<Eigen::Index>& rows, std::size_t all) {
+  if (static_cast<std::size_t>(m.rows()) != all) return m;
+  MatN3 out(static_cast<Eigen::Index>(rows.size()), 3);
+  for (std::size_t k = 0; k < rows.size(); ++k) out.row(static_cast<Eigen::Index>(k)) = m.row(rows[k]);
+  return out;
+}
+
+/// A grain moved from its parking place to a release site, where it starts at rest.
+struct Release {
+  std::size_t index = 0;
+  Vec3 site_m;
+};
+
+/// Drops the contact histories of the moved grains (released or parked higher) and, without
+/// the funnel, of its walls' contacts; the floor plane keeps wall index 0.
+void drop_histories(dem::RestartState& state, const std::vector<std::uint8_t>& moved_grain, bool with_funnel) {
+  std::vector<Eigen::Index> pair_rows, wall_rows;
+  std::vector<std::int64_t> pair_p, pair_q, wall_index, wall_particle;
+  const auto moved = [&](std::int64_t id) { return moved_grain[static_cast<std::size_t>(id)] != 0; };
+  for (std::size_t k = 0; k < state.pair_id_p.size(); ++k) {
+    if (moved(state.pair_id_p[k]) || moved(state.pair_id_q[k])) continue;
+    pair_rows.push_back(static_cast<Eigen::Index>(k));
+    pair_p.push_back(state.pair_id_p[k]);
+    pair_q.push_back(state.pair_id_q[k]);
+  }
+  for (std::size_t k = 0; k < state.wall_index.size(); ++k) {
+    if (moved(state.wall_particle_id[k]) || (!with_funnel && state.wall_index[k] != kFloorWallIndex)) continue;
+    wall_rows.push_back(static_cast<Eigen::Index>(k));
+    wall_index.push_back(state.wall_index[k]);
+    wall_particle.push_back(state.wall_particle_id[k]);
+  }
+  state.pair_tangential_spring_m = keep_rows(state.pair_tangential_spring_m, pair_rows, state.pair_id_p.size());
+  state.pair_rolling_spring_rad = keep_rows(state.pair_rolling_spring_rad, pair_rows, state.pair_id_p.size());
+  state.wall_tangential_spring_m = keep_rows(state.wall_tangential_spring_m, wall_rows, state.wall_index.size());
+  state.wall_rolling_spring_rad = keep_rows(state.wall_rolling_spring_rad, wall_rows, state.wall_index.size());
+  state.pair_id_p = std::move(pair_p);
+  state.pair_id_q = std::move(pair_q);
   state.wall_index = std::move(wall_index);
   state.wall_particle_id = std::move(wall_particle);
-  state.wall_tangential_spring_m = springs;
-  auto settled = make_simulation(poured.particles(), c, false);
-  settled->import_state(state);
-  return settled;
 }
+
+/// Walls cannot be removed from a Simulation nor particles unfixed: the state moves to a new scene
+/// (with or without the funnel) in which the released grains are free, at rest at their sites, with
+/// the force of the last evaluation set to their weight (no contacts: their sites are clear), so the
+/// first half-kick is exact. Everything else (pair and floor-contact histories, ledgers) carries over.
+/// Grains still parked are moved up by parking_lift_m (the pile grew towards them).
+std::unique_ptr<dem::Simulation> rebuilt(const dem::Simulation& s, const SandpileConfig& c, bool with_funnel,
+                                         const std::vector<Release>& releases, double parking_lift_m = 0) {
+  dem::RestartState state = s.export_state();
+  dem::Particles particles = s.particles();
+  std::vector<std::uint8_t> released(particles.size(), 0);
+  for (std::size_t i = 0; i < c.free_grains && parking_lift_m > 0; ++i)
+    if (particles.fixed[i]) {
+      released[i] = 1;  // moved: its contact histories (if any) are dropped too
+      particles.position_m[i].z() += parking_lift_m;
+      state.position_m(static_cast<Eigen::Index>(i), 2) += parking_lift_m;
+    }
+  for (const Release& r : releases) {
+    const auto i = r.index;
+    const auto row = static_cast<Eigen::Index>(i);
+    released[i] = 1;
+    particles.fixed[i] = 0;
+    particles.inv_mass_1_kg[i] = 1.0 / particles.mass_kg[i];
+    particles.inv_inertia_1_kg_m2[i] = 1.0 / particles.inertia_kg_m2[i];
+    particles.position_m[i] = r.site_m;
+    state.position_m.row(row) = r.site_m.transpose();
+    state.velocity_m_s.row(row).setZero();
+    state.spin_rad_s.row(row).setZero();
+    state.contact_force_N.row(row).setZero();
+    state.torque_Nm.row(row).setZero();
+    if (state.friction_torque_Nm.rows() == state.torque_Nm.rows()) state.friction_torque_Nm.row(row).setZero();
+    state.external_force_N.row(row) = Vec3(0, 0, -c.gravity_m_s2 * particles.mass_kg[i]).transpose();
+  }
+  drop_histories(state, released, with_funnel);
+  auto next = make_simulation(particles, c, with_funnel);
+  next->import_state(state);
+  return next;
+}
+
+/// The release sites of the funnel that no free grain is near, each given the next parked grain (in id
+/// order) with a horizontal jitter within the lattice gap.
+std::vector<Release> plan_releases(const dem::Particles& p, std::size_t free_grains, std::size_t& next_parked,
+                                   const std::vector<Vec3>& sites, const SandpileConfig& c, Rng& jitter) {
+  const double spacing = 2.0 * c.radii.max_m * (1.0 + c.lattice_gap);
+  const double wobble = 0.5 * c.lattice_gap * c.radii.max_m;  // within the gap: no overlaps, no lattice symmetry
+  std::vector<Release> out;
+  for (const Vec3& base : sites) {
+    if (next_parked == free_grains) break;
+    const Vec3& site = base;
+    bool clear = true;
+    for (std::size_t i = 0; i < free_grains && clear; ++i)
+      clear = p.fixed[i] || (p.position_m[i] - site).squaredNorm() >= spacing * spacing;
+    if (!clear) continue;
+    const double dx = jitter.uniform(-wobble, wobble), dy = jitter.uniform(-wobble, wobble);
+    out.push_back({next_parked++, site + Vec3(dx, dy, 0)});
+  }
+  return out;
+}
+
+/// Where a sphere of radius r coming down above (x, y) first meets the released grains, the floor
+/// spheres or the plane: its centre height, and whether everything in that column is at rest.
+struct Landing {
+  double centre_z_m = 0;
+  bool at_rest = true;
+};
+
+/// A grain rests on something when it touches the plane or a lower grain (or floor sphere).
+bool supported(const dem::Particles& p, std::size_t free_grains, std::size_t j) {
+  if (p.fixed[j] || p.position_m[j].z() <= p.radius_m[j]) return true;
+  for (std::size_t k = 0; k < p.size(); ++k) {
+    if (k == j || (k < free_grains && p.fixed[k]) || p.position_m[k].z() >= p.position_m[j].z()) continue;
+    const double reach = p.radius_m[j] + p.radius_m[k];
+    if ((p.position_m[k] - p.position_m[j]).squaredNorm() < reach * reach) return true;
+  }
+  return false;
+}
+
+Landing landing(const dem::Particles& p, std::size_t free_grains, double x_m, double y_m, double r_m,
+                double rest_speed_m_s) {
+  Landing out{r_m, true};
+  for (std::size_t j = 0; j < p.size() && out.at_rest; ++j) {
+    if (j < free_grains && p.fixed[j]) continue;  // parked
+    const double reach = p.radius_m[j] + r_m;
+    const double d2 = std::pow(p.position_m[j].x() - x_m, 2) + std::pow(p.position_m[j].y() - y_m, 2);
+    if (d2 >= reach * reach) continue;
+    out.centre_z_m = std::max(out.centre_z_m, p.position_m[j].z() + std::sqrt(reach * reach - d2));
+    // A grain just released is slow but falling: at rest means slow and resting on something.
+    out.at_rest = p.velocity_m_s[j].squaredNorm() < rest_speed_m_s * rest_speed_m_s && supported(p, free_grains, j);
+  }
+  return out;
+}
+
+/// Deposition without the funnel: the next parked grains go at rest onto the lowest layer's release
+/// sites (horizontal pattern), each just above the surface below it, where a sphere of radius
+/// r_max (1 + gap) would rest, so a grain falls at most (r_max - r) + gap r_max. A site is used only
+/// when every grain in its column rests on something and moves slower than the impact speed of that
+/// fall, sqrt(2 g gap r_max): a grain is never put on one that is still falling or bouncing.
+std::vector<Release> plan_deposits(const dem::Particles& p, std::size_t free_grains, std::size_t& next_parked,
+                                   const std::vector<Vec3>& sites, const SandpileConfig& c, Rng& jitter) {
+  const double r = c.radii.max_m * (1.0 + c.lattice_gap);
+  const double rest_speed = std::sqrt(2.0 * c.gravity_m_s2 * c.lattice_gap * c.radii.max_m);
+  std::vector<Release> out;
+  for (const Vec3& base : sites) {
+    if (next_parked == free_grains || base.z() > sites.front().z()) break;
+    const double x = base.x() + jitter.uniform(-0.5, 0.5) * c.lattice_gap * c.radii.max_m;
+    const double y = base.y() + jitter.uniform(-0.5, 0.5) * c.lattice_gap * c.radii.max_m;
+    const Landing l = landing(p, free_grains, x, y, r, rest_speed);
+    if (l.at_rest) out.push_back({next_parked++, Vec3(x, y, l.centre_z_m)});
+  }
+  return out;
+}
+
+/// Parking places of the grains not yet released: a cubic lattice block above the funnel top, where
+/// nothing reaches (a released grain starts lower, at rest); they are fixed there until released.
+std::vector<Vec3> parking(const Funnel& f, std::size_t count, double spacing_m) {
+  const auto side = static_cast<std::size_t>(std::ceil(std::cbrt(static_cast<double>(count))));
+  const double base = f.outlet_height_m + f.cone_height_m + f.hopper_height_m + 2.0 * spacing_m;
+  const double half = 0.5 * static_cast<double>(side - 1) * spacing_m;
+  std::vector<Vec3> out;
+  for (std::size_t k = 0; k < count; ++k)
+    out.emplace_back(static_cast<double>(k % side) * spacing_m - half,
+                     static_cast<double>((k / side) % side) * spacing_m - half,
+                     base + static_cast<double>(k / (side * side)) * spacing_m);
+  return out;
+}
+
+/// The energy ledger across scene rebuilds: integration drift per stretch between rebuilds, and what
+/// each rebuild changed (dropped wall contacts, grains released from parking).
+class Ledger {
+ public:
+  /// Replaces the scene; returns the ledger change the rebuild made (before - after).
+  double swap(std::unique_ptr<dem::Simulation>& sim, std::unique_ptr<dem::Simulation> next) {
+    const double before = sim->energies().balance();
+    drift_J_ += std::abs(before - stretch_start_J_);
+    sim = std::move(next);
+    stretch_start_J_ = sim->energies().balance();
+    rebuilds_J_ += stretch_start_J_ - before;
+    return before - stretch_start_J_;
+  }
+  [[nodiscard]] double drift_J(const dem::Simulation& sim) const {
+    return drift_J_ + std::abs(sim.energies().balance() - stretch_start_J_);
+  }
+  /// Signed drift so far: the balance less what the rebuilds changed.
+  [[nodiscard]] double signed_drift_J(const dem::Simulation& sim) const {
+    return sim.energies().balance() - rebuilds_J_;
+  }
+
+ private:
+  double stretch_start_J_ = 0;  // the ledger starts at zero: grains at rest, no contacts
+  double drift_J_ = 0;
+  double rebuilds_J_ = 0;  // sum of after - before over the rebuilds
+};
 
 }  // namespace
 
@@ -89,127 +265,188 @@ GrainDraw draw_grains(const SandpileConfig& config) {
   return draw;
 }
 
-std::vector<Vec3> fill_funnel(Funnel& funnel, const std::vector<double>& radii, double radius_max_m, double gap,
-                              Rng& rng) {
+std::vector<Vec3> release_sites(Funnel& funnel, double radius_max_m, double gap, int layers) {
   const double spacing = 2.0 * radius_max_m * (1.0 + gap);
   const double clearance = radius_max_m * (1.0 + gap);
   // Distance to the cone along its normal is (R(z) - rho) cos(alpha), alpha the half-angle.
   const double cos_alpha = std::cos(std::atan2(funnel.top_radius_m - funnel.outlet_radius_m, funnel.cone_height_m));
   const int half_width = static_cast<int>(std::ceil(funnel.top_radius_m / spacing)) + 1;
   std::vector<Vec3> sites;
-  for (int layer = 0; sites.size() < radii.size(); ++layer) {
+  for (int layer = 0; layer < layers; ++layer) {
     const double z = funnel.outlet_height_m + clearance + layer * spacing;
     const double shift = (layer % 2) * 0.5 * spacing;
     const bool in_cone = z < funnel.outlet_height_m + funnel.cone_height_m;
-    for (int j = -half_width; j <= half_width && sites.size() < radii.size(); ++j)
-      for (int i = -half_width; i <= half_width && sites.size() < radii.size(); ++i) {
+    for (int j = -half_width; j <= half_width; ++j)
+      for (int i = -half_width; i <= half_width; ++i) {
         const double x = i * spacing + shift, y = j * spacing + shift;
         const double room = funnel_radius_at(funnel, z) - std::hypot(x, y);
-        if ((in_cone ? room * cos_alpha : room) < clearance) continue;
-        // Jitter within the gap breaks the lattice's symmetry without creating overlaps.
-        const double jitter = 0.5 * gap * radius_max_m;
-        sites.emplace_back(x + rng.uniform(-jitter, jitter), y + rng.uniform(-jitter, jitter), z);
+        if ((in_cone ? room * cos_alpha : room) >= clearance) sites.emplace_back(x, y, z);
       }
-    if (layer > 100000) throw InputError("funnel: no lattice site fits; widen outlet_radius/top_radius");
   }
+  if (sites.empty()) throw InputError("funnel: no release site fits; widen outlet_radius/top_radius");
   const double top = sites.back().z() + clearance;
   funnel.hopper_height_m = std::max(spacing, top - funnel.outlet_height_m - funnel.cone_height_m);
   return sites;
 }
 
-namespace {
-/// The jitter of the initial lattice has its own stream so the radii do not depend on the funnel.
-Rng lattice_rng(const SandpileConfig& c) { return Rng(c.seed ^ 0x5a17d0c0ffeeULL); }
-}  // namespace
-
 Funnel filled_funnel(const SandpileConfig& config) {
   Funnel funnel = config.funnel;
-  Rng rng = lattice_rng(config);
-  Rng radii_rng(config.seed);
-  fill_funnel(funnel, sample_radii(config.radii, config.free_grains, radii_rng), config.radii.max_m, config.lattice_gap,
-              rng);
+  release_sites(funnel, config.radii.max_m, config.lattice_gap, config.release_layers);
   return funnel;
 }
 
-Sandpile build_sandpile(const SandpileConfig& config, const BuildProgress& progress) {
-  SandpileConfig c = config;
-  GrainDraw draw = draw_grains(c);
-  Rng jitter = lattice_rng(c);
-  const std::vector<Vec3> start = fill_funnel(c.funnel, draw.free_radii_m, c.radii.max_m, c.lattice_gap, jitter);
+namespace {
 
+/// The jitter of the release sites has its own stream so the radii do not depend on the funnel.
+Rng lattice_rng(const SandpileConfig& c) { return Rng(c.seed ^ 0x5a17d0c0ffeeULL); }
+
+/// Free grains parked (fixed) above the funnel, then the fixed floor spheres.
+dem::Particles initial_particles(const SandpileConfig& c, const GrainDraw& draw, const Funnel& funnel) {
+  const std::vector<Vec3> parked = parking(funnel, c.free_grains, 2.0 * c.radii.max_m * (1.0 + c.lattice_gap));
   dem::Particles particles;
   const std::size_t n = c.free_grains;
   for (std::size_t i = 0; i < n; ++i)
-    particles.add_with_density(static_cast<std::int64_t>(i), start[i], draw.free_radii_m[i], c.density_kg_m3, 0, false);
+    particles.add_with_density(static_cast<std::int64_t>(i), parked[i], draw.free_radii_m[i], c.density_kg_m3, 0, true);
   for (std::size_t k = 0; k < draw.floor.centre_m.size(); ++k)
     particles.add_with_density(static_cast<std::int64_t>(n + k), draw.floor.centre_m[k], draw.floor.radius_m[k],
-                               c.density_kg_m3, 0, true);
+                               c.density_kg_m3, c.floor_of_ground_material ? 1 : 0, true);
+  return particles;
+}
 
-  Sandpile pile;
-  const auto check_steps = std::max<std::int64_t>(1, std::llround(c.settle.check_interval_s / c.dt_s));
-  auto sim = make_simulation(particles, c, true);
-  const auto record = [&](int phase) {
-    const dem::Energies e = sim->energies();
-    pile.history.push_back({sim->time_s(), e.kinetic(), e.kinetic_translational_J, phase});
-    if (progress) progress(sim->time_s(), phase == 0 ? "pour" : "settle", kinetic_per_grain(*sim, n));
-  };
+/// One build: the scene, the metering of the parked grains and the record.
+class Builder {
+ public:
+  Builder(const SandpileConfig& c, const BuildProgress& progress)
+      : c_(c), progress_(progress), draw_(draw_grains(c)), jitter_(lattice_rng(c)) {
+    sites_ = release_sites(c_.funnel, c_.radii.max_m, c_.lattice_gap, c_.release_layers);
+    dem::Particles particles = initial_particles(c_, draw_, c_.funnel);
+    parking_base_m_ = particles.position_m.front().z();
+    sim_ = make_simulation(particles, c_, true);
+    sim_->step(0);  // starts the engine so that its state can be exported
+    check_steps_ = std::max<std::int64_t>(1, std::llround(c_.settle.check_interval_s / c_.dt_s));
+  }
 
-  record(0);
-  pile.pour_end = "max_pour_time reached";
-  std::size_t in_funnel = n;
-  double last_outflow_s = -1;  // the stall clock starts with the first grain out
-  // The pour counts against max_time too: a pile must be settled by then, pour included.
-  while (sim->time_s() < std::min(c.max_pour_time_s, c.settle.max_time_s)) {
-    sim->step(check_steps);
+  Sandpile run() {
     record(0);
-    const std::size_t now_in_funnel = grains_in_funnel(sim->particles(), n, c.funnel.outlet_height_m);
-    if (now_in_funnel == 0) {
-      pile.pour_end = "all grains below the outlet";
-      break;
-    }
-    if (now_in_funnel != in_funnel) last_outflow_s = sim->time_s();
-    in_funnel = now_in_funnel;
-    // The pile has grown up to the outlet or an arch blocks it: lift the funnel now.
-    if (last_outflow_s >= 0 && sim->time_s() - last_outflow_s >= c.pour_stall_time_s) {
-      pile.pour_end = fmt::format("flow stalled with {} grains in the funnel", in_funnel);
-      break;
-    }
+    pour();
+    remove_funnel();
+    settle();
+    pile_.steps = sim_->step_count();
+    pile_.final_kinetic_per_grain_J = kinetic_per_grain(*sim_, c_.free_grains);
+    const dem::Energies end = sim_->energies();
+    pile_.energy_balance_error_J = ledger_.drift_J(*sim_);
+    pile_.energy_turnover_J = end.kinetic() + end.dissipated_J + std::abs(end.external_work_J);
+    pile_.particles = sim_->particles();
+    pile_.floor = std::move(draw_.floor);
+    pile_.funnel = c_.funnel;
+    return std::move(pile_);
   }
-  pile.pour_end_time_s = sim->time_s();
-  const dem::Energies before = sim->energies();
-  sim = without_funnel(*sim, c);
-  const dem::Energies after = sim->energies();
-  pile.funnel_removal_energy_J = before.balance() - after.balance();
 
-  double below_since = -1;
-  for (;;) {
-    sim->step(check_steps);
-    record(1);
-    const double per_grain = kinetic_per_grain(*sim, n);
-    if (per_grain >= c.settle.kinetic_energy_per_grain_J) {
-      below_since = -1;
-    } else if (below_since < 0) {
-      below_since = sim->time_s();
-    }
-    if (below_since >= 0 && sim->time_s() - below_since >= c.settle.hold_time_s) break;
-    if (sim->time_s() >= c.settle.max_time_s)
-      throw NumericalError(fmt::format(
-          "sandpile did not settle within max_time = {} s: kinetic energy per grain {:.3e} J at t = {:.1f} s, "
-          "threshold {:.3e} J held for {} s; raise max_time, or check the material (a frictionless pile on a "
-          "too small floor keeps spreading)",
-          c.settle.max_time_s, per_grain, sim->time_s(), c.settle.kinetic_energy_per_grain_J, c.settle.hold_time_s));
+ private:
+  void record(int phase) {
+    const dem::Energies e = sim_->energies();
+    pile_.history.push_back({sim_->time_s(), e.kinetic(), e.kinetic_translational_J, ledger_.signed_drift_J(*sim_),
+                             e.dissipated_J, e.external_work_J, phase});
+    if (progress_) progress_(sim_->time_s(), phase == 0 ? "pour" : "settle", kinetic_per_grain(*sim_, c_.free_grains));
   }
-  pile.settled_time_s = sim->time_s();
-  pile.steps = sim->step_count();
-  pile.final_kinetic_per_grain_J = kinetic_per_grain(*sim, n);
-  const dem::Energies end = sim->energies();
-  // The ledger starts at zero (grains at rest, no contacts): what remains is integration error.
-  pile.energy_balance_error_J = std::abs(before.balance()) + std::abs(end.balance() - after.balance());
-  pile.energy_turnover_J = end.kinetic() + end.dissipated_J + std::abs(end.external_work_J);
-  pile.particles = sim->particles();
-  pile.floor = std::move(draw.floor);
-  pile.funnel = c.funnel;
-  return pile;
+
+  /// Releases parked grains into the funnel's clear sites, or without it deposits them on the surface;
+  /// true if any was released. The parked grains are moved up first if a release comes within two
+  /// lattice spacings of them.
+  bool release(bool with_funnel) {
+    const dem::Particles& p = sim_->particles();
+    const auto releases = with_funnel ? plan_releases(p, c_.free_grains, next_parked_, sites_, c_, jitter_)
+                                      : plan_deposits(p, c_.free_grains, next_parked_, sites_, c_, jitter_);
+    if (releases.empty()) return false;
+    const double spacing = 2.0 * c_.radii.max_m * (1.0 + c_.lattice_gap);
+    double top = 0;
+    for (const Release& r : releases) top = std::max(top, r.site_m.z());
+    const double parking_lift = std::max(0.0, top + 2.0 * spacing - parking_base_m_);
+    parking_base_m_ += parking_lift;
+    pile_.release_energy_J += ledger_.swap(sim_, rebuilt(*sim_, c_, with_funnel, releases, parking_lift));
+    pile_.last_release_time_s = sim_->time_s();
+    ++pile_.releases;
+    return true;
+  }
+
+  /// Funnel in place: grains are metered into its clear release sites; the pour ends when every grain
+  /// is released and the funnel has drained, when it made no progress (no release, no grain out) for
+  /// pour_stall_time (the pile has reached the outlet, or an arch blocks it), or at max_pour_time.
+  void pour() {
+    pile_.pour_end = "max_pour_time reached";
+    const std::size_t n = c_.free_grains;
+    std::size_t in_funnel = 0;
+    double last_progress_s = 0;
+    while (sim_->time_s() < std::min(c_.max_pour_time_s, c_.settle.max_time_s)) {
+      if (release(true)) last_progress_s = sim_->time_s();
+      sim_->step(check_steps_);
+      record(0);
+      const std::size_t now_in_funnel = grains_in_funnel(sim_->particles(), n, c_.funnel);
+      if (next_parked_ == n && now_in_funnel == 0) {
+        pile_.pour_end = "all grains released and the funnel drained";
+        break;
+      }
+      if (now_in_funnel != in_funnel) last_progress_s = sim_->time_s();
+      in_funnel = now_in_funnel;
+      if (sim_->time_s() - last_progress_s >= c_.pour_stall_time_s) {
+        pile_.pour_end =
+            fmt::format("flow stalled with {} grains in the funnel, {} not yet released", in_funnel, n - next_parked_);
+        break;
+      }
+    }
+    pile_.released_through_funnel = next_parked_;
+    pile_.pour_end_time_s = sim_->time_s();
+  }
+
+  void remove_funnel() { pile_.funnel_removal_energy_J = ledger_.swap(sim_, rebuilt(*sim_, c_, false, {})); }
+
+  /// Funnel removed: grains not yet released are put on the release sites moved up to just above the
+  /// pile top near the axis (a drop of at most one lattice spacing per layer); once all are in, the
+  /// pile settles when the kinetic energy per grain stays below the threshold for the hold time.
+  void settle() {
+    double below_since = -1;
+    for (;;) {
+      if (next_parked_ < c_.free_grains) release(false);
+      sim_->step(check_steps_);
+      record(1);
+      const double per_grain = kinetic_per_grain(*sim_, c_.free_grains);
+      if (per_grain >= c_.settle.kinetic_energy_per_grain_J || next_parked_ < c_.free_grains) {
+        below_since = -1;
+      } else if (below_since < 0) {
+        below_since = sim_->time_s();
+      }
+      if (below_since >= 0 && sim_->time_s() - below_since >= c_.settle.hold_time_s) break;
+      if (sim_->time_s() >= c_.settle.max_time_s) throw not_settled(per_grain);
+    }
+    pile_.settled_time_s = sim_->time_s();
+  }
+
+  [[nodiscard]] NumericalError not_settled(double per_grain) const {
+    return NumericalError(fmt::format(
+        "sandpile did not settle within max_time = {} s: kinetic energy per grain {:.3e} J at t = {:.1f} s, "
+        "threshold {:.3e} J held for {} s, {} of {} grains released; raise max_time, or check the material (a "
+        "frictionless pile on a too small floor keeps spreading)",
+        c_.settle.max_time_s, per_grain, sim_->time_s(), c_.settle.kinetic_energy_per_grain_J, c_.settle.hold_time_s,
+        next_parked_, c_.free_grains));
+  }
+
+  SandpileConfig c_;
+  BuildProgress progress_;
+  GrainDraw draw_;
+  Rng jitter_;
+  std::vector<Vec3> sites_;
+  std::unique_ptr<dem::Simulation> sim_;
+  std::int64_t check_steps_ = 1;
+  std::size_t next_parked_ = 0;
+  double parking_base_m_ = 0;  ///< lowest centre of a parked grain
+  Ledger ledger_;
+  Sandpile pile_;
+};
+
+}  // namespace
+
+Sandpile build_sandpile(const SandpileConfig& config, const BuildProgress& progress) {
+  return Builder(config, progress).run();
 }
 
 }  // namespace tidepile::granular

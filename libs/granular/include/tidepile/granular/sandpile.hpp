@@ -21,7 +21,7 @@ struct Funnel {
   double outlet_radius_m = 0;
   double top_radius_m = 0;
   double cone_height_m = 0;
-  double hopper_height_m = 0;  ///< set by the builder to hold the initial lattice
+  double hopper_height_m = 0;  ///< set by the builder to hold the release layers
 };
 
 /// When a pile counts as settled: translational kinetic energy per free grain below the threshold at every check
@@ -38,15 +38,18 @@ struct SandpileConfig {
   /// Material of the floor plane under the rough disk: only grains that ran off the disk touch it,
   /// and a frictional ground stops them (a frictionless grain on a frictionless plane never settles).
   dem::Material ground_material;
+  /// The rigid floor spheres are of the ground material (else of the pile's material).
+  bool floor_of_ground_material = false;
   PowerLawRadii radii;
   double density_kg_m3 = 0;
   double gravity_m_s2 = 0;  ///< magnitude, along -z
   std::size_t free_grains = 0;
   double floor_radius_m = 0;
   Funnel funnel;
-  double lattice_gap = 0.1;  ///< initial lattice spacing = 2 r_max (1 + gap)
+  double lattice_gap = 0.1;  ///< release-site spacing = 2 r_max (1 + gap)
+  int release_layers = 3;    ///< lattice layers at the bottom of the funnel that grains are released into
   double max_pour_time_s = 0;
-  double pour_stall_time_s = 0;  ///< the pour also ends when no grain left the funnel for this long
+  double pour_stall_time_s = 0;  ///< the funnel is also removed when the pour made no progress for this long
   SettleCriterion settle;
   double dt_s = 0;
   double skin_m = 0;
@@ -60,7 +63,10 @@ struct HistorySample {
   double time_s = 0;
   double kinetic_J = 0;  ///< translational + rotational
   double kinetic_translational_J = 0;
-  int phase = 0;  ///< 0 pour (funnel in place), 1 settle (funnel removed)
+  double ledger_drift_J = 0;  ///< kinetic + springs + dissipated - external work, less what the rebuilds changed
+  double dissipated_J = 0;
+  double external_work_J = 0;
+  int phase = 0;  ///< 0 pour (funnel in place), 1 funnel removed (deposition of the rest, then settling)
 };
 
 /// The settled pile and the record of how it was built.
@@ -69,22 +75,29 @@ struct Sandpile {
   RoughFloor floor;
   Funnel funnel;
   std::vector<HistorySample> history;
-  std::string pour_end;  ///< "all grains below the outlet", "flow stalled" or "max_pour_time reached"
+  std::string pour_end;  ///< why the funnel was removed: drained, stalled or max_pour_time reached
   double pour_end_time_s = 0;
+  std::size_t released_through_funnel = 0;  ///< grains released while the funnel was in place
+  double last_release_time_s = 0;           ///< the last grain was released (settling checks start here)
+  std::size_t releases = 0;                 ///< scene rebuilds that released grains
   double settled_time_s = 0;
   std::int64_t steps = 0;
   double final_kinetic_per_grain_J = 0;
-  double energy_balance_error_J = 0;   ///< drift of kinetic + springs + dissipated - external work, both phases
+  /// Drift of kinetic + springs + dissipated - external work: sum of |drift| over the stretches between scene
+  /// rebuilds (the ledger starts at zero; what remains is integration error).
+  double energy_balance_error_J = 0;
   double energy_turnover_J = 0;        ///< kinetic + dissipated + |external work| at the end (the scale of the above)
-  double funnel_removal_energy_J = 0;  ///< spring energy of the funnel contacts dropped at its removal
+  double funnel_removal_energy_J = 0;  ///< ledger change at the funnel's removal (spring energy of its contacts)
+  double release_energy_J = 0;         ///< ledger change summed over the releases (0 unless a parked grain was hit)
 };
 
 /// Progress callback at every check: simulated time, phase ("pour", "settle"), kinetic energy per free grain.
 using BuildProgress = std::function<void(double sim_time_s, const char* phase, double kinetic_per_grain_J)>;
 
-/// Draws the grains (seeded), packs the floor, fills the funnel with a loose jittered lattice, pours
-/// under uniform gravity, removes the funnel once every grain is below the outlet, and settles
-/// (docs/sandpile.md). Throws NumericalError if the pile does not settle by settle.max_time_s.
+/// Draws the grains (seeded), packs the floor, meters the grains into the funnel's release sites
+/// (at rest, each site once it is clear), removes the funnel once it has drained (or the pour stalled),
+/// deposits any grains left just above the pile top, and settles (docs/sandpile.md). Throws
+/// NumericalError if the pile does not settle by settle.max_time_s.
 Sandpile build_sandpile(const SandpileConfig& config, const BuildProgress& progress = {});
 
 /// Radii of the free grains then of the floor, as build_sandpile draws them from the seed.
@@ -94,10 +107,10 @@ struct GrainDraw {
 };
 GrainDraw draw_grains(const SandpileConfig& config);
 
-/// Initial centres of `radii` in the funnel: a square lattice of spacing 2 r_max (1 + gap), odd layers
-/// shifted by half a cell, from the outlet up, jittered horizontally; sets funnel.hopper_height_m.
-std::vector<Vec3> fill_funnel(Funnel& funnel, const std::vector<double>& radii, double radius_max_m, double gap,
-                              Rng& rng);
+/// Release sites: the lowest `layers` layers of a square lattice of spacing 2 r_max (1 + gap) in the
+/// funnel, odd layers shifted by half a cell, from the outlet up, each site clear of the walls by
+/// r_max (1 + gap); sets funnel.hopper_height_m (at least one spacing) to hold them.
+std::vector<Vec3> release_sites(Funnel& funnel, double radius_max_m, double gap, int layers);
 
 /// The funnel with hopper_height_m set as build_sandpile will set it (for the time-step analysis,
 /// whose impact speed follows from the drop height of the highest grain).
