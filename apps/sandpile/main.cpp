@@ -49,8 +49,7 @@ cli::StageSpec make_spec() {
       .real("density", "kg/m^3", scene::grain_density_kg_m3, "grain density (free grains and floor)", cli::positive())
       .real("gravity", "m/s^2", scene::surface_gravity_m_s2, "magnitude of the uniform gravity, along -z",
             cli::positive())
-      .integer("seed", "1", 1, "seed of the radii and of the initial-lattice jitter (xoshiro256**)",
-               cli::non_negative())
+      .integer("seed", "1", 1, "seed of the radii and of the release-site jitter (xoshiro256**)", cli::non_negative())
       .real("floor_radius", "m", scene::sandpile_floor_radius_m, "radius of the rough floor disk", cli::positive())
       .real("outlet_height", "m", scene::sandpile_funnel_outlet_height_m, "funnel outlet above the floor plane",
             cli::positive())
@@ -89,11 +88,12 @@ cli::StageSpec make_spec() {
   return {"sandpile",
           "Sandpile on a rigid rough floor: funnel pour and settling under uniform gravity (paper §2.1, Fig. 1)",
           "Draws grain radii from a truncated power law (exponent solved for the mean), packs a rigid monolayer "
-          "disk of the same grains on the floor plane, fills a funnel above the floor centre with the free grains, "
-          "pours them under uniform gravity, removes the funnel once every grain has left it, and settles the pile "
-          "until its kinetic energy per grain stays below a threshold for a hold time. Writes every grain, the "
-          "material, gravity, floor, the kinetic-energy history and the pile's height, base radius, slope angle, "
-          "coordination number and largest overlap (docs/sandpile.md).",
+          "disk of the same sizes on the floor plane, meters the free grains (parked above) into the clear release "
+          "sites at the bottom of a funnel above the floor centre, pours them under uniform gravity, removes the "
+          "funnel once it has drained or the flow stalled, deposits any grains left just above the pile surface, "
+          "and settles the pile until its kinetic energy per grain stays below a threshold for a hold time. Writes "
+          "every grain, the material, gravity, floor, the kinetic-energy and energy-ledger history and the pile's "
+          "height, base radius, slope angle, coordination number and largest overlap (docs/sandpile.md).",
           std::move(t),
           {},
           &granular::sandpile_layout(),

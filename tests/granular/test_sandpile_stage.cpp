@@ -1,6 +1,7 @@
 // tidepile-sandpile end to end on a small pile (N = 200, a small low funnel): determinism, the
 // pile's geometry and contacts checked from the artifact's own arrays, settling, the error path,
-// and the ordering of the slope angle across the SPEC materials.
+// the ordering of the slope angle across the SPEC materials, the frictionless pile staying on the
+// floor disk, and the energy ledger.
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -47,6 +48,12 @@ std::filesystem::path pile(const std::string& name, const std::string& settings)
 }
 
 std::filesystem::path gravel() { return pile("gravel-1t", " --set material=gravel --threads 1"); }
+std::filesystem::path smooth() { return pile("smooth", " --set material=smooth --threads 1"); }
+
+/// Ledger drift over the energy turned over, as the artifact records it.
+double relative_ledger_error(const artifact::Reader& r) {
+  return r.scalar("/build/energy_balance_error") / r.scalar("/build/energy_turnover");
+}
 
 TEST(Sandpile, SameSeedIsBitIdenticalOnOneAndTwoThreadsAnotherSeedDiffers) {
   const auto one = gravel();
@@ -120,9 +127,46 @@ TEST(SandpileMaterials, SlopeAngleOrdersSmoothBelowGlassBeadsBelowGravel) {
   };
   const double theta_gravel = slope(gravel());
   const double theta_glass = slope(pile("glass_beads", " --set material=glass_beads --threads 1"));
-  const double theta_smooth = slope(pile("smooth", " --set material=smooth --threads 1"));
+  const double theta_smooth = slope(smooth());
   EXPECT_LT(theta_smooth, theta_glass);
   EXPECT_LT(theta_glass, theta_gravel);
+}
+
+// The frictionless pile (mu_s = mu_r = 0, eps_n = 0.95) used to spread into a single layer far over
+// the floor's edge; on a floor of the ground material it is a low mound inside the disk.
+TEST(SandpileMaterials, SmoothPileIsAMoundThatStaysOnTheFloorDisk) {
+  const artifact::Reader r(smooth(), granular::sandpile_layout());
+  const auto x = r.matrix<double>("/grains/position");
+  const auto radius = r.vector<double>("/grains/radius");
+  const auto fixed = r.vector<std::uint8_t>("/grains/fixed");
+  const double disk = r.scalar("/floor/disk_radius");
+  for (Eigen::Index i = 0; i < x.rows(); ++i) {
+    if (fixed(i)) continue;
+    EXPECT_LT(std::hypot(x(i, 0), x(i, 1)), disk) << "free grain " << i << " ran off the floor disk";
+    // Resting on the floor spheres, not on the plane beside them (centre height = radius there).
+    EXPECT_GT(x(i, 2), 1.1 * radius(i)) << "free grain " << i << " lies on the plane";
+  }
+  // More than a monolayer: the top stands over two mean diameters above the floor top.
+  EXPECT_GT(r.scalar("/summary/height"), 4.0 * r.scalar("/radii/mean"));
+}
+
+// The ledger (kinetic + springs + dissipated - external work) closes for gravel: the drift the
+// artifact records is small against the energy turned over, and the history ends on it.
+TEST(Sandpile, GravelEnergyLedgerClosesWithinThreePercent) {
+  const artifact::Reader r(gravel(), granular::sandpile_layout());
+  EXPECT_LT(relative_ledger_error(r), 0.03);
+  const auto drift = r.vector<double>("/build/ledger_drift");
+  EXPECT_LE(std::abs(drift(drift.size() - 1)), r.scalar("/build/energy_balance_error") * (1 + 1e-12));
+  EXPECT_GT(r.scalar("/build/energy_turnover"), 0.0);
+}
+
+// Disabled: the smooth pile's ledger drifts by ~12 % (docs/sandpile.md). The engine's Coulomb cap at
+// mu_s = 0 resets the tangential spring every step and books 1/2 k_t |u_t dt|^2 as friction work that no
+// force did (libs/dem contact_model.hpp TangentialSpring; reproduction in docs/sandpile.md). Enable
+// once the engine books only the work of the capped force.
+TEST(SandpileMaterials, DISABLED_SmoothEnergyLedgerClosesWithinThreePercent) {
+  const artifact::Reader r(smooth(), granular::sandpile_layout());
+  EXPECT_LT(relative_ledger_error(r), 0.03);
 }
 
 }  // namespace

@@ -39,7 +39,7 @@ const artifact::Layout& sandpile_layout() {
            DType::i64,
            {1},
            "1",
-           "seed of the xoshiro256** stream the radii and the lattice jitter came from"},
+           "seed of the xoshiro256** stream the radii and the release-site jitter came from"},
           {"/floor/plane_point", DType::f64, {3}, "m", "a point of the floor plane wall"},
           {"/floor/plane_normal", DType::f64, {3}, "1", "its unit normal (up)"},
           {"/floor/disk_radius", DType::f64, {}, "m", "radius of the disk the floor spheres are packed in"},

@@ -194,17 +194,20 @@ Landing landing(const dem::Particles& p, std::size_t free_grains, double x_m, do
 }
 
 /// Deposition without the funnel: the next parked grains go at rest onto the lowest layer's release
-/// sites (horizontal pattern), each just above the surface below it, where a sphere of radius
+/// sites within one lattice spacing of the axis (a point source on the apex, as a funnel outlet resting
+/// on the pile's top), each just above the surface below it, where a sphere of radius
 /// r_max (1 + gap) would rest, so a grain falls at most (r_max - r) + gap r_max. A site is used only
 /// when every grain in its column rests on something and moves slower than the impact speed of that
 /// fall, sqrt(2 g gap r_max): a grain is never put on one that is still falling or bouncing.
 std::vector<Release> plan_deposits(const dem::Particles& p, std::size_t free_grains, std::size_t& next_parked,
                                    const std::vector<Vec3>& sites, const SandpileConfig& c, Rng& jitter) {
   const double r = c.radii.max_m * (1.0 + c.lattice_gap);
+  const double spacing = 2.0 * r;
   const double rest_speed = std::sqrt(2.0 * c.gravity_m_s2 * c.lattice_gap * c.radii.max_m);
   std::vector<Release> out;
   for (const Vec3& base : sites) {
     if (next_parked == free_grains || base.z() > sites.front().z()) break;
+    if (std::hypot(base.x(), base.y()) > 1.01 * spacing) continue;
     const double x = base.x() + jitter.uniform(-0.5, 0.5) * c.lattice_gap * c.radii.max_m;
     const double y = base.y() + jitter.uniform(-0.5, 0.5) * c.lattice_gap * c.radii.max_m;
     const Landing l = landing(p, free_grains, x, y, r, rest_speed);
@@ -308,6 +311,7 @@ dem::Particles initial_particles(const SandpileConfig& c, const GrainDraw& draw,
   for (std::size_t i = 0; i < n; ++i)
     particles.add_with_density(static_cast<std::int64_t>(i), parked[i], draw.free_radii_m[i], c.density_kg_m3, 0, true);
   for (std::size_t k = 0; k < draw.floor.centre_m.size(); ++k)
+    // The rigid layer is there "to reduce spreading" (paper §2.1); its material: docs/sandpile.md.
     particles.add_with_density(static_cast<std::int64_t>(n + k), draw.floor.centre_m[k], draw.floor.radius_m[k],
                                c.density_kg_m3, c.floor_of_ground_material ? 1 : 0, true);
   return particles;
