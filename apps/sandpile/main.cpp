@@ -38,7 +38,7 @@ cli::StageSpec make_spec() {
       .real("custom_k_n", "kg/s^2", custom.k_n_kg_s2, "normal spring constant (material=custom)", cli::positive())
       .real("custom_k_t", "kg/s^2", custom.k_t_kg_s2, "tangential spring constant (material=custom)", cli::positive())
       .choice("ground_material", "gravel", {"gravel", "glass_beads", "smooth"},
-              "floor plane beyond the rough disk (only grains that ran off the disk touch it)")
+              "floor plane beyond the rough disk, and the floor spheres when floor_material=ground")
       .choice("floor_material", "ground", {"pile", "ground"},
               "material of the rigid floor spheres: the pile's own, or ground_material")
       .integer("free_grains", "1", scene::sandpile_free_grains, "number of free grains poured", cli::at_least(1))
