@@ -160,11 +160,9 @@ TEST(Sandpile, GravelEnergyLedgerClosesWithinThreePercent) {
   EXPECT_GT(r.scalar("/build/energy_turnover"), 0.0);
 }
 
-// Disabled: the smooth pile's ledger drifts by ~12 % (docs/sandpile.md). The engine's Coulomb cap at
-// mu_s = 0 resets the tangential spring every step and books 1/2 k_t |u_t dt|^2 as friction work that no
-// force did (libs/dem contact_model.hpp TangentialSpring; reproduction in docs/sandpile.md). Enable
-// once the engine books only the work of the capped force.
-TEST(SandpileMaterials, DISABLED_SmoothEnergyLedgerClosesWithinThreePercent) {
+// The smooth pile's ledger closes too. (It drifted by ~12 % while the engine booked the trial
+// spring's work at the zero Coulomb limit of μ_s = 0 as friction: docs/physics.md.)
+TEST(SandpileMaterials, SmoothEnergyLedgerClosesWithinThreePercent) {
   const artifact::Reader r(smooth(), granular::sandpile_layout());
   EXPECT_LT(relative_ledger_error(r), 0.03);
 }
