@@ -41,6 +41,9 @@ cli::StageSpec make_spec() {
       .real("hold", "s", 300.0, "re-equilibration under the forcing at the window start, before the window",
             cli::non_negative())
       .flag("no_flyby", false, "reference run: the forcing held at its start value for the same duration")
+      .flag("loaded_contacts", true,
+            "start the contacts with the build's springs (sandpile.h5 /contacts) instead of unloaded ones, so the "
+            "pile does not slump on a cold start")
       .flag("start_at_rest", true,
             "place the pile at rest: drop the residual velocities and spins of the build (among them free "
             "twists about a single contact, which mu_t = 0 never damps)")
@@ -80,6 +83,7 @@ cli::StageSpec make_spec() {
 
 struct Pile {
   dem::Particles grains;
+  dem::RestartState contacts;  ///< pair springs of the build (empty for a file without them)
   dem::Material material;
   double radius_min_m = 0, radius_max_m = 0, density_kg_m3 = 0;
 };
@@ -103,6 +107,16 @@ Pile read_pile(const fs::path& path, bool at_rest) {
                    r.scalar("/material/mu_t"), r.scalar("/material/eps_n"), r.scalar("/material/eps_t"),
                    r.scalar("/material/k_n"),  r.scalar("/material/k_t")};
   pile.density_kg_m3 = r.scalar("/material/density");
+  if (r.has("/contacts/id_p")) {
+    const auto ids = [&](const char* dataset) {
+      const auto v = r.vector<std::int64_t>(dataset);
+      return std::vector<std::int64_t>(v.data(), v.data() + v.size());
+    };
+    pile.contacts.pair_id_p = ids("/contacts/id_p");
+    pile.contacts.pair_id_q = ids("/contacts/id_q");
+    pile.contacts.pair_tangential_spring_m = r.matrix("/contacts/tangential_spring");
+    pile.contacts.pair_rolling_spring_rad = r.matrix("/contacts/rolling_spring");
+  }
   pile.radius_min_m = radius.minCoeff();
   pile.radius_max_m = radius.maxCoeff();
   for (Eigen::Index i = 0; i < position.rows(); ++i) {
@@ -249,6 +263,11 @@ void run(cli::StageContext& ctx) {
   sim.add_wall(dem::PlaneWall{Vec3::Zero(), Vec3::UnitZ(), 0});
   const frames::LocalTerms terms = terms_from(p);
   sim.add_force_term(frames::make_local_frame_force(site, terms, clock));
+  const bool resuming = ctx.extra.count("--resume") && fs::exists(local::checkpoint_path(ctx.output));
+  if (p.flag("loaded_contacts") && !resuming && !pile.contacts.pair_id_p.empty()) {
+    sim.seed_pair_history(pile.contacts);
+    spdlog::info("{} contacts start with the build's springs", pile.contacts.pair_id_p.size());
+  }
   const double duration = p.real("hold") + (window.end_s - window.start_s);
   const local::Schedule schedule = local::make_schedule(dt, duration, p.real("energy_interval"),
                                                         p.real("snapshot_interval"), p.real("dense_snapshot_interval"),

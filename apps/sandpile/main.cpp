@@ -169,6 +169,15 @@ dem::ContactReport choose_time_step(granular::SandpileConfig& c, const cli::Para
   return report;
 }
 
+/// The settled pile's pair springs by stable ids, for a later run to start loaded.
+void write_contacts(artifact::Writer& w, const dem::RestartState& c) {
+  using Ids = Eigen::Matrix<std::int64_t, Eigen::Dynamic, 1>;
+  w.write("/contacts/id_p", Ids(Eigen::Map<const Ids>(c.pair_id_p.data(), static_cast<Eigen::Index>(c.pair_id_p.size()))));
+  w.write("/contacts/id_q", Ids(Eigen::Map<const Ids>(c.pair_id_q.data(), static_cast<Eigen::Index>(c.pair_id_q.size()))));
+  w.write("/contacts/tangential_spring", c.pair_tangential_spring_m);
+  w.write("/contacts/rolling_spring", c.pair_rolling_spring_rad);
+}
+
 void write_grains(artifact::Writer& w, const dem::Particles& g) {
   const auto n = static_cast<Eigen::Index>(g.size());
   MatN3 position(n, 3), velocity(n, 3), spin(n, 3);
@@ -294,6 +303,7 @@ void run(cli::StageContext& ctx) {
 
   artifact::Writer w(ctx.output, granular::sandpile_layout());
   write_grains(w, pile.particles);
+  write_contacts(w, pile.contacts);
   write_material(w, c.material, c.ground_material, c.density_kg_m3);
   w.write("/gravity", Vec3(0, 0, -c.gravity_m_s2));
   w.write_scalar("/radii/min", c.radii.min_m);

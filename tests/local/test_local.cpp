@@ -197,6 +197,22 @@ TEST_F(LocalStage, ResumeAfterAKillIsBitIdentical) {
   EXPECT_TRUE(fs::exists(dir_ / "reference.xdmf"));
 }
 
+// The pile starts with the springs its build left (sandpile.h5 /contacts), not unloaded ones.
+TEST_F(LocalStage, ContactsStartWithTheBuildsSprings) {
+  const std::string args = bin("tidepile-local") +
+                           " --in sandpile=pile.h5 --in forcing=forcing.h5 --set start_distance=5.605"
+                           " --set end_distance=5.605 --set hold=1 --out loaded.h5";
+  const auto r = sh(args);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const artifact::Reader pile(dir_ / "pile.h5", granular::sandpile_layout());
+  const auto contacts = pile.vector<std::int64_t>("/contacts/id_p").size();
+  EXPECT_GT(contacts, 40);
+  EXPECT_NE(r.output.find(std::to_string(contacts) + " contacts start with the build's springs"), std::string::npos)
+      << r.output;
+  const auto cold = sh(args + " --set loaded_contacts=false");
+  EXPECT_EQ(cold.output.find("contacts start with"), std::string::npos) << cold.output;
+}
+
 TEST_F(LocalStage, AResumeWithOtherParametersIsRefused) {
   const std::string args = bin("tidepile-local") +
                            " --quiet --in sandpile=pile.h5 --in forcing=forcing.h5 --set start_distance=5.605"

@@ -341,6 +341,7 @@ class Builder {
     pile_.energy_balance_error_J = ledger_.drift_J(*sim_);
     pile_.energy_turnover_J = end.kinetic() + end.dissipated_J + std::abs(end.external_work_J);
     pile_.particles = sim_->particles();
+    pile_.contacts = sim_->export_state();
     pile_.floor = std::move(draw_.floor);
     pile_.funnel = c_.funnel;
     return std::move(pile_);

@@ -72,6 +72,9 @@ struct HistorySample {
 /// The settled pile and the record of how it was built.
 struct Sandpile {
   dem::Particles particles;  ///< free grains first (ids 0..N-1), then the fixed floor spheres
+  /// The settled pile's pair contact history (tangential and rolling springs by stable ids:
+  /// the pair_* fields), so a later run starts with its contacts loaded (seed_pair_history).
+  dem::RestartState contacts;
   RoughFloor floor;
   Funnel funnel;
   std::vector<HistorySample> history;
