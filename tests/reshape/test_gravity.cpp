@@ -1,0 +1,132 @@
+// dem::SelfGravity: the pair rule against Newton and Gauss, a two-body orbit against Kepler's
+// analytic solution, the tree against direct summation, thread-count independence.
+#include <gtest/gtest.h>
+#include <omp.h>
+
+#include <cmath>
+
+#include "tidepile/body/kepler.hpp"
+#include "tidepile/core/constants.hpp"
+#include "tidepile/core/error.hpp"
+#include "tidepile/core/rng.hpp"
+#include "tidepile/dem/material.hpp"
+#include "tidepile/dem/self_gravity.hpp"
+#include "tidepile/dem/simulation.hpp"
+
+using namespace tidepile;
+
+namespace {
+
+constexpr double G = 6.67430e-11;
+
+dem::SelfGravityOptions direct() { return {G, dem::GravityMethod::direct, 0.5, 8}; }
+dem::SelfGravityOptions tree(double theta) { return {G, dem::GravityMethod::tree, theta, 8}; }
+
+struct Cloud {
+  std::vector<Vec3> x;
+  std::vector<double> m, s;
+};
+
+/// Random spheres in a box, masses and radii varying by 2 (some overlap: exercises the inside rule).
+Cloud random_cloud(std::size_t n, std::uint64_t seed) {
+  Rng rng(seed);
+  Cloud c;
+  for (std::size_t i = 0; i < n; ++i) {
+    c.x.emplace_back(rng.uniform(-100, 100), rng.uniform(-70, 70), rng.uniform(-50, 50));
+    c.m.push_back(rng.uniform(1e6, 2e6));
+    c.s.push_back(rng.uniform(2, 4));
+  }
+  return c;
+}
+
+}  // namespace
+
+TEST(SelfGravity, PairRuleIsNewtonOutsideAndUniformSphereInside) {
+  const double m = 3e9, s = 5.0, big_r = 2 * s;
+  for (const double r : {0.25 * big_r, 0.5 * big_r, big_r, 1.5 * big_r, 10 * big_r}) {
+    const std::vector<Vec3> x{Vec3::Zero(), Vec3(r, 0, 0)};
+    const std::vector<double> mass{m, m}, radius{s, s};
+    const auto a = dem::self_gravity_accelerations(x, mass, radius, direct());
+    // Newton outside contact; Gauss's law inside a uniform sphere of radius R = s_i + s_j.
+    const double expected = r >= big_r ? G * m / (r * r) : G * m * r / (big_r * big_r * big_r);
+    EXPECT_NEAR(a[0].x(), expected, 1e-14 * expected) << r;
+    EXPECT_NEAR(a[1].x(), -expected, 1e-14 * expected) << r;
+    EXPECT_EQ(a[0].y(), 0.0);
+    const double u = dem::self_gravity_potential_J(x, mass, radius, G);
+    const double u_expected =
+        r >= big_r ? -G * m * m / r : -G * m * m * (3 * big_r * big_r - r * r) / (2 * std::pow(big_r, 3));
+    EXPECT_NEAR(u, u_expected, 1e-14 * std::abs(u_expected)) << r;
+  }
+  // Coincident centres: finite (zero) force, the potential's minimum −3Gm²/(2R).
+  const std::vector<Vec3> x{Vec3::Zero(), Vec3::Zero()};
+  const auto a = dem::self_gravity_accelerations(x, std::vector<double>{m, m}, std::vector<double>{s, s}, direct());
+  EXPECT_EQ(a[0].norm(), 0.0);
+}
+
+TEST(SelfGravity, TwoSpheresFollowTheAnalyticKeplerOrbit) {
+  // Two spheres on an ellipse (e = 0.5) of the relative motion, GM = G(m1 + m2); never touching.
+  const double m1 = 2e10, m2 = 1e10, rp = 200.0, gm = G * (m1 + m2);
+  const double vp = std::sqrt(gm * (1 + 0.5) / rp);  // vis-viva at perigee for e = 0.5
+  const body::KeplerOrbit orbit(gm, rp, vp);
+  const double period = 2 * pi * std::sqrt(std::pow(orbit.semi_major_axis_m(), 3) / gm);
+  dem::Particles p;
+  const double f1 = m2 / (m1 + m2), f2 = m1 / (m1 + m2);  // barycentric shares
+  p.add(0, Vec3(-f1 * rp, 0, 0), 5.0, m1, 0, false);
+  p.add(1, Vec3(f2 * rp, 0, 0), 5.0, m2, 0, false);
+  p.velocity_m_s[0] = Vec3(0, -f1 * vp, 0);
+  p.velocity_m_s[1] = Vec3(0, f2 * vp, 0);
+  dem::SimulationConfig config;
+  config.dt_s = period / 20000;
+  config.skin_m = 1.0;
+  dem::Simulation sim(std::move(p), {dem::material_by_name("gravel")}, config);
+  sim.add_force_term(std::make_unique<dem::SelfGravity>(std::vector<double>{5.0, 5.0}, direct()));
+  double worst = 0;
+  for (int k = 1; k <= 20; ++k) {
+    sim.step(1000);
+    const Vec3 relative = sim.particles().position_m[1] - sim.particles().position_m[0];
+    worst = std::max(worst, (relative - orbit.state_at(sim.time_s()).position_m).norm() / rp);
+  }
+  // Leapfrog's phase error over one orbit at 20000 steps: O((2π/20000)²) ~ 1e-7 of the orbit.
+  EXPECT_LT(worst, 1e-5);
+}
+
+TEST(SelfGravity, TreeAgreesWithDirectSummationWithinItsStatedError) {
+  const Cloud c = random_cloud(3000, 7);
+  const auto exact = dem::self_gravity_accelerations(c.x, c.m, c.s, direct());
+  double scale = 0;  // rms |a| over the cloud
+  for (const Vec3& a : exact) scale += a.squaredNorm() / static_cast<double>(exact.size());
+  scale = std::sqrt(scale);
+  // Stated error (docs/reshape.md): max |Δa_i| / rms|a| and rms of |Δa_i|/|a_i|.
+  struct Bound {
+    double theta, max_of_rms, rms_relative;
+  };
+  for (const auto& [theta, max_bound, rms_bound] : std::vector<Bound>{{0.5, 1.5e-2, 6e-3}, {0.2, 1e-3, 5e-4}}) {
+    const auto approx = dem::self_gravity_accelerations(c.x, c.m, c.s, tree(theta));
+    double worst = 0, sum2 = 0;
+    for (std::size_t i = 0; i < c.x.size(); ++i) {
+      worst = std::max(worst, (approx[i] - exact[i]).norm() / scale);
+      sum2 += (approx[i] - exact[i]).squaredNorm() / exact[i].squaredNorm();
+    }
+    const double rms = std::sqrt(sum2 / static_cast<double>(c.x.size()));
+    EXPECT_LT(worst, max_bound) << "theta " << theta;
+    EXPECT_LT(rms, rms_bound) << "theta " << theta;
+    std::printf("theta %.2f: max |da|/rms|a| %.2e, rms |da|/|a| %.2e\n", theta, worst, rms);
+  }
+}
+
+TEST(SelfGravity, SameBitsForOneAndTwoThreads) {
+  const Cloud c = random_cloud(1500, 11);
+  for (const auto& options : {direct(), tree(0.5)}) {
+    omp_set_num_threads(1);
+    const auto one = dem::self_gravity_accelerations(c.x, c.m, c.s, options);
+    omp_set_num_threads(2);
+    const auto two = dem::self_gravity_accelerations(c.x, c.m, c.s, options);
+    for (std::size_t i = 0; i < c.x.size(); ++i) ASSERT_EQ(one[i], two[i]) << i;
+  }
+  omp_set_num_threads(1);
+}
+
+TEST(SelfGravity, TreeRefusesAnOpeningAngleOutsideItsRange) {
+  EXPECT_THROW(dem::SelfGravity({1.0}, tree(2.0)), InputError);
+  EXPECT_THROW((void)dem::gravity_method_from_name("fmm"), InputError);
+}

@@ -1,0 +1,158 @@
+// libs/reshape: a small spinning rubble pile settled in isolation keeps its shape factor and
+// angular momentum over an encounter-length run; the tide against the linear tidal field; the
+// Roche limits of paper Table 2.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "tidepile/body/ellipsoid.hpp"
+#include "tidepile/body/mass_properties.hpp"
+#include "tidepile/body/packing.hpp"
+#include "tidepile/core/constants.hpp"
+#include "tidepile/dem/self_gravity.hpp"
+#include "tidepile/reshape/diagnostics.hpp"
+#include "tidepile/reshape/reshape_run.hpp"
+
+using namespace tidepile;
+
+namespace {
+
+constexpr double G = gravitational_constant_m3_kg_s2;
+constexpr double planet_gm = 3.986004418e14;
+
+/// ~150 equal spheres (radius ~10 m, the paper's boulder scale) close packed in a 1.4:1:0.8
+/// ellipsoid of equivalent radius 60 m, bulk density 2400 kg/m³, in its body frame.
+struct SmallPile {
+  dem::Particles boulders;
+  double equivalent_radius_m = 60, semi_major_m = 0;
+};
+
+SmallPile small_pile() {
+  const auto shape = body::Ellipsoid::from_ratios(Vec3(1.4, 1.0, 0.8), 60.0);
+  auto fill = body::lattice_fill_to_count(shape, body::Lattice::hcp, 150);
+  const VecX mass = body::sphere_masses(fill.spheres, 2400.0 * shape.volume_m3());
+  const body::SphereSet spheres = body::to_body_frame(fill.spheres, body::mass_properties(fill.spheres, mass));
+  SmallPile pile;
+  pile.semi_major_m = shape.semi_axes_m.x();
+  for (Eigen::Index i = 0; i < spheres.size(); ++i)
+    pile.boulders.add(i, spheres.centre_m.row(i).transpose(), spheres.radius_m(i), mass(i), 0, false);
+  return pile;
+}
+
+double spin_rate() { return 2 * pi / (30.4 * seconds_per_hour); }
+
+struct Settled {
+  std::unique_ptr<dem::Simulation> sim;
+  reshape::SettleResult result;
+  reshape::ContactChoice contacts;
+};
+
+Settled settled_pile(const std::string& material, double spin_rad_s) {
+  SmallPile pile = small_pile();
+  Settled s;
+  s.contacts = reshape::choose_contacts(dem::material_by_name(material), pile.boulders, pile.equivalent_radius_m,
+                                        pile.semi_major_m, spin_rad_s, 0.005, 30, G);
+  reshape::spin_up(pile.boulders, Vec3(0, 0, spin_rad_s));
+  dem::SimulationConfig config;
+  config.dt_s = s.contacts.dt_s;
+  config.skin_m = 0.5;
+  const std::vector<double> radii = pile.boulders.radius_m;
+  s.sim = std::make_unique<dem::Simulation>(std::move(pile.boulders), std::vector{s.contacts.material}, config);
+  s.sim->add_force_term(std::make_unique<dem::SelfGravity>(radii, dem::SelfGravityOptions{G}));
+  s.result = reshape::settle(*s.sim, {3000, 20000, 500, 1e-5, 3});
+  return s;
+}
+
+/// Largest |σ/σ₀ − 1| and |L − L₀|/|L₀| over an encounter-length run in isolation after settling.
+struct Drift {
+  double sigma = 0, angular_momentum = 0;
+};
+Drift isolated_drift(Settled& s, double duration_s) {
+  const reshape::PileState start = reshape::pile_state(s.sim->particles());
+  const auto chunk = static_cast<std::int64_t>(500 / s.sim->config().dt_s);
+  const double t_end = s.sim->time_s() + duration_s;
+  Drift d;
+  while (s.sim->time_s() < t_end) {
+    s.sim->step(chunk);
+    const reshape::PileState now = reshape::pile_state(s.sim->particles());
+    d.sigma = std::max(d.sigma, std::abs(now.shape_factor / start.shape_factor - 1));
+    d.angular_momentum =
+        std::max(d.angular_momentum, (now.angular_momentum_kg_m2_s - start.angular_momentum_kg_m2_s).norm() /
+                                         start.angular_momentum_kg_m2_s.norm());
+  }
+  return d;
+}
+
+constexpr double encounter_s = 26000;  // 18 R_E -> perigee 5.6 R_E -> 18 R_E at 8.4 km/s
+
+}  // namespace
+
+TEST(Pile, SettledSpinningPileKeepsSigmaAndAngularMomentumOverAnEncounterLengthRun) {
+  Settled s = settled_pile("gravel", spin_rate());
+  ASSERT_TRUE(s.result.steady) << "not steady after " << s.sim->time_s() << " s";
+  // Isolation: angular momentum is conserved (pair forces equal and opposite, central gravity).
+  EXPECT_LT(s.result.angular_momentum_drift_relative, 1e-10);
+  // Settling compresses the pile; with L conserved about the short axis, ω₁/ω₀ = I₃(0)/I₃(settled).
+  const reshape::PileState start = reshape::pile_state(s.sim->particles());
+  const double i3_ratio = s.result.samples.front().principal_moments_kg_m2.z() / start.principal_moments_kg_m2.z();
+  EXPECT_NEAR(start.omega_rad_s.norm() / spin_rate(), i3_ratio, 1e-4);
+  const Drift d = isolated_drift(s, encounter_s);
+  std::printf("spinning: drift over %.0f s: dsigma/sigma %.2e, dL/L %.2e\n", encounter_s, d.sigma, d.angular_momentum);
+  // Stated bound 3e-5 (measured 1.9e-5): a slow, monotonic creep present only with spin (next test);
+  // it sets the floor under which delta sigma / sigma is not resolved (docs/reshape.md).
+  EXPECT_LT(d.sigma, 3e-5);
+  EXPECT_LT(d.angular_momentum, 1e-10);
+  // The overlap criterion of the contact choice holds in the settled pile (< 1% of a radius).
+  EXPECT_LT(reshape::max_overlap_fraction(s.sim->particles()), 0.01);
+  EXPECT_NEAR(s.contacts.overlap_static_estimate, 0.005, 1e-12);
+}
+
+TEST(Pile, SettledPileWithoutSpinHasNoShapeDrift) {
+  Settled s = settled_pile("gravel", 1e-12);
+  ASSERT_TRUE(s.result.steady);
+  const Drift d = isolated_drift(s, encounter_s);
+  std::printf("not spinning: drift over %.0f s: dsigma/sigma %.2e\n", encounter_s, d.sigma);
+  EXPECT_LT(d.sigma, 2e-6);  // measured 8.5e-7
+}
+
+TEST(Pile, TideIsTheLinearTidalFieldWithZeroNetForce) {
+  const double rp = 5.6 * 6371e3;
+  reshape::PlanetTide tide(planet_gm, rp, 8400.0);
+  tide.arm({0.0, 0.0, Mat3::Identity()});  // perigee now; the planet at −x (SPC, sim axes = SPC)
+  const std::vector<Vec3> x{Vec3(-10, 0, 0), Vec3(10, 0, 0), Vec3(0, 10, 0), Vec3(0, -10, 0)};
+  const std::vector<double> m{1e7, 1e7, 1e7, 1e7};
+  const std::vector<int> moving{0, 1, 2, 3};
+  std::vector<Vec3> f(4, Vec3::Zero());
+  tide.add_forces({0.0, x, x, m, moving}, f);
+  // Linear tide (Murray & Dermott §4.2): a = GM/d³ (3 (x·d̂) d̂ − x), d̂ toward the planet (−x here).
+  const double k = planet_gm / (rp * rp * rp);
+  const Vec3 d_hat(-1, 0, 0);
+  for (std::size_t i = 0; i < 4; ++i) {
+    const Vec3 expected = k * (3 * x[i].dot(d_hat) * d_hat - x[i]);
+    EXPECT_LT((f[i] / m[i] - expected).norm(), 1e-5 * expected.norm()) << i;
+  }
+  // Zero up to the rounding of the planet's full field (m GM/d², from which the tide is a difference).
+  EXPECT_LT((f[0] + f[1] + f[2] + f[3]).norm(), 1e-15 * m[0] * planet_gm / (rp * rp));
+  EXPECT_NEAR(tide.planet_position_sim_m(0.0).x(), -rp, 1e-6);
+}
+
+TEST(Pile, FluidRocheLimitsOfPaperTable2) {
+  const double planet_density = 3 * planet_gm / (4 * pi * G * std::pow(6371e3, 3));
+  const std::vector<std::pair<double, double>> table{{2400, 3.22}, {2000, 3.42}, {1500, 3.77},
+                                                     {1000, 4.31}, {500, 5.43},  {100, 9.29}};
+  for (const auto& [rho, d] : table)
+    EXPECT_NEAR(reshape::fluid_roche_limit_planet_radii(planet_density, rho), d, 0.006);
+}
+
+TEST(Pile, RearrangementIgnoresRigidMotionAndSeesASwap) {
+  SmallPile pile = small_pile();
+  const std::vector<Vec3> start = pile.boulders.position_m;
+  const Mat3 r = Eigen::AngleAxisd(0.7, Vec3(1, 2, 3).normalized()).toRotationMatrix();
+  std::vector<Vec3> moved;
+  for (const Vec3& x : start) moved.push_back(r * x + Vec3(5, -3, 2));
+  EXPECT_LT(reshape::rearrangement(start, moved, pile.boulders).max_relative_over_radius, 1e-9);
+  moved[0] += Vec3(0, 0, pile.boulders.radius_m[0]);  // one boulder moved by one radius
+  const auto re = reshape::rearrangement(start, moved, pile.boulders);
+  EXPECT_GT(re.max_relative_over_radius, 0.8);
+  EXPECT_GE(re.beyond_tenth_radius, 1);
+}
