@@ -1,5 +1,6 @@
 #include "tidepile/dem/self_gravity.hpp"
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 
@@ -19,10 +20,11 @@ struct Sources {
   }
 };
 
-/// 1/r³ outside contact, 1/R³ inside (the field of a uniform sphere of radius R = s_i + s_j, Gauss's law).
+/// 1/max(r, R)³: 1/r³ outside contact, 1/R³ inside (the field of a uniform sphere of radius R = s_i + s_j, Gauss's
+/// law).
 inline double kernel(double r2, double contact_m) {
-  const double r = std::sqrt(r2);
-  return r >= contact_m ? 1.0 / (r2 * r) : 1.0 / (contact_m * contact_m * contact_m);
+  const double q = std::max(std::sqrt(r2), contact_m);
+  return 1.0 / (q * q * q);
 }
 
 /// Σ_j m_j (x_j − x_i) k(r_ij) over j in [begin, end), in index order (the self term is exactly zero).
@@ -37,10 +39,25 @@ inline void sum_range(const Sources& src, std::size_t i, std::size_t begin, std:
   }
 }
 
+/// Direct sum over all partners in four lanes (lane l takes j ≡ l mod 4, in index order; the lanes
+/// are added as (l0 + l1) + (l2 + l3), then the tail): a fixed order, and one the compiler vectorises.
 Vec3 direct_acceleration(const Sources& src, std::size_t i, double g) {
-  double ax = 0, ay = 0, az = 0;
-  sum_range(src, i, 0, src.x.size(), nullptr, ax, ay, az);
-  return g * Vec3(ax, ay, az);
+  constexpr std::size_t lanes = 4;
+  const double xi = src.x[i], yi = src.y[i], zi = src.z[i], si = src.s[i];
+  const std::size_t n = src.x.size(), body = n - n % lanes;
+  double ax[lanes] = {}, ay[lanes] = {}, az[lanes] = {};
+  for (std::size_t j = 0; j < body; j += lanes) {
+    for (std::size_t l = 0; l < lanes; ++l) {
+      const double dx = src.x[j + l] - xi, dy = src.y[j + l] - yi, dz = src.z[j + l] - zi;
+      const double q = std::max(std::sqrt(dx * dx + dy * dy + dz * dz), si + src.s[j + l]);
+      const double w = src.m[j + l] / (q * q * q);  // the kernel above, inlined for vectorisation
+      ax[l] += w * dx, ay[l] += w * dy, az[l] += w * dz;
+    }
+  }
+  double tx = (ax[0] + ax[1]) + (ax[2] + ax[3]), ty = (ay[0] + ay[1]) + (ay[2] + ay[3]);
+  double tz = (az[0] + az[1]) + (az[2] + az[3]);
+  sum_range(src, i, body, n, nullptr, tx, ty, tz);
+  return g * Vec3(tx, ty, tz);
 }
 
 /// Barnes–Hut octree over all particles, built serially (deterministic): a node's particles keep

@@ -1,0 +1,27 @@
+# The flexible rubble pile at 5.6 R_E (paper §3.1, Table 2, Fig. 6): delta sigma / sigma of the
+# shape factor for six bulk densities x unimodal (2855 equal spheres, close packed) / bimodal
+# (181 + 1569 random) x the three materials, with a reference run in isolation (no tide, the same
+# window) for each point: its delta sigma / sigma is the floor under which a change is not resolved.
+# The table of docs/reshape.md comes from this run's campaign.csv:
+#   build/bin/tidepile run workflows/reshape-density.yaml -j 2
+#   python3 scripts/reshape_table.py workflows/.tidepile/runs/reshape-density/campaign.csv
+version: 1
+description: Flexible rubble pile at 5.6 R_E - 6 densities x unimodal/bimodal x 3 materials
+matrix:
+  density: [2400, 2000, 1500, 1000, 500, 100]
+  model: [lattice, bimodal]
+  material: [gravel, glass_beads, smooth]
+stages:
+  body:
+    run: rubblepile
+    params: {model: "${model}"}
+  reshape:
+    run: reshape
+    params: {material: "${material}", bulk_density: "${density}", perigee_distance: 5.6}
+    inputs: {body: body}
+    threads: 1
+  reference:
+    run: reshape
+    params: {material: "${material}", bulk_density: "${density}", perigee_distance: 5.6, no_flyby: true}
+    inputs: {body: body}
+    threads: 1
