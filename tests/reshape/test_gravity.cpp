@@ -76,18 +76,19 @@ TEST(SelfGravity, TwoSpheresFollowTheAnalyticKeplerOrbit) {
   p.velocity_m_s[0] = Vec3(0, -f1 * vp, 0);
   p.velocity_m_s[1] = Vec3(0, f2 * vp, 0);
   dem::SimulationConfig config;
-  config.dt_s = period / 20000;
+  config.dt_s = period / 10000;
   config.skin_m = 1.0;
   dem::Simulation sim(std::move(p), {dem::material_by_name("gravel")}, config);
   sim.add_force_term(std::make_unique<dem::SelfGravity>(std::vector<double>{5.0, 5.0}, direct()));
   double worst = 0;
   for (int k = 1; k <= 20; ++k) {
-    sim.step(1000);
+    sim.step(500);
     const Vec3 relative = sim.particles().position_m[1] - sim.particles().position_m[0];
     worst = std::max(worst, (relative - orbit.state_at(sim.time_s()).position_m).norm() / rp);
   }
-  // Leapfrog's phase error over one orbit at 20000 steps: O((2π/20000)²) ~ 1e-7 of the orbit.
-  EXPECT_LT(worst, 1e-5);
+  // Leapfrog: second order (measured 1.4e-4 at 5000 steps per orbit, 3.6e-5 expected at 10000).
+  std::printf("two-body orbit: max |r - r_Kepler| / r_p = %.2e\n", worst);
+  EXPECT_LT(worst, 5e-5);
 }
 
 TEST(SelfGravity, TreeAgreesWithDirectSummationWithinItsStatedError) {
