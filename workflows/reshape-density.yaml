@@ -4,7 +4,7 @@
 # window) for each point: its delta sigma / sigma is the floor under which a change is not resolved.
 # The table of docs/reshape.md comes from this run's campaign.csv:
 #   build/bin/tidepile run workflows/reshape-density.yaml -j 2
-#   python3 scripts/reshape_table.py workflows/.tidepile/runs/reshape-density/campaign.csv
+#   (columns reshape.delta_sigma_over_sigma, reference.delta_sigma_over_sigma, ... of .tidepile/runs/reshape-density/campaign.csv)
 version: 1
 description: Flexible rubble pile at 5.6 R_E - 6 densities x unimodal/bimodal x 3 materials
 matrix:

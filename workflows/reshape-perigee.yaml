@@ -2,7 +2,7 @@
 # 2.0 R_E at 8.4 km/s, unimodal / bimodal x the three materials (start and end at 18 R_E as the flyby).
 # The fluid Roche limit at 2.4 g/cm^3 is 3.22 R_E: 4.0 R_E is outside it, 2.0 R_E inside.
 #   build/bin/tidepile run workflows/reshape-perigee.yaml -j 2
-#   python3 scripts/reshape_table.py workflows/.tidepile/runs/reshape-perigee/campaign.csv
+#   (columns reshape.delta_sigma_over_sigma, ... of .tidepile/runs/reshape-perigee/campaign.csv)
 version: 1
 description: Flexible rubble pile at 4.0 and 2.0 R_E - 2.4 g/cm^3, unimodal/bimodal x 3 materials
 matrix:

@@ -55,6 +55,22 @@ TEST_F(ReshapeStage, SmallPileFliesPastAtAShortWindowAndReportsItsShapeChange) {
   EXPECT_NEAR(distance.minCoeff(), 5.6 * 6371e3, 0.01 * 6371e3);
 }
 
+TEST_F(ReshapeStage, SameResultForOneAndTwoThreads) {
+  // A very short run (600 s of settling, 5.7 -> 5.6 -> 5.7 R_E): the content hash leaves out wall time and threads.
+  std::string hashes[2];
+  for (int k = 0; k < 2; ++k) {
+    const std::string threads = k == 0 ? "1" : "2";
+    const auto out = dir_ / (k == 0 ? "t1.h5" : "t2.h5");
+    const auto run = run_process(bin("tidepile-reshape") + " --quiet --threads " + threads +
+                                 " --set settle_damped=300 --set settle_min=300 --set settle_max=300"
+                                 " --set start_distance=5.7 --set end_distance=5.7 --in body=" +
+                                 body().string() + " --out " + out.string());
+    ASSERT_EQ(run.exit_code, 0) << run.output;
+    hashes[k] = artifact::content_hash(out);
+  }
+  EXPECT_EQ(hashes[0], hashes[1]);
+}
+
 TEST_F(ReshapeStage, BadParameterIsAnInputError) {
   const auto run =
       run_process(bin("tidepile-reshape") + " --quiet --set overlap_target=0.5 --in body=" + body().string() +
