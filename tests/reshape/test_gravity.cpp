@@ -80,12 +80,21 @@ TEST(SelfGravity, TwoSpheresFollowTheAnalyticKeplerOrbit) {
   config.skin_m = 1.0;
   dem::Simulation sim(std::move(p), {dem::material_by_name("gravel")}, config);
   sim.add_force_term(std::make_unique<dem::SelfGravity>(std::vector<double>{5.0, 5.0}, direct()));
-  double worst = 0;
+  const auto potential = [&] {
+    return dem::self_gravity_potential_J(sim.particles().position_m, sim.particles().mass_kg,
+                                         std::vector<double>{5.0, 5.0}, G);
+  };
+  const double u0 = potential();
+  double worst = 0, worst_energy = 0;
   for (int k = 1; k <= 20; ++k) {
     sim.step(500);
     const Vec3 relative = sim.particles().position_m[1] - sim.particles().position_m[0];
     worst = std::max(worst, (relative - orbit.state_at(sim.time_s()).position_m).norm() / rp);
+    // The work booked for the force term is minus the change of the pair potential (force = −∇U).
+    worst_energy = std::max(worst_energy, std::abs(sim.energies().external_work_J + potential() - u0) / std::abs(u0));
   }
+  std::printf("work + delta U: %.2e of |U|\n", worst_energy);
+  EXPECT_LT(worst_energy, 1e-6);
   // Leapfrog: second order (measured 1.4e-4 at 5000 steps per orbit, 3.6e-5 expected at 10000).
   std::printf("two-body orbit: max |r - r_Kepler| / r_p = %.2e\n", worst);
   EXPECT_LT(worst, 5e-5);
