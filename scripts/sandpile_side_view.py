@@ -15,13 +15,9 @@ from matplotlib.collections import PatchCollection  # noqa: E402
 from matplotlib.patches import Circle  # noqa: E402
 
 
-def main():
-    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("sandpile")
-    parser.add_argument("png")
-    parser.add_argument("--title", default=None)
-    args = parser.parse_args()
-    with h5py.File(args.sandpile, "r") as f:
+def draw_side_view(sandpile, title=None):
+    """The side view of one sandpile.h5 as a matplotlib figure (also drawn by the report)."""
+    with h5py.File(sandpile, "r") as f:
         pos = f["/grains/position"][...]
         radius = f["/grains/radius"][...]
         fixed = f["/grains/fixed"][...].astype(bool)
@@ -42,13 +38,22 @@ def main():
     ax.set_ylim(-0.01, max(pos[~fixed, 2].max() + 2 * radius.max(), 0.1))
     ax.set_xlabel("x [m]")
     ax.set_ylabel("z [m]")
-    title = args.title or (
+    title = title or (
         f"{material}: N = {int(summary['free_grains'])}, height {summary['height'] * 100:.1f} cm, "
         f"θ_S = {summary['slope_angle_deg']:.1f}° ± {summary['slope_angle_stderr_deg']:.1f}°")
     ax.set_title(title, fontsize=9)
     ax.tick_params(labelsize=7)
     fig.tight_layout()
-    fig.savefig(args.png)
+    return fig
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("sandpile")
+    parser.add_argument("png")
+    parser.add_argument("--title", default=None)
+    args = parser.parse_args()
+    draw_side_view(args.sandpile, args.title).savefig(args.png)
 
 
 if __name__ == "__main__":

@@ -38,4 +38,4 @@ stages:
   report:
     run: report
     params: {title: "Apophis 2029 near perigee at p_y of trajectory 2"}
-    inputs: {forcing: forcing, local: {gather: local}, reference: {gather: reference}, avalanche: {gather: avalanche}}
+    inputs: {forcing: forcing, sandpile: {gather: pile}, local: {gather: local}, reference: {gather: reference}, avalanche: {gather: avalanche}}

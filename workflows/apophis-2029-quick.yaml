@@ -38,4 +38,4 @@ stages:
   report:
     run: report
     params: {title: "Apophis 2029 quick look"}
-    inputs: {body: body, forcing: forcing, local: local, avalanche: avalanche}
+    inputs: {body: body, forcing: forcing, sandpile: pile, local: local, avalanche: avalanche}

@@ -40,5 +40,5 @@ stages:
   report:
     run: report
     params: {title: "Apophis 2029 at p_y of trajectory 2"}
-    inputs: {body: body, forcing: forcing, local: {gather: local}, reference: {gather: reference},
+    inputs: {body: body, forcing: forcing, sandpile: {gather: pile}, local: {gather: local}, reference: {gather: reference},
              avalanche: {gather: avalanche}}

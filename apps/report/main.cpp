@@ -15,6 +15,7 @@
 #include "tidepile/core/error.hpp"
 #include "tidepile/core/process.hpp"
 #include "tidepile/frames/forcing_artifact.hpp"
+#include "tidepile/granular/layout.hpp"
 #include "tidepile/local/local_artifact.hpp"
 #include "tidepile/avalanche/layout.hpp"
 
@@ -44,13 +45,14 @@ cli::StageSpec make_spec() {
           "Draws, for each input given: the body model in three projections with its markers (paper Figs. 4-5); "
           "for a forcing: the slope change at the poles against time with the planet distance (Fig. 11), the "
           "surface maps of the slope change at perigee (Fig. 10) and of its largest value, and F, theta, alpha "
-          "against time at each site (Fig. 7); for local runs (and their references): the kinetic energy against time "
+          "against time at each site (Fig. 7); for sandpiles: the side view (Fig. 1); for local runs (and their references): the kinetic energy against time "
           "from perigee with the planet distance (Figs. 12-13); for avalanche analyses: the height profile of each pile "
           "before and after the encounter with its events and classification (Fig. 14). Writes PNG files and index.html beside the output artifact, which "
           "lists them. Needs python3 with matplotlib and h5py (Debian: python3-matplotlib python3-h5py).",
           std::move(t),
           {{"body", "tidepile.body", "the body model", false},
            {"forcing", "tidepile.forcing", "a forcing", false},
+           {"sandpile", "tidepile.sandpile", "sandpiles (side view)", false, true},
            {"local", "tidepile.local", "local runs (kinetic energy against time)", false, true},
            {"reference", "tidepile.local", "their reference runs (no_flyby), drawn beside them", false, true},
            {"avalanche", "tidepile.avalanche", "avalanche analyses (pile profile before and after)", false, true}},
@@ -72,6 +74,7 @@ void check_inputs(const cli::StageContext& ctx) {
   for (const std::string name : {"local", "reference"})
     for (const auto& [tag, path] : ctx.gathered(name)) (void)artifact::Reader(path, local::local_layout());
   for (const auto& [tag, path] : ctx.gathered("avalanche")) (void)artifact::Reader(path, avalanche::avalanche_layout());
+  for (const auto& [tag, path] : ctx.gathered("sandpile")) (void)artifact::Reader(path, granular::sandpile_layout());
 }
 
 /// --NAME PATH for a single input, --NAME TAG PATH for each of a gathered one.

@@ -1,9 +1,9 @@
 #!/usr/bin/env python3
-"""Figures of a tidepile run (paper Figs. 4-5, 7, 10-14), drawn with matplotlib from the artifacts.
+"""Figures of a tidepile run (paper Figs. 1, 4-5, 7, 10-14), drawn with matplotlib from the artifacts.
 
 Called by tidepile-report (which checks the artifacts' layouts first); usable by hand:
     python3 tidepile_report.py --out-dir DIR [--body body.h5] [--forcing forcing.h5]
-        [--local TAG local.h5 ...] [--reference TAG local.h5 ...] [--avalanche TAG avalanche.h5 ...]
+        [--sandpile TAG sandpile.h5 ...] [--local TAG local.h5 ...] [--reference TAG local.h5 ...] [--avalanche TAG avalanche.h5 ...]
 Writes DIR/<figure>.png (and .svg with --svg) and DIR/index.html; prints one line per figure:
 "<file>\t<caption>". A missing dataset is an error naming the file and the dataset (exit 2).
 """
@@ -119,6 +119,15 @@ def text(value):
     return value.decode() if isinstance(value, bytes) else str(value)
 
 
+def sandpile_figures(figs, piles):
+    """Side view of each pile (paper Fig. 1), drawn by scripts/sandpile_side_view.py."""
+    sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+    from sandpile_side_view import draw_side_view
+    for tag, path in piles:
+        name = "sandpile-" + "".join(c if c.isalnum() else "-" for c in tag).strip("-")
+        figs.save(draw_side_view(path), name, f"{tag}: the settled sandpile from the side (paper Fig. 1)")
+
+
 def local_energy_figure(figs, runs, references):
     """Total kinetic energy against time from perigee, one colour per run (paper Figs. 12-13)."""
     fig, ax = plt.subplots(figsize=(8.5, 4.8))
@@ -193,7 +202,7 @@ def main():
     ap.add_argument("--body")
     ap.add_argument("--flyby")
     ap.add_argument("--forcing")
-    for many in ("local", "reference", "avalanche"):
+    for many in ("sandpile", "local", "reference", "avalanche"):
         ap.add_argument(f"--{many}", nargs=2, action="append", default=[], metavar=("TAG", "PATH"))
     ap.add_argument("--title", default="tidepile report")
     ap.add_argument("--dpi", type=int, default=100)
@@ -206,6 +215,8 @@ def main():
             body_projections(figs, args.body)
         if args.forcing:
             forcing_figures(figs, args.forcing)
+        if args.sandpile:
+            sandpile_figures(figs, args.sandpile)
         if args.local:
             local_energy_figure(figs, args.local, args.reference)
         if args.avalanche:

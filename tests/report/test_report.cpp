@@ -111,18 +111,21 @@ TEST_F(ReportStage, AMissingDatasetIsNamed) {
   EXPECT_FALSE(fs::exists(dir_ / "e/report.h5"));
 }
 
-// Gathered inputs (a workflow's {gather: local}): the kinetic-energy curves of the local runs with
-// their references, and each analysis's profile before and after.
+// Gathered inputs (a workflow's {gather: local}): the pile's side view, the kinetic-energy curves of
+// the local runs with their references, and each analysis's profile before and after.
 TEST_F(ReportStage, LocalRunsAndAvalancheAnalysesFromGatheredInputs) {
   make_local_runs();
   const auto r = sh(bin("tidepile-report") +
-                    " --quiet --set dpi=50 --in 'local[material=gravel]=local.h5' --in 'reference[material=gravel]="
-                    "reference.h5' --in 'avalanche[material=gravel]=aval.h5' --out f/report.h5");
+                    " --quiet --set dpi=50 --in 'sandpile[material=gravel]=pile.h5' --in 'local[material=gravel]=local.h5'"
+                    " --in 'reference[material=gravel]=reference.h5' --in 'avalanche[material=gravel]=aval.h5'"
+                    " --out f/report.h5");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const auto figures = tidepile::artifact::Reader(dir_ / "f/report.h5").strings("/figures");
-  ASSERT_EQ(figures.size(), 2u);
-  EXPECT_EQ(figures[0], "local-kinetic-energy.png");
-  EXPECT_EQ(figures[1], "avalanche-profile-material-gravel.png");
+  ASSERT_EQ(figures.size(), 3u);
+  EXPECT_EQ(figures[0], "sandpile-material-gravel.png");
+  EXPECT_EQ(figures[1], "local-kinetic-energy.png");
+  EXPECT_EQ(figures[2], "avalanche-profile-material-gravel.png");
+  EXPECT_EQ(png_size(dir_ / "f/sandpile-material-gravel.png"), (std::pair<int, int>{350, 130}));  // 7 × 2.6 in
   EXPECT_EQ(png_size(dir_ / "f/local-kinetic-energy.png"), (std::pair<int, int>{425, 240}));  // 8.5 × 4.8 in
   // a local.h5 given where an avalanche.h5 belongs is refused before drawing
   const auto wrong = sh(bin("tidepile-report") + " --quiet --in 'avalanche[x=1]=local.h5' --out g/report.h5");
