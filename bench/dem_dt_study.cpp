@@ -27,15 +27,17 @@ int main() {
   const double mass = density_kg_m3 * 4.0 / 3.0 * 3.14159265358979323846 * std::pow(radius_m, 3);
   const double t_c = contact_duration_s(gravel.k_n_kg_s2, mass / 2, gravel.eps_n);
   const double t_c_elastic = contact_duration_s(gravel.k_n_kg_s2, mass / 2, 1.0);
-  std::printf("| t_c/dt | restitution error | order | contact-time error | order | elastic energy error | order "
-              "| wall time [ms] |\n|---|---|---|---|---|---|---|---|\n");
+  std::printf(
+      "| t_c/dt | restitution error | order | contact-time error | order | elastic energy error | order "
+      "| wall time [ms] |\n|---|---|---|---|---|---|---|---|\n");
   double previous[3] = {0, 0, 0};
   for (double per_contact : {10.0, 20.0, 40.0, 80.0, 160.0, 320.0}) {
     CollisionMeasure c;
     double energy = 0;
     const double wall = seconds_of([&] {
       c = head_on_collision(gravel, radius_m, density_kg_m3, approach_m_s, t_c / per_contact);
-      energy = oblique_elastic_energy_error(gravel, radius_m, density_kg_m3, t_c_elastic / per_contact, 6 * t_c_elastic);
+      energy =
+          oblique_elastic_energy_error(gravel, radius_m, density_kg_m3, t_c_elastic / per_contact, 6 * t_c_elastic);
     });
     const double errors[3] = {std::abs(c.restitution / gravel.eps_n - 1), std::abs(c.duration_s / t_c - 1), energy};
     std::printf("| %.0f |", per_contact);

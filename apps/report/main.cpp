@@ -10,6 +10,7 @@
 
 #include "tidepile/artifact/reader.hpp"
 #include "tidepile/artifact/writer.hpp"
+#include "tidepile/avalanche/layout.hpp"
 #include "tidepile/body/layouts.hpp"
 #include "tidepile/cli/stage.hpp"
 #include "tidepile/core/error.hpp"
@@ -17,7 +18,6 @@
 #include "tidepile/frames/forcing_artifact.hpp"
 #include "tidepile/granular/layout.hpp"
 #include "tidepile/local/local_artifact.hpp"
-#include "tidepile/avalanche/layout.hpp"
 
 using namespace tidepile;
 namespace fs = std::filesystem;
@@ -40,25 +40,28 @@ cli::StageSpec make_spec() {
   t.text("title", "tidepile report", "title of the index page")
       .integer("dpi", "1", 100, "resolution of the PNG figures", cli::closed(30, 600))
       .flag("svg", false, "also write each figure as SVG");
-  return {"report",
-          "Figures and an index page drawn from a run's artifacts",
-          "Draws, for each input given: the body model in three projections with its markers (paper Figs. 4-5); "
-          "for a forcing: the slope change at the poles against time with the planet distance (Fig. 11), the "
-          "surface maps of the slope change at perigee (Fig. 10) and of its largest value, and F, theta, alpha "
-          "against time at each site (Fig. 7); for sandpiles: the side view (Fig. 1); for local runs (and their references): the kinetic energy against time "
-          "from perigee with the planet distance (Figs. 12-13); for avalanche analyses: the height profile of each pile "
-          "before and after the encounter with its events and classification (Fig. 14). Writes PNG files and index.html beside the output artifact, which "
-          "lists them. Needs python3 with matplotlib and h5py (Debian: python3-matplotlib python3-h5py).",
-          std::move(t),
-          {{"body", "tidepile.body", "the body model", false},
-           {"forcing", "tidepile.forcing", "a forcing", false},
-           {"sandpile", "tidepile.sandpile", "sandpiles (side view)", false, true},
-           {"local", "tidepile.local", "local runs (kinetic energy against time)", false, true},
-           {"reference", "tidepile.local", "their reference runs (no_flyby), drawn beside them", false, true},
-           {"avalanche", "tidepile.avalanche", "avalanche analyses (pile profile before and after)", false, true}},
-          &report_layout(),
-          "report/report.h5",
-          {}};
+  return {
+      "report",
+      "Figures and an index page drawn from a run's artifacts",
+      "Draws, for each input given: the body model in three projections with its markers (paper Figs. 4-5); "
+      "for a forcing: the slope change at the poles against time with the planet distance (Fig. 11), the "
+      "surface maps of the slope change at perigee (Fig. 10) and of its largest value, and F, theta, alpha "
+      "against time at each site (Fig. 7); for sandpiles: the side view (Fig. 1); for local runs (and their "
+      "references): the kinetic energy against time "
+      "from perigee with the planet distance (Figs. 12-13); for avalanche analyses: the height profile of each pile "
+      "before and after the encounter with its events and classification (Fig. 14). Writes PNG files and index.html "
+      "beside the output artifact, which "
+      "lists them. Needs python3 with matplotlib and h5py (Debian: python3-matplotlib python3-h5py).",
+      std::move(t),
+      {{"body", "tidepile.body", "the body model", false},
+       {"forcing", "tidepile.forcing", "a forcing", false},
+       {"sandpile", "tidepile.sandpile", "sandpiles (side view)", false, true},
+       {"local", "tidepile.local", "local runs (kinetic energy against time)", false, true},
+       {"reference", "tidepile.local", "their reference runs (no_flyby), drawn beside them", false, true},
+       {"avalanche", "tidepile.avalanche", "avalanche analyses (pile profile before and after)", false, true}},
+      &report_layout(),
+      "report/report.h5",
+      {}};
 }
 
 std::string configured(const char* env, const char* fallback) {

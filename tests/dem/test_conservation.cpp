@@ -4,8 +4,8 @@
 #include <cmath>
 
 #include "dem_scenes.hpp"
-#include "tidepile/dem/analytic_cases.hpp"
 #include "tidepile/core/rng.hpp"
+#include "tidepile/dem/analytic_cases.hpp"
 
 using namespace tidepile;
 using namespace tidepile::dem;
@@ -204,7 +204,7 @@ TEST(Conservation, FrictionlessContactInAFrictionalSceneBooksNoSliderLoss) {
   const Material frictionless = custom_material(0, 0, 0, 1, 1, 83.3, 23.8);
   Particles p;
   p.add(1, Vec3(0, 0, 0.999 * radius_m), radius_m, sphere_mass_kg(), 0, false);
-  p.velocity_m_s[0] = Vec3(0.02, 0, 0);                           // sliding along the plane
+  p.velocity_m_s[0] = Vec3(0.02, 0, 0);                          // sliding along the plane
   p.add(2, Vec3(1, 1, 1), radius_m, sphere_mass_kg(), 1, true);  // a frictional grain far away
   auto sim = std::make_unique<Simulation>(std::move(p), std::vector<Material>{frictionless, material_by_name("gravel")},
                                           open_config(contact_duration_s(83.3, sphere_mass_kg(), 1.0) / 50));

@@ -49,9 +49,8 @@ class LocalStage : public ::testing::Test {
   }
 
   /// A simulation of the pile under a uniform field g (m/s²) tilted by `tilt_rad` from −z.
-  static std::unique_ptr<dem::Simulation> pile_under_field(double g, double tilt_rad,
-                                                           dem::RollingModel rolling = dem::RollingModel::constant_torque,
-                                                           double mu_t = 0.0) {
+  static std::unique_ptr<dem::Simulation> pile_under_field(
+      double g, double tilt_rad, dem::RollingModel rolling = dem::RollingModel::constant_torque, double mu_t = 0.0) {
     const artifact::Reader r(dir_ / "pile.h5", granular::sandpile_layout());
     dem::Particles grains;
     const auto x = r.matrix("/grains/position");

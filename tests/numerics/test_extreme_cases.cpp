@@ -30,11 +30,12 @@ class ExtremeCases : public ::testing::Test {
   }
   /// flyby + forcing with the given flyby settings; the largest |Δθ| over the surface (rad).
   static double max_slope_change(const std::string& body, const std::string& flyby_sets, const std::string& tag) {
-    const auto flyby = sh(bin("tidepile-flyby") + " --quiet " + flyby_sets + " --in body=" + body + " --out flyby-" +
-                          tag + ".h5");
+    const auto flyby =
+        sh(bin("tidepile-flyby") + " --quiet " + flyby_sets + " --in body=" + body + " --out flyby-" + tag + ".h5");
     EXPECT_EQ(flyby.exit_code, 0) << flyby.output;
-    const auto forcing = sh(bin("tidepile-forcing") + " --quiet --set map_longitudes=12 --set map_latitudes=6 --in body=" +
-                            body + " --in flyby=flyby-" + tag + ".h5 --out forcing-" + tag + ".h5");
+    const auto forcing =
+        sh(bin("tidepile-forcing") + " --quiet --set map_longitudes=12 --set map_latitudes=6 --in body=" + body +
+           " --in flyby=flyby-" + tag + ".h5 --out forcing-" + tag + ".h5");
     EXPECT_EQ(forcing.exit_code, 0) << forcing.output;
     if (forcing.exit_code != 0) return NAN;
     const artifact::Reader f(dir_ / ("forcing-" + tag + ".h5"));

@@ -50,14 +50,15 @@ class ReportStage : public ::testing::Test {
     const std::string local = bin("tidepile-local") +
                               " --quiet --in sandpile=pile.h5 --in forcing=forcing1.h5 --set start_distance=5.605"
                               " --set end_distance=5.605 --set hold=5";
-    ASSERT_EQ(sh(bin("tidepile-sandpile") +
-                 " --quiet --set free_grains=40 --set floor_radius=0.25 --set outlet_radius=0.08 --set top_radius=0.12"
-                 " --set gravity=1e-3 --set outlet_height=0.1 --set cone_height=0.1 --set material=gravel --out pile.h5 "
-                 "&& " +
-                 local + " --out local.h5 && " + local + " --set no_flyby=true --out reference.h5 && " +
-                 bin("tidepile-avalanche") + " --quiet --in local=local.h5 --in reference=reference.h5 --out aval.h5")
-                  .exit_code,
-              0);
+    ASSERT_EQ(
+        sh(bin("tidepile-sandpile") +
+           " --quiet --set free_grains=40 --set floor_radius=0.25 --set outlet_radius=0.08 --set top_radius=0.12"
+           " --set gravity=1e-3 --set outlet_height=0.1 --set cone_height=0.1 --set material=gravel --out pile.h5 "
+           "&& " +
+           local + " --out local.h5 && " + local + " --set no_flyby=true --out reference.h5 && " +
+           bin("tidepile-avalanche") + " --quiet --in local=local.h5 --in reference=reference.h5 --out aval.h5")
+            .exit_code,
+        0);
   }
   static void TearDownTestSuite() { fs::remove_all(dir_); }
   static tidepile::testing::ProcessResult sh(const std::string& command) {
@@ -115,10 +116,11 @@ TEST_F(ReportStage, AMissingDatasetIsNamed) {
 // the local runs with their references, and each analysis's profile before and after.
 TEST_F(ReportStage, LocalRunsAndAvalancheAnalysesFromGatheredInputs) {
   make_local_runs();
-  const auto r = sh(bin("tidepile-report") +
-                    " --quiet --set dpi=50 --in 'sandpile[material=gravel]=pile.h5' --in 'local[material=gravel]=local.h5'"
-                    " --in 'reference[material=gravel]=reference.h5' --in 'avalanche[material=gravel]=aval.h5'"
-                    " --out f/report.h5");
+  const auto r =
+      sh(bin("tidepile-report") +
+         " --quiet --set dpi=50 --in 'sandpile[material=gravel]=pile.h5' --in 'local[material=gravel]=local.h5'"
+         " --in 'reference[material=gravel]=reference.h5' --in 'avalanche[material=gravel]=aval.h5'"
+         " --out f/report.h5");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const auto figures = tidepile::artifact::Reader(dir_ / "f/report.h5").strings("/figures");
   ASSERT_EQ(figures.size(), 3u);
@@ -126,7 +128,7 @@ TEST_F(ReportStage, LocalRunsAndAvalancheAnalysesFromGatheredInputs) {
   EXPECT_EQ(figures[1], "local-kinetic-energy.png");
   EXPECT_EQ(figures[2], "avalanche-profile-material-gravel.png");
   EXPECT_EQ(png_size(dir_ / "f/sandpile-material-gravel.png"), (std::pair<int, int>{350, 130}));  // 7 × 2.6 in
-  EXPECT_EQ(png_size(dir_ / "f/local-kinetic-energy.png"), (std::pair<int, int>{425, 240}));  // 8.5 × 4.8 in
+  EXPECT_EQ(png_size(dir_ / "f/local-kinetic-energy.png"), (std::pair<int, int>{425, 240}));      // 8.5 × 4.8 in
   // a local.h5 given where an avalanche.h5 belongs is refused before drawing
   const auto wrong = sh(bin("tidepile-report") + " --quiet --in 'avalanche[x=1]=local.h5' --out g/report.h5");
   EXPECT_EQ(wrong.exit_code, 2) << wrong.output;

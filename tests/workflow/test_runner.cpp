@@ -270,7 +270,8 @@ stages:
 TEST(Runner, GatheredInputsOnTheCommandLine) {
   Sandbox box("gather-cli");
   const std::string stage = bin("tidepile-teststage");
-  ASSERT_EQ(run_process("cd " + box.dir.string() + " && " + stage + " --quiet --set value=2 --out two.h5").exit_code, 0);
+  ASSERT_EQ(run_process("cd " + box.dir.string() + " && " + stage + " --quiet --set value=2 --out two.h5").exit_code,
+            0);
   const auto r = run_process("cd " + box.dir.string() + " && " + stage +
                              " --in 'g[v=a]=two.h5' --in g=two.h5 --in g=two.h5 --out sum.h5");
   ASSERT_EQ(r.exit_code, 0) << r.output;
@@ -305,8 +306,8 @@ TEST(Runner, SlurmExecutorRunsEachStageAsABatchJob) {
   Sandbox box("slurm");
   write_fake_slurm(box);
   box.write("wf.yaml", std::string(chain) + "  e: {run: teststage, params: {fail: true}}\n");
-  const std::string env = "FAKE_SLURM=" + (box.dir / "slurm").string() + " PATH=" + (box.dir / "slurm").string() +
-                          ":$PATH ";
+  const std::string env =
+      "FAKE_SLURM=" + (box.dir / "slurm").string() + " PATH=" + (box.dir / "slurm").string() + ":$PATH ";
   const auto r = run_process("cd " + box.dir.string() + " && " + env + bin("tidepile") +
                              " run wf.yaml -j 2 --executor slurm --poll 0.05 --sbatch-arg=--partition=test");
   EXPECT_EQ(r.exit_code, 1) << r.output;  // e failed

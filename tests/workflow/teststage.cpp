@@ -1,6 +1,8 @@
 // tidepile-teststage: a stand-in stage for the runner's tests. It follows the stage conventions
 // (it is built on cli::run_stage) and writes a one-number artifact: its `value` plus the values
 // of its inputs, so a test can see what ran with what.
+#include <spdlog/spdlog.h>
+
 #include <chrono>
 #include <thread>
 
@@ -8,8 +10,6 @@
 #include "tidepile/artifact/writer.hpp"
 #include "tidepile/cli/stage.hpp"
 #include "tidepile/core/error.hpp"
-
-#include <spdlog/spdlog.h>
 
 using namespace tidepile;
 
@@ -40,16 +40,15 @@ int main(int argc, char** argv) {
       .real("sleep_s", "s", 0.0, "wall time to sleep before writing", cli::non_negative())
       .flag("fail", false, "exit 2 instead of writing")
       .text("tag", "", "free text, only to make instances differ");
-  const cli::StageSpec spec{
-      "teststage",
-      "Stand-in stage for tests",
-      "Adds its value to its inputs' values.",
-      t,
-      {{"a", "tidepile.teststage", "first input", false},
-       {"b", "tidepile.teststage", "second input", false},
-       {"g", "tidepile.teststage", "gathered inputs", false, true}},
-      &layout(),
-      "teststage.h5",
-      {}};
+  const cli::StageSpec spec{"teststage",
+                            "Stand-in stage for tests",
+                            "Adds its value to its inputs' values.",
+                            t,
+                            {{"a", "tidepile.teststage", "first input", false},
+                             {"b", "tidepile.teststage", "second input", false},
+                             {"g", "tidepile.teststage", "gathered inputs", false, true}},
+                            &layout(),
+                            "teststage.h5",
+                            {}};
   return cli::run_stage(argc, argv, spec, run);
 }

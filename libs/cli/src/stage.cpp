@@ -46,7 +46,9 @@ std::string footer(const StageSpec& spec) {
     text += "\nInputs (--in NAME=PATH):\n";
     for (const auto& in : spec.inputs)
       text += fmt::format("  {:<18} {} artifact{}: {}\n", in.name + (in.many ? "[tag]" : ""), in.schema,
-                          in.many ? " (any number; a workflow's {gather: STAGE})" : in.required ? "" : " (optional)",
+                          in.many       ? " (any number; a workflow's {gather: STAGE})"
+                          : in.required ? ""
+                                        : " (optional)",
                           in.doc);
   }
   return text +
@@ -103,7 +105,8 @@ std::map<std::string, std::filesystem::path> resolve_inputs(const StageSpec& spe
     const InputSpec* s = key.empty() ? nullptr : find_input(spec, key);
     if (s == nullptr) {
       std::string names;
-      for (const auto& known : spec.inputs) names += (names.empty() ? "" : ", ") + known.name + (known.many ? "[tag]" : "");
+      for (const auto& known : spec.inputs)
+        names += (names.empty() ? "" : ", ") + known.name + (known.many ? "[tag]" : "");
       throw InputError(InputProblem{"command line", "--in", "'" + item + "'", "NAME=PATH with NAME one of " + names});
     }
     if (s->many && key == s->name) {  // repeated plain NAME=PATH: tagged by its order

@@ -62,7 +62,7 @@ void SlurmExecutor::start(const Job& job) {
   const std::string id = submitted.out.substr(0, submitted.out.find_first_of(";\n"));
   if (submitted.exit_code != 0 || id.empty())
     throw InputError(fmt::format("sbatch refused {} (exit {}): {}", script.string(), submitted.exit_code,
-                                             submitted.err.empty() ? submitted.out : submitted.err));
+                                 submitted.err.empty() ? submitted.out : submitted.err));
   jobs_[id] = {job.instance, job.workdir / "exit_status", std::chrono::steady_clock::now()};
 }
 

@@ -120,7 +120,8 @@ StageDecl parse_stage(const Context& ctx, const std::string& name, const YAML::N
     }
   }
   if (const auto inputs = node["inputs"]) {
-    if (!inputs.IsMap()) ctx.fail(inputs, where + "inputs", describe(inputs), "a map of input: stage, {file: PATH} or {gather: STAGE}");
+    if (!inputs.IsMap())
+      ctx.fail(inputs, where + "inputs", describe(inputs), "a map of input: stage, {file: PATH} or {gather: STAGE}");
     for (const auto& entry : inputs) {
       const std::string key = entry.first.as<std::string>();
       s.inputs[key] = parse_input(ctx, entry.second, where + "inputs." + key);

@@ -163,8 +163,7 @@ struct TangentialSpring {
       // slider loss: the work the applied spring force takes from the grains, k_t S·u dt, less
       // what the spring kept (docs/physics.md); not ½k_t(|S_trial|² − |S|²), which books the
       // trial spring's work and so a phantom ½k_t|u dt|² per step (all of it when μ_s|F_N| = 0)
-      friction_loss_J =
-          k_t * spring_m.dot(u_t_half) * in.spring_dt_s - 0.5 * k_t * (spring_m.squaredNorm() - before2);
+      friction_loss_J = k_t * spring_m.dot(u_t_half) * in.spring_dt_s - 0.5 * k_t * (spring_m.squaredNorm() - before2);
     }
     out.force_p_N += force;
     // force on p acts at x_p + l_p n, −force on q at x_q − l_q n

@@ -12,9 +12,9 @@
 namespace tidepile::workflow {
 
 struct SlurmOptions {
-  std::size_t max_jobs = 1;           ///< jobs queued or running at once (-j)
+  std::size_t max_jobs = 1;              ///< jobs queued or running at once (-j)
   std::vector<std::string> sbatch_args;  ///< extra sbatch arguments (partition, account, time limit, ...)
-  double poll_interval_s = 10;        ///< how often finished jobs are looked for
+  double poll_interval_s = 10;           ///< how often finished jobs are looked for
   /// A job that left the queue (squeue no longer lists it) without writing its exit status is
   /// failed after this long (the exit file may lag on a network file system).
   double vanished_grace_s = 60;
