@@ -108,12 +108,8 @@ Pile read_pile(const fs::path& path, bool at_rest) {
                    r.scalar("/material/k_n"),  r.scalar("/material/k_t")};
   pile.density_kg_m3 = r.scalar("/material/density");
   if (r.has("/contacts/id_p")) {
-    const auto ids = [&](const char* dataset) {
-      const auto v = r.vector<std::int64_t>(dataset);
-      return std::vector<std::int64_t>(v.data(), v.data() + v.size());
-    };
-    pile.contacts.pair_id_p = ids("/contacts/id_p");
-    pile.contacts.pair_id_q = ids("/contacts/id_q");
+    pile.contacts.pair_id_p = from_id_vector(r.vector<std::int64_t>("/contacts/id_p"));
+    pile.contacts.pair_id_q = from_id_vector(r.vector<std::int64_t>("/contacts/id_q"));
     pile.contacts.pair_tangential_spring_m = r.matrix("/contacts/tangential_spring");
     pile.contacts.pair_rolling_spring_rad = r.matrix("/contacts/rolling_spring");
   }

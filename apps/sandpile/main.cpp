@@ -171,11 +171,8 @@ dem::ContactReport choose_time_step(granular::SandpileConfig& c, const cli::Para
 
 /// The settled pile's pair springs by stable ids, for a later run to start loaded.
 void write_contacts(artifact::Writer& w, const dem::RestartState& c) {
-  using Ids = Eigen::Matrix<std::int64_t, Eigen::Dynamic, 1>;
-  w.write("/contacts/id_p",
-          Ids(Eigen::Map<const Ids>(c.pair_id_p.data(), static_cast<Eigen::Index>(c.pair_id_p.size()))));
-  w.write("/contacts/id_q",
-          Ids(Eigen::Map<const Ids>(c.pair_id_q.data(), static_cast<Eigen::Index>(c.pair_id_q.size()))));
+  w.write("/contacts/id_p", to_id_vector(c.pair_id_p));
+  w.write("/contacts/id_q", to_id_vector(c.pair_id_q));
   w.write("/contacts/tangential_spring", c.pair_tangential_spring_m);
   w.write("/contacts/rolling_spring", c.pair_rolling_spring_rad);
 }

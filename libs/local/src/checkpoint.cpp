@@ -10,12 +10,7 @@ namespace tidepile::local {
 namespace {
 
 using artifact::DType;
-using Ids = Eigen::Matrix<std::int64_t, Eigen::Dynamic, 1>;
-
-Ids to_ids(const std::vector<std::int64_t>& v) {
-  return Eigen::Map<const Ids>(v.data(), static_cast<Eigen::Index>(v.size()));
-}
-std::vector<std::int64_t> from_ids(const Ids& v) { return {v.data(), v.data() + v.size()}; }
+using Ids = IdVector;
 
 Eigen::MatrixXd energy_matrix(const std::vector<EnergySample>& e) {
   Eigen::MatrixXd m(static_cast<Eigen::Index>(e.size()), energy_sample_fields);
@@ -80,7 +75,7 @@ void write_checkpoint(const std::filesystem::path& path, const Checkpoint& c) {
   artifact::Writer w(path, checkpoint_layout());
   w.write_string("/fingerprint", c.fingerprint);
   w.write("/state/step", Ids::Constant(1, s.step));
-  w.write("/state/id", to_ids(s.id));
+  w.write("/state/id", to_id_vector(s.id));
   w.write("/state/position", s.position_m);
   w.write("/state/velocity", s.velocity_m_s);
   w.write("/state/spin", s.spin_rad_s);
@@ -90,12 +85,12 @@ void write_checkpoint(const std::filesystem::path& path, const Checkpoint& c) {
   w.write("/state/friction_torque", s.friction_torque_Nm);
   w.write("/state/dissipated", s.dissipated_J);
   w.write("/state/external_work", s.external_work_J);
-  w.write("/state/pair_id_p", to_ids(s.pair_id_p));
-  w.write("/state/pair_id_q", to_ids(s.pair_id_q));
+  w.write("/state/pair_id_p", to_id_vector(s.pair_id_p));
+  w.write("/state/pair_id_q", to_id_vector(s.pair_id_q));
   w.write("/state/pair_tangential_spring", s.pair_tangential_spring_m);
   w.write("/state/pair_rolling_spring", s.pair_rolling_spring_rad);
-  w.write("/state/wall_index", to_ids(s.wall_index));
-  w.write("/state/wall_particle_id", to_ids(s.wall_particle_id));
+  w.write("/state/wall_index", to_id_vector(s.wall_index));
+  w.write("/state/wall_particle_id", to_id_vector(s.wall_particle_id));
   w.write("/state/wall_tangential_spring", s.wall_tangential_spring_m);
   w.write("/state/wall_rolling_spring", s.wall_rolling_spring_rad);
   w.write("/record/energy", energy_matrix(c.record.energy));
@@ -119,7 +114,7 @@ Checkpoint read_checkpoint(const std::filesystem::path& path) {
   c.fingerprint = r.string("/fingerprint");
   dem::RestartState& s = c.state;
   s.step = r.vector<std::int64_t>("/state/step")(0);
-  s.id = from_ids(r.vector<std::int64_t>("/state/id"));
+  s.id = from_id_vector(r.vector<std::int64_t>("/state/id"));
   s.position_m = r.matrix("/state/position");
   s.velocity_m_s = r.matrix("/state/velocity");
   s.spin_rad_s = r.matrix("/state/spin");
@@ -129,12 +124,12 @@ Checkpoint read_checkpoint(const std::filesystem::path& path) {
   s.friction_torque_Nm = r.matrix("/state/friction_torque");
   s.dissipated_J = r.vector("/state/dissipated");
   s.external_work_J = r.vector("/state/external_work");
-  s.pair_id_p = from_ids(r.vector<std::int64_t>("/state/pair_id_p"));
-  s.pair_id_q = from_ids(r.vector<std::int64_t>("/state/pair_id_q"));
+  s.pair_id_p = from_id_vector(r.vector<std::int64_t>("/state/pair_id_p"));
+  s.pair_id_q = from_id_vector(r.vector<std::int64_t>("/state/pair_id_q"));
   s.pair_tangential_spring_m = r.matrix("/state/pair_tangential_spring");
   s.pair_rolling_spring_rad = r.matrix("/state/pair_rolling_spring");
-  s.wall_index = from_ids(r.vector<std::int64_t>("/state/wall_index"));
-  s.wall_particle_id = from_ids(r.vector<std::int64_t>("/state/wall_particle_id"));
+  s.wall_index = from_id_vector(r.vector<std::int64_t>("/state/wall_index"));
+  s.wall_particle_id = from_id_vector(r.vector<std::int64_t>("/state/wall_particle_id"));
   s.wall_tangential_spring_m = r.matrix("/state/wall_tangential_spring");
   s.wall_rolling_spring_rad = r.matrix("/state/wall_rolling_spring");
   c.record.energy = energy_samples(r.matrix("/record/energy"));

@@ -1,6 +1,7 @@
 #pragma once
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <cstdint>
 #include <vector>
 
 namespace tidepile {
@@ -20,4 +21,11 @@ inline MatN3 to_rows(const std::vector<Vec3>& vectors) {
   for (std::size_t i = 0; i < vectors.size(); ++i) rows.row(static_cast<Eigen::Index>(i)) = vectors[i];
   return rows;
 }
+
+/// Stable ids as an Eigen column (for artifacts) and back.
+using IdVector = Eigen::Matrix<std::int64_t, Eigen::Dynamic, 1>;
+inline IdVector to_id_vector(const std::vector<std::int64_t>& ids) {
+  return Eigen::Map<const IdVector>(ids.data(), static_cast<Eigen::Index>(ids.size()));
+}
+inline std::vector<std::int64_t> from_id_vector(const IdVector& ids) { return {ids.data(), ids.data() + ids.size()}; }
 }  // namespace tidepile
