@@ -4,7 +4,6 @@
 #include <cmath>
 
 #include "dem_scenes.hpp"
-#include "tidepile/core/rng.hpp"
 #include "tidepile/dem/analytic_cases.hpp"
 
 using namespace tidepile;
@@ -12,21 +11,6 @@ using namespace tidepile::dem;
 using namespace tidepile::dem::test;
 
 namespace {
-
-/// A loose cluster of n spheres with random radii and velocities in open space (no walls, no field).
-Particles cluster(int n, std::uint64_t seed, double speed_m_s, double spacing = 2.6) {
-  Rng rng(seed);
-  Particles p;
-  const int side = static_cast<int>(std::ceil(std::cbrt(n)));
-  for (int k = 0; k < n; ++k) {
-    const Vec3 cell(k % side, (k / side) % side, k / (side * side));
-    const double r = rng.uniform(0.8, 1.2) * radius_m;
-    const std::size_t i = p.add(k, cell * spacing * radius_m, r, sphere_mass_kg(r), 0, false);
-    p.velocity_m_s[i] = speed_m_s * Vec3(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1));
-    p.spin_rad_s[i] = speed_m_s / r * Vec3(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1));
-  }
-  return p;
-}
 
 Vec3 linear_momentum(const Particles& p) {
   Vec3 sum = Vec3::Zero();
@@ -92,43 +76,6 @@ TEST(Conservation, LinearAndAngularMomentum) {
   }
 }
 
-namespace {
-/// A column of grains (spacing × r apart, lowest layer touching the floor) settling in a cylinder
-/// under gravity g: all the ledgers move.
-std::unique_ptr<Simulation> settling_column(const Material& m, double dt_s, double spacing, double g_m_s2,
-                                            RollingModel rolling = RollingModel::constant_torque) {
-  Particles p = cluster(40, 11, 0.005, spacing);
-  for (Vec3& x : p.position_m) x += Vec3(-0.04, -0.04, 1.25 * radius_m);
-  SimulationConfig config = open_config(dt_s);
-  config.rolling_model = rolling;
-  auto sim = std::make_unique<Simulation>(std::move(p), std::vector<Material>{m}, config);
-  sim->add_wall(PlaneWall{Vec3::Zero(), Vec3::UnitZ(), 0});
-  sim->add_wall(CylinderWall{Vec3::Zero(), Vec3::UnitZ(), 0.08, 0.2, 0});
-  sim->add_force_term(std::make_unique<UniformGravity>(Vec3(0, 0, -g_m_s2)));
-  return sim;
-}
-
-Material stiffened(Material m, double factor) {
-  m.k_n_kg_s2 *= factor;
-  m.k_t_kg_s2 *= factor;
-  return m;
-}
-
-/// t_c of the lightest pair of the column (radii ≥ 0.8 r).
-double smallest_contact_duration_s(const Material& m) {
-  return contact_duration_s(m.k_n_kg_s2, sphere_mass_kg(0.8 * radius_m) / 2, m.eps_n);
-}
-
-/// |Δ balance| relative to the energy that went through the ledgers (kinetic + dissipated).
-double balance_error(Simulation& sim, std::int64_t steps) {
-  sim.step(0);
-  const double b0 = sim.energies().balance();
-  sim.step(steps);
-  const Energies e = sim.energies();
-  return std::abs(e.balance() - b0) / (e.kinetic() + e.dissipated_J + std::abs(e.external_work_J));
-}
-}  // namespace
-
 // KE + springs + dissipated − external work stays constant: the ledger closes to the
 // integration error, ≤ 1% of the energy turned over at dt = t_c/50 (docs/physics.md).
 TEST(Conservation, EnergyBalanceClosesWithFrictionAndDamping) {
@@ -145,27 +92,6 @@ TEST(Conservation, EnergyBalanceClosesWithFrictionAndDamping) {
       settling_column(gravel, smallest_contact_duration_s(gravel) / 50, 2.6, 0.01, RollingModel::spring_dashpot_slider);
   EXPECT_LT(balance_error(*sds, 30000), 1e-2);
   EXPECT_GT(sds->energies().spring_rolling_J, 0.0);
-}
-
-// k_n × 10⁴ at dt = t_c/30 (the recommended sampling) stays stable and keeps the balance; at
-// 3× the leapfrog limit 2 sqrt(μ/k_n) the guard stops the run and says why.
-TEST(Stability, StiffSpringsAtRecommendedStepAndGuardBeyondLimit) {
-  const Material stiff = stiffened(material_by_name("glass_beads"), 1e4);
-  auto stable = settling_column(stiff, smallest_contact_duration_s(stiff) / 30, 2.42, 1.0);
-  EXPECT_LT(balance_error(*stable, 20000), 1e-2);
-  EXPECT_GT(stable->energies().dissipated_J, 0.0);
-
-  const double limit = leapfrog_limit_s(stiff.k_n_kg_s2, sphere_mass_kg(0.8 * radius_m) / 2);
-  auto unstable = settling_column(stiff, 3 * limit, 2.42, 1.0);
-  try {
-    unstable->step(5000);
-    FAIL() << "the guard did not stop the run";
-  } catch (const NumericalError& e) {
-    const std::string message = e.what();
-    EXPECT_NE(message.find("DEM stability guard at step"), std::string::npos) << message;
-    EXPECT_NE(message.find("time step is too large for k_n"), std::string::npos) << message;
-    EXPECT_EQ(e.code(), ExitCode::bad_input);
-  }
 }
 
 // Critical-speed limiter (SPEC §3, docs/physics.md): a decelerating grain slower than v_c is
