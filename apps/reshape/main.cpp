@@ -41,6 +41,10 @@ cli::StageSpec make_spec() {
             {0.0, 0.5, true, false})
       .choice("gravity", "direct", {"direct", "tree"}, "self-gravity: direct summation or Barnes-Hut octree")
       .real("opening_angle", "1", 0.5, "Barnes-Hut opening angle (gravity = tree)", {0.05, 1.2})
+      .integer("gravity_refresh", "1", 1,
+               "steps between exact self-gravity evaluations; in between, the last ones turned with the pile's rigid "
+               "rotation (docs/reshape.md); the error this makes is measured and recorded (gravity_prediction_error)",
+               cli::closed(1, 1000))
       .real("spin_period", "h", scene::spin_period_h, "spin period given at the spin-up", cli::positive())
       .real_list("spin_axis", "1", {0.0, 0.0, 1.0}, "spin axis in BDY (default: short, maximum-moment axis)")
       .real("settle_restitution", "1", 0.3,
@@ -142,6 +146,7 @@ struct Run {
   Mat3 sim_to_spc = Mat3::Identity();
   double orbit_start_s = 0, orbit_end_s = 0;
   std::int64_t steps = 0;
+  double gravity_prediction_error = 0;  ///< SelfGravity::max_prediction_error over both phases
 };
 
 void write_series(artifact::Writer& w, const std::string& g, const std::vector<reshape::Sample>& samples) {
@@ -278,7 +283,10 @@ void write_output(const cli::StageContext& ctx, const Run& run, const dem::Simul
         run.encounter.samples.empty() ? 0.0 : balance_drift_relative(run.encounter.samples), "1",
         "the same over the encounter (tidal work included)"},
        {"sigma_noise", run.settled.sigma_scatter, "1",
-        "(max - min)/mean of sigma over the last settling checks: the resolution of delta sigma / sigma"}}));
+        "(max - min)/mean of sigma over the last settling checks: the resolution of delta sigma / sigma"},
+       {"gravity_prediction_error", run.gravity_prediction_error, "1",
+        "max |a_predicted - a_exact| / rms |a| of the self-gravity turned with the rigid rotation between exact "
+        "evaluations (gravity_refresh > 1; 0 otherwise)"}}));
 }
 
 void run(cli::StageContext& ctx) {
@@ -300,6 +308,7 @@ void run(cli::StageContext& ctx) {
   gravity.g_m3_kg_s2 = gravitational_constant_m3_kg_s2;
   gravity.method = dem::gravity_method_from_name(p.text("gravity"));
   gravity.opening_angle = p.real("opening_angle");
+  gravity.refresh_interval = static_cast<int>(p.integer("gravity_refresh"));
   spdlog::info("{} boulders, {}: k_n {:.3g} kg/s^2 (x{:.3g}), t_c {:.3g} s, dt {:.3g} s, surface gravity {:.3g} m/s^2",
                boulders.size(), run.contacts.material.name, run.contacts.material.k_n_kg_s2,
                run.contacts.stiffness_scale, run.contacts.contact_duration_s, config.dt_s,
@@ -310,7 +319,9 @@ void run(cli::StageContext& ctx) {
   dem::Material damped = run.contacts.material;
   damped.eps_n = std::min(damped.eps_n, p.real("settle_restitution"));
   dem::Simulation first(std::move(boulders), {damped}, config);
-  first.add_force_term(std::make_unique<dem::SelfGravity>(radii, gravity));
+  auto first_gravity = std::make_unique<dem::SelfGravity>(radii, gravity);
+  const dem::SelfGravity& first_gravity_term = *first_gravity;
+  first.add_force_term(std::move(first_gravity));
   if (p.real("settle_damped") > 0 && damped.eps_n < run.contacts.material.eps_n)
     run.settled =
         reshape::settle(first, {p.real("settle_damped"), p.real("settle_damped"), p.real("settle_check"), 0.0, 3},
@@ -319,7 +330,9 @@ void run(cli::StageContext& ctx) {
   const dem::RestartState state = first.export_state();
   // Phase 2: the material's own constants, until sigma is steady; then the encounter in the same scene.
   dem::Simulation sim(std::move(current), {run.contacts.material}, config);
-  sim.add_force_term(std::make_unique<dem::SelfGravity>(radii, gravity));
+  auto own_gravity = std::make_unique<dem::SelfGravity>(radii, gravity);
+  const dem::SelfGravity& gravity_term = *own_gravity;
+  sim.add_force_term(std::move(own_gravity));
   const double planet_r = p.real("planet_radius");
   auto tide_term = std::make_unique<reshape::PlanetTide>(p.real("planet_gm"), p.real("perigee_distance") * planet_r,
                                                          p.real("perigee_speed"));
@@ -361,6 +374,8 @@ void run(cli::StageContext& ctx) {
     spdlog::warn("encounter skipped: the pile does not hold its shape (encounter_if_collapsed=true runs it anyway)");
   }
   run.steps = sim.step_count();
+  run.gravity_prediction_error =
+      std::max(first_gravity_term.max_prediction_error(), gravity_term.max_prediction_error());
   write_output(ctx, run, sim);
 }
 

@@ -140,3 +140,79 @@ TEST(SelfGravity, TreeRefusesAnOpeningAngleOutsideItsRange) {
   EXPECT_THROW(dem::SelfGravity({1.0}, tree(2.0)), InputError);
   EXPECT_THROW((void)dem::gravity_method_from_name("fmm"), InputError);
 }
+
+namespace {
+
+/// The cloud turned rigidly by R about the origin (its velocities as for a rigid spin ω: v = ω × x).
+std::vector<Vec3> turned(const std::vector<Vec3>& x, const Mat3& r) {
+  std::vector<Vec3> out;
+  for (const Vec3& p : x) out.push_back(r * p);
+  return out;
+}
+
+/// Forces of the term on every particle for the given state at the given step.
+std::vector<Vec3> forces(const dem::SelfGravity& term, const Cloud& c, const std::vector<Vec3>& x,
+                         const std::vector<Vec3>& v, std::int64_t step, double dt) {
+  std::vector<int> all(x.size());
+  for (std::size_t i = 0; i < all.size(); ++i) all[i] = static_cast<int>(i);
+  std::vector<Vec3> f(x.size(), Vec3::Zero());
+  term.add_forces({static_cast<double>(step) * dt, step, x, v, c.m, all}, f);
+  return f;
+}
+
+double rms(const std::vector<Vec3>& a) {
+  double sum = 0;
+  for (const Vec3& v : a) sum += v.squaredNorm();
+  return std::sqrt(sum / static_cast<double>(a.size()));
+}
+
+}  // namespace
+
+// Between exact evaluations the accelerations are turned with the pile's rigid rotation: for a
+// cloud that does rotate rigidly, the turned field is the exact field of the turned cloud (to
+// rounding), and the prediction error measured at the next exact evaluation is at rounding level.
+TEST(SelfGravity, RefreshedFieldTurnedWithARigidRotationIsExact) {
+  const Cloud c = random_cloud(400, 5);
+  const Vec3 spin(1e-4, -2e-5, 3e-4);  // rad/s
+  std::vector<Vec3> v;
+  for (const Vec3& p : c.x) v.push_back(spin.cross(p));  // centre of mass near 0: ω from I⁻¹L is ω
+  dem::SelfGravityOptions options = direct();
+  options.refresh_interval = 10;
+  const dem::SelfGravity term(c.s, options);
+  const double dt = 20;
+  (void)forces(term, c, c.x, v, 0, dt);  // exact evaluation at step 0
+  for (const std::int64_t step : {3, 9}) {
+    const Mat3 r =
+        Eigen::AngleAxisd(spin.norm() * static_cast<double>(step) * dt, spin.normalized()).toRotationMatrix();
+    const std::vector<Vec3> x = turned(c.x, r);
+    const auto predicted = forces(term, c, x, turned(v, r), step, dt);
+    const auto exact = dem::self_gravity_accelerations(x, c.m, c.s, direct());
+    double worst = 0;
+    std::vector<Vec3> exact_force;
+    for (std::size_t i = 0; i < x.size(); ++i) exact_force.push_back(c.m[i] * exact[i]);
+    for (std::size_t i = 0; i < x.size(); ++i) worst = std::max(worst, (predicted[i] - exact_force[i]).norm());
+    EXPECT_LT(worst / rms(exact_force), 1e-12) << step;  // rounding (measured 4e-15)
+  }
+  EXPECT_EQ(term.max_prediction_error(), 0.0);  // no exact evaluation since step 0
+}
+
+// A cloud that deforms between evaluations: the error the term reports at its next exact
+// evaluation is the one computed independently from the old field turned and the new field.
+TEST(SelfGravity, RefreshReportsThePredictionErrorOfADeformingCloud) {
+  const Cloud c = random_cloud(300, 9);
+  const std::vector<Vec3> v(c.x.size(), Vec3::Zero());  // no rotation: the turn is the identity
+  dem::SelfGravityOptions options = direct();
+  options.refresh_interval = 4;
+  const dem::SelfGravity term(c.s, options);
+  (void)forces(term, c, c.x, v, 0, 1.0);
+  Rng rng(3);
+  std::vector<Vec3> moved = c.x;
+  for (Vec3& p : moved) p += Vec3(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1));
+  (void)forces(term, c, moved, v, 4, 1.0);  // due: exact again, the error measured
+  const auto before = dem::self_gravity_accelerations(c.x, c.m, c.s, direct());
+  const auto after = dem::self_gravity_accelerations(moved, c.m, c.s, direct());
+  double worst = 0;
+  for (std::size_t i = 0; i < after.size(); ++i) worst = std::max(worst, (before[i] - after[i]).norm());
+  EXPECT_NEAR(term.max_prediction_error(), worst / rms(after), 1e-12 * worst / rms(after));
+  EXPECT_GT(term.max_prediction_error(), 1e-3);
+}

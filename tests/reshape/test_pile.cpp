@@ -123,7 +123,7 @@ TEST(Pile, TideIsTheLinearTidalFieldWithZeroNetForce) {
   const std::vector<double> m{1e7, 1e7, 1e7, 1e7};
   const std::vector<int> moving{0, 1, 2, 3};
   std::vector<Vec3> f(4, Vec3::Zero());
-  tide.add_forces({0.0, x, x, m, moving}, f);
+  tide.add_forces({0.0, 0, x, x, m, moving}, f);
   // Linear tide (Murray & Dermott §4.2): a = GM/d³ (3 (x·d̂) d̂ − x), d̂ toward the planet (−x here).
   const double k = planet_gm / (rp * rp * rp);
   const Vec3 d_hat(-1, 0, 0);

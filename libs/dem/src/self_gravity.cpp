@@ -1,5 +1,6 @@
 #include "tidepile/dem/self_gravity.hpp"
 
+#include <Eigen/Cholesky>
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -182,6 +183,36 @@ void for_each_acceleration(const Sources& src, std::span<const int> targets, con
   }
 }
 
+/// Rotation by the angle |ω| τ about ω (Rodrigues' formula).
+Mat3 rigid_turn(const Vec3& spin_rad_s, double tau_s) {
+  const double angle = spin_rad_s.norm() * tau_s;
+  if (angle == 0) return Mat3::Identity();
+  return Eigen::AngleAxisd(angle, spin_rad_s.normalized()).toRotationMatrix();
+}
+
+/// Angular velocity ω = I⁻¹L of the listed particles as point masses about their centre of mass
+/// (for a rigid rotation v = ω × d, L = Σ m d × v equals I ω with this I exactly).
+Vec3 rigid_spin_rad_s(std::span<const Vec3> x, std::span<const Vec3> v, std::span<const double> m,
+                      std::span<const int> listed) {
+  double mass = 0;
+  Vec3 centre = Vec3::Zero(), drift = Vec3::Zero();
+  for (const int k : listed) {
+    const auto i = static_cast<std::size_t>(k);
+    mass += m[i], centre += m[i] * x[i], drift += m[i] * v[i];
+  }
+  if (mass == 0) return Vec3::Zero();
+  centre /= mass, drift /= mass;
+  Mat3 inertia = Mat3::Zero();
+  Vec3 momentum = Vec3::Zero();
+  for (const int k : listed) {
+    const auto i = static_cast<std::size_t>(k);
+    const Vec3 d = x[i] - centre;
+    inertia += m[i] * (d.squaredNorm() * Mat3::Identity() - d * d.transpose());
+    momentum += m[i] * d.cross(v[i] - drift);
+  }
+  return inertia.ldlt().solve(momentum);
+}
+
 }  // namespace
 
 GravityMethod gravity_method_from_name(const std::string& name) {
@@ -192,6 +223,8 @@ GravityMethod gravity_method_from_name(const std::string& name) {
 
 SelfGravity::SelfGravity(std::vector<double> radius_m, SelfGravityOptions options)
     : radius_m_(std::move(radius_m)), options_(options) {
+  if (options_.refresh_interval < 1)
+    throw InputError(InputProblem{"", "gravity_refresh", std::to_string(options_.refresh_interval), ">= 1"});
   if (!(options_.opening_angle > 0 && options_.opening_angle < 1.5))
     throw InputError(InputProblem{"", "opening_angle", std::to_string(options_.opening_angle), "in (0, 1.5)"});
 }
@@ -199,9 +232,43 @@ SelfGravity::SelfGravity(std::vector<double> radius_m, SelfGravityOptions option
 void SelfGravity::add_forces(const ForceContext& context, std::span<Vec3> force_N) const {
   if (radius_m_.size() != context.position_m.size())
     throw Error(ExitCode::internal, "self_gravity: radius list does not match the particle count");
+  if (options_.refresh_interval <= 1) {
+    const Sources src(context.position_m, context.mass_kg, radius_m_);
+    for_each_acceleration(src, context.moving, options_,
+                          [&](std::size_t i, const Vec3& a) { force_N[i] += src.m[i] * a; });
+    return;
+  }
+  const bool due = refreshed_step_ < 0 || context.step < refreshed_step_ ||
+                   context.step - refreshed_step_ >= options_.refresh_interval;
+  if (due) refresh(context);
+  const Mat3 turn = rigid_turn(spin_rad_s_, context.time_s - refreshed_time_s_);
+  const auto n = static_cast<long long>(context.moving.size());
+#pragma omp parallel for schedule(static)
+  for (long long k = 0; k < n; ++k) {
+    const auto i = static_cast<std::size_t>(context.moving[static_cast<std::size_t>(k)]);
+    force_N[i] += context.mass_kg[i] * (turn * acceleration_m_s2_[i]);
+  }
+}
+
+void SelfGravity::refresh(const ForceContext& context) const {
   const Sources src(context.position_m, context.mass_kg, radius_m_);
-  for_each_acceleration(src, context.moving, options_,
-                        [&](std::size_t i, const Vec3& a) { force_N[i] += src.m[i] * a; });
+  std::vector<Vec3> exact(context.position_m.size(), Vec3::Zero());
+  for_each_acceleration(src, context.moving, options_, [&](std::size_t i, const Vec3& a) { exact[i] = a; });
+  if (refreshed_step_ >= 0 && context.step > refreshed_step_) {
+    const Mat3 turn = rigid_turn(spin_rad_s_, context.time_s - refreshed_time_s_);
+    double worst2 = 0, sum2 = 0;
+    for (const int m : context.moving) {
+      const auto i = static_cast<std::size_t>(m);
+      worst2 = std::max(worst2, (turn * acceleration_m_s2_[i] - exact[i]).squaredNorm());
+      sum2 += exact[i].squaredNorm();
+    }
+    const double rms2 = sum2 / static_cast<double>(std::max<std::size_t>(1, context.moving.size()));
+    if (rms2 > 0) max_prediction_error_ = std::max(max_prediction_error_, std::sqrt(worst2 / rms2));
+  }
+  acceleration_m_s2_ = std::move(exact);
+  spin_rad_s_ = rigid_spin_rad_s(context.position_m, context.velocity_m_s, context.mass_kg, context.moving);
+  refreshed_step_ = context.step;
+  refreshed_time_s_ = context.time_s;
 }
 
 std::vector<Vec3> self_gravity_accelerations(std::span<const Vec3> position_m, std::span<const double> mass_kg,

@@ -115,8 +115,12 @@ void evaluate_forces(EngineState& s, const detail::ContactPass& pass, const deta
   const std::size_t n = s.particles.size();
   // the force arrays were zeroed by kick_drift once it had used them
   if (!s.force_terms.empty()) {
-    const ForceContext context{static_cast<double>(s.step) * s.config.dt_s, s.particles.position_m, s.velocity_pred,
-                               s.particles.mass_kg, s.moving};
+    const ForceContext context{static_cast<double>(s.step) * s.config.dt_s,
+                               s.step,
+                               s.particles.position_m,
+                               s.velocity_pred,
+                               s.particles.mass_kg,
+                               s.moving};
     for (const auto& term : s.force_terms) term->add_forces(context, std::span<Vec3>(s.external_force_N.data(), n));
   }
   pass.run(s, mode);

@@ -1,4 +1,5 @@
 #pragma once
+#include <cstdint>
 #include <memory>
 #include <span>
 #include <string>
@@ -12,6 +13,7 @@ namespace tidepile::dem {
 /// Coriolis −2ω×v, tides, self-gravity) plug in here.
 struct ForceContext {
   double time_s = 0;
+  std::int64_t step = 0;  ///< the engine's step count at this evaluation (time_s = step dt)
   std::span<const Vec3> position_m;
   std::span<const Vec3> velocity_m_s;
   std::span<const double> mass_kg;

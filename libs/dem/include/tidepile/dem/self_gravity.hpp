@@ -2,6 +2,7 @@
 // Mutual gravity of the particles as a DEM force term (issue 10): direct summation or a
 // Barnes–Hut octree, deterministic for any thread count (each particle sums its partners in a
 // fixed order, one thread per particle).
+#include <cstdint>
 #include <span>
 #include <string>
 #include <vector>
@@ -26,6 +27,12 @@ struct SelfGravityOptions {
   /// 3000 random spheres (tests/reshape): see docs/reshape.md for the bounds the test holds.
   double opening_angle = 0.5;
   int leaf_size = 8;  ///< particles per leaf, summed directly
+  /// Steps between exact evaluations (1: every step). In between, each particle's last exact
+  /// acceleration is turned with the pile's rigid rotation since then, a_i(t) = R(ω (t − t_k)) a_i(t_k),
+  /// ω = I⁻¹L of the moving particles at t_k: exact for a rigidly rotating pile, and in error by the
+  /// pile's deformation within the interval, which every exact evaluation measures
+  /// (SelfGravity::max_prediction_error; docs/reshape.md).
+  int refresh_interval = 1;
 };
 
 /// The pair rule (finite for touching or overlapping spheres): two spheres of radii s_i, s_j at
@@ -40,10 +47,22 @@ class SelfGravity final : public ForceTerm {
   [[nodiscard]] std::string name() const override { return "self_gravity"; }
   void add_forces(const ForceContext& context, std::span<Vec3> force_N) const override;
   [[nodiscard]] const SelfGravityOptions& options() const { return options_; }
+  /// Largest error of the rotated accelerations found at an exact evaluation so far:
+  /// max_i |a_i,predicted − a_i,exact| / rms_i |a_i,exact| (0 while refresh_interval = 1).
+  [[nodiscard]] double max_prediction_error() const { return max_prediction_error_; }
 
  private:
+  void refresh(const ForceContext& context) const;
+
   std::vector<double> radius_m_;
   SelfGravityOptions options_;
+  // The last exact evaluation (refresh_interval > 1): a force term's add_forces is const, and this
+  // is a cache of its own results, not state of the scene.
+  mutable std::int64_t refreshed_step_ = -1;
+  mutable double refreshed_time_s_ = 0;
+  mutable Vec3 spin_rad_s_ = Vec3::Zero();
+  mutable std::vector<Vec3> acceleration_m_s2_;
+  mutable double max_prediction_error_ = 0;
 };
 
 /// Accelerations (m/s²) of every particle by the same rule and method as SelfGravity (for tests and
