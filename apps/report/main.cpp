@@ -18,6 +18,7 @@
 #include "tidepile/frames/forcing_artifact.hpp"
 #include "tidepile/granular/layout.hpp"
 #include "tidepile/local/local_artifact.hpp"
+#include "tidepile/reshape/reshape_artifact.hpp"
 
 using namespace tidepile;
 namespace fs = std::filesystem;
@@ -49,7 +50,8 @@ cli::StageSpec make_spec() {
       "against time at each site (Fig. 7); for sandpiles: the side view (Fig. 1); for local runs (and their "
       "references): the kinetic energy against time "
       "from perigee with the planet distance (Figs. 12-13); for avalanche analyses: the height profile of each pile "
-      "before and after the encounter with its events and classification (Fig. 14). Writes PNG files and index.html "
+      "before and after the encounter with its events and classification (Fig. 14); for flexible rubble-pile runs: "
+      "the largest shape change against bulk density with the Roche limits (Fig. 6). Writes PNG files and index.html "
       "beside the output artifact, which "
       "lists them. Needs python3 with matplotlib and h5py (Debian: python3-matplotlib python3-h5py).",
       std::move(t),
@@ -58,7 +60,8 @@ cli::StageSpec make_spec() {
        {"sandpile", "tidepile.sandpile", "sandpiles (side view)", false, true},
        {"local", "tidepile.local", "local runs (kinetic energy against time)", false, true},
        {"reference", "tidepile.local", "their reference runs (no_flyby), drawn beside them", false, true},
-       {"avalanche", "tidepile.avalanche", "avalanche analyses (pile profile before and after)", false, true}},
+       {"avalanche", "tidepile.avalanche", "avalanche analyses (pile profile before and after)", false, true},
+       {"reshape", "tidepile.reshape", "flexible rubble-pile runs (shape change against bulk density)", false, true}},
       &report_layout(),
       "report/report.h5",
       {}};
@@ -78,6 +81,7 @@ void check_inputs(const cli::StageContext& ctx) {
     for (const auto& [tag, path] : ctx.gathered(name)) (void)artifact::Reader(path, local::local_layout());
   for (const auto& [tag, path] : ctx.gathered("avalanche")) (void)artifact::Reader(path, avalanche::avalanche_layout());
   for (const auto& [tag, path] : ctx.gathered("sandpile")) (void)artifact::Reader(path, granular::sandpile_layout());
+  for (const auto& [tag, path] : ctx.gathered("reshape")) (void)artifact::Reader(path, reshape::reshape_layout());
 }
 
 /// --NAME PATH for a single input, --NAME TAG PATH for each of a gathered one.

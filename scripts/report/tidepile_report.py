@@ -188,6 +188,46 @@ def avalanche_figures(figs, analyses):
         figs.save(fig, name, f"{tag}: pile height profile before and after the encounter (paper Fig. 14)")
 
 
+def reshape_figure(figs, runs):
+    """Largest net change of the shape factor against bulk density, one line per body model and
+    material, the runs without planet (no_flyby) as the resolution floor, and the densities whose
+    fluid Roche limit equals the perigee distance marked (paper Fig. 6)."""
+    series = {}
+    for tag, path in runs:
+        with h5py.File(path, "r") as f:
+            summary = {k: float(f["summary"][k][()]) for k in f["summary"]}
+            params = text(f.attrs.get("parameters_yaml", b""))
+        material = next((line.split(":")[1].split("#")[0].strip() for line in params.splitlines()
+                         if line.startswith("material:")), "?")
+        key = (f"{material}, {int(summary['boulders'])} boulders", summary["perigee_distance_planet_radii"])
+        reference = summary["no_flyby"] > 0.5
+        series.setdefault(key, {True: [], False: []})[reference].append(
+            (summary["bulk_density"] / 1000, summary["delta_sigma_over_sigma"], summary["holds_shape"] > 0.5))
+    if not series:
+        raise MissingData("reshape: no runs given")
+    fig, ax = plt.subplots(figsize=(7.5, 4.8))
+    colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    for k, ((label, perigee), points) in enumerate(sorted(series.items())):
+        colour = colours[k % len(colours)]
+        for reference, style in ((False, "-o"), (True, ":x")):
+            held = sorted((rho, d) for rho, d, holds in points[reference] if holds)
+            if held:
+                ax.semilogy(*zip(*held), style, color=colour, ms=4, lw=1,
+                            label=f"{label} at {perigee:g} R_E" + (" (no flyby)" if reference else ""))
+    planet_density = 5513.0  # kg/m^3, from GM and the planet radius (docs/reshape.md)
+    for perigee in sorted({p for _, p in series}):
+        rho_roche = planet_density * (2.44 / perigee) ** 3 / 1000  # fluid Roche limit d = 2.44 R (ρ_P/ρ)^(1/3)
+        ax.axvline(rho_roche, color="0.5", ls="--", lw=0.8)
+        ax.annotate(f"Roche limit = {perigee:g} R_E", (rho_roche, 0.98), xycoords=("data", "axes fraction"),
+                    rotation=90, va="top", ha="right", fontsize=7, color="0.4")
+    ax.set(xlabel="bulk density [g/cm³]", ylabel="max |Δσ|/σ", title="Shape change of the rubble pile (paper Fig. 6)")
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    figs.save(fig, "reshape-shape-change",
+              "Largest net change of the shape factor against bulk density; dotted: the same pile without the "
+              "planet (the resolution floor); dashed: density whose fluid Roche limit is the perigee (paper Fig. 6)")
+
+
 def write_index(figs, title):
     items = "\n".join(f'<figure><img src="{html.escape(n)}" style="max-width:100%"><figcaption>{html.escape(c)}'
                       f"</figcaption></figure>" for n, c in figs.made)
@@ -202,7 +242,7 @@ def main():
     ap.add_argument("--body")
     ap.add_argument("--flyby")
     ap.add_argument("--forcing")
-    for many in ("sandpile", "local", "reference", "avalanche"):
+    for many in ("sandpile", "local", "reference", "avalanche", "reshape"):
         ap.add_argument(f"--{many}", nargs=2, action="append", default=[], metavar=("TAG", "PATH"))
     ap.add_argument("--title", default="tidepile report")
     ap.add_argument("--dpi", type=int, default=100)
@@ -221,6 +261,8 @@ def main():
             local_energy_figure(figs, args.local, args.reference)
         if args.avalanche:
             avalanche_figures(figs, args.avalanche)
+        if args.reshape:
+            reshape_figure(figs, args.reshape)
     except MissingData as e:
         print(e, file=sys.stderr)
         return 2

@@ -134,3 +134,37 @@ TEST_F(ReportStage, LocalRunsAndAvalancheAnalysesFromGatheredInputs) {
   EXPECT_EQ(wrong.exit_code, 2) << wrong.output;
   EXPECT_NE(wrong.output.find("local.h5"), std::string::npos) << wrong.output;
 }
+
+// Fig. 6 from gathered reshape runs (no flyby fixture needed): a small pile at two densities and
+// its run without the planet; the figure changes when one run's data change.
+TEST(ReportReshape, ShapeChangeAgainstDensityFromGatheredRuns) {
+  const fs::path dir = fs::temp_directory_path() / ("tidepile-report-reshape-" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const auto sh = [&](const std::string& command) { return run_process("cd " + dir.string() + " && " + command); };
+  const std::string reshape = bin("tidepile-reshape") + " --quiet --threads 1 --in body=small.h5 --set material=gravel";
+  ASSERT_EQ(
+      sh(bin("tidepile-rubblepile") +
+         " --quiet --set sphere_count=120 --set equivalent_radius=60 --set mass_source=density --out small.h5 && " +
+         reshape + " --set bulk_density=2400 --out r2400.h5 && " + reshape +
+         " --set bulk_density=500 --out r500.h5 && " + reshape +
+         " --set bulk_density=2400 --set no_flyby=true --out r2400-ref.h5")
+          .exit_code,
+      0);
+  const std::string inputs =
+      " --in 'reshape[density=2400]=r2400.h5' --in 'reshape[density=500]=r500.h5'"
+      " --in 'reshape[density=2400,ref=1]=r2400-ref.h5'";
+  const auto r = sh(bin("tidepile-report") + " --quiet --set dpi=50" + inputs + " --out s/report.h5");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto figures = tidepile::artifact::Reader(dir / "s/report.h5").strings("/figures");
+  ASSERT_EQ(figures.size(), 1u);
+  EXPECT_EQ(figures[0], "reshape-shape-change.png");
+  EXPECT_EQ(png_size(dir / "s/reshape-shape-change.png"), (std::pair<int, int>{375, 240}));  // 7.5 × 4.8 in
+  // without the 500 kg/m³ run the line has one point fewer: another image
+  const auto fewer = sh(bin("tidepile-report") +
+                        " --quiet --set dpi=50 --in 'reshape[density=2400]=r2400.h5'"
+                        " --in 'reshape[density=2400,ref=1]=r2400-ref.h5' --out t/report.h5");
+  ASSERT_EQ(fewer.exit_code, 0) << fewer.output;
+  EXPECT_NE(tidepile::sha256_file(dir / "s/reshape-shape-change.png"),
+            tidepile::sha256_file(dir / "t/reshape-shape-change.png"));
+  fs::remove_all(dir);
+}
