@@ -50,11 +50,8 @@ cli::StageSpec make_spec() {
       .real("critical_speed", "m/s", default_scene::critical_speed_m_s,
             "speeds (and spins x radius) below it are zeroed when decelerating (paper §3.3); 0: off",
             cli::non_negative())
-      .choice("rolling_model", "srm12_held", {"srm12", "srm12_held", "sds"},
-              "rolling friction (docs/physics.md): srm12, the paper's constant torque mu_r R* |F_N| (SRM12 eq. 20), "
-              "which cannot hold a grain at rest and lets a pile creep at a speed proportional to dt; srm12_held, "
-              "the same torque when rolling, held by a rolling spring below it (no creep); sds, "
-              "spring-dashpot-slider with limit mu_r R*|F_N|/2 (Jiang et al. 2015)")
+      .choice("rolling_model", "srm12_held", {std::begin(dem::rolling_model_names), std::end(dem::rolling_model_names)},
+              dem::rolling_model_help)
       .real("dt", "s", 0.0, "time step; 0: t_c / samples_per_contact (dem::analyse_contacts)", cli::non_negative())
       .real("samples_per_contact", "1", 30.0, "steps per contact duration when dt = 0", cli::at_least(10))
       .real("skin", "m", 0.003, "Verlet skin", cli::positive())
@@ -253,8 +250,7 @@ void run(cli::StageContext& ctx) {
   config.skin_m = p.real("skin");
   config.overlap_limit_fraction = p.real("overlap_limit");
   if (p.real("critical_speed") > 0) config.critical_speed_m_s = p.real("critical_speed");
-  if (p.text("rolling_model") == "srm12_held") config.rolling_model = dem::RollingModel::constant_torque_held;
-  if (p.text("rolling_model") == "sds") config.rolling_model = dem::RollingModel::spring_dashpot_slider;
+  config.rolling_model = dem::rolling_model_from_name(p.text("rolling_model"));
   dem::Simulation sim(std::move(pile.grains), {pile.material}, config);
   sim.add_wall(dem::PlaneWall{Vec3::Zero(), Vec3::UnitZ(), 0});
   const frames::LocalTerms terms = terms_from(p);

@@ -39,6 +39,8 @@ cli::StageSpec make_spec() {
       .real("skin", "m", 0.5, "Verlet skin", cli::positive())
       .real("overlap_limit", "1", 0.05, "stop when an overlap exceeds this fraction of the smaller radius",
             {0.0, 0.5, true, false})
+      .choice("rolling_model", "srm12", {std::begin(dem::rolling_model_names), std::end(dem::rolling_model_names)},
+              dem::rolling_model_help)
       .choice("gravity", "direct", {"direct", "tree"}, "self-gravity: direct summation or Barnes-Hut octree")
       .real("opening_angle", "1", 0.5, "Barnes-Hut opening angle (gravity = tree)", {0.05, 1.2})
       .integer("gravity_refresh", "1", 1,
@@ -304,6 +306,7 @@ void run(cli::StageContext& ctx) {
   config.dt_s = p.real("dt") > 0 ? p.real("dt") : run.contacts.dt_s;
   config.skin_m = p.real("skin");
   config.overlap_limit_fraction = p.real("overlap_limit");
+  config.rolling_model = dem::rolling_model_from_name(p.text("rolling_model"));
   dem::SelfGravityOptions gravity;
   gravity.g_m3_kg_s2 = gravitational_constant_m3_kg_s2;
   gravity.method = dem::gravity_method_from_name(p.text("gravity"));

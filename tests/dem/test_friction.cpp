@@ -182,3 +182,23 @@ TEST(Friction, GravelSphereOnAPlaneComesToRest) {
   EXPECT_LT(sim.energies().kinetic(), 1e-20);
   EXPECT_NEAR(sim.energies().balance(), balance, 1e-13);
 }
+
+// A pair turning rigidly at ω does not slip: its contact-point velocity, taken with the drift's
+// half-step velocities, vanishes with the half-step geometry; with the end-of-step geometry it is
+// the spurious (dt/2) ω×(ω×d) (tangential part) that made a spinning rubble pile creep ∝ dt.
+TEST(Friction, RigidlyTurningPairDoesNotSlipWithTheHalfStepGeometry) {
+  const Vec3 omega(0, 0, 0.5);  // rad/s
+  const double dt = 1e-2, r = radius_m;
+  const Vec3 x_p_half(0.3, -0.1, 0.2), d_half = 1.999 * r * Vec3(1, 0, 1).normalized();
+  const Vec3 x_q_half = x_p_half + d_half;
+  const Vec3 v_p = omega.cross(x_p_half), v_q = omega.cross(x_q_half);  // rigid rotation at t_{n+1/2}
+  const Vec3 d_end = d_half + 0.5 * dt * (v_q - v_p);                   // the drift's midpoint rule
+  ContactGeometry g = sphere_contact_geometry(d_end, d_end.squaredNorm(), r, r, r / 2);
+  set_half_step_geometry(g, d_end - 0.5 * dt * (v_q - v_p));
+  const auto tangential = [](const Vec3& u, const Vec3& n) { return Vec3(u - u.dot(n) * n); };
+  const Vec3 u_half = contact_velocity(g.normal_half, g.lever_p_half_m, g.lever_q_half_m, v_p, omega, v_q, omega);
+  const Vec3 u_end = contact_velocity(g.normal, g.lever_p_m, g.lever_q_m, v_p, omega, v_q, omega);
+  const double spurious = 0.5 * dt * tangential(omega.cross(omega.cross(d_half)), g.normal).norm();
+  EXPECT_LT(tangential(u_half, g.normal).norm(), 1e-12 * spurious);
+  EXPECT_NEAR(tangential(u_end, g.normal).norm(), spurious, 1e-3 * spurious);
+}

@@ -98,9 +98,10 @@ TEST(Pile, SettledSpinningPileKeepsSigmaAndAngularMomentumOverAnEncounterLengthR
   EXPECT_NEAR(start.omega_rad_s.norm() / spin_rate(), i3_ratio, 1e-4);
   const Drift d = isolated_drift(s, encounter_s);
   std::printf("spinning: drift over %.0f s: dsigma/sigma %.2e, dL/L %.2e\n", encounter_s, d.sigma, d.angular_momentum);
-  // Stated bound 3e-5 (measured 1.9e-5): a slow, monotonic creep present only with spin (next test);
-  // it sets the floor under which delta sigma / sigma is not resolved (docs/reshape.md).
-  EXPECT_LT(d.sigma, 3e-5);
+  // Stated bound 5e-6 (measured 2.3e-6; 1.9e-5, proportional to dt, while the tangential spring
+  // advanced with the end-of-step geometry: docs/physics.md); it sets the floor under which
+  // delta sigma / sigma is not resolved (docs/reshape.md).
+  EXPECT_LT(d.sigma, 5e-6);
   EXPECT_LT(d.angular_momentum, 1e-10);
   // The overlap criterion of the contact choice holds in the settled pile (< 1% of a radius).
   EXPECT_LT(reshape::max_overlap_fraction(s.sim->particles()), 0.01);

@@ -34,8 +34,10 @@ class ContactPassFor final : public ContactPass {
       if constexpr (Model::has_rolling_history) list.rolling_rad[k].setZero();
       return false;
     }
-    const ContactGeometry g =
+    ContactGeometry g =
         sphere_contact_geometry(dx, distance2, parts.radius_m[p], parts.radius_m[q], list.reduced_radius_m[k]);
+    if constexpr (Model::needs_history)
+      set_half_step_geometry(g, dx - (0.5 * s.config.dt_s) * (parts.velocity_m_s[q] - parts.velocity_m_s[p]));
     out = Model::respond(g, s.kinematics(p), s.kinematics(q), s.material(parts.material[p], parts.material[q]),
                          list.damping_n_kg_s[k], list.damping_t_kg_s[k], s.config.dt_s, pass.spring_dt_s,
                          list.spring_m[k], list.rolling_rad[k]);

@@ -15,6 +15,13 @@ namespace tidepile::dem {
 
 using detail::EngineState;
 
+RollingModel rolling_model_from_name(const std::string& name) {
+  if (name == "srm12") return RollingModel::constant_torque;
+  if (name == "srm12_held") return RollingModel::constant_torque_held;
+  if (name == "sds") return RollingModel::spring_dashpot_slider;
+  throw InputError(InputProblem{"", "rolling_model", "'" + name + "'", "srm12, srm12_held or sds"});
+}
+
 double leapfrog_limit_s(double k_kg_s2, double reduced_mass_kg) {
   // a linear oscillator of angular frequency sqrt(k/μ) is stable under leapfrog for ω dt < 2
   return 2.0 * std::sqrt(reduced_mass_kg / k_kg_s2);

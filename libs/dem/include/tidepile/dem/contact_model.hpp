@@ -41,6 +41,13 @@ struct ContactGeometry {
   double lever_q_m = 0;  ///< centre of q to the contact point (0 for a wall)
   double reduced_radius_m = 0;
   double radius_p_m = 0;
+  /// Normal and lever arms at the middle of the step, t_{n+1/2}, where the drift's velocities
+  /// belong: the tangential spring advances by the contact-point velocity taken there. (With the
+  /// end-of-step geometry instead, a pair turning rigidly at ω slips by (dt/2) ω×(ω×d) each step, a
+  /// spurious creep proportional to dt: docs/physics.md.) The end-of-step values for walls.
+  Vec3 normal_half;
+  double lever_p_half_m = 0;
+  double lever_q_half_m = 0;
 };
 
 /// Velocities of one body: at the half step (what the drift used) and predicted to the force
@@ -84,7 +91,20 @@ TIDEPILE_DEM_KERNEL ContactGeometry sphere_contact_geometry(const Vec3& dx, doub
   g.lever_q_m = distance - g.lever_p_m;
   g.reduced_radius_m = reduced_radius;  // s_p s_q / (s_p + s_q), precomputed per pair
   g.radius_p_m = radius_p;
+  g.normal_half = g.normal;
+  g.lever_p_half_m = g.lever_p_m;
+  g.lever_q_half_m = g.lever_q_m;
   return g;
+}
+
+/// Sets the half-step normal and levers of a sphere pair from its separation at t_{n+1/2},
+/// dx_half = dx − (dt/2)(v_q − v_p)_{n+1/2} (the midpoint of the drift); the levers keep their ratio.
+TIDEPILE_DEM_KERNEL void set_half_step_geometry(ContactGeometry& g, const Vec3& dx_half) {
+  const double distance_half = dx_half.norm();
+  g.normal_half = dx_half / distance_half;
+  const double scale = distance_half / (g.lever_p_m + g.lever_q_m);
+  g.lever_p_half_m = g.lever_p_m * scale;
+  g.lever_q_half_m = g.lever_q_m * scale;
 }
 
 /// Sphere–wall geometry: the wall is a sphere of infinite radius touching at `surface_point`
@@ -98,14 +118,17 @@ TIDEPILE_DEM_KERNEL ContactGeometry wall_contact_geometry(const Vec3& dx, double
   g.lever_q_m = 0;
   g.reduced_radius_m = radius_p;
   g.radius_p_m = radius_p;
+  g.normal_half = g.normal;  // a wall's contact point is not a material point: no midpoint geometry
+  g.lever_p_half_m = g.lever_p_m;
+  g.lever_q_half_m = 0;
   return g;
 }
 
 /// Relative velocity of q's contact point with respect to p's: u = v_q − v_p + l_q n×ω_q + l_p n×ω_p.
 /// (Derived from v + ω × (lever vector); SPEC §4 prints "− l_p n×ω_p", see docs/physics.md.)
-TIDEPILE_DEM_KERNEL Vec3 contact_velocity(const ContactGeometry& g, const Vec3& v_p, const Vec3& w_p, const Vec3& v_q,
-                                          const Vec3& w_q) {
-  return v_q - v_p + g.normal.cross(g.lever_q_m * w_q + g.lever_p_m * w_p);
+TIDEPILE_DEM_KERNEL Vec3 contact_velocity(const Vec3& n, double lever_p, double lever_q, const Vec3& v_p,
+                                          const Vec3& w_p, const Vec3& v_q, const Vec3& w_q) {
+  return v_q - v_p + n.cross(lever_q * w_q + lever_p * w_p);
 }
 
 /// Everything a friction part needs besides geometry.
@@ -337,7 +360,9 @@ struct ContactModel {
     out.dissipated_J = damping_n * u_n_pred * u_n_pred * dt_s;
     [[maybe_unused]] const FrictionInputs in{g, p, q, material, std::abs(normal_N), dt_s, spring_dt_s, damping_n};
     if constexpr (Tangential::active) {
-      const Vec3 u_half = contact_velocity(g, p.velocity_half, p.spin_half, q.velocity_half, q.spin_half);
+      // with the half-step velocities, the half-step geometry (ContactGeometry)
+      const Vec3 u_half = contact_velocity(g.normal_half, g.lever_p_half_m, g.lever_q_half_m, p.velocity_half,
+                                           p.spin_half, q.velocity_half, q.spin_half);
       const Vec3 u_t_half = u_half - u_half.dot(n) * n;
       Vec3 u_t_pred = Vec3::Zero();  // only the tangential dashpot needs it
       if (damping_t != 0) {

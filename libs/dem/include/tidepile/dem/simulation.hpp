@@ -28,6 +28,16 @@ enum class RollingModel {
   constant_torque_held,   ///< the SDS spring below SRM12's limit μ_r R*|F_N|: eq. 20 when rolling, held at rest
 };
 
+/// The stages' names of the rolling models, and what each does (one text for every stage's --help).
+inline constexpr const char* rolling_model_names[] = {"srm12", "srm12_held", "sds"};
+inline constexpr const char* rolling_model_help =
+    "rolling friction (docs/physics.md): srm12, the paper's constant torque mu_r R* |F_N| (SRM12 eq. 20), which "
+    "cannot hold a grain at rest and lets a pile creep at a speed proportional to dt; srm12_held, the same torque "
+    "when rolling, held by a rolling spring below it (no creep); sds, spring-dashpot-slider with limit "
+    "mu_r R*|F_N|/2 (Jiang et al. 2015)";
+/// srm12, srm12_held or sds; InputError otherwise.
+RollingModel rolling_model_from_name(const std::string& name);
+
 struct SimulationConfig {
   double dt_s = 0;
   double skin_m = 0;  ///< Verlet skin; the list is rebuilt when a grain moved more than skin/2
