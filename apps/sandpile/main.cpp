@@ -61,11 +61,16 @@ cli::StageSpec make_spec() {
       .integer("release_layers", "1", 3,
                "lattice layers at the bottom of the funnel that parked grains are released into (metered pour)",
                cli::at_least(1))
-      .real("max_pour_time", "s", 3000.0, "the funnel is removed at the latest this long after the start",
+      .real("lift_stall_time", "s", 10.0,
+            "the funnel is lifted when no grain was released or left it for this long and the pile top is within a "
+            "release-lattice spacing of the outlet (the pile has reached it)",
             cli::positive())
       .real("pour_stall_time", "s", 40.0,
-            "the funnel is also removed when no grain was released or left it for this long (pile at the outlet, "
-            "or an arch)",
+            "no grain released or leaving the funnel for this long with the pile below the outlet means an arch: the "
+            "funnel is removed if every grain is released, else it is an error",
+            cli::positive())
+      .real("funnel_lift_step", "m", 0.04,
+            "how far the funnel (with its contents and the parked grains) is lifted each time the pile reaches it",
             cli::positive())
       .real("settle_kinetic_energy", "J", 1e-10, "settled: translational kinetic energy per free grain below this ...",
             cli::positive())
@@ -85,20 +90,21 @@ cli::StageSpec make_spec() {
       .real_list("slope_fit_band", "1", {0.2, 0.8},
                  "surface grains whose top lies within this fraction of the pile height enter the cone fit",
                  cli::closed(0.0, 1.0));
-  return {"sandpile",
-          "Sandpile on a rigid rough floor: funnel pour and settling under uniform gravity (paper §2.1, Fig. 1)",
-          "Draws grain radii from a truncated power law (exponent solved for the mean), packs a rigid monolayer "
-          "disk of the same sizes on the floor plane, meters the free grains (parked above) into the clear release "
-          "sites at the bottom of a funnel above the floor centre, pours them under uniform gravity, removes the "
-          "funnel once it has drained or the flow stalled, deposits any grains left just above the pile surface, "
-          "and settles the pile until its kinetic energy per grain stays below a threshold for a hold time. Writes "
-          "every grain, the material, gravity, floor, the kinetic-energy and energy-ledger history and the pile's "
-          "height, base radius, slope angle, coordination number and largest overlap (docs/sandpile.md).",
-          std::move(t),
-          {},
-          &granular::sandpile_layout(),
-          "sandpile.h5",
-          {}};
+  return {
+      "sandpile",
+      "Sandpile on a rigid rough floor: funnel pour and settling under uniform gravity (paper §2.1, Fig. 1)",
+      "Draws grain radii from a truncated power law (exponent solved for the mean), packs a rigid monolayer "
+      "disk of the same sizes on the floor plane, meters the free grains (parked above) into the clear release "
+      "sites at the bottom of a funnel above the floor centre, pours them under uniform gravity, lifts the "
+      "funnel each time the pile has grown up to its outlet, removes it once every grain is released and it has "
+      "drained, and settles the pile until its kinetic energy per grain stays below a threshold for a hold time. "
+      "Writes every grain, the material, gravity, floor, the kinetic-energy and energy-ledger history and the pile's "
+      "height, base radius, slope angle, coordination number and largest overlap (docs/sandpile.md).",
+      std::move(t),
+      {},
+      &granular::sandpile_layout(),
+      "sandpile.h5",
+      {}};
 }
 
 dem::Material material_from(const cli::Params& p) {
@@ -132,8 +138,9 @@ granular::SandpileConfig config_from(const cli::Params& p) {
                                   ">= 2 radius_max, so that grains can leave the funnel"});
   c.lattice_gap = p.real("lattice_gap");
   c.release_layers = static_cast<int>(p.integer("release_layers"));
-  c.max_pour_time_s = p.real("max_pour_time");
+  c.lift_stall_time_s = p.real("lift_stall_time");
   c.pour_stall_time_s = p.real("pour_stall_time");
+  c.funnel_lift_step_m = p.real("funnel_lift_step");
   c.settle = {p.real("settle_kinetic_energy"), p.real("hold_time"), p.real("check_interval"), p.real("max_time")};
   c.skin_m = p.real("skin");
   c.overlap_limit_fraction = p.real("overlap_limit");
@@ -246,6 +253,9 @@ void write_build(artifact::Writer& w, const granular::Sandpile& pile, const gran
   w.write_scalar("/build/energy_balance_error", pile.energy_balance_error_J);
   w.write_scalar("/build/energy_turnover", pile.energy_turnover_J);
   w.write_scalar("/build/settled_time", pile.settled_time_s);
+  w.write_scalar("/build/funnel_lifts", static_cast<double>(pile.funnel_lifts));
+  w.write_scalar("/build/funnel/initial_outlet_height", c.funnel.outlet_height_m);
+  w.write_scalar("/build/funnel/lift_step", c.funnel_lift_step_m);
   w.write_scalar("/build/funnel/outlet_height", pile.funnel.outlet_height_m);
   w.write_scalar("/build/funnel/outlet_radius", pile.funnel.outlet_radius_m);
   w.write_scalar("/build/funnel/top_radius", pile.funnel.top_radius_m);
@@ -326,6 +336,8 @@ void run(cli::StageContext& ctx) {
        "work|)"},
       {"funnel_removal_energy", pile.funnel_removal_energy_J, "J",
        "spring energy of the funnel-wall contacts dropped when the funnel was removed"},
+      {"funnel_lift_energy", pile.funnel_lift_energy_J, "J",
+       "ledger change summed over the funnel's lifts (springs of the dropped contacts of the grains lifted with it)"},
       {"release_energy", pile.release_energy_J, "J",
        "ledger change summed over the releases of parked grains (0 unless a parked grain was in contact)"},
       {"max_overlap_fraction", m.max_overlap_fraction, "1", "largest overlap / smaller radius in the settled pile"},

@@ -111,6 +111,34 @@ TEST(Sandpile, KineticEnergyBelowTheThreshold) {
   EXPECT_GT(r.scalar("/summary/coordination_number"), 1.0);
 }
 
+std::filesystem::path glass_beads() { return pile("glass_beads", " --set material=glass_beads --threads 1"); }
+
+// The test scene's glass-bead pile grows above the funnel's 8 cm outlet: the funnel rises with it, every
+// grain leaves through the funnel, and the outlet ends a low height above the pile top, measured from
+// the artifact's positions (the funnel drained, so no grain reaches above the outlet).
+TEST(Sandpile, FunnelRisesWithThePileAndEveryGrainLeavesThroughIt) {
+  const artifact::Reader r(glass_beads(), granular::sandpile_layout());
+  const auto x = r.matrix<double>("/grains/position");
+  const auto radius = r.vector<double>("/grains/radius");
+  const auto fixed = r.vector<std::uint8_t>("/grains/fixed");
+  double top = 0;
+  for (Eigen::Index i = 0; i < x.rows(); ++i)
+    if (!fixed(i)) top = std::max(top, x(i, 2) + radius(i));
+  const double lifts = r.scalar("/build/funnel_lifts");
+  const double step = r.scalar("/build/funnel/lift_step");
+  const double outlet = r.scalar("/build/funnel/outlet_height");
+  EXPECT_EQ(r.scalar("/build/funnel/initial_outlet_height"), 0.08);  // the test scene's
+  EXPECT_GT(top, 0.08 + step) << "the scene must make the pile grow above the initial outlet";
+  EXPECT_GE(lifts, 1.0);
+  EXPECT_NEAR(outlet, 0.08 + lifts * step, 1e-12);
+  EXPECT_EQ(r.scalar("/build/released_through_funnel"), 200.0);
+  EXPECT_EQ(r.string("/build/pour_end").rfind("all grains released and the funnel drained", 0), 0u);
+  EXPECT_LE(top, outlet);
+  // A lift happens only with the resting pile's top within one lattice spacing, 2 r_max (1 + gap)
+  // = 3.85 cm for the default radii, of the outlet: the outlet ends at most a step above that.
+  EXPECT_LE(outlet - top, step + 2.0 * 0.0175 * 1.1);
+}
+
 TEST(Sandpile, NotSettledIsExitTwoWithTheEnergyAndNoArtifact) {
   const auto out = scratch() / "unsettled.h5";
   const auto run = run_process(bin("tidepile-sandpile") + kSmallPile +
@@ -126,7 +154,7 @@ TEST(SandpileMaterials, SlopeAngleOrdersSmoothBelowGlassBeadsBelowGravel) {
     return artifact::Reader(path, granular::sandpile_layout()).scalar("/summary/slope_angle_deg");
   };
   const double theta_gravel = slope(gravel());
-  const double theta_glass = slope(pile("glass_beads", " --set material=glass_beads --threads 1"));
+  const double theta_glass = slope(glass_beads());
   const double theta_smooth = slope(smooth());
   EXPECT_LT(theta_smooth, theta_glass);
   EXPECT_LT(theta_glass, theta_gravel);

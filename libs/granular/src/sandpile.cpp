@@ -1,6 +1,7 @@
 #include "tidepile/granular/sandpile.hpp"
 
 #include <fmt/format.h>
+#include <spdlog/spdlog.h>
 
 #include <algorithm>
 #include <cmath>
@@ -47,16 +48,17 @@ double kinetic_per_grain(const dem::Simulation& s, std::size_t free_grains) {
   return s.energies().kinetic_translational_J / static_cast<double>(free_grains);
 }
 
-/// Released grains inside the funnel: partly above the outlet plane and within the funnel's radius
-/// (a grain bouncing beside the outlet is not in it).
+/// A grain is in the funnel when it reaches above the outlet plane within the funnel's radius (a grain
+/// bouncing beside the outlet is not in it).
+bool in_funnel(const dem::Particles& p, std::size_t i, const Funnel& f) {
+  const Vec3& x = p.position_m[i];
+  return x.z() + p.radius_m[i] > f.outlet_height_m && std::hypot(x.x(), x.y()) < funnel_radius_at(f, x.z());
+}
+
+/// Released grains in the funnel.
 std::size_t grains_in_funnel(const dem::Particles& p, std::size_t free_grains, const Funnel& f) {
   std::size_t count = 0;
-  for (std::size_t i = 0; i < free_grains; ++i) {
-    const Vec3& x = p.position_m[i];
-    if (!p.fixed[i] && x.z() + p.radius_m[i] > f.outlet_height_m &&
-        std::hypot(x.x(), x.y()) < funnel_radius_at(f, x.z()))
-      ++count;
-  }
+  for (std::size_t i = 0; i < free_grains; ++i) count += !p.fixed[i] && in_funnel(p, i, f);
   return count;
 }
 
@@ -74,20 +76,35 @@ struct Release {
   Vec3 site_m;
 };
 
-/// Drops the contact histories of the moved grains (released or parked higher) and, without
-/// the funnel, of its walls' contacts; the floor plane keeps wall index 0.
-void drop_histories(dem::RestartState& state, const std::vector<std::uint8_t>& moved_grain, bool with_funnel) {
+/// How a rebuild moves a grain: not at all, up with the lifted funnel (its contacts with the grains
+/// and walls that rose with it keep their histories), or alone (released or parked higher: all dropped).
+enum Move : std::uint8_t { kStays = 0, kRisesWithFunnel = 1, kMovedAlone = 2 };
+
+/// What a scene rebuild changes besides the walls.
+struct SceneEdit {
+  std::vector<Release> releases;
+  double parking_lift_m = 0;        ///< the parked grains move up by this
+  double funnel_lift_m = 0;         ///< the funnel has moved up by this, and with it ...
+  std::vector<std::uint8_t> rises;  ///< ... the grains flagged here (one flag per particle)
+};
+
+/// Keeps the contact histories of the pairs and wall contacts whose two sides moved together; the
+/// funnel's walls rise with kRisesWithFunnel grains, the floor plane (wall index 0) stays.
+void drop_histories(dem::RestartState& state, const std::vector<std::uint8_t>& move, bool with_funnel,
+                    bool funnel_lifted) {
   std::vector<Eigen::Index> pair_rows, wall_rows;
   std::vector<std::int64_t> pair_p, pair_q, wall_index, wall_particle;
-  const auto moved = [&](std::int64_t id) { return moved_grain[static_cast<std::size_t>(id)] != 0; };
+  const auto of = [&](std::int64_t id) { return move[static_cast<std::size_t>(id)]; };
   for (std::size_t k = 0; k < state.pair_id_p.size(); ++k) {
-    if (moved(state.pair_id_p[k]) || moved(state.pair_id_q[k])) continue;
+    if (of(state.pair_id_p[k]) != of(state.pair_id_q[k]) || of(state.pair_id_p[k]) == kMovedAlone) continue;
     pair_rows.push_back(static_cast<Eigen::Index>(k));
     pair_p.push_back(state.pair_id_p[k]);
     pair_q.push_back(state.pair_id_q[k]);
   }
   for (std::size_t k = 0; k < state.wall_index.size(); ++k) {
-    if (moved(state.wall_particle_id[k]) || (!with_funnel && state.wall_index[k] != kFloorWallIndex)) continue;
+    const bool floor = state.wall_index[k] == kFloorWallIndex;
+    const std::uint8_t wall_move = !floor && funnel_lifted ? kRisesWithFunnel : kStays;
+    if (of(state.wall_particle_id[k]) != wall_move || !(with_funnel || floor)) continue;
     wall_rows.push_back(static_cast<Eigen::Index>(k));
     wall_index.push_back(state.wall_index[k]);
     wall_particle.push_back(state.wall_particle_id[k]);
@@ -102,39 +119,51 @@ void drop_histories(dem::RestartState& state, const std::vector<std::uint8_t>& m
   state.wall_particle_id = std::move(wall_particle);
 }
 
-/// Walls cannot be removed from a Simulation nor particles unfixed: the state moves to a new scene
-/// (with or without the funnel) in which the released grains are free, at rest at their sites, with
-/// the force of the last evaluation set to their weight (no contacts: their sites are clear), so the
-/// first half-kick is exact. Everything else (pair and floor-contact histories, ledgers) carries over.
-/// Grains still parked are moved up by parking_lift_m (the pile grew towards them).
+/// Moves grain i up by dz_m in both the particle set and the exported state.
+void raise(dem::Particles& particles, dem::RestartState& state, std::size_t i, double dz_m) {
+  particles.position_m[i].z() += dz_m;
+  state.position_m(static_cast<Eigen::Index>(i), 2) += dz_m;
+}
+
+/// A parked grain freed at its release site, at rest, with the force of the last evaluation set to its
+/// weight (no contacts: its site is clear), so the first half-kick is exact.
+void free_at_site(dem::Particles& particles, dem::RestartState& state, const Release& r, double gravity_m_s2) {
+  const auto i = r.index;
+  const auto row = static_cast<Eigen::Index>(i);
+  particles.fixed[i] = 0;
+  particles.inv_mass_1_kg[i] = 1.0 / particles.mass_kg[i];
+  particles.inv_inertia_1_kg_m2[i] = 1.0 / particles.inertia_kg_m2[i];
+  particles.position_m[i] = r.site_m;
+  state.position_m.row(row) = r.site_m.transpose();
+  state.velocity_m_s.row(row).setZero();
+  state.spin_rad_s.row(row).setZero();
+  state.contact_force_N.row(row).setZero();
+  state.torque_Nm.row(row).setZero();
+  if (state.friction_torque_Nm.rows() == state.torque_Nm.rows()) state.friction_torque_Nm.row(row).setZero();
+  state.external_force_N.row(row) = Vec3(0, 0, -gravity_m_s2 * particles.mass_kg[i]).transpose();
+}
+
+/// Walls cannot be moved or removed in a Simulation nor particles unfixed: the state moves to a new
+/// scene (with the funnel where c puts it, or without it) with the edit applied. Everything else (the
+/// histories of the contacts whose sides moved together, velocities, ledgers) carries over.
 std::unique_ptr<dem::Simulation> rebuilt(const dem::Simulation& s, const SandpileConfig& c, bool with_funnel,
-                                         const std::vector<Release>& releases, double parking_lift_m = 0) {
+                                         const SceneEdit& edit) {
   dem::RestartState state = s.export_state();
   dem::Particles particles = s.particles();
-  std::vector<std::uint8_t> released(particles.size(), 0);
-  for (std::size_t i = 0; i < c.free_grains && parking_lift_m > 0; ++i)
-    if (particles.fixed[i]) {
-      released[i] = 1;  // moved: its contact histories (if any) are dropped too
-      particles.position_m[i].z() += parking_lift_m;
-      state.position_m(static_cast<Eigen::Index>(i), 2) += parking_lift_m;
+  std::vector<std::uint8_t> move(particles.size(), kStays);
+  for (std::size_t i = 0; i < c.free_grains; ++i)
+    if (edit.funnel_lift_m > 0 && edit.rises[i]) {
+      move[i] = kRisesWithFunnel;
+      raise(particles, state, i, edit.funnel_lift_m);
+    } else if (edit.parking_lift_m > 0 && particles.fixed[i]) {
+      move[i] = kMovedAlone;
+      raise(particles, state, i, edit.parking_lift_m);
     }
-  for (const Release& r : releases) {
-    const auto i = r.index;
-    const auto row = static_cast<Eigen::Index>(i);
-    released[i] = 1;
-    particles.fixed[i] = 0;
-    particles.inv_mass_1_kg[i] = 1.0 / particles.mass_kg[i];
-    particles.inv_inertia_1_kg_m2[i] = 1.0 / particles.inertia_kg_m2[i];
-    particles.position_m[i] = r.site_m;
-    state.position_m.row(row) = r.site_m.transpose();
-    state.velocity_m_s.row(row).setZero();
-    state.spin_rad_s.row(row).setZero();
-    state.contact_force_N.row(row).setZero();
-    state.torque_Nm.row(row).setZero();
-    if (state.friction_torque_Nm.rows() == state.torque_Nm.rows()) state.friction_torque_Nm.row(row).setZero();
-    state.external_force_N.row(row) = Vec3(0, 0, -c.gravity_m_s2 * particles.mass_kg[i]).transpose();
+  for (const Release& r : edit.releases) {
+    move[r.index] = kMovedAlone;
+    free_at_site(particles, state, r, c.gravity_m_s2);
   }
-  drop_histories(state, released, with_funnel);
+  drop_histories(state, move, with_funnel, edit.funnel_lift_m > 0);
   auto next = make_simulation(particles, c, with_funnel);
   next->import_state(state);
   return next;
@@ -147,9 +176,8 @@ std::vector<Release> plan_releases(const dem::Particles& p, std::size_t free_gra
   const double spacing = 2.0 * c.radii.max_m * (1.0 + c.lattice_gap);
   const double wobble = 0.5 * c.lattice_gap * c.radii.max_m;  // within the gap: no overlaps, no lattice symmetry
   std::vector<Release> out;
-  for (const Vec3& base : sites) {
+  for (const Vec3& site : sites) {
     if (next_parked == free_grains) break;
-    const Vec3& site = base;
     bool clear = true;
     for (std::size_t i = 0; i < free_grains && clear; ++i)
       clear = p.fixed[i] || (p.position_m[i] - site).squaredNorm() >= spacing * spacing;
@@ -160,60 +188,36 @@ std::vector<Release> plan_releases(const dem::Particles& p, std::size_t free_gra
   return out;
 }
 
-/// Where a sphere of radius r coming down above (x, y) first meets the released grains, the floor
-/// spheres or the plane: its centre height, and whether everything in that column is at rest.
-struct Landing {
-  double centre_z_m = 0;
-  bool at_rest = true;
-};
-
-/// A grain rests on something when it touches the plane or a lower grain (or floor sphere).
-bool supported(const dem::Particles& p, std::size_t free_grains, std::size_t j) {
-  if (p.fixed[j] || p.position_m[j].z() <= p.radius_m[j]) return true;
-  for (std::size_t k = 0; k < p.size(); ++k) {
-    if (k == j || (k < free_grains && p.fixed[k]) || p.position_m[k].z() >= p.position_m[j].z()) continue;
-    const double reach = p.radius_m[j] + p.radius_m[k];
-    if ((p.position_m[k] - p.position_m[j]).squaredNorm() < reach * reach) return true;
-  }
-  return false;
+/// Top of the pile under the funnel: the highest top of a released grain not in the funnel and slower
+/// than rest_speed (a grain falling out of the outlet is not the pile).
+double pile_top_m(const dem::Particles& p, std::size_t free_grains, const Funnel& f, double rest_speed_m_s) {
+  double top = 0;
+  for (std::size_t i = 0; i < free_grains; ++i)
+    if (!p.fixed[i] && !in_funnel(p, i, f) && p.velocity_m_s[i].squaredNorm() < rest_speed_m_s * rest_speed_m_s)
+      top = std::max(top, p.position_m[i].z() + p.radius_m[i]);
+  return top;
 }
 
-Landing landing(const dem::Particles& p, std::size_t free_grains, double x_m, double y_m, double r_m,
-                double rest_speed_m_s) {
-  Landing out{r_m, true};
-  for (std::size_t j = 0; j < p.size() && out.at_rest; ++j) {
-    if (j < free_grains && p.fixed[j]) continue;  // parked
-    const double reach = p.radius_m[j] + r_m;
-    const double d2 = std::pow(p.position_m[j].x() - x_m, 2) + std::pow(p.position_m[j].y() - y_m, 2);
-    if (d2 >= reach * reach) continue;
-    out.centre_z_m = std::max(out.centre_z_m, p.position_m[j].z() + std::sqrt(reach * reach - d2));
-    // A grain just released is slow but falling: at rest means slow and resting on something.
-    out.at_rest = p.velocity_m_s[j].squaredNorm() < rest_speed_m_s * rest_speed_m_s && supported(p, free_grains, j);
+/// The grains that rise with the funnel by lift_m: those in it, and any released grain one of them
+/// would otherwise be pushed into (a grain resting on the funnel's outside), until none is.
+std::vector<std::uint8_t> rising_grains(const dem::Particles& p, std::size_t free_grains, const Funnel& f,
+                                        double lift_m) {
+  std::vector<std::uint8_t> rises(p.size(), 0);
+  for (std::size_t i = 0; i < free_grains; ++i) rises[i] = !p.fixed[i] && in_funnel(p, i, f);
+  for (bool grew = true; grew;) {
+    grew = false;
+    for (std::size_t j = 0; j < free_grains; ++j) {
+      if (rises[j] || p.fixed[j]) continue;
+      for (std::size_t i = 0; i < free_grains && !rises[j]; ++i) {
+        if (!rises[i]) continue;
+        const Vec3 d = p.position_m[i] - p.position_m[j];
+        const double reach = p.radius_m[i] + p.radius_m[j];
+        const bool nearer = (d + Vec3(0, 0, lift_m)).squaredNorm() < d.squaredNorm();
+        if (nearer && (d + Vec3(0, 0, lift_m)).squaredNorm() < reach * reach) rises[j] = grew = true;
+      }
+    }
   }
-  return out;
-}
-
-/// Deposition without the funnel: the next parked grains go at rest onto the lowest layer's release
-/// sites within one lattice spacing of the axis (a point source on the apex, as a funnel outlet resting
-/// on the pile's top), each just above the surface below it, where a sphere of radius
-/// r_max (1 + gap) would rest, so a grain falls at most (r_max - r) + gap r_max. A site is used only
-/// when every grain in its column rests on something and moves slower than the impact speed of that
-/// fall, sqrt(2 g gap r_max): a grain is never put on one that is still falling or bouncing.
-std::vector<Release> plan_deposits(const dem::Particles& p, std::size_t free_grains, std::size_t& next_parked,
-                                   const std::vector<Vec3>& sites, const SandpileConfig& c, Rng& jitter) {
-  const double r = c.radii.max_m * (1.0 + c.lattice_gap);
-  const double spacing = 2.0 * r;
-  const double rest_speed = std::sqrt(2.0 * c.gravity_m_s2 * c.lattice_gap * c.radii.max_m);
-  std::vector<Release> out;
-  for (const Vec3& base : sites) {
-    if (next_parked == free_grains || base.z() > sites.front().z()) break;
-    if (std::hypot(base.x(), base.y()) > 1.01 * spacing) continue;
-    const double x = base.x() + jitter.uniform(-0.5, 0.5) * c.lattice_gap * c.radii.max_m;
-    const double y = base.y() + jitter.uniform(-0.5, 0.5) * c.lattice_gap * c.radii.max_m;
-    const Landing l = landing(p, free_grains, x, y, r, rest_speed);
-    if (l.at_rest) out.push_back({next_parked++, Vec3(x, y, l.centre_z_m)});
-  }
-  return out;
+  return rises;
 }
 
 /// Parking places of the grains not yet released: a cubic lattice block above the funnel top, where
@@ -231,7 +235,7 @@ std::vector<Vec3> parking(const Funnel& f, std::size_t count, double spacing_m) 
 }
 
 /// The energy ledger across scene rebuilds: integration drift per stretch between rebuilds, and what
-/// each rebuild changed (dropped wall contacts, grains released from parking).
+/// each rebuild changed (dropped wall and pair contacts, grains released from parking, lifts).
 class Ledger {
  public:
   /// Replaces the scene; returns the ledger change the rebuild made (before - after).
@@ -355,37 +359,67 @@ class Builder {
     if (progress_) progress_(sim_->time_s(), phase == 0 ? "pour" : "settle", kinetic_per_grain(*sim_, c_.free_grains));
   }
 
-  /// Releases parked grains into the funnel's clear sites, or without it deposits them on the surface;
-  /// true if any was released. The parked grains are moved up first if a release comes within two
-  /// lattice spacings of them.
-  bool release(bool with_funnel) {
-    const dem::Particles& p = sim_->particles();
-    const auto releases = with_funnel ? plan_releases(p, c_.free_grains, next_parked_, sites_, c_, jitter_)
-                                      : plan_deposits(p, c_.free_grains, next_parked_, sites_, c_, jitter_);
+  [[nodiscard]] double spacing_m() const { return 2.0 * c_.radii.max_m * (1.0 + c_.lattice_gap); }
+
+  /// Releases parked grains into the funnel's clear sites; true if any was released. The parked
+  /// grains are moved up first if a release comes within two lattice spacings of them.
+  bool release() {
+    const auto releases = plan_releases(sim_->particles(), c_.free_grains, next_parked_, sites_, c_, jitter_);
     if (releases.empty()) return false;
-    const double spacing = 2.0 * c_.radii.max_m * (1.0 + c_.lattice_gap);
     double top = 0;
     for (const Release& r : releases) top = std::max(top, r.site_m.z());
-    const double parking_lift = std::max(0.0, top + 2.0 * spacing - parking_base_m_);
-    parking_base_m_ += parking_lift;
-    pile_.release_energy_J += ledger_.swap(sim_, rebuilt(*sim_, c_, with_funnel, releases, parking_lift));
+    SceneEdit edit{releases, std::max(0.0, top + 2.0 * spacing_m() - parking_base_m_), 0.0, {}};
+    parking_base_m_ += edit.parking_lift_m;
+    pile_.release_energy_J += ledger_.swap(sim_, rebuilt(*sim_, c_, true, edit));
     pile_.last_release_time_s = sim_->time_s();
     ++pile_.releases;
     return true;
   }
 
-  /// Funnel in place: grains are metered into its clear release sites; the pour ends when every grain
-  /// is released and the funnel has drained, when it made no progress (no release, no grain out) for
-  /// pour_stall_time (the pile has reached the outlet, or an arch blocks it), or at max_pour_time.
+  /// Top of the resting grains below the funnel. At rest: slower than the impact speed of a fall over the
+  /// lattice gap, sqrt(2 g gap r_max), which a grain falling from the outlet exceeds within seconds.
+  [[nodiscard]] double pile_top_m() const {
+    const double rest_speed = std::sqrt(2.0 * c_.gravity_m_s2 * c_.lattice_gap * c_.radii.max_m);
+    return granular::pile_top_m(sim_->particles(), c_.free_grains, c_.funnel, rest_speed);
+  }
+
+  /// The pile has grown up to the outlet: its top within a lattice spacing.
+  [[nodiscard]] bool pile_at_outlet() const { return pile_top_m() >= c_.funnel.outlet_height_m - spacing_m(); }
+
+  /// The pour stalled because the pile has grown up to the outlet: the funnel (cone, hopper, release
+  /// sites) and the parked grains move up by funnel_lift_step, and the grains in the funnel with it
+  /// (a wall cannot pass through them); they then flow out onto the pile from that height.
+  void lift_funnel() {
+    const double lift = c_.funnel_lift_step_m;
+    const double top = pile_top_m();
+    SceneEdit edit{{}, lift, lift, rising_grains(sim_->particles(), c_.free_grains, c_.funnel, lift)};
+    c_.funnel.outlet_height_m += lift;
+    for (Vec3& site : sites_) site.z() += lift;
+    parking_base_m_ += lift;
+    pile_.funnel_lift_energy_J += ledger_.swap(sim_, rebuilt(*sim_, c_, true, edit));
+    ++pile_.funnel_lifts;
+    spdlog::info(
+        "t = {:.1f} s: pile top at {:.3f} m, funnel lifted to an outlet height of {:.3f} m ({} of {} grains "
+        "released, {} lifted with it)",
+        sim_->time_s(), top, c_.funnel.outlet_height_m, next_parked_, c_.free_grains,
+        std::count(edit.rises.begin(), edit.rises.end(), 1));
+  }
+
+  /// Funnel in place: grains are metered into its clear release sites until every grain is released
+  /// and the funnel has drained. When the pour makes no progress (no release, no change of the number
+  /// in the funnel) for lift_stall_time and the pile has reached the outlet, the funnel is lifted. No
+  /// progress for pour_stall_time with the pile below the outlet means an arch holds the funnel's
+  /// contents: once every grain is released the funnel is removed (its contents slump onto the pile),
+  /// before that it is an error.
   void pour() {
-    pile_.pour_end = "max_pour_time reached";
     const std::size_t n = c_.free_grains;
     std::size_t in_funnel = 0;
     double last_progress_s = 0;
-    while (sim_->time_s() < std::min(c_.max_pour_time_s, c_.settle.max_time_s)) {
-      if (release(true)) last_progress_s = sim_->time_s();
+    for (;;) {
+      if (release()) last_progress_s = sim_->time_s();
       sim_->step(check_steps_);
       record(0);
+      if (sim_->time_s() >= c_.settle.max_time_s) throw not_settled(kinetic_per_grain(*sim_, n));
       const std::size_t now_in_funnel = grains_in_funnel(sim_->particles(), n, c_.funnel);
       if (next_parked_ == n && now_in_funnel == 0) {
         pile_.pour_end = "all grains released and the funnel drained";
@@ -393,29 +427,33 @@ class Builder {
       }
       if (now_in_funnel != in_funnel) last_progress_s = sim_->time_s();
       in_funnel = now_in_funnel;
-      if (sim_->time_s() - last_progress_s >= c_.pour_stall_time_s) {
-        pile_.pour_end =
-            fmt::format("flow stalled with {} grains in the funnel, {} not yet released", in_funnel, n - next_parked_);
+      const double stalled_s = sim_->time_s() - last_progress_s;
+      if (stalled_s >= c_.lift_stall_time_s && pile_at_outlet()) {
+        lift_funnel();
+        last_progress_s = sim_->time_s();
+      } else if (stalled_s >= c_.pour_stall_time_s) {
+        if (next_parked_ < n) throw blocked();
+        pile_.pour_end = fmt::format("all grains released, {} held in the funnel by an arch above the pile", in_funnel);
         break;
       }
     }
+    pile_.pour_end +=
+        fmt::format(", after {} lifts (outlet at {:.4f} m)", pile_.funnel_lifts, c_.funnel.outlet_height_m);
     pile_.released_through_funnel = next_parked_;
     pile_.pour_end_time_s = sim_->time_s();
   }
 
   void remove_funnel() { pile_.funnel_removal_energy_J = ledger_.swap(sim_, rebuilt(*sim_, c_, false, {})); }
 
-  /// Funnel removed: grains not yet released are put on the release sites moved up to just above the
-  /// pile top near the axis (a drop of at most one lattice spacing per layer); once all are in, the
-  /// pile settles when the kinetic energy per grain stays below the threshold for the hold time.
+  /// Funnel removed: the pile settles when the kinetic energy per grain stays below the threshold for
+  /// the hold time.
   void settle() {
     double below_since = -1;
     for (;;) {
-      if (next_parked_ < c_.free_grains) release(false);
       sim_->step(check_steps_);
       record(1);
       const double per_grain = kinetic_per_grain(*sim_, c_.free_grains);
-      if (per_grain >= c_.settle.kinetic_energy_per_grain_J || next_parked_ < c_.free_grains) {
+      if (per_grain >= c_.settle.kinetic_energy_per_grain_J) {
         below_since = -1;
       } else if (below_since < 0) {
         below_since = sim_->time_s();
@@ -424,6 +462,16 @@ class Builder {
       if (sim_->time_s() >= c_.settle.max_time_s) throw not_settled(per_grain);
     }
     pile_.settled_time_s = sim_->time_s();
+  }
+
+  /// The pour stalled with the pile below the outlet: something in the funnel blocks it, and lifting
+  /// would not help.
+  [[nodiscard]] NumericalError blocked() const {
+    const double top = pile_top_m();
+    return NumericalError(fmt::format(
+        "sandpile pour stalled at t = {:.1f} s with the pile top at {:.4f} m, more than a lattice spacing below the "
+        "outlet at {:.4f} m: an arch blocks the funnel ({} of {} grains released); widen outlet_radius",
+        sim_->time_s(), top, c_.funnel.outlet_height_m, next_parked_, c_.free_grains));
   }
 
   [[nodiscard]] NumericalError not_settled(double per_grain) const {

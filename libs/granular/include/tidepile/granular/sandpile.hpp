@@ -46,10 +46,11 @@ struct SandpileConfig {
   std::size_t free_grains = 0;
   double floor_radius_m = 0;
   Funnel funnel;
-  double lattice_gap = 0.1;  ///< release-site spacing = 2 r_max (1 + gap)
-  int release_layers = 3;    ///< lattice layers at the bottom of the funnel that grains are released into
-  double max_pour_time_s = 0;
-  double pour_stall_time_s = 0;  ///< the funnel is also removed when the pour made no progress for this long
+  double lattice_gap = 0.1;       ///< release-site spacing = 2 r_max (1 + gap)
+  int release_layers = 3;         ///< lattice layers at the bottom of the funnel that grains are released into
+  double lift_stall_time_s = 0;   ///< the funnel is lifted when the pour made no progress for this long at the pile top
+  double pour_stall_time_s = 0;   ///< no progress this long, pile below the outlet: an arch
+  double funnel_lift_step_m = 0;  ///< how far the funnel is lifted each time the pile reaches the outlet
   SettleCriterion settle;
   double dt_s = 0;
   double skin_m = 0;
@@ -66,7 +67,7 @@ struct HistorySample {
   double ledger_drift_J = 0;  ///< kinetic + springs + dissipated - external work, less what the rebuilds changed
   double dissipated_J = 0;
   double external_work_J = 0;
-  int phase = 0;  ///< 0 pour (funnel in place), 1 funnel removed (deposition of the rest, then settling)
+  int phase = 0;  ///< 0 pour (funnel in place), 1 funnel removed (settling)
 };
 
 /// The settled pile and the record of how it was built.
@@ -76,11 +77,12 @@ struct Sandpile {
   /// the pair_* fields), so a later run starts with its contacts loaded (seed_pair_history).
   dem::RestartState contacts;
   RoughFloor floor;
-  Funnel funnel;
   std::vector<HistorySample> history;
-  std::string pour_end;  ///< why the funnel was removed: drained, stalled or max_pour_time reached
+  Funnel funnel;                 ///< where it was at its removal (lifted funnel_lifts times)
+  std::string pour_end;          ///< how the pour ended (drained, or an arch held the last grains), the lifts
+  std::size_t funnel_lifts = 0;  ///< times the funnel was lifted (the pile had reached the outlet)
   double pour_end_time_s = 0;
-  std::size_t released_through_funnel = 0;  ///< grains released while the funnel was in place
+  std::size_t released_through_funnel = 0;  ///< grains released while the funnel was in place (all)
   double last_release_time_s = 0;           ///< the last grain was released (settling checks start here)
   std::size_t releases = 0;                 ///< scene rebuilds that released grains
   double settled_time_s = 0;
@@ -92,15 +94,20 @@ struct Sandpile {
   double energy_turnover_J = 0;        ///< kinetic + dissipated + |external work| at the end (the scale of the above)
   double funnel_removal_energy_J = 0;  ///< ledger change at the funnel's removal (spring energy of its contacts)
   double release_energy_J = 0;         ///< ledger change summed over the releases (0 unless a parked grain was hit)
+  /// Ledger change summed over the lifts: spring energy of the dropped contacts between grains lifted with
+  /// the funnel and the pile below.
+  double funnel_lift_energy_J = 0;
 };
 
 /// Progress callback at every check: simulated time, phase ("pour", "settle"), kinetic energy per free grain.
 using BuildProgress = std::function<void(double sim_time_s, const char* phase, double kinetic_per_grain_J)>;
 
 /// Draws the grains (seeded), packs the floor, meters the grains into the funnel's release sites
-/// (at rest, each site once it is clear), removes the funnel once it has drained (or the pour stalled),
-/// deposits any grains left just above the pile top, and settles (docs/sandpile.md). Throws
-/// NumericalError if the pile does not settle by settle.max_time_s.
+/// (at rest, each site once it is clear), lifts the funnel whenever the pile has grown up to its outlet,
+/// removes it once every grain is released and it has drained, and settles (docs/sandpile.md). Throws
+/// NumericalError if the pile does not settle by settle.max_time_s, or if the pour stalls with the pile
+/// below the outlet (an arch in the funnel) before every grain is released; after that, an arch's
+/// contents slump when the funnel is removed.
 Sandpile build_sandpile(const SandpileConfig& config, const BuildProgress& progress = {});
 
 /// Radii of the free grains then of the floor, as build_sandpile draws them from the seed.
