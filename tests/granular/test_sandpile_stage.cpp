@@ -1,7 +1,7 @@
 // tidepile-sandpile end to end on a small pile (N = 200, a small low funnel): determinism, the
-// pile's geometry and contacts checked from the artifact's own arrays, settling, the error path,
-// the ordering of the slope angle across the SPEC materials, the frictionless pile staying on the
-// floor disk, and the energy ledger.
+// pile's geometry and contacts checked from the artifact's own arrays, the funnel rising with the
+// pile, settling, the error path, the ordering of the slope angle across the SPEC materials, the
+// frictionless pile staying on the floor disk, and the energy ledger.
 #include <gtest/gtest.h>
 
 #include <filesystem>
