@@ -43,9 +43,10 @@ cli::StageSpec make_spec() {
               dem::rolling_model_help)
       .choice("gravity", "direct", {"direct", "tree"}, "self-gravity: direct summation or Barnes-Hut octree")
       .real("opening_angle", "1", 0.5, "Barnes-Hut opening angle (gravity = tree)", {0.05, 1.2})
-      .integer("gravity_refresh", "1", 1,
+      .integer("gravity_refresh", "1", 10,
                "steps between exact self-gravity evaluations; in between, the last ones turned with the pile's rigid "
-               "rotation (docs/reshape.md); the error this makes is measured and recorded (gravity_prediction_error)",
+               "rotation (docs/reshape.md: 10 changes delta sigma/sigma of the 2855-boulder run by 1e-5 of itself "
+               "for 1/7 of the CPU); the error this makes is measured and recorded (gravity_prediction_error)",
                cli::closed(1, 1000))
       .real("spin_period", "h", scene::spin_period_h, "spin period given at the spin-up", cli::positive())
       .real_list("spin_axis", "1", {0.0, 0.0, 1.0}, "spin axis in BDY (default: short, maximum-moment axis)")
