@@ -6,7 +6,7 @@ if(NOT TIDEPILE_PYTHON_EXECUTABLE)
   find_program(TIDEPILE_PYTHON_EXECUTABLE NAMES python3 REQUIRED)
 endif()
 tidepile_add_app(report SOURCES main.cpp DEPS tidepile::cli tidepile::body tidepile::frames tidepile::local
-  tidepile::avalanche tidepile::granular tidepile::reshape)
+  tidepile::avalanche tidepile::granular tidepile::reshape tidepile::workflow)
 target_compile_definitions(tidepile-report PRIVATE TIDEPILE_PYTHON="${TIDEPILE_PYTHON_EXECUTABLE}"
   TIDEPILE_REPORT_SCRIPT="${CMAKE_SOURCE_DIR}/scripts/report/tidepile_report.py")
 tidepile_stage_schemas(report ARTIFACT)

@@ -19,6 +19,7 @@
 #include "tidepile/granular/layout.hpp"
 #include "tidepile/local/local_artifact.hpp"
 #include "tidepile/reshape/reshape_artifact.hpp"
+#include "tidepile/workflow/runner.hpp"
 
 using namespace tidepile;
 namespace fs = std::filesystem;
@@ -51,7 +52,8 @@ cli::StageSpec make_spec() {
       "references): the kinetic energy against time "
       "from perigee with the planet distance (Figs. 12-13); for avalanche analyses: the height profile of each pile "
       "before and after the encounter with its events and classification (Fig. 14); for flexible rubble-pile runs: "
-      "the largest shape change against bulk density with the Roche limits (Fig. 6). Writes PNG files and index.html "
+      "the largest shape change against bulk density with the Roche limits (Fig. 6); for a study's campaign table: "
+      "each varying stage's error estimates against its run time. Writes PNG files and index.html "
       "beside the output artifact, which "
       "lists them. Needs python3 with matplotlib and h5py (Debian: python3-matplotlib python3-h5py).",
       std::move(t),
@@ -61,7 +63,9 @@ cli::StageSpec make_spec() {
        {"local", "tidepile.local", "local runs (kinetic energy against time)", false, true},
        {"reference", "tidepile.local", "their reference runs (no_flyby), drawn beside them", false, true},
        {"avalanche", "tidepile.avalanche", "avalanche analyses (pile profile before and after)", false, true},
-       {"reshape", "tidepile.reshape", "flexible rubble-pile runs (shape change against bulk density)", false, true}},
+       {"reshape", "tidepile.reshape", "flexible rubble-pile runs (shape change against bulk density)", false, true},
+       {"campaign", "tidepile.campaign", "campaign tables of studies (campaign.h5: error against run time)", false,
+        true}},
       &report_layout(),
       "report/report.h5",
       {}};
@@ -82,6 +86,7 @@ void check_inputs(const cli::StageContext& ctx) {
   for (const auto& [tag, path] : ctx.gathered("avalanche")) (void)artifact::Reader(path, avalanche::avalanche_layout());
   for (const auto& [tag, path] : ctx.gathered("sandpile")) (void)artifact::Reader(path, granular::sandpile_layout());
   for (const auto& [tag, path] : ctx.gathered("reshape")) (void)artifact::Reader(path, reshape::reshape_layout());
+  for (const auto& [tag, path] : ctx.gathered("campaign")) (void)artifact::Reader(path, workflow::campaign_layout());
 }
 
 /// --NAME PATH for a single input, --NAME TAG PATH for each of a gathered one.

@@ -228,6 +228,41 @@ def reshape_figure(figs, runs):
               "planet (the resolution floor); dashed: density whose fluid Roche limit is the perigee (paper Fig. 6)")
 
 
+def work_precision_figures(figs, campaigns):
+    """Error against run time (work-precision) from a study's campaign table: one figure per stage
+    whose run time varies across the campaign's rows, each of its error estimates (the columns that
+    are not /summary values) against the stage's run time, the points labelled by the axis values."""
+    for tag, path in campaigns:
+        with h5py.File(path, "r") as f:
+            axes = {name: [text(v) for v in f["axes"][name][()]] for name in f["axes"]}
+            for stage in f["stages"]:
+                group = f["stages"][stage]
+                wall = group["wall_time_s"][()]
+                if len(set(np.round(wall, 6))) < 2:
+                    continue  # the same instance serves every row: nothing varies
+                columns = {f'{name} [{text(group["values"][name].attrs.get("column_unit", ""))}]':
+                           group["values"][name][()] for name in group["values"] if not name.startswith("summary.")}
+                columns = {n: v for n, v in columns.items() if np.all(np.isfinite(v)) and np.any(v > 0)
+                           and len(set(v)) > 1}
+                if not columns:
+                    continue
+                labels = [",".join(axes[a][row] for a in axes) for row in range(len(wall))]
+                fig, ax = plt.subplots(figsize=(7.5, 4.8))
+                order = np.argsort(wall)
+                for name, values in sorted(columns.items()):
+                    ax.loglog(wall[order], np.maximum(values[order], 1e-300), "-o", ms=3, lw=1, label=name)
+                for row in range(len(wall)):
+                    ax.annotate(labels[row], (wall[row], max(max(v[row] for v in columns.values()), 1e-300)),
+                                fontsize=6, xytext=(2, 2), textcoords="offset points", color="0.35")
+                ax.set(xlabel=f"{stage} run time [s]", ylabel="error estimate",
+                       title=f"{tag}: {stage}, error against run time ({', '.join(axes)})")
+                ax.legend(fontsize=6)
+                fig.tight_layout()
+                name = "work-precision-" + "".join(c if c.isalnum() else "-" for c in f"{tag}-{stage}").strip("-")
+                figs.save(fig, name, f"{tag}: error estimates of {stage} against its run time, one point per "
+                          f"value of {', '.join(axes)} (work-precision)")
+
+
 def write_index(figs, title):
     items = "\n".join(f'<figure><img src="{html.escape(n)}" style="max-width:100%"><figcaption>{html.escape(c)}'
                       f"</figcaption></figure>" for n, c in figs.made)
@@ -242,7 +277,7 @@ def main():
     ap.add_argument("--body")
     ap.add_argument("--flyby")
     ap.add_argument("--forcing")
-    for many in ("sandpile", "local", "reference", "avalanche", "reshape"):
+    for many in ("sandpile", "local", "reference", "avalanche", "reshape", "campaign"):
         ap.add_argument(f"--{many}", nargs=2, action="append", default=[], metavar=("TAG", "PATH"))
     ap.add_argument("--title", default="tidepile report")
     ap.add_argument("--dpi", type=int, default=100)
@@ -263,6 +298,8 @@ def main():
             avalanche_figures(figs, args.avalanche)
         if args.reshape:
             reshape_figure(figs, args.reshape)
+        if args.campaign:
+            work_precision_figures(figs, args.campaign)
     except MissingData as e:
         print(e, file=sys.stderr)
         return 2

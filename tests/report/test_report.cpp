@@ -7,7 +7,10 @@
 
 #include "run_process.hpp"
 #include "tidepile/artifact/reader.hpp"
+#include "tidepile/artifact/writer.hpp"
+#include "tidepile/core/vec.hpp"
 #include "tidepile/core/hash.hpp"
+#include "tidepile/workflow/runner.hpp"
 
 namespace fs = std::filesystem;
 using tidepile::testing::bin;
@@ -166,5 +169,43 @@ TEST(ReportReshape, ShapeChangeAgainstDensityFromGatheredRuns) {
   ASSERT_EQ(fewer.exit_code, 0) << fewer.output;
   EXPECT_NE(tidepile::sha256_file(dir / "s/reshape-shape-change.png"),
             tidepile::sha256_file(dir / "t/reshape-shape-change.png"));
+  fs::remove_all(dir);
+}
+
+// Work-precision figures from a study's campaign table (written here in the runner's layout): one
+// per stage whose run time varies, none for a stage served by one instance; the data drive the image.
+TEST(ReportCampaign, ErrorAgainstRunTimeForEachVaryingStage) {
+  const fs::path dir = fs::temp_directory_path() / ("tidepile-report-campaign-" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const auto write_campaign = [&](const std::string& name, double error_scale) {
+    tidepile::artifact::Writer w(dir / name, tidepile::workflow::campaign_layout());
+    w.write_strings("/axes/cadence", {"5", "10", "20"});
+    w.write_strings("/stages/body/status", {"ran", "cached", "cached"});
+    w.write("/stages/body/wall_time_s", tidepile::VecX::Constant(3, 1.0));
+    w.write_strings("/stages/forcing/status", {"ran", "ran", "ran"});
+    w.write("/stages/forcing/wall_time_s", tidepile::VecX(tidepile::VecX::LinSpaced(3, 3.0, 1.0)));
+    w.write("/stages/forcing/values/interpolation_error",
+            tidepile::VecX(error_scale * tidepile::VecX::LinSpaced(3, 1e-9, 1e-6)));
+    w.write_attribute("/stages/forcing/values/interpolation_error", "name", "interpolation_error");
+    w.write_attribute("/stages/forcing/values/interpolation_error", "column_unit", "m/s^2");
+    tidepile::artifact::Provenance p;
+    p.producer = "test";
+    w.commit(p);
+  };
+  write_campaign("a.h5", 1.0);
+  write_campaign("b.h5", 10.0);
+  const auto report = [&](const std::string& file, const std::string& out) {
+    return run_process("cd " + dir.string() + " && " + bin("tidepile-report") +
+                       " --quiet --set dpi=50 --in 'campaign[study]=" + file + "' --out " + out + "/report.h5");
+  };
+  const auto r = report("a.h5", "a");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto figures = tidepile::artifact::Reader(dir / "a/report.h5").strings("/figures");
+  ASSERT_EQ(figures.size(), 1u);  // body's run time does not vary
+  EXPECT_EQ(figures[0], "work-precision-study-forcing.png");
+  EXPECT_EQ(png_size(dir / "a/work-precision-study-forcing.png"), (std::pair<int, int>{375, 240}));
+  ASSERT_EQ(report("b.h5", "b").exit_code, 0);
+  EXPECT_NE(tidepile::sha256_file(dir / "a/work-precision-study-forcing.png"),
+            tidepile::sha256_file(dir / "b/work-precision-study-forcing.png"));
   fs::remove_all(dir);
 }

@@ -446,6 +446,15 @@ struct CampaignTable {
   std::vector<StageColumns> stages;
 };
 
+
+std::string dataset_name(const std::string& column) {
+  std::string out = column;
+  std::replace(out.begin(), out.end(), '/', '.');
+  return out;
+}
+
+}  // namespace
+
 const artifact::Layout& campaign_layout() {
   using artifact::DType;
   static const artifact::Layout layout{
@@ -462,14 +471,6 @@ const artifact::Layout& campaign_layout() {
         "an error estimate or a /summary scalar of the stage's artifact; attributes name and column_unit"}}};
   return layout;
 }
-
-std::string dataset_name(const std::string& column) {
-  std::string out = column;
-  std::replace(out.begin(), out.end(), '/', '.');
-  return out;
-}
-
-}  // namespace
 
 void Runner::write_campaign_table(const std::vector<Outcome>& outcomes) const {
   std::map<std::size_t, std::map<std::string, std::pair<std::string, double>>>

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "tidepile/artifact/layout.hpp"
 #include "tidepile/workflow/executor.hpp"
 #include "tidepile/workflow/graph.hpp"
 #include "tidepile/workflow/store.hpp"
@@ -41,6 +42,10 @@ struct StageTool {
 };
 
 /// Plans and runs one expanded workflow against its store.
+/// Layout of the runner's campaign.h5 ("tidepile.campaign"): one row per matrix point, per stage its
+/// status, run time and the error estimates and /summary scalars of its artifact.
+const artifact::Layout& campaign_layout();
+
 class Runner {
  public:
   Runner(const Workflow& workflow, const Graph& graph, RunOptions options);
