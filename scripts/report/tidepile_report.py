@@ -128,8 +128,18 @@ def sandpile_figures(figs, piles):
         figs.save(draw_side_view(path), name, f"{tag}: the settled sandpile from the side (paper Fig. 1)")
 
 
-def local_energy_figure(figs, runs, references):
-    """Total kinetic energy against time from perigee, one colour per run (paper Figs. 12-13)."""
+def label_events(ax, analysis_path):
+    """Numbers each kinetic-energy event of an avalanche analysis at its peak (paper Figs. 12-13)."""
+    with h5py.File(analysis_path, "r") as f:
+        times = dataset(f, "events/peak_forcing_time") / 60.0
+        peaks = dataset(f, "events/peak_kinetic_energy")
+    for k, (t, e) in enumerate(zip(times, peaks)):
+        ax.annotate(str(k), (t, e), xytext=(0, 4), textcoords="offset points", ha="center", fontsize=7)
+
+
+def local_energy_figure(figs, runs, references, analyses=()):
+    """Total kinetic energy against time from perigee, one colour per run, the events of its
+    avalanche analysis (same tag) numbered at their peaks (paper Figs. 12-13)."""
     fig, ax = plt.subplots(figsize=(8.5, 4.8))
     colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
     twin = None
@@ -146,6 +156,9 @@ def local_energy_figure(figs, runs, references):
                 twin.plot(t[in_window], dataset(f, "series/planet_distance")[in_window] / 6.371e6, color="0.6",
                           ls=":", lw=0.8)
                 twin.set_ylabel("planet distance [R_E]", color="0.45")
+        for analysis_tag, analysis_path in analyses:
+            if analysis_tag == tag:
+                label_events(ax, analysis_path)
         for ref_tag, ref_path in references:
             if ref_tag != tag:
                 continue
@@ -162,7 +175,59 @@ def local_energy_figure(figs, runs, references):
     fig.tight_layout()
     figs.save(fig, "local-kinetic-energy",
               "Total kinetic energy against time from perigee, dashed: the reference run without flyby, dotted: "
-              "planet distance (paper Figs. 12-13)")
+              "planet distance; numbers: the events found by the avalanche analysis (paper Figs. 12-13)")
+
+
+def displaced_grain_views(figs, runs, analyses):
+    """Top and side views of each pile at the window's start, the grains its avalanche analysis
+    found displaced coloured by event (grey circles: the rest; black: displaced over the encounter
+    outside any event), with the outline before and after (paper Fig. 14)."""
+    by_tag = dict(runs)
+    for tag, analysis_path in analyses:
+        if tag not in by_tag:
+            continue
+        with h5py.File(analysis_path, "r") as a:
+            first_snapshot = int(dataset(a, "encounter/snapshots")[0])
+            event_of = dict(zip(dataset(a, "event_grains/grain_id"), dataset(a, "event_grains/event")))
+            moved = set(dataset(a, "encounter/grain_id"))
+            axis = dataset(a, "shape/axis")
+            r_bins = dataset(a, "shape/profile_radius")
+            height = {"before": dataset(a, "shape/height_before"), "after": dataset(a, "shape/height_after")}
+            outline = {"before": float(a["summary/outline_radius_before"][()]),
+                       "after": float(a["summary/outline_radius_after"][()])}
+        with h5py.File(by_tag[tag], "r") as f:
+            free = dataset(f, "grains/fixed") == 0
+            all_position = dataset(f, f"snapshots/{first_snapshot:06d}/position")
+            all_radius = dataset(f, "grains/radius")
+            ids, radius, position = dataset(f, "grains/id")[free], all_radius[free], all_position[free]
+            # h(r) is measured from the floor's mean top (the avalanche stage's convention)
+            floor_top = float(np.mean(all_position[~free, 2] + all_radius[~free])) if np.any(~free) else 0.0
+        colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+
+        def colour(grain_id):
+            if grain_id in event_of:
+                return colours[int(event_of[grain_id]) % len(colours)]
+            return "black" if grain_id in moved else "0.85"
+
+        fig, (top, side) = plt.subplots(1, 2, figsize=(10, 4.2), gridspec_kw={"width_ratios": [1, 1.4]})
+        for ax, (u, v) in ((top, (0, 1)), (side, (0, 2))):
+            order = np.argsort(position[:, 1 if v == 2 else 2])  # back to front
+            patches = [Circle((position[i, u], position[i, v]), radius[i]) for i in order]
+            ax.add_collection(PatchCollection(patches, facecolor=[colour(ids[i]) for i in order],
+                                              edgecolor="0.3", linewidth=0.15))
+            ax.set_aspect("equal")
+            ax.autoscale_view()
+        for when, style in (("before", "-"), ("after", "--")):
+            top.add_patch(Circle(tuple(axis[:2]), outline[when], fill=False, ls=style, color="tab:red", lw=0.8))
+            side.plot(axis[0] + r_bins, floor_top + height[when], style, color="tab:red", lw=0.8, label=f"h(r) {when}")
+        top.set(xlabel="x [m]", ylabel="y [m]", title="top")
+        side.set(xlabel="x [m]", ylabel="z [m]", title="side (right: the height profile h(r))")
+        side.legend(fontsize=7)
+        fig.suptitle(f"{tag}: displaced grains coloured by event", fontsize=10)
+        fig.tight_layout()
+        name = "displaced-grains-" + "".join(c if c.isalnum() else "-" for c in tag).strip("-")
+        figs.save(fig, name, f"{tag}: top and side views at the window's start, displaced grains coloured by event, "
+                  "outline (top) and height profile (side) before (solid) and after (dashed) (paper Fig. 14)")
 
 
 def avalanche_figures(figs, analyses):
@@ -293,9 +358,10 @@ def main():
         if args.sandpile:
             sandpile_figures(figs, args.sandpile)
         if args.local:
-            local_energy_figure(figs, args.local, args.reference)
+            local_energy_figure(figs, args.local, args.reference, args.avalanche)
         if args.avalanche:
             avalanche_figures(figs, args.avalanche)
+            displaced_grain_views(figs, args.local, args.avalanche)
         if args.reshape:
             reshape_figure(figs, args.reshape)
         if args.campaign:

@@ -126,10 +126,12 @@ TEST_F(ReportStage, LocalRunsAndAvalancheAnalysesFromGatheredInputs) {
          " --out f/report.h5");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const auto figures = tidepile::artifact::Reader(dir_ / "f/report.h5").strings("/figures");
-  ASSERT_EQ(figures.size(), 3u);
+  ASSERT_EQ(figures.size(), 4u);
   EXPECT_EQ(figures[0], "sandpile-material-gravel.png");
   EXPECT_EQ(figures[1], "local-kinetic-energy.png");
   EXPECT_EQ(figures[2], "avalanche-profile-material-gravel.png");
+  EXPECT_EQ(figures[3], "displaced-grains-material-gravel.png");  // top and side views, 10 × 4.2 in
+  EXPECT_EQ(png_size(dir_ / "f/displaced-grains-material-gravel.png"), (std::pair<int, int>{500, 210}));
   EXPECT_EQ(png_size(dir_ / "f/sandpile-material-gravel.png"), (std::pair<int, int>{350, 130}));  // 7 × 2.6 in
   EXPECT_EQ(png_size(dir_ / "f/local-kinetic-energy.png"), (std::pair<int, int>{425, 240}));      // 8.5 × 4.8 in
   // a local.h5 given where an avalanche.h5 belongs is refused before drawing
