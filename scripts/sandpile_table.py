@@ -27,10 +27,11 @@ def row(path):
                 f"(outlet {100 * start:.0f} → {100 * outlet:.0f} cm, {100 * (outlet - top):.1f} cm above the pile top), "
                 f"{text(b['pour_end'][()])} at {b['pour_end_time'][()]:.0f} s")
         ledger = f["error_estimates/energy_balance_relative"][()]
+        steps = f"{int(b['steps'][()]):,}".replace(",", " ")
         return (f"| {material} | {100 * s['height']:.1f} cm | {s['slope_angle_deg']:.1f}° ± {s['slope_angle_stderr_deg']:.1f}° "
                 f"| {100 * s['base_radius']:.1f} cm | {int(s['free_grains'])} / {int(s['floor_grains'])} "
                 f"| {s['coordination_number']:.2f} | {100 * s['max_overlap_fraction']:.3f} % | {100 * ledger:.2f} % "
-                f"| {pour} | {s['settled_time']:.0f} s | {int(b['steps'][()]):,} | {f.attrs['wall_time_s']:.0f} s ".replace(",", " ")
+                f"| {pour} | {s['settled_time']:.0f} s | {steps} | {f.attrs['wall_time_s']:.0f} s "
                 f"({int(f.attrs['threads'])} thread{'s' if int(f.attrs['threads']) > 1 else ''}) |")
 
 
