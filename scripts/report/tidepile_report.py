@@ -296,7 +296,8 @@ def reshape_figure(figs, runs):
 def work_precision_figures(figs, campaigns):
     """Error against run time (work-precision) from a study's campaign table: one figure per stage
     whose run time varies across the campaign's rows, each of its error estimates (the columns that
-    are not /summary values) against the stage's run time, the points labelled by the axis values."""
+    are not /summary values) against the stage's run time, the points labelled by the axis values and
+    joined in the campaign's row order (the path of the study's parameter)."""
     for tag, path in campaigns:
         with h5py.File(path, "r") as f:
             axes = {name: [text(v) for v in f["axes"][name][()]] for name in f["axes"]}
@@ -313,7 +314,7 @@ def work_precision_figures(figs, campaigns):
                     continue
                 labels = [",".join(axes[a][row] for a in axes) for row in range(len(wall))]
                 fig, ax = plt.subplots(figsize=(7.5, 4.8))
-                order = np.argsort(wall)
+                order = np.arange(len(wall))  # the points joined in the study's (matrix) order
                 for name, values in sorted(columns.items()):
                     ax.loglog(wall[order], np.maximum(values[order], 1e-300), "-o", ms=3, lw=1, label=name)
                 for row in range(len(wall)):

@@ -1,0 +1,98 @@
+#!/usr/bin/env python3
+"""Tables 2 and 3 of docs/reshape.md from the reshape workflows' campaign tables, beside the paper's.
+
+    python3 scripts/reshape_tables.py workflows/.tidepile/runs/reshape-density/campaign.h5 \
+                                      workflows/.tidepile/runs/reshape-perigee/campaign.h5
+Either file may be missing or partial (a campaign still running): rows without a finished run
+print "—". Needs h5py and numpy.
+"""
+import os
+import sys
+
+import h5py
+import numpy as np
+
+MATERIALS = ["gravel", "glass_beads", "smooth"]
+MODELS = {"lattice": "unimodal", "bimodal": "bimodal"}
+# Paper Table 2 (5.6 R_E) and Table 3 (2.4 g/cm³): max Δσ/σ; None where the paper prints "—".
+PAPER_DENSITY = {
+    (2400, "lattice"): (6.62e-5, 7.76e-5, 3.26e-5), (2400, "bimodal"): (8.36e-4, 6.00e-4, None),
+    (2000, "lattice"): (5.19e-5, 8.84e-5, 8.67e-5), (2000, "bimodal"): (9.67e-4, 6.06e-4, None),
+    (1500, "lattice"): (2.75e-5, 9.54e-5, 3.60e-5), (1500, "bimodal"): (4.73e-4, 3.51e-4, None),
+    (1000, "lattice"): (1.88e-5, 4.95e-5, 4.68e-5), (1000, "bimodal"): (9.07e-4, 5.57e-4, None),
+    (500, "lattice"): (1.99e-5, 1.45e-5, 2.16e-5), (500, "bimodal"): (2.82e-3, 2.31e-4, None),
+    (100, "lattice"): (2.37e-2, 3.12e-3, 2.47e-2), (100, "bimodal"): (6.54e-2, 1.31e-1, None),
+}
+PAPER_PERIGEE = {
+    (2.0, "lattice"): (1.45e-3, 1.42e-3, 5.62e-1), (2.0, "bimodal"): (4.48e-2, 7.95e-2, None),
+    (4.0, "lattice"): (1.32e-4, 7.18e-4, 5.88e-4), (4.0, "bimodal"): (9.37e-4, 8.09e-4, None),
+}
+
+
+def text(v):
+    return v.decode() if isinstance(v, bytes) else str(v)
+
+
+def campaign(path):
+    """{(axis values...): {column: value}} of the reshape and reference stages' finished rows."""
+    if not os.path.exists(path):
+        return {}
+    rows = {}
+    with h5py.File(path, "r") as f:
+        axes = {a: [text(v) for v in f["axes"][a][()]] for a in f["axes"]}
+        n = len(next(iter(axes.values())))
+        for stage in ("reshape", "reference"):
+            if stage not in f["stages"]:
+                continue
+            g = f["stages"][stage]
+            status = [text(v) for v in g["status"][()]]
+            for i in range(n):
+                if status[i] not in ("ran", "cached"):
+                    continue
+                key = tuple(axes[a][i] for a in sorted(axes))
+                row = rows.setdefault(key, {})
+                for name in g["values"]:
+                    row[f"{stage}.{name}"] = g["values"][name][()][i]
+    return rows, sorted(axes)
+
+
+def cell(row, material_paper):
+    if row is None:
+        return f"{fmt(material_paper)} / —"
+    holds = row.get("reshape.summary.holds_shape", 1) > 0.5
+    if not holds:
+        return f"{fmt(material_paper)} / does not hold its shape"
+    here = row.get("reshape.summary.delta_sigma_over_sigma", np.nan)
+    floor = row.get("reference.summary.delta_sigma_over_sigma")
+    final = row.get("reshape.summary.delta_sigma_over_sigma_final", np.nan)
+    extra = f" (final {final:.1e}" + (f", floor {floor:.1e})" if floor is not None else ")")
+    return f"{fmt(material_paper)} / **{here:.2e}**{extra}"
+
+
+def fmt(v):
+    return "—" if v is None else f"{v:.2e}"
+
+
+def table(rows_axes, paper, first_axis, first_label):
+    rows, axes = rows_axes if rows_axes else ({}, [])
+    print(f"| {first_label} | dispersion | gravel paper / here | glass beads paper / here | smooth paper / here |")
+    print("|---|---|---|---|---|")
+    for (value, model), papers in paper.items():
+        cells = []
+        for material, p in zip(MATERIALS, papers):
+            want = {first_axis: value, "model": model, "material": material}
+            row = None
+            for key, r in rows.items():
+                point = dict(zip(axes, key))
+                if all(float(point[a]) == float(v) if a == first_axis else point[a] == v for a, v in want.items()):
+                    row = r
+            cells.append(cell(row, p))
+        print(f"| {value:g} | {MODELS[model]} | " + " | ".join(cells) + " |")
+
+
+if __name__ == "__main__":
+    density, perigee = sys.argv[1], sys.argv[2]
+    print("Table 2 (5.6 R_E): max Δσ/σ, paper / this code\n")
+    table(campaign(density), PAPER_DENSITY, "density", "ρ [kg/m³]")
+    print("\nTable 3 (2.4 g/cm³): max Δσ/σ, paper / this code\n")
+    table(campaign(perigee), PAPER_PERIGEE, "perigee", "perigee [R_E]")
