@@ -41,19 +41,23 @@ def campaign(path):
     with h5py.File(path, "r") as f:
         axes = {a: [text(v) for v in f["axes"][a][()]] for a in f["axes"]}
         n = len(next(iter(axes.values())))
-        for stage in ("reshape", "reference"):
-            if stage not in f["stages"]:
-                continue
+        # reshape-perigee.yaml has one stage per perigee (reshape_4, reshape_2): a "perigee" axis
+        stages = {s: {} for s in ("reshape", "reference") if s in f["stages"]}
+        for s in f["stages"]:
+            if s.startswith("reshape_"):
+                stages[s] = {"perigee": {"4": "4.0", "2": "2.0"}[s.split("_")[1]]}
+        for stage, extra in stages.items():
             g = f["stages"][stage]
             status = [text(v) for v in g["status"][()]]
+            name_as = "reshape" if stage.startswith("reshape") else stage
             for i in range(n):
                 if status[i] not in ("ran", "cached"):
                     continue
-                key = tuple(axes[a][i] for a in sorted(axes))
-                row = rows.setdefault(key, {})
+                point = {a: axes[a][i] for a in axes} | extra
+                row = rows.setdefault(tuple(sorted(point.items())), {})
                 for name in g["values"]:
-                    row[f"{stage}.{name}"] = g["values"][name][()][i]
-    return rows, sorted(axes)
+                    row[f"{name_as}.{name}"] = g["values"][name][()][i]
+    return rows
 
 
 def cell(row, material_paper):
@@ -73,8 +77,7 @@ def fmt(v):
     return "—" if v is None else f"{v:.2e}"
 
 
-def table(rows_axes, paper, first_axis, first_label):
-    rows, axes = rows_axes if rows_axes else ({}, [])
+def table(rows, paper, first_axis, first_label):
     print(f"| {first_label} | dispersion | gravel paper / here | glass beads paper / here | smooth paper / here |")
     print("|---|---|---|---|---|")
     for (value, model), papers in paper.items():
@@ -83,8 +86,9 @@ def table(rows_axes, paper, first_axis, first_label):
             want = {first_axis: value, "model": model, "material": material}
             row = None
             for key, r in rows.items():
-                point = dict(zip(axes, key))
-                if all(float(point[a]) == float(v) if a == first_axis else point[a] == v for a, v in want.items()):
+                point = dict(key)
+                if all(a in point and (float(point[a]) == float(v) if a == first_axis else point[a] == v)
+                       for a, v in want.items()):
                     row = r
             cells.append(cell(row, p))
         print(f"| {value:g} | {MODELS[model]} | " + " | ".join(cells) + " |")

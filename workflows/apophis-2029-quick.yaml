@@ -1,7 +1,8 @@
 # The embedded default workflow (`tidepile run` with no argument): a quick end-to-end pass over
 # every stage of the method, a couple of minutes on 2 cores: the body model, the strongest
 # fiducial flyby (trajectory 2), the forcing at the poles, a small 200-grain glass-bead pile,
-# its local run through ±18 min of perigee at p_y with the avalanche analysis, the contact
+# its local run through ±15 min of perigee at p_y (after 800 s of re-equilibration under the
+# forcing: a shorter hold leaves the pile relaxing into the window) with the avalanche analysis, the contact
 # constants of the three materials, and the report. The full-size runs are apophis-2029.yaml
 # (18 R_E to 18 R_E) and apophis-2029-perigee.yaml (6 R_E).
 version: 1
@@ -29,7 +30,7 @@ stages:
     threads: 1
   local:
     run: local
-    params: {site: p_y, start_distance: 5.7, end_distance: 5.7, hold: 100}
+    params: {site: p_y, start_distance: 5.7, end_distance: 5.7, hold: 800}
     inputs: {sandpile: pile, forcing: forcing}
     threads: 1
   avalanche:

@@ -1,20 +1,28 @@
-# The flexible rubble pile at closer approaches (paper §3.5, Table 3): 2.4 g/cm^3, perigee 4.0 and
-# 2.0 R_E at 8.4 km/s, unimodal / bimodal x the three materials (start and end at 18 R_E as the flyby).
-# The fluid Roche limit at 2.4 g/cm^3 is 3.22 R_E: 4.0 R_E is outside it, 2.0 R_E inside.
+# The flexible rubble pile through closer approaches (paper §3.1, Table 3): 2.4 g/cm^3, unimodal /
+# bimodal x the three materials at 4.0 R_E and at 2.0 R_E (inside the 3.22 R_E fluid Roche limit).
+# At 2.0 R_E the tide pulls the pile apart and throws boulders back together faster than the
+# contacts chosen for its static load (overlap_target 0.005) hold within the 5 % overlap limit
+# (the guard stops such runs, "an impact faster than k_n holds"); those runs use contacts 2.5x
+# stiffer (overlap_target 0.002: impact overlaps 1/1.6, dt 1/1.6). The table of docs/reshape.md:
 #   build/bin/tidepile run workflows/reshape-perigee.yaml -j 2
-#   (columns reshape.delta_sigma_over_sigma, ... of .tidepile/runs/reshape-perigee/campaign.csv)
+#   /usr/bin/python3 scripts/reshape_tables.py workflows/.tidepile/runs/reshape-density/campaign.h5 \
+#       workflows/.tidepile/runs/reshape-perigee/campaign.h5
 version: 1
 description: Flexible rubble pile at 4.0 and 2.0 R_E - 2.4 g/cm^3, unimodal/bimodal x 3 materials
 matrix:
-  perigee: [4.0, 2.0]
   model: [lattice, bimodal]
   material: [gravel, glass_beads, smooth]
 stages:
   body:
     run: rubblepile
     params: {model: "${model}"}
-  reshape:
+  reshape_4:
     run: reshape
-    params: {material: "${material}", bulk_density: 2400, perigee_distance: "${perigee}"}
+    params: {material: "${material}", bulk_density: 2400, perigee_distance: 4.0}
+    inputs: {body: body}
+    threads: 1
+  reshape_2:
+    run: reshape
+    params: {material: "${material}", bulk_density: 2400, perigee_distance: 2.0, overlap_target: 0.002}
     inputs: {body: body}
     threads: 1

@@ -84,3 +84,28 @@ TEST(StiffCases, TwiceTheLeapfrogLimitIsRefusedAndStoppedByTheGuard) {
     }
   }
 }
+
+// With a time step that resolves the contact (t_c/30), an impact too fast for k_n (elastic peak
+// overlap v sqrt(μ/k_n) = 10 % of the radius, beyond the 5 % limit) stops the run too, and the
+// guard names that cause, not the time step.
+TEST(StiffCases, AnImpactTooFastForKnIsStoppedWithThatCause) {
+  const Material glass = material_by_name("glass_beads");
+  const double mu = sphere_mass_kg() / 2;
+  const double speed = 0.1 * radius_m * std::sqrt(glass.k_n_kg_s2 / mu);  // closing speed, m/s
+  Particles p;
+  p.add(1, Vec3(-1.2 * radius_m, 0, 0), radius_m, sphere_mass_kg(), 0, false);
+  p.add(2, Vec3(1.2 * radius_m, 0, 0), radius_m, sphere_mass_kg(), 0, false);
+  p.velocity_m_s[0] = Vec3(speed / 2, 0, 0);
+  p.velocity_m_s[1] = Vec3(-speed / 2, 0, 0);
+  SimulationConfig config = open_config(contact_duration_s(glass.k_n_kg_s2, mu, glass.eps_n) / 30);
+  config.guard_interval_steps = 1;
+  Simulation sim(std::move(p), {glass}, config);
+  try {
+    sim.step(2000);
+    FAIL() << "the guard did not stop the run";
+  } catch (const NumericalError& e) {
+    const std::string message = e.what();
+    EXPECT_NE(message.find("an impact faster than k_n holds"), std::string::npos) << message;
+    EXPECT_EQ(message.find("time step is too large"), std::string::npos) << message;
+  }
+}

@@ -232,13 +232,23 @@ void limit_critical_speed(EngineState& s, double v_c) {
   }
 }
 
-std::string likely_cause(const EngineState& s, double reduced_mass_kg, double k_n) {
+/// Why a contact went wrong: a time step beyond what resolves it, or (the step resolving it) grains
+/// meeting faster than k_n can hold within the overlap limit.
+std::string likely_cause(const EngineState& s, double reduced_mass_kg, double k_n, double overlap_m = 0) {
   std::ostringstream m;
-  m << "likely cause: the time step is too large for k_n: dt = " << s.config.dt_s
-    << " s, while this contact (k_n = " << k_n << " kg/s^2, reduced mass " << reduced_mass_kg
-    << " kg) has t_c = " << contact_duration_s(k_n, reduced_mass_kg, 1.0)
-    << " s and leapfrog limit 2 sqrt(mu/k_n) = " << leapfrog_limit_s(k_n, reduced_mass_kg)
-    << " s; use dt <= t_c/30 (tidepile-params)";
+  const double t_c = contact_duration_s(k_n, reduced_mass_kg, 1.0);
+  const double limit = leapfrog_limit_s(k_n, reduced_mass_kg);
+  if (overlap_m > 0 && s.config.dt_s <= t_c / 10 && s.config.dt_s < 0.5 * limit) {
+    // an elastic impact at normal speed v overlaps by v sqrt(μ/k_n) (SRM12 eq. 4)
+    m << "likely cause: an impact faster than k_n holds within the limit, not the time step (t_c/dt = "
+      << t_c / s.config.dt_s << "): an overlap of " << overlap_m << " m takes a normal speed of about "
+      << overlap_m * std::sqrt(k_n / reduced_mass_kg) << " m/s at k_n = " << k_n
+      << " kg/s^2; stiffen k_n (an overlap falls as 1/sqrt(k_n)) or raise the overlap limit";
+    return m.str();
+  }
+  m << "likely cause: the time step is too large for k_n: dt = " << s.config.dt_s << " s, while this contact (k_n = "
+    << k_n << " kg/s^2, reduced mass " << reduced_mass_kg << " kg) has t_c = " << t_c
+    << " s and leapfrog limit 2 sqrt(mu/k_n) = " << limit << " s; use dt <= t_c/30 (tidepile-params)";
   return m.str();
 }
 
@@ -277,7 +287,9 @@ void guard(const EngineState& s) {
     std::ostringstream m;
     m << "DEM stability guard at step " << s.step << ": particle id " << p.id[worst_p] << " overlaps wall "
       << worst_wall << " by " << 100 * worst << "% of its radius (limit " << 100 * s.config.overlap_limit_fraction
-      << "%); " << likely_cause(s, p.mass_kg[worst_p], s.material(p.material[worst_p], p.material[worst_p]).k_n_kg_s2);
+      << "%); "
+      << likely_cause(s, p.mass_kg[worst_p], s.material(p.material[worst_p], p.material[worst_p]).k_n_kg_s2,
+                      worst * p.radius_m[worst_p]);
     throw NumericalError(m.str());
   }
   if (worst > s.config.overlap_limit_fraction) {
@@ -286,7 +298,8 @@ void guard(const EngineState& s) {
       << " overlap by " << 100 * worst << "% of the smaller radius (limit " << 100 * s.config.overlap_limit_fraction
       << "%); "
       << likely_cause(s, 1.0 / (p.inv_mass_1_kg[worst_p] + p.inv_mass_1_kg[worst_q]),
-                      s.material(p.material[worst_p], p.material[worst_q]).k_n_kg_s2);
+                      s.material(p.material[worst_p], p.material[worst_q]).k_n_kg_s2,
+                      worst * std::min(p.radius_m[worst_p], p.radius_m[worst_q]));
     throw NumericalError(m.str());
   }
 }
