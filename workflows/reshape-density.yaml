@@ -7,10 +7,10 @@
 #   (columns reshape.delta_sigma_over_sigma, reference.delta_sigma_over_sigma, ... of .tidepile/runs/reshape-density/campaign.csv)
 version: 1
 description: Flexible rubble pile at 5.6 R_E - 6 densities x unimodal/bimodal x 3 materials
-matrix:
-  density: [2400, 2000, 1500, 1000, 500, 100]
-  model: [lattice, bimodal]
+matrix:  # material and model outermost: each material's density sweep completes first (Fig. 6 grows by curves)
   material: [gravel, glass_beads, smooth]
+  model: [lattice, bimodal]
+  density: [2400, 2000, 1500, 1000, 500, 100]
 stages:
   body:
     run: rubblepile
