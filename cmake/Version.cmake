@@ -1,13 +1,17 @@
-# The producer version every artifact records: `git describe` at configure time,
-# or the project version when the tree is not a git checkout (a release tarball).
+# The producer version every artifact records: `git describe --always --dirty --tags` of the tree
+# being built, or the project version when the tree is not a git checkout (a release tarball).
+# It is computed at every build, not at configure time (cmake/WriteVersion.cmake rewrites the
+# generated version.cpp only when the text changes), so an artifact never names an older commit
+# than the code that wrote it.
 find_package(Git QUIET)
-set(TIDEPILE_VERSION_STRING "${PROJECT_VERSION}")
-if(GIT_FOUND AND EXISTS ${CMAKE_SOURCE_DIR}/.git)
-  execute_process(COMMAND ${GIT_EXECUTABLE} describe --always --dirty --tags
-    WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} OUTPUT_VARIABLE _describe
-    OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET RESULT_VARIABLE _rc)
-  if(_rc EQUAL 0 AND _describe)
-    set(TIDEPILE_VERSION_STRING "${PROJECT_VERSION}+${_describe}")
-  endif()
-endif()
-message(STATUS "tidepile version: ${TIDEPILE_VERSION_STRING}")
+set(TIDEPILE_VERSION_ARGS -DSOURCE_DIR=${CMAKE_SOURCE_DIR} -DPROJECT_VERSION=${PROJECT_VERSION}
+    -DGIT_EXECUTABLE=${GIT_EXECUTABLE})
+# tidepile_version_source(IN OUT): OUT is generated from IN (@TIDEPILE_VERSION_STRING@) now and at every build.
+function(tidepile_version_source in out)
+  execute_process(COMMAND ${CMAKE_COMMAND} ${TIDEPILE_VERSION_ARGS} -DIN=${in} -DOUT=${out}
+                  -P ${CMAKE_SOURCE_DIR}/cmake/WriteVersion.cmake)
+  add_custom_target(tidepile_version ALL
+    COMMAND ${CMAKE_COMMAND} ${TIDEPILE_VERSION_ARGS} -DIN=${in} -DOUT=${out} -P ${CMAKE_SOURCE_DIR}/cmake/WriteVersion.cmake
+    BYPRODUCTS ${out}
+    COMMENT "tidepile version from git describe")
+endfunction()

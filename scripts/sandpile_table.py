@@ -23,9 +23,9 @@ def row(path):
         outlet = b["funnel/outlet_height"][()]
         start = b["funnel/initial_outlet_height"][()] if "funnel/initial_outlet_height" in b else outlet
         top = s["height"] + f["floor/mean_top"][()]
-        pour = (f"all released by {b['last_release_time'][()]:.0f} s, {lifts} lifts "
-                f"(outlet {100 * start:.0f} → {100 * outlet:.0f} cm, {100 * (outlet - top):.1f} cm above the pile top), "
-                f"{text(b['pour_end'][()])} at {b['pour_end_time'][()]:.0f} s")
+        pour = (f"all released by {b['last_release_time'][()]:.0f} s; {lifts} lifts, outlet {100 * start:.0f} → "
+                f"{100 * outlet:.0f} cm ({100 * (outlet - top):.1f} cm above the pile top); funnel removed at "
+                f"{b['pour_end_time'][()]:.0f} s")
         ledger = f["error_estimates/energy_balance_relative"][()]
         steps = f"{int(b['steps'][()]):,}".replace(",", " ")
         return (f"| {material} | {100 * s['height']:.1f} cm | {s['slope_angle_deg']:.1f}° ± {s['slope_angle_stderr_deg']:.1f}° "
