@@ -8,8 +8,8 @@
 #include "run_process.hpp"
 #include "tidepile/artifact/reader.hpp"
 #include "tidepile/artifact/writer.hpp"
-#include "tidepile/core/vec.hpp"
 #include "tidepile/core/hash.hpp"
+#include "tidepile/core/vec.hpp"
 #include "tidepile/workflow/runner.hpp"
 
 namespace fs = std::filesystem;

@@ -246,9 +246,10 @@ std::string likely_cause(const EngineState& s, double reduced_mass_kg, double k_
       << " kg/s^2; stiffen k_n (an overlap falls as 1/sqrt(k_n)) or raise the overlap limit";
     return m.str();
   }
-  m << "likely cause: the time step is too large for k_n: dt = " << s.config.dt_s << " s, while this contact (k_n = "
-    << k_n << " kg/s^2, reduced mass " << reduced_mass_kg << " kg) has t_c = " << t_c
-    << " s and leapfrog limit 2 sqrt(mu/k_n) = " << limit << " s; use dt <= t_c/30 (tidepile-params)";
+  m << "likely cause: the time step is too large for k_n: dt = " << s.config.dt_s
+    << " s, while this contact (k_n = " << k_n << " kg/s^2, reduced mass " << reduced_mass_kg
+    << " kg) has t_c = " << t_c << " s and leapfrog limit 2 sqrt(mu/k_n) = " << limit
+    << " s; use dt <= t_c/30 (tidepile-params)";
   return m.str();
 }
 

@@ -446,7 +446,6 @@ struct CampaignTable {
   std::vector<StageColumns> stages;
 };
 
-
 std::string dataset_name(const std::string& column) {
   std::string out = column;
   std::replace(out.begin(), out.end(), '/', '.');
