@@ -22,6 +22,9 @@ AXES = [  # (local stage, avalanche stage, axis name, label, unit, finest value)
     ("by_start", "avalanche_by_start", "start_distance", "start distance", "R_E", "18"),
     ("by_step", "avalanche_by_step", "samples", "steps per contact", "", "60"),
     ("by_critical_speed", "avalanche_by_critical_speed", "critical_speed", "critical speed", "m/s", "0"),
+    ("by_step_held", "avalanche_by_step_held", "samples", "steps per contact, ±6 R_E, hold 800 s", "", "60"),
+    ("by_critical_speed_held", "avalanche_by_critical_speed_held", "critical_speed",
+     "critical speed, ±6 R_E, hold 800 s", "m/s", "0"),
 ]
 
 
@@ -72,6 +75,8 @@ def main():
     print("|---|---|---|---|---|---|---|---|---|---|---|")
     curves = []
     for stage, avalanche_stage, axis, label, unit, finest in AXES:
+        if not os.path.isdir(os.path.join(outputs, stage)):
+            continue  # a stage the campaign has not run
         runs = runs_of(outputs, stage, axis)
         avalanches = runs_of(outputs, avalanche_stage, axis)
         files = {v: h5py.File(p, "r") for v, p in runs.items()}

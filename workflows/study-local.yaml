@@ -44,6 +44,24 @@ stages:
     params: {site: p_y, start_distance: 8, end_distance: 8, hold: 100, critical_speed: "${critical_speed}"}
     inputs: {sandpile: pile, forcing: forcing}
     threads: 1
+  # the same two axes at ±6 R_E after 800 s of re-equilibration (with 100 s the pile is still
+  # relaxing from its build when the window opens, and the axes above measure that relaxation)
+  by_step_held:
+    run: local
+    params: {site: p_y, start_distance: 6, end_distance: 6, hold: 800, samples_per_contact: "${samples}"}
+    inputs: {sandpile: pile, forcing: forcing}
+    threads: 1
+  by_critical_speed_held:
+    run: local
+    params: {site: p_y, start_distance: 6, end_distance: 6, hold: 800, critical_speed: "${critical_speed}"}
+    inputs: {sandpile: pile, forcing: forcing}
+    threads: 1
+  avalanche_by_step_held:
+    run: avalanche
+    inputs: {local: by_step_held}
+  avalanche_by_critical_speed_held:
+    run: avalanche
+    inputs: {local: by_critical_speed_held}
   avalanche_by_start:
     run: avalanche
     inputs: {local: by_start}
