@@ -159,6 +159,27 @@ TEST(Runner, KilledRunLeavesNoHalfEntryAndResumesToTheSameResult) {
             tidepile::artifact::content_hash(clean.dir / ".tidepile/runs/wf/outputs/b/b.h5"));
 }
 
+// A run stopped by a signal publishes what finished: its outputs, and the campaign table with the
+// unfinished rows marked, so a long campaign can be read part-way.
+TEST(Runner, InterruptedRunPublishesWhatFinished) {
+  Sandbox box("interrupt");
+  box.write("wf.yaml",
+            "version: 1\nmatrix: {x: [1, 2]}\nstages:\n"
+            "  a: {run: teststage, params: {value: \"${x}\"}}\n"
+            "  b: {run: teststage, params: {value: \"${x}\", sleep_s: 5}, inputs: {a: a}}\n");
+  const auto stopped = box.tidepile("run wf.yaml & pid=$!; sleep 2; kill -TERM $pid; wait $pid; true");
+  const fs::path run = box.dir / ".tidepile/runs/wf";
+  EXPECT_TRUE(fs::exists(run / "outputs/a/x=1.h5")) << stopped.output;
+  EXPECT_TRUE(fs::exists(run / "outputs/a/x=2.h5")) << stopped.output;
+  EXPECT_FALSE(fs::exists(run / "outputs/b")) << stopped.output;
+  ASSERT_TRUE(fs::exists(run / "campaign.csv")) << stopped.output;
+  std::ifstream csv(run / "campaign.csv");
+  const std::string table((std::istreambuf_iterator<char>(csv)), std::istreambuf_iterator<char>());
+  std::size_t unfinished = 0;
+  for (auto at = table.find("will run"); at != std::string::npos; at = table.find("will run", at + 1)) ++unfinished;
+  EXPECT_EQ(unfinished, 2u) << table;  // b at x = 1 and 2
+}
+
 TEST(Runner, ConcurrentRunnersShareOneEntryPerKey) {
   Sandbox box("concurrent");
   box.write("wf.yaml",

@@ -3,6 +3,8 @@
 #include <signal.h>
 #include <sys/wait.h>
 
+#include <cerrno>
+
 #include "tidepile/core/error.hpp"
 #include "tidepile/core/process.hpp"
 
@@ -19,6 +21,7 @@ Completion LocalExecutor::wait_any() {
   do {
     pid = ::waitpid(-1, &status, 0);
   } while (pid > 0 && !children_.count(pid));
+  if (pid < 0 && errno == EINTR) return {Completion::none};
   if (pid < 0) throw Error(ExitCode::internal, "waitpid failed with jobs still running");
   const Child child = children_.at(pid);
   children_.erase(pid);

@@ -368,6 +368,7 @@ std::vector<Outcome> Runner::run(Executor& executor) {
     if (executor.running() > 0 && (!progressed || executor.running() >= executor.slots() || waiting.empty())) {
       const Completion done = executor.wait_any();
       if (interrupted()) break;
+      if (done.instance == Completion::none) continue;  // another signal cut the wait short
       finish(done.instance, done, outcomes);
       const Outcome& o = outcomes[done.instance];
       if (o.status == Status::ran) ran_wall += o.wall_s, ++ran;
@@ -387,7 +388,12 @@ std::vector<Outcome> Runner::run(Executor& executor) {
   if (interrupted()) {
     executor.terminate_all();
     for (const auto& [i, dir] : workdirs_) fs::remove_all(dir);
-    throw Error(ExitCode::internal, "interrupted: finished stages are kept in the store; run again to resume");
+    // what finished is published (manifest, outputs/, campaign table: the rest as "will run"),
+    // so a campaign stopped part-way can be read and plotted
+    write_records(outcomes);
+    throw Error(ExitCode::internal, "interrupted: finished stages are kept in the store and listed in " +
+                                        run_dir().string() +
+                                        " (manifest.yaml, outputs/, campaign table); run again to resume");
   }
   write_records(outcomes);
   return outcomes;

@@ -20,6 +20,9 @@ struct Job {
 };
 
 struct Completion {
+  /// instance of a wait that a signal cut short: nothing finished (the runner then checks whether
+  /// it was asked to stop)
+  static constexpr std::size_t none = static_cast<std::size_t>(-1);
   std::size_t instance = 0;
   int exit_code = -1;  ///< -1: killed by a signal
   double wall_s = 0;
