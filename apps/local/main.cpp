@@ -104,12 +104,7 @@ Pile read_pile(const fs::path& path, bool at_rest) {
                    r.scalar("/material/mu_t"), r.scalar("/material/eps_n"), r.scalar("/material/eps_t"),
                    r.scalar("/material/k_n"),  r.scalar("/material/k_t")};
   pile.density_kg_m3 = r.scalar("/material/density");
-  if (r.has("/contacts/id_p")) {
-    pile.contacts.pair_id_p = from_id_vector(r.vector<std::int64_t>("/contacts/id_p"));
-    pile.contacts.pair_id_q = from_id_vector(r.vector<std::int64_t>("/contacts/id_q"));
-    pile.contacts.pair_tangential_spring_m = r.matrix("/contacts/tangential_spring");
-    pile.contacts.pair_rolling_spring_rad = r.matrix("/contacts/rolling_spring");
-  }
+  pile.contacts = granular::pile_contacts(r);
   pile.radius_min_m = radius.minCoeff();
   pile.radius_max_m = radius.maxCoeff();
   for (Eigen::Index i = 0; i < position.rows(); ++i) {

@@ -50,15 +50,17 @@ class LocalStage : public ::testing::Test {
 
   /// A simulation of the pile under a uniform field g (m/s²) tilted by `tilt_rad` from −z.
   static std::unique_ptr<dem::Simulation> pile_under_field(
-      double g, double tilt_rad, dem::RollingModel rolling = dem::RollingModel::constant_torque, double mu_t = 0.0) {
+      double g, double tilt_rad, dem::RollingModel rolling = dem::RollingModel::constant_torque, double mu_t = 0.0,
+      bool loaded = false) {
     const artifact::Reader r(dir_ / "pile.h5", granular::sandpile_layout());
     dem::Particles grains;
     const auto x = r.matrix("/grains/position");
     const auto radius = r.vector("/grains/radius");
     const auto mass = r.vector("/grains/mass");
     const auto fixed = r.vector<std::uint8_t>("/grains/fixed");
+    const auto id = r.vector<std::int64_t>("/grains/id");
     for (Eigen::Index i = 0; i < x.rows(); ++i)
-      grains.add(i, x.row(i).transpose(), radius(i), mass(i), 0, fixed(i) != 0);
+      grains.add(id(i), x.row(i).transpose(), radius(i), mass(i), 0, fixed(i) != 0);
     dem::SimulationConfig config;
     config.dt_s = 1e-3;
     config.skin_m = 0.003;
@@ -77,6 +79,7 @@ class LocalStage : public ::testing::Test {
     rec.self_gravity_gradient = Mat3::Zero();
     rec.site_position = Vec3::Zero();
     sim->add_force_term(frames::make_local_frame_force(rec, frames::LocalTerms{}, {}));
+    if (loaded) sim->seed_pair_history(granular::pile_contacts(r));  // as the stage does (loaded_contacts)
     return sim;
   }
 
@@ -119,15 +122,16 @@ TEST(LocalWindow, ScheduleHasStartHoldDenseAndEndSnapshots) {
   EXPECT_EQ(s.snapshot_steps.size(), 3u + 2u + 11u);  // 0, hold, end; 3600 and 7200 s; 11 dense
 }
 
-// The pile was settled under 1e-3 m/s² along −z: after re-equilibrating (the file holds no
-// contact history, so a cold start slumps a little) the same field keeps it in place, with the
-// rolling friction held at rest (srm12-held) and a twisting friction. Neither is optional here:
+// The pile was settled under 1e-3 m/s² along −z: started from the build's contact springs (as the
+// stage does, loaded_contacts) the same field keeps it in place, with the rolling friction held at
+// rest (srm12-held) and a twisting friction. (A cold start, unloaded springs, slumps: in the rising-
+// funnel 40-grain pile one top grain then rolls 1.9 radii after the first 50 s.) Neither is optional here:
 // the paper's constant torque (srm12) resists a slow roll only in proportion to its rate, so the
 // pile creeps (it sinks ~0.03 mm per 40 s here, 4.5x less at 4x smaller dt); and with the
 // paper's μ_t = 0 the top grain, resting on a single grain that twists freely about its own lower
 // contact, swings round like a pendulum (~30 s period, 0.4 radius) for ever.
 TEST_F(LocalStage, SteadyFieldKeepsThePileStillWhenRollingAndTwistingHold) {
-  auto sim = pile_under_field(pile_gravity_m_s2, 0.0, dem::RollingModel::constant_torque_held, 0.3);
+  auto sim = pile_under_field(pile_gravity_m_s2, 0.0, dem::RollingModel::constant_torque_held, 0.3, true);
   moved_after(*sim, 50.0);
   const local::Displacement d = moved_after(*sim, 100.0);
   EXPECT_EQ(d.grains_beyond_tenth_radius, 0) << d.max_over_radius;

@@ -133,4 +133,14 @@ const artifact::Layout& sandpile_layout() {
   return layout;
 }
 
+dem::RestartState pile_contacts(const artifact::Reader& r) {
+  dem::RestartState contacts;
+  if (!r.has("/contacts/id_p")) return contacts;
+  contacts.pair_id_p = from_id_vector(r.vector<std::int64_t>("/contacts/id_p"));
+  contacts.pair_id_q = from_id_vector(r.vector<std::int64_t>("/contacts/id_q"));
+  contacts.pair_tangential_spring_m = r.matrix("/contacts/tangential_spring");
+  contacts.pair_rolling_spring_rad = r.matrix("/contacts/rolling_spring");
+  return contacts;
+}
+
 }  // namespace tidepile::granular

@@ -1,10 +1,16 @@
 #pragma once
 #include "tidepile/artifact/layout.hpp"
+#include "tidepile/artifact/reader.hpp"
+#include "tidepile/dem/simulation.hpp"
 
 namespace tidepile::granular {
 
 /// Layout of sandpile.h5 (schema "tidepile.sandpile"), the single description its writer,
 /// its readers (tidepile-local) and schemas/artifacts/sandpile.json use.
 const artifact::Layout& sandpile_layout();
+
+/// The settled pile's pair contacts (/contacts: stable ids, tangential and rolling springs) as a
+/// dem::RestartState for Simulation::seed_pair_history; empty when the file has none.
+dem::RestartState pile_contacts(const artifact::Reader& sandpile);
 
 }  // namespace tidepile::granular
