@@ -280,13 +280,18 @@ def reshape_figure(figs, runs):
                 ax.semilogy(*zip(*held), style, color=colour, ms=4, lw=1,
                             label=f"{label} at {perigee:g} R_E" + (" (no flyby)" if reference else ""))
     planet_density = 5513.0  # kg/m^3, from GM and the planet radius (docs/reshape.md)
+    densities = [rho for points in series.values() for run in points.values() for rho, _, _ in run]
+    top = 1.1 * max(densities)
     for perigee in sorted({p for _, p in series}):
         rho_roche = planet_density * (2.44 / perigee) ** 3 / 1000  # fluid Roche limit d = 2.44 R (ρ_P/ρ)^(1/3)
+        if rho_roche > top:
+            continue  # denser than every pile drawn: the whole axis lies inside this limit
         ax.axvline(rho_roche, color="0.5", ls="--", lw=0.8)
         ax.annotate(f"Roche limit = {perigee:g} R_E", (rho_roche, 0.98), xycoords=("data", "axes fraction"),
                     rotation=90, va="top", ha="right", fontsize=7, color="0.4")
-    ax.set(xlabel="bulk density [g/cm³]", ylabel="max |Δσ|/σ", title="Shape change of the rubble pile (paper Fig. 6)")
-    ax.legend(fontsize=7)
+    ax.set(xlabel="bulk density [g/cm³]", ylabel="max |Δσ|/σ", title="Shape change of the rubble pile (paper Fig. 6)",
+           xlim=(0, top))
+    ax.legend(fontsize=6, loc="upper right")
     fig.tight_layout()
     figs.save(fig, "reshape-shape-change",
               "Largest net change of the shape factor against bulk density; dotted: the same pile without the "
