@@ -181,13 +181,14 @@ def local_energy_figure(figs, runs, references, analyses=()):
 def displaced_grain_views(figs, runs, analyses):
     """Top and side views of each pile at the window's start, the grains its avalanche analysis
     found displaced coloured by event (grey circles: the rest; black: displaced over the encounter
-    outside any event), with the outline before and after (paper Fig. 14)."""
+    outside any event) and drawn again, hollow, where they are at the window's end, with the
+    outline before and after (paper Fig. 14)."""
     by_tag = dict(runs)
     for tag, analysis_path in analyses:
         if tag not in by_tag:
             continue
         with h5py.File(analysis_path, "r") as a:
-            first_snapshot = int(dataset(a, "encounter/snapshots")[0])
+            first_snapshot, last_snapshot = (int(v) for v in dataset(a, "encounter/snapshots")[:2])
             event_of = dict(zip(dataset(a, "event_grains/grain_id"), dataset(a, "event_grains/event")))
             moved = set(dataset(a, "encounter/grain_id"))
             axis = dataset(a, "shape/axis")
@@ -200,6 +201,7 @@ def displaced_grain_views(figs, runs, analyses):
             all_position = dataset(f, f"snapshots/{first_snapshot:06d}/position")
             all_radius = dataset(f, "grains/radius")
             ids, radius, position = dataset(f, "grains/id")[free], all_radius[free], all_position[free]
+            end_position = dataset(f, f"snapshots/{last_snapshot:06d}/position")[free]
             # h(r) is measured from the floor's mean top (the avalanche stage's convention)
             floor_top = float(np.mean(all_position[~free, 2] + all_radius[~free])) if np.any(~free) else 0.0
         colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
@@ -215,6 +217,10 @@ def displaced_grain_views(figs, runs, analyses):
             patches = [Circle((position[i, u], position[i, v]), radius[i]) for i in order]
             ax.add_collection(PatchCollection(patches, facecolor=[colour(ids[i]) for i in order],
                                               edgecolor="0.3", linewidth=0.15))
+            moved_now = [i for i in range(len(ids)) if ids[i] in moved or ids[i] in event_of]
+            ax.add_collection(PatchCollection([Circle((end_position[i, u], end_position[i, v]), radius[i])
+                                               for i in moved_now], facecolor="none",
+                                              edgecolor=[colour(ids[i]) for i in moved_now], linewidth=0.8))
             ax.set_aspect("equal")
             ax.autoscale_view()
         for when, style in (("before", "-"), ("after", "--")):
@@ -226,8 +232,9 @@ def displaced_grain_views(figs, runs, analyses):
         fig.suptitle(f"{tag}: displaced grains coloured by event", fontsize=10)
         fig.tight_layout()
         name = "displaced-grains-" + "".join(c if c.isalnum() else "-" for c in tag).strip("-")
-        figs.save(fig, name, f"{tag}: top and side views at the window's start, displaced grains coloured by event, "
-                  "outline (top) and height profile (side) before (solid) and after (dashed) (paper Fig. 14)")
+        figs.save(fig, name, f"{tag}: top and side views at the window's start, displaced grains coloured by event "
+                  "(hollow: where they are at its end), outline (top) and height profile (side) before (solid) and "
+                  "after (dashed) (paper Fig. 14)")
 
 
 def avalanche_figures(figs, analyses):
