@@ -10,6 +10,7 @@
 #include "engine_state.hpp"
 #include "tidepile/core/error.hpp"
 #include "tidepile/dem/contact_params.hpp"
+#include "tidepile/dem/timestep.hpp"
 
 namespace tidepile::dem {
 
@@ -238,7 +239,7 @@ std::string likely_cause(const EngineState& s, double reduced_mass_kg, double k_
   std::ostringstream m;
   const double t_c = contact_duration_s(k_n, reduced_mass_kg, 1.0);
   const double limit = leapfrog_limit_s(k_n, reduced_mass_kg);
-  if (overlap_m > 0 && s.config.dt_s <= t_c / 10 && s.config.dt_s < 0.5 * limit) {
+  if (overlap_m > 0 && s.config.dt_s <= t_c / min_steps_per_contact && s.config.dt_s < 0.5 * limit) {
     // an elastic impact at normal speed v overlaps by v sqrt(μ/k_n) (SRM12 eq. 4)
     m << "likely cause: an impact faster than k_n holds within the limit, not the time step (t_c/dt = "
       << t_c / s.config.dt_s << "): an overlap of " << overlap_m << " m takes a normal speed of about "

@@ -33,7 +33,7 @@ ContactReport analyse_contacts(const GrainScale& s) {
   r.damping_ratio = damping_ratio(m.k_n_kg_s2, r.reduced_mass_min_kg, m.eps_n);
   r.contact_duration_s = contact_duration_s(m.k_n_kg_s2, r.reduced_mass_min_kg, m.eps_n);
   r.dt_recommended_s = r.contact_duration_s / s.samples_per_contact;
-  r.dt_coarsest_s = r.contact_duration_s / 10.0;
+  r.dt_coarsest_s = r.contact_duration_s / min_steps_per_contact;
   // Tangential spring on two rolling spheres: effective mass (2/7) μ for solid spheres (I = 2/5 m s²).
   const double omega_n = std::sqrt(m.k_n_kg_s2 / r.reduced_mass_min_kg);
   const double omega_t = std::sqrt(m.k_t_kg_s2 / (2.0 / 7.0 * r.reduced_mass_min_kg));

@@ -6,6 +6,9 @@
 
 namespace tidepile::dem {
 
+/// Fewest steps that resolve a contact: a coarser step misses its dynamics (SRM12 eq. 39).
+inline constexpr double min_steps_per_contact = 10;
+
 /// The scale of a granular scene, from which contact constants and the time step follow.
 struct GrainScale {
   Material material;
@@ -27,7 +30,7 @@ struct ContactReport {
   double damping_ratio = 0;
   double contact_duration_s = 0;
   double dt_recommended_s = 0;
-  double dt_coarsest_s = 0;   ///< t_c/10: coarser misses the contact dynamics (SRM12 eq. 39)
+  double dt_coarsest_s = 0;   ///< t_c/min_steps_per_contact: coarser misses the contact dynamics
   double dt_stability_s = 0;  ///< leapfrog limit of the stiffest mode (normal or tangential)
   double overlap_impact = 0;  ///< largest grain hitting a wall at the impact speed, / its radius
   double overlap_static = 0;  ///< largest grain at the bottom of the pile, / its radius
