@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <limits>
+#include <optional>
 
 #include "tidepile/artifact/reader.hpp"
 #include "tidepile/artifact/writer.hpp"
@@ -20,6 +21,7 @@
 #include "tidepile/reshape/diagnostics.hpp"
 #include "tidepile/reshape/reshape_artifact.hpp"
 #include "tidepile/reshape/reshape_run.hpp"
+#include "tidepile/reshape/rigid_companion.hpp"
 
 using namespace tidepile;
 
@@ -149,7 +151,8 @@ struct Run {
   Mat3 sim_to_spc = Mat3::Identity();
   double orbit_start_s = 0, orbit_end_s = 0;
   std::int64_t steps = 0;
-  double gravity_prediction_error = 0;  ///< SelfGravity::max_prediction_error over both phases
+  double gravity_prediction_error = 0;           ///< SelfGravity::max_prediction_error over both phases
+  std::optional<reshape::RigidCompanion> rigid;  ///< the encounter flown rigid (not for the reference run)
 };
 
 void write_series(artifact::Writer& w, const std::string& g, const std::vector<reshape::Sample>& samples) {
@@ -205,9 +208,10 @@ void write_summary(artifact::Writer& w, const cli::Params& p, const Run& run, co
   w.write_scalar("/summary/max_overlap", overlap);
   w.write_scalar("/summary/steps", static_cast<double>(run.steps));
   if (enc.empty()) {
-    for (const char* key : {"sigma_initial", "sigma_final", "delta_sigma_over_sigma", "delta_sigma_over_sigma_final",
-                            "spin_period_start", "spin_period_end", "spin_period_change_relative", "spin_axis_change",
-                            "max_relative_displacement_over_radius", "displaced_boulders"})
+    for (const char* key :
+         {"sigma_initial", "sigma_final", "delta_sigma_over_sigma", "delta_sigma_over_sigma_final", "spin_period_start",
+          "spin_period_end", "spin_period_change_relative", "spin_axis_change", "rigid_spin_period_change_relative",
+          "perigee_attitude_offset", "max_relative_displacement_over_radius", "displaced_boulders"})
       w.write_scalar(std::string("/summary/") + key, nan);
     return;
   }
@@ -225,6 +229,9 @@ void write_summary(artifact::Writer& w, const cli::Params& p, const Run& run, co
   w.write_scalar("/summary/spin_period_change_relative", period_h(last.omega_rad_s) / period_h(first.omega_rad_s) - 1);
   const double cosine = std::clamp(first.omega_rad_s.normalized().dot(last.omega_rad_s.normalized()), -1.0, 1.0);
   w.write_scalar("/summary/spin_axis_change", std::acos(cosine) * deg_per_rad);
+  w.write_scalar("/summary/rigid_spin_period_change_relative", run.rigid ? run.rigid->spin_period_change : nan);
+  w.write_scalar("/summary/perigee_attitude_offset",
+                 run.rigid ? run.rigid->perigee_attitude_offset_rad * deg_per_rad : nan);
   w.write_scalar("/summary/max_relative_displacement_over_radius", moved.max_relative_over_radius);
   w.write_scalar("/summary/displaced_boulders", static_cast<double>(moved.beyond_tenth_radius));
   spdlog::info(
@@ -367,7 +374,16 @@ void run(cli::StageContext& ctx) {
   run.orbit_end_s = orbit.time_to_distance_s(p.real("end_distance") * planet_r);
   if (run.holds_shape || p.flag("encounter_if_collapsed")) {
     const Quat attitude = body::perigee_attitude(body::fiducial_geometry(static_cast<int>(p.integer("trajectory"))));
-    run.sim_to_spc = reshape::start_orientation(attitude, spin_axis(p), spin_rate, run.orbit_start_s, sim.particles());
+    body::FlybyConfig rigid_orbit;
+    rigid_orbit.perigee_distance_m = p.real("perigee_distance") * planet_r;
+    rigid_orbit.perigee_speed_m_s = p.real("perigee_speed");
+    rigid_orbit.start_distance_m = p.real("start_distance") * planet_r;
+    rigid_orbit.end_distance_m = p.real("end_distance") * planet_r;
+    rigid_orbit.perigee_attitude = attitude;
+    run.sim_to_spc = reshape::rigid_start_orientation(sim.particles(), rigid_orbit, p.real("planet_gm"));
+    if (!p.flag("no_flyby"))
+      run.rigid = reshape::rigid_companion(sim.particles(), run.sim_to_spc, orbit, p.real("planet_gm"),
+                                           run.orbit_start_s, run.orbit_end_s, attitude, rigid_orbit.rtol);
     Progress flying(ctx.spec.executable() + " encounter", run.orbit_end_s - run.orbit_start_s);
     run.encounter = reshape::encounter(
         sim, tide, {run.orbit_start_s, run.orbit_end_s, p.real("sample_interval"), run.sim_to_spc, !p.flag("no_flyby")},

@@ -6,12 +6,14 @@
 #include <cmath>
 
 #include "tidepile/body/ellipsoid.hpp"
+#include "tidepile/body/flyby.hpp"
 #include "tidepile/body/mass_properties.hpp"
 #include "tidepile/body/packing.hpp"
 #include "tidepile/core/constants.hpp"
 #include "tidepile/dem/self_gravity.hpp"
 #include "tidepile/reshape/diagnostics.hpp"
 #include "tidepile/reshape/reshape_run.hpp"
+#include "tidepile/reshape/rigid_companion.hpp"
 
 using namespace tidepile;
 
@@ -156,4 +158,87 @@ TEST(Pile, RearrangementIgnoresRigidMotionAndSeesASwap) {
   const auto re = reshape::rearrangement(start, moved, pile.boulders);
   EXPECT_GT(re.max_relative_over_radius, 0.8);
   EXPECT_GE(re.beyond_tenth_radius, 1);
+}
+
+namespace {
+
+struct CompanionCheck {
+  double flyby_change = 0;  ///< the rigid flyby's P_end/P_start − 1
+  reshape::RigidCompanion companion;
+};
+
+/// The companion started from the rigid flyby's own start state (found by its spin shooting, so
+/// that the body meets `perigee_attitude` at perigee) at 4.0 R_E.
+CompanionCheck companion_from_flyby_start(const Quat& perigee_attitude) {
+  SmallPile pile = small_pile();
+  const reshape::PileState rest = reshape::pile_state(pile.boulders);
+  const Mat3 axes = rest.principal_axes;  // no spin yet: the companion's third axis may flip, see below
+  MatN3 position(static_cast<Eigen::Index>(pile.boulders.size()), 3);
+  VecX mass(position.rows());
+  for (std::size_t i = 0; i < pile.boulders.size(); ++i) {
+    position.row(static_cast<Eigen::Index>(i)) = (axes.transpose() * (pile.boulders.position_m[i] - rest.centre_m));
+    mass(static_cast<Eigen::Index>(i)) = pile.boulders.mass_kg[i];
+  }
+  const Mat3 inertia = rest.principal_moments_kg_m2.asDiagonal();
+  const body::RigidBody rigid(position, mass, inertia, planet_gm, body::TorqueModel::spheres);
+  body::FlybyConfig c;
+  c.perigee_distance_m = 4.0 * 6371e3, c.perigee_speed_m_s = 8400;
+  c.start_distance_m = c.end_distance_m = 18 * 6371e3;
+  c.perigee_attitude = perigee_attitude;
+  c.spin_omega_body_rad_s = Vec3(0, 0, spin_rate());
+  c.spin_epoch = body::SpinEpoch::start;
+  c.cadence_s = 1000;
+  const body::FlybyRecord record = body::run_flyby(rigid, position.topRows(3), c);
+  const Quat start_attitude(record.quaternion(0, 0), record.quaternion(0, 1), record.quaternion(0, 2),
+                            record.quaternion(0, 3));
+  const Vec3 omega_start = record.omega_rad_s.row(0).transpose();
+  const Vec3 omega_end = record.omega_rad_s.bottomRows(1).transpose();
+  reshape::spin_up(pile.boulders, axes * omega_start);
+  EXPECT_TRUE(reshape::pile_body_axes(pile.boulders).isApprox(axes, 1e-12));  // z along L: no flip
+  return {omega_start.norm() / omega_end.norm() - 1,
+          reshape::rigid_companion(pile.boulders, start_attitude.toRotationMatrix() * axes.transpose(),
+                                   body::KeplerOrbit(planet_gm, c.perigee_distance_m, c.perigee_speed_m_s), planet_gm,
+                                   record.start_time_s, record.end_time_s, c.perigee_attitude, c.rtol)};
+}
+
+}  // namespace
+
+/// A check of the companion's frames against the independent flyby driver: from the flyby's start
+/// state it meets the perigee attitude and changes the spin as the flyby does.
+TEST(Pile, RigidCompanionFromTheFlybysStartMeetsItsPerigeeAttitudeAndSpinChange) {
+  const Quat skewed = body::perigee_attitude(body::fiducial_geometry(2)) * Quat(Eigen::AngleAxisd(0.35, Vec3::UnitZ()));
+  const CompanionCheck check = companion_from_flyby_start(skewed);
+  EXPECT_GT(std::abs(check.flyby_change), 1e-3);  // the torque does change the spin here
+  EXPECT_NEAR(check.companion.spin_period_change, check.flyby_change, 1e-8);
+  EXPECT_LT(check.companion.perigee_attitude_offset_rad, 1e-7);
+}
+
+/// The stage's start orientation: from it the pile flown rigid meets the fiducial attitude at
+/// perigee. With a principal axis towards the planet there (every fiducial trajectory) the
+/// encounter is symmetric under time reversal about perigee, so the rigid body ends with the spin
+/// it started with; the torque-free back-rotation misses the attitude by degrees.
+TEST(Pile, RigidStartMeetsTheFiducialAttitudeAndTheRigidBodyEndsWithItsStartSpin) {
+  SmallPile pile = small_pile();
+  reshape::spin_up(pile.boulders, Vec3(0, 0, spin_rate()));
+  body::FlybyConfig orbit;
+  orbit.perigee_distance_m = 4.0 * 6371e3, orbit.perigee_speed_m_s = 8400;
+  orbit.start_distance_m = orbit.end_distance_m = 18 * 6371e3;
+  orbit.perigee_attitude = body::perigee_attitude(body::fiducial_geometry(2));
+  const body::KeplerOrbit kepler(planet_gm, orbit.perigee_distance_m, orbit.perigee_speed_m_s);
+  const double t_start = -kepler.time_to_distance_s(orbit.start_distance_m);
+  const double t_end = kepler.time_to_distance_s(orbit.end_distance_m);
+  const auto fly = [&](const Mat3& sim_to_spc) {
+    return reshape::rigid_companion(pile.boulders, sim_to_spc, kepler, planet_gm, t_start, t_end,
+                                    orbit.perigee_attitude, orbit.rtol);
+  };
+  const reshape::RigidCompanion rigid = fly(reshape::rigid_start_orientation(pile.boulders, orbit, planet_gm));
+  EXPECT_LT(rigid.perigee_attitude_offset_rad, 1e-7);
+  EXPECT_LT(std::abs(rigid.spin_period_change), 1e-7);
+  const Mat3 axes = reshape::pile_body_axes(pile.boulders);
+  const Mat3 torque_free = orbit.perigee_attitude.toRotationMatrix() *
+                           Eigen::AngleAxisd(spin_rate() * t_start, Vec3::UnitZ()).toRotationMatrix() *
+                           axes.transpose();
+  const reshape::RigidCompanion missed = fly(torque_free);
+  EXPECT_GT(missed.perigee_attitude_offset_rad, 1.0 * pi / 180);
+  EXPECT_GT(std::abs(missed.spin_period_change), 1e-3);
 }

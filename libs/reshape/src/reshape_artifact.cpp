@@ -81,6 +81,12 @@ const artifact::Layout& reshape_layout() {
         scalar("/summary/spin_period_end", "h", "at the end"),
         scalar("/summary/spin_period_change_relative", "1", "(end - start) / start"),
         scalar("/summary/spin_axis_change", "deg", "angle between I^-1 L at the start and at the end"),
+        scalar("/summary/rigid_spin_period_change_relative", "1",
+               "the same for the settled pile frozen rigid and flown from the same start state (the torque's "
+               "share; NaN for the reference run)"),
+        scalar("/summary/perigee_attitude_offset", "deg",
+               "angle between the trajectory's perigee attitude and the one the rigid companion reaches from the "
+               "start orientation (0 up to the shooting residual: the start is found for the rigid body)"),
         scalar("/summary/max_relative_displacement_over_radius", "1",
                "largest boulder displacement relative to its neighbours (rigid motion removed) / its radius"),
         scalar("/summary/displaced_boulders", "1", "boulders moved by more than 0.1 radius relative to neighbours"),

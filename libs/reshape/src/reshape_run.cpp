@@ -112,17 +112,6 @@ SettleResult settle(dem::Simulation& sim, const SettleConfig& config, const Prog
   return r;
 }
 
-Mat3 start_orientation(const Quat& perigee_attitude, const Vec3& spin_axis_body, double spin_rate_rad_s,
-                       double orbit_start_s, const dem::Particles& boulders) {
-  const PileState s = pile_state(boulders);
-  Mat3 axes = s.principal_axes;  // BDY axes in simulation axes (columns)
-  if (axes.col(2).dot(s.angular_momentum_kg_m2_s) < 0) axes.col(2) *= -1, axes.col(0) *= -1;
-  const Mat3 attitude_start =
-      perigee_attitude.toRotationMatrix() *
-      Eigen::AngleAxisd(spin_rate_rad_s * orbit_start_s, spin_axis_body.normalized()).toRotationMatrix();
-  return attitude_start * axes.transpose();
-}
-
 EncounterResult encounter(dem::Simulation& sim, PlanetTide& tide, const EncounterConfig& config,
                           const ProgressFn& progress) {
   const double dt = sim.config().dt_s;

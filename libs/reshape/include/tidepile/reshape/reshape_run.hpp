@@ -65,12 +65,6 @@ using ProgressFn = std::function<void(double)>;  ///< simulated seconds done in 
 
 SettleResult settle(dem::Simulation& sim, const SettleConfig& config, const ProgressFn& progress = {});
 
-/// Orientation at the encounter start: the rigid body's attitude R(t0) = R_p Rot(ŝ, |ω| t0) (rotation
-/// about a principal axis is uniform), with R_p the perigee attitude (BDY → SPC) and ŝ the spin axis
-/// in BDY; the settled pile's principal axes (z along its angular momentum) are taken as BDY.
-Mat3 start_orientation(const Quat& perigee_attitude, const Vec3& spin_axis_body, double spin_rate_rad_s,
-                       double orbit_start_s, const dem::Particles& boulders);
-
 struct EncounterConfig {
   double orbit_start_s = 0, orbit_end_s = 0;  ///< orbit times (0 at perigee)
   double sample_interval_s = 0;
