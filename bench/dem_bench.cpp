@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <ctime>
 #include <fstream>
 #include <iostream>
@@ -78,9 +79,39 @@ struct Options {
   int warmup = 1000;
 };
 
+/// --help, with the defaults read from Options so that they are stated in one place.
+std::string usage() {
+  const Options d;
+  std::ostringstream u;
+  u << "tidepile-bench-dem: DEM particle-steps per second (docs/BENCHMARKS.md)\n"
+    << "  --scene pile2000|bed20000     shared/bench/pile-2000.csv, or it tiled 5 x 2 (20000 grains) [" << d.scene
+    << "]\n"
+    << "  --threads LIST                comma-separated thread counts, one run each [1,2]\n"
+    << "  --material NAME               gravel, glass_beads or smooth (SPEC §3) [" << d.material << "]\n"
+    << "  --walls on|off                the floor plane under the frozen layer [" << (d.walls ? "on" : "off") << "]\n"
+    << "  --order file|morton|shuffled  grain order before the scene is built [" << d.order << "]\n"
+    << "  --dt S                        time step in s; a tiny one (1e-12) freezes the bed [" << d.dt_s << "]\n"
+    << "  --gravity M/S2                along -z in m/s^2; 0 leaves the force-term pass out [" << d.gravity_m_s2
+    << "]\n"
+    << "  --seconds S | --steps N       time at least S s of wall time, or exactly N steps [" << d.seconds << " s]\n"
+    << "  --warmup N                    steps before the timed window [" << d.warmup << "]\n"
+    << "  --csv PATH                    the bed (id, frozen, x, y, z, radius, mass; SI) [shared/bench/pile-2000.csv]\n"
+    << "Prints one line per thread count: wall and per-CPU-second M particle-steps/s, contacts/grain.\n";
+  return u.str();
+}
+
 Options parse(int argc, char** argv) {
   Options o;
   o.csv = std::string(TIDEPILE_SOURCE_DIR) + "/../shared/bench/pile-2000.csv";
+  for (int a = 1; a < argc; ++a) {
+    const std::string arg = argv[a];
+    if (arg == "--help" || arg == "-h") {
+      std::cout << usage();
+      std::exit(0);
+    }
+  }
+  if (argc % 2 == 0)
+    throw InputError(InputProblem{"command line", argv[argc - 1], "(no value)", "--KEY VALUE pairs (see --help)"});
   for (int a = 1; a + 1 < argc; a += 2) {
     const std::string key = argv[a], value = argv[a + 1];
     if (key == "--scene") {
