@@ -2,7 +2,7 @@
 """Tables 2 and 3 of docs/reshape.md from the reshape workflows' campaign tables, beside the paper's.
 
     python3 scripts/reshape_tables.py workflows/.tidepile/runs/reshape-density/campaign.h5 \
-                                      workflows/.tidepile/runs/reshape-perigee/campaign.h5
+                                      workflows/.tidepile/runs/reshape-perigee/campaign.h5 [--spin]
 Either file may be missing or partial (a campaign still running): rows without a finished run
 print "—". Needs h5py and numpy.
 """
@@ -57,6 +57,7 @@ def campaign(path):
                 row = rows.setdefault(tuple(sorted(point.items())), {})
                 for name in g["values"]:
                     row[f"{name_as}.{name}"] = g["values"][name][()][i]
+                row[f"{name_as}.wall_time_s"] = g["wall_time_s"][()][i]
     return rows
 
 
@@ -94,9 +95,39 @@ def table(rows, paper, first_axis, first_label):
         print(f"| {value:g} | {MODELS[model]} | " + " | ".join(cells) + " |")
 
 
+def spin_table(rows, first_axis, first_label):
+    """Per finished run: the flexible pile's spin period change beside the rigid companion's, the
+    companion's perigee attitude offset, the boulders that moved relative to their neighbours, the
+    largest overlap and the run's wall time."""
+    print(f"| {first_label} | dispersion | material | spin period change, pile | rigid companion | "
+          "perigee attitude offset [deg] | boulders moved > 0.1 r | largest relative move [r] | largest overlap | "
+          "wall [s] |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
+    def order(item):
+        point = dict(item[0])
+        return (-float(point[first_axis]), point["model"] != "lattice", MATERIALS.index(point["material"]))
+    for key, r in sorted(rows.items(), key=order):
+        point = dict(key)
+        if "reshape.summary.spin_period_change_relative" not in r:
+            continue
+        values = [r.get(f"reshape.summary.{c}", np.nan) for c in (
+            "spin_period_change_relative", "rigid_spin_period_change_relative", "perigee_attitude_offset",
+            "displaced_boulders", "max_relative_displacement_over_radius", "max_overlap")]
+        if not np.isfinite(values[0]):
+            continue
+        print(f"| {float(point[first_axis]):g} | {MODELS[point['model']]} | {point['material']} | "
+              f"{100 * values[0]:+.2g} % | {100 * values[1]:+.1e} % | {values[2]:.1e} | {values[3]:.0f} | "
+              f"{values[4]:.2g} | {100 * values[5]:.2g} % | {r['reshape.wall_time_s']:.0f} |")
+
+
 if __name__ == "__main__":
     density, perigee = sys.argv[1], sys.argv[2]
     print("Table 2 (5.6 R_E): max Δσ/σ, paper / this code\n")
     table(campaign(density), PAPER_DENSITY, "density", "ρ [kg/m³]")
     print("\nTable 3 (2.4 g/cm³): max Δσ/σ, paper / this code\n")
     table(campaign(perigee), PAPER_PERIGEE, "perigee", "perigee [R_E]")
+    if "--spin" in sys.argv:
+        print("\nSpin (5.6 R_E, by density)\n")
+        spin_table(campaign(density), "density", "ρ [kg/m³]")
+        print("\nSpin (2.4 g/cm³, by perigee)\n")
+        spin_table(campaign(perigee), "perigee", "perigee [R_E]")
