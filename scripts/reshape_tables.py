@@ -57,8 +57,29 @@ def campaign(path):
                 row = rows.setdefault(tuple(sorted(point.items())), {})
                 for name in g["values"]:
                     row[f"{name_as}.{name}"] = g["values"][name][()][i]
+                if stage == "reference":
+                    row["tidal"] = tidal_part(path, point)
                 row[f"{name_as}.wall_time_s"] = g["wall_time_s"][()][i]
     return rows
+
+
+def tidal_part(campaign_path, point):
+    """max_t |σ_flyby(t) − σ_reference(t)| / σ(start): the change with the isolated pile's own creep
+    taken out sample by sample (both runs start from the same settled state and sample the same
+    times). Meaningful where the pile deforms elastically; where boulders rearrange, the two runs'
+    rearrangements differ and this is no cleaner than the plain maximum. None without both runs."""
+    outputs = os.path.join(os.path.dirname(campaign_path), "outputs")
+    name = ",".join(f"{a}={v}" for a, v in sorted(point.items()) if a != "perigee") + ".h5"
+    paths = [os.path.join(outputs, stage, name) for stage in ("reshape", "reference")]
+    if not all(os.path.exists(p) for p in paths):
+        return None
+    series = []
+    for path in paths:
+        with h5py.File(path, "r") as f:
+            series.append(f["encounter/shape_factor"][()])
+    if len(series[0]) == 0 or len(series[0]) != len(series[1]):
+        return None
+    return float(np.max(np.abs(series[0] - series[1])) / series[0][0])
 
 
 def cell(row, material_paper):
@@ -70,7 +91,9 @@ def cell(row, material_paper):
     here = row.get("reshape.summary.delta_sigma_over_sigma", np.nan)
     floor = row.get("reference.summary.delta_sigma_over_sigma")
     final = row.get("reshape.summary.delta_sigma_over_sigma_final", np.nan)
-    extra = f" (final {final:.1e}" + (f", floor {floor:.1e})" if floor is not None else ")")
+    tidal = row.get("tidal")
+    extra = (f" (final {final:.1e}" + (f", floor {floor:.1e}" if floor is not None else "")
+             + (f", tidal {tidal:.1e}" if tidal is not None else "") + ")")
     return f"{fmt(material_paper)} / **{here:.2e}**{extra}"
 
 
