@@ -145,13 +145,11 @@ inline void book_friction_torque_work(EngineState& s, std::size_t i, const Vec3&
 
 /// The contact pass adds reactions to fixed particles too; they are never used (a fixed particle
 /// does not move), and are cleared with the moving ones' so they never accumulate.
-void clear_fixed_accumulators(EngineState& s) {
-  for (const int f : s.fixed) {
-    const auto i = static_cast<std::size_t>(f);
-    s.contact_force_N[i].setZero();
-    s.torque_Nm[i].setZero();
-    if (!s.friction_torque_Nm.empty()) s.friction_torque_Nm[i].setZero();
-  }
+void clear_fixed_accumulators(EngineState& s, std::size_t k) {
+  const auto i = static_cast<std::size_t>(s.fixed[k]);
+  s.contact_force_N[i].setZero();
+  s.torque_Nm[i].setZero();
+  if (!s.friction_torque_Nm.empty()) s.friction_torque_Nm[i].setZero();
 }
 
 /// First half-kick, drift, prediction of v and ω to t_{n+1}; returns the largest squared
@@ -164,40 +162,58 @@ double kick_drift(EngineState& s) {
   const double dt = s.config.dt_s;
   const auto n = static_cast<std::ptrdiff_t>(s.moving.size());
   const int threads = detail::pass_threads(s.moving.size(), omp_get_max_threads());
+  const auto fixed = static_cast<std::ptrdiff_t>(s.fixed.size());
   double max_displacement2 = 0;
-#pragma omp parallel for schedule(static) reduction(max : max_displacement2) num_threads(threads)
-  for (std::ptrdiff_t ii = 0; ii < n; ++ii) {
-    const auto i = static_cast<std::size_t>(s.moving[static_cast<std::size_t>(ii)]);
-    Vec3 force = s.contact_force_N[i];
-    if constexpr (external) force += s.external_force_N[i];
-    const Vec3 dv = force * (p.inv_mass_1_kg[i] * half_dt);
-    const Vec3 dw = s.torque_Nm[i] * (p.inv_inertia_1_kg_m2[i] * half_dt);
-    book_friction_torque_work(s, i, dw, half_dt);
-    const Vec3 v_half = p.velocity_m_s[i] + dv;
-    if constexpr (external) {
-      s.external_work_J[i] += s.external_force_N[i].dot(p.velocity_m_s[i] + v_half) * (0.5 * half_dt);
+#pragma omp parallel num_threads(threads)
+  {
+#pragma omp for schedule(static) nowait
+    for (std::ptrdiff_t k = 0; k < fixed; ++k) clear_fixed_accumulators(s, static_cast<std::size_t>(k));
+#pragma omp for schedule(static) reduction(max : max_displacement2)
+    for (std::ptrdiff_t ii = 0; ii < n; ++ii) {
+      const auto i = static_cast<std::size_t>(s.moving[static_cast<std::size_t>(ii)]);
+      Vec3 force = s.contact_force_N[i];
+      if constexpr (external) force += s.external_force_N[i];
+      const Vec3 dv = force * (p.inv_mass_1_kg[i] * half_dt);
+      const Vec3 dw = s.torque_Nm[i] * (p.inv_inertia_1_kg_m2[i] * half_dt);
+      book_friction_torque_work(s, i, dw, half_dt);
+      const Vec3 v_half = p.velocity_m_s[i] + dv;
+      if constexpr (external) {
+        s.external_work_J[i] += s.external_force_N[i].dot(p.velocity_m_s[i] + v_half) * (0.5 * half_dt);
+      }
+      p.velocity_m_s[i] = v_half;
+      p.spin_rad_s[i] += dw;
+      const Vec3 step = v_half * dt;
+      p.position_m[i] += step;
+      wrap_position(s.config.box, p.position_m[i]);
+      s.displacement_m[i] += step;
+      max_displacement2 = std::max(max_displacement2, s.displacement_m[i].squaredNorm());
+      s.velocity_pred[i] = v_half + dv;
+      s.spin_pred[i] = p.spin_rad_s[i] + dw;
+      // used: clear for the next evaluation
+      s.contact_force_N[i].setZero();
+      s.torque_Nm[i].setZero();
+      if (!s.friction_torque_Nm.empty()) s.friction_torque_Nm[i].setZero();
+      if constexpr (external) s.external_force_N[i].setZero();
     }
-    p.velocity_m_s[i] = v_half;
-    p.spin_rad_s[i] += dw;
-    const Vec3 step = v_half * dt;
-    p.position_m[i] += step;
-    wrap_position(s.config.box, p.position_m[i]);
-    s.displacement_m[i] += step;
-    max_displacement2 = std::max(max_displacement2, s.displacement_m[i].squaredNorm());
-    s.velocity_pred[i] = v_half + dv;
-    s.spin_pred[i] = p.spin_rad_s[i] + dw;
-    // used: clear for the next evaluation
-    s.contact_force_N[i].setZero();
-    s.torque_Nm[i].setZero();
-    if (!s.friction_torque_Nm.empty()) s.friction_torque_Nm[i].setZero();
-    if constexpr (external) s.external_force_N[i].setZero();
   }
-  clear_fixed_accumulators(s);
   return max_displacement2;
 }
 
-template <bool external>
-void kick(EngineState& s) {
+/// Critical-speed limiter (SPEC §3): a grain slower than v_c whose velocity opposes its
+/// acceleration (it is decelerating) is stopped; likewise a spin below v_c/r opposing its torque.
+/// Applied to each grain right after its second half-kick, with the force and torque that kick used.
+inline void limit_critical_speed(EngineState& s, std::size_t i, const Vec3& force, double v_c) {
+  Particles& p = s.particles;
+  Vec3& v = p.velocity_m_s[i];
+  if (v.squaredNorm() < v_c * v_c && v.dot(force) < 0) v.setZero();
+  Vec3& w = p.spin_rad_s[i];
+  const double w_c = v_c / p.radius_m[i];
+  if (w.squaredNorm() < w_c * w_c && w.dot(s.torque_Nm[i]) < 0) w.setZero();
+}
+
+/// Second half-kick; with `limited`, the critical-speed limiter at v_c after it.
+template <bool external, bool limited>
+void kick(EngineState& s, [[maybe_unused]] double v_c) {
   Particles& p = s.particles;
   const double half_dt = 0.5 * s.config.dt_s;
   const auto n = static_cast<std::ptrdiff_t>(s.moving.size());
@@ -215,21 +231,7 @@ void kick(EngineState& s) {
     const Vec3 dw = s.torque_Nm[i] * (p.inv_inertia_1_kg_m2[i] * half_dt);
     book_friction_torque_work(s, i, dw, half_dt);
     p.spin_rad_s[i] += dw;
-  }
-}
-
-/// Critical-speed limiter (SPEC §3): a grain slower than v_c whose velocity opposes its
-/// acceleration (it is decelerating) is stopped; likewise a spin below v_c/r opposing its torque.
-void limit_critical_speed(EngineState& s, double v_c) {
-  Particles& p = s.particles;
-  for (const int m : s.moving) {
-    const auto i = static_cast<std::size_t>(m);
-    Vec3& v = p.velocity_m_s[i];
-    const Vec3 force = s.contact_force_N[i] + (s.force_terms.empty() ? Vec3::Zero() : s.external_force_N[i]);
-    if (v.squaredNorm() < v_c * v_c && v.dot(force) < 0) v.setZero();
-    Vec3& w = p.spin_rad_s[i];
-    const double w_c = v_c / p.radius_m[i];
-    if (w.squaredNorm() < w_c * w_c && w.dot(s.torque_Nm[i]) < 0) w.setZero();
+    if constexpr (limited) limit_critical_speed(s, i, force, v_c);
   }
 }
 
@@ -365,8 +367,11 @@ void Simulation::step_once() {
   if (4.0 * max_displacement2 > config_.skin_m * config_.skin_m) detail::rebuild_lists(s);
   ++s.step;
   evaluate_forces(s, *pass_, {config_.dt_s, true});
-  external ? kick<true>(s) : kick<false>(s);
-  if (config_.critical_speed_m_s) limit_critical_speed(s, *config_.critical_speed_m_s);
+  if (config_.critical_speed_m_s) {
+    external ? kick<true, true>(s, *config_.critical_speed_m_s) : kick<false, true>(s, *config_.critical_speed_m_s);
+  } else {
+    external ? kick<true, false>(s, 0.0) : kick<false, false>(s, 0.0);
+  }
   if (config_.guard_interval_steps > 0 && s.step % config_.guard_interval_steps == 0) guard(s);
 }
 
