@@ -163,9 +163,13 @@ def local_energy_figure(figs, runs, references, analyses=()):
             if ref_tag != tag:
                 continue
             with h5py.File(ref_path, "r") as f:
-                t = dataset(f, "series/forcing_time") / 60.0
+                # its forcing is held at the window start, so its forcing time does not advance:
+                # drawn against the time the flyby run would have reached, window start + elapsed
+                hold = float(dataset(f, "window/hold"))
+                elapsed = dataset(f, "series/time") - hold
+                t = (float(dataset(f, "window/start_time")) + elapsed) / 60.0
                 energy = dataset(f, "series/kinetic_translational") + dataset(f, "series/kinetic_rotational")
-                in_window = dataset(f, "series/time") >= float(dataset(f, "window/hold"))
+                in_window = elapsed >= 0
                 ax.semilogy(t[in_window], np.maximum(energy[in_window], 1e-30), color=colour, lw=0.7, ls="--",
                             label=f"{tag} (no flyby)")
     ax.axvline(0, color="0.6", lw=0.8)
