@@ -86,7 +86,9 @@ std::string usage() {
   u << "tidepile-bench-dem: DEM particle-steps per second (docs/BENCHMARKS.md)\n"
     << "  --scene pile2000|bed20000     shared/bench/pile-2000.csv, or it tiled 5 x 2 (20000 grains) [" << d.scene
     << "]\n"
-    << "  --threads LIST                comma-separated thread counts, one run each [1,2]\n"
+    << "  --threads LIST                comma-separated thread counts, one run each [";
+  for (std::size_t k = 0; k < d.threads.size(); ++k) u << (k ? "," : "") << d.threads[k];
+  u << "]\n"
     << "  --material NAME               gravel, glass_beads or smooth (SPEC §3) [" << d.material << "]\n"
     << "  --walls on|off                the floor plane under the frozen layer [" << (d.walls ? "on" : "off") << "]\n"
     << "  --order file|morton|shuffled  grain order before the scene is built [" << d.order << "]\n"

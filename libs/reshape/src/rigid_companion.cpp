@@ -9,14 +9,13 @@
 
 namespace tidepile::reshape {
 
-Mat3 pile_body_axes(const dem::Particles& pile) {
-  const PileState s = pile_state(pile);
+namespace {
+
+Mat3 body_axes(const PileState& s) {
   Mat3 axes = s.principal_axes;
   if (axes.col(2).dot(s.angular_momentum_kg_m2_s) < 0) axes.col(2) *= -1, axes.col(0) *= -1;
   return axes;
 }
-
-namespace {
 
 /// The pile frozen: BDY = the simulation axes, origin at the centre of mass.
 struct FrozenPile {
@@ -33,7 +32,7 @@ FrozenPile frozen(const dem::Particles& pile, double planet_gm_m3_s2) {
     position.row(static_cast<Eigen::Index>(i)) = (pile.position_m[i] - s.centre_m).transpose();
     mass(static_cast<Eigen::Index>(i)) = pile.mass_kg[i];
   }
-  const Mat3 axes = pile_body_axes(pile);
+  const Mat3 axes = body_axes(s);
   const Mat3 inertia = axes * s.principal_moments_kg_m2.asDiagonal() * axes.transpose();
   return {body::RigidBody(position, mass, inertia, planet_gm_m3_s2, body::TorqueModel::spheres), axes, s.omega_rad_s};
 }
@@ -41,6 +40,8 @@ FrozenPile frozen(const dem::Particles& pile, double planet_gm_m3_s2) {
 Quat quaternion_row(const body::RowMatN4& q, Eigen::Index row) { return {q(row, 0), q(row, 1), q(row, 2), q(row, 3)}; }
 
 }  // namespace
+
+Mat3 pile_body_axes(const dem::Particles& pile) { return body_axes(pile_state(pile)); }
 
 Mat3 rigid_start_orientation(const dem::Particles& pile, body::FlybyConfig orbit, double planet_gm_m3_s2) {
   const FrozenPile f = frozen(pile, planet_gm_m3_s2);
