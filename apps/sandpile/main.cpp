@@ -207,9 +207,11 @@ void write_grains(artifact::Writer& w, const dem::Particles& g) {
   w.write("/grains/id", id);
 }
 
-void write_material(artifact::Writer& w, const dem::Material& m, const dem::Material& ground, double density_kg_m3) {
+void write_material(artifact::Writer& w, const dem::Material& m, const dem::Material& ground, bool floor_of_ground,
+                    double density_kg_m3) {
   w.write_string("/material/name", m.name);
   w.write_string("/material/ground", ground.name);
+  w.write_string("/material/floor", floor_of_ground ? "ground" : "pile");
   w.write_scalar("/material/mu_s", m.mu_s);
   w.write_scalar("/material/mu_r", m.mu_r);
   w.write_scalar("/material/mu_t", m.mu_t);
@@ -313,7 +315,7 @@ void run(cli::StageContext& ctx) {
   artifact::Writer w(ctx.output, granular::sandpile_layout());
   write_grains(w, pile.particles);
   write_contacts(w, pile.contacts);
-  write_material(w, c.material, c.ground_material, c.density_kg_m3);
+  write_material(w, c.material, c.ground_material, c.floor_of_ground_material, c.density_kg_m3);
   w.write("/gravity", Vec3(0, 0, -c.gravity_m_s2));
   w.write_scalar("/radii/min", c.radii.min_m);
   w.write_scalar("/radii/max", c.radii.max_m);

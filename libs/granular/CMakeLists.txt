@@ -3,4 +3,4 @@
 tidepile_add_library(granular
   SOURCES src/radius_distribution.cpp src/rough_floor.cpp src/sandpile.cpp src/pile_metrics.cpp src/layout.cpp
   DEPS tidepile::core tidepile::dem tidepile::artifact Eigen3::Eigen)
-target_link_libraries(tidepile_granular PRIVATE spdlog::spdlog)
+target_link_libraries(tidepile_granular PRIVATE spdlog::spdlog yaml-cpp)

@@ -36,6 +36,13 @@ class LocalStage : public ::testing::Test {
            " --set gravity=1e-3 --set outlet_height=0.1 --set cone_height=0.1 --set material=gravel --out pile.h5")
             .exit_code,
         0);
+    // The same with the frictionless material; its floor spheres are of the ground material (gravel).
+    ASSERT_EQ(
+        sh(bin("tidepile-sandpile") +
+           " --quiet --set free_grains=40 --set floor_radius=0.25 --set outlet_radius=0.08 --set top_radius=0.12"
+           " --set gravity=1e-3 --set outlet_height=0.1 --set cone_height=0.1 --set material=smooth --out smooth.h5")
+            .exit_code,
+        0);
     ASSERT_EQ(sh(bin("tidepile-rubblepile") + " --quiet --out body.h5 && " + bin("tidepile-flyby") +
                  " --quiet --set trajectory=2 --in body=body.h5 --out flyby.h5 && " + bin("tidepile-forcing") +
                  " --quiet --set sites=p_y --set map_longitudes=4 --set map_latitudes=2 --in body=body.h5"
@@ -214,6 +221,24 @@ TEST_F(LocalStage, ContactsStartWithTheBuildsSprings) {
       << r.output;
   const auto cold = sh(args + " --set loaded_contacts=false");
   EXPECT_EQ(cold.output.find("contacts start with"), std::string::npos) << cold.output;
+}
+
+// The stage rebuilds the build's scene: the floor plane and the floor spheres keep the ground
+// material (gravel) they were built on, not the pile's. A frictionless pile then stands in a
+// reference run; on a frictionless floor (the stage before 2026-12-13) its base slid outwards: 21
+// of these 40 grains moved, the farthest by 108 radii, in the same run with the perigee workflow's
+// forcing.
+TEST_F(LocalStage, ReferenceRunKeepsASmoothPileOnItsBuildsFloor) {
+  const artifact::Reader pile(dir_ / "smooth.h5", granular::sandpile_layout());
+  EXPECT_EQ(pile.string("/material/floor"), "ground");
+  EXPECT_EQ(pile.string("/material/ground"), "gravel");
+  const auto r = sh(bin("tidepile-local") +
+                    " --quiet --in sandpile=smooth.h5 --in forcing=forcing.h5 --set start_distance=5.62"
+                    " --set end_distance=5.62 --set hold=100 --set no_flyby=true --out smooth-reference.h5");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const artifact::Reader out(dir_ / "smooth-reference.h5", local::local_layout());
+  EXPECT_EQ(out.scalar("/summary/displaced_grains"), 0.0);
+  EXPECT_LT(out.scalar("/summary/max_displacement_over_radius"), 0.01);
 }
 
 TEST_F(LocalStage, AResumeWithOtherParametersIsRefused) {

@@ -1,5 +1,9 @@
 #include "tidepile/granular/layout.hpp"
 
+#include <yaml-cpp/yaml.h>
+
+#include "tidepile/core/error.hpp"
+
 namespace tidepile::granular {
 
 using artifact::DType;
@@ -33,6 +37,13 @@ const artifact::Layout& sandpile_layout() {
           {"/material/k_n", DType::f64, {}, "kg/s^2", "normal spring constant"},
           {"/material/k_t", DType::f64, {}, "kg/s^2", "tangential spring constant"},
           {"/material/ground", DType::str, {}, "", "material of the floor plane beyond the rough disk"},
+          {"/material/floor",
+           DType::str,
+           {},
+           "",
+           "material of the rigid floor spheres: 'ground' (/material/ground) or 'pile' (/material/name); absent in "
+           "piles built before 2026-12-13 (their parameters' floor_material says it)",
+           false},
           {"/material/density", DType::f64, {}, "kg/m^3", "grain density (free grains and floor)"},
           {"/gravity", DType::f64, {3}, "m/s^2", "uniform gravity the pile was built and settled under"},
           {"/radii/min", DType::f64, {}, "m", "lower bound of the truncated power law"},
@@ -141,6 +152,20 @@ dem::RestartState pile_contacts(const artifact::Reader& r) {
   contacts.pair_tangential_spring_m = r.matrix("/contacts/tangential_spring");
   contacts.pair_rolling_spring_rad = r.matrix("/contacts/rolling_spring");
   return contacts;
+}
+
+bool floor_of_ground_material(const artifact::Reader& r) {
+  std::string floor;
+  if (r.has("/material/floor")) {
+    floor = r.string("/material/floor");
+  } else {
+    const YAML::Node parameters = YAML::Load(r.provenance().parameters_yaml);
+    if (parameters["floor_material"]) floor = parameters["floor_material"].as<std::string>();
+  }
+  if (floor != "ground" && floor != "pile")
+    throw InputError(InputProblem{r.path().string(), "/material/floor", floor.empty() ? "absent" : "'" + floor + "'",
+                                  "'ground' or 'pile' (rebuild the pile with tidepile-sandpile)"});
+  return floor == "ground";
 }
 
 }  // namespace tidepile::granular

@@ -13,4 +13,9 @@ const artifact::Layout& sandpile_layout();
 /// dem::RestartState for Simulation::seed_pair_history; empty when the file has none.
 dem::RestartState pile_contacts(const artifact::Reader& sandpile);
 
+/// True when the pile's rigid floor spheres are of the ground material (/material/ground), false
+/// when of the pile's own: /material/floor, or for piles written before it the build's
+/// floor_material parameter (provenance). InputError when the file says neither.
+bool floor_of_ground_material(const artifact::Reader& sandpile);
+
 }  // namespace tidepile::granular
