@@ -141,12 +141,6 @@ double time_step(const cli::Params& p, const Pile& pile, double gravity_m_s2) {
   return dt;
 }
 
-std::string fingerprint(const cli::StageContext& ctx) {
-  std::string text = ctx.params.to_yaml();
-  for (const auto& [name, hash] : ctx.provenance({}).input_hashes) text += name + ": " + hash + "\n";
-  return text;
-}
-
 void write_output(const cli::StageContext& ctx, const dem::Simulation& sim, const local::Record& record,
                   const local::Window& window, double hold_s, const frames::LocalTerms& terms, bool no_flyby,
                   const frames::SiteInterpolant& interpolant, const frames::ForcingClock& clock) {
@@ -267,7 +261,7 @@ void run(cli::StageContext& ctx) {
                                                         p.real("snapshot_interval"), p.real("dense_snapshot_interval"),
                                                         forcing.scalar("/perigee_time"), p.real("dense_window"), clock);
   const fs::path checkpoint_file = local::checkpoint_path(ctx.output);
-  const std::string print = fingerprint(ctx);
+  const std::string print = ctx.run_fingerprint();
   local::Record record;
   if (ctx.extra.count("--resume") && fs::exists(checkpoint_file)) {
     local::Checkpoint c = local::read_checkpoint(checkpoint_file);

@@ -5,7 +5,9 @@
 #include <spdlog/spdlog.h>
 
 #include <cmath>
+#include <filesystem>
 #include <numbers>
+#include <optional>
 
 #include "tidepile/artifact/writer.hpp"
 #include "tidepile/artifact/xdmf.hpp"
@@ -14,11 +16,14 @@
 #include "tidepile/core/error.hpp"
 #include "tidepile/core/progress.hpp"
 #include "tidepile/dem/timestep.hpp"
+#include "tidepile/granular/build_checkpoint.hpp"
 #include "tidepile/granular/layout.hpp"
 #include "tidepile/granular/pile_metrics.hpp"
 #include "tidepile/granular/sandpile.hpp"
+#include "tidepile/restart/restart_state.hpp"
 
 using namespace tidepile;
+namespace fs = std::filesystem;
 
 namespace {
 
@@ -78,6 +83,7 @@ cli::StageSpec make_spec() {
       .real("check_interval", "s", 0.5, "interval of the settling checks and of the kinetic-energy history",
             cli::positive())
       .real("max_time", "s", 6000.0, "a pile not settled by this simulated time is an error (exit 2)", cli::positive())
+      .real("checkpoint_interval", "s", 300.0, "wall time between checkpoints (<out>.checkpoint.h5)", cli::positive())
       .real("dt", "s", 0.0, "time step; 0: t_c / samples_per_contact (dem::analyse_contacts)", cli::non_negative())
       .real("samples_per_contact", "1", 30.0, "steps per contact duration when dt = 0 (SRM12 eq. 39)",
             cli::at_least(10))
@@ -104,7 +110,7 @@ cli::StageSpec make_spec() {
       {},
       &granular::sandpile_layout(),
       "sandpile.h5",
-      {}};
+      {{"--resume", "", "Continue from <out>.checkpoint.h5 if it exists (same parameters and inputs)", true}}};
 }
 
 dem::Material material_from(const cli::Params& p) {
@@ -299,7 +305,23 @@ void run(cli::StageContext& ctx) {
     spdlog::debug("t = {:.1f} s: kinetic energy per grain {:.3e} J", t, kinetic_per_grain_J);
     progress.update(t);
   };
-  const granular::Sandpile pile = granular::build_sandpile(c, report_progress);
+  const fs::path checkpoint_file = restart::checkpoint_path(ctx.output);
+  const std::string print = ctx.run_fingerprint();
+  granular::BuildCheckpoints checkpoints{p.real("checkpoint_interval"), [&](const granular::BuildCheckpoint& k) {
+                                           granular::write_build_checkpoint(checkpoint_file, k, print);
+                                         }};
+  std::optional<granular::BuildCheckpoint> resumed;
+  if (ctx.extra.count("--resume") && fs::exists(checkpoint_file)) {
+    auto [checkpoint, fingerprint] = granular::read_build_checkpoint(checkpoint_file);
+    if (fingerprint != print)
+      throw InputError(InputProblem{checkpoint_file.string(), "--resume", "a checkpoint of another run",
+                                    "the same parameters and inputs (delete the checkpoint to start afresh)"});
+    resumed = std::move(checkpoint);
+    checkpoints.resume_from = &*resumed;
+    spdlog::info("resuming at t = {:.1f} s ({} of {} grains released)", resumed->state.step * c.dt_s,
+                 resumed->next_parked, c.free_grains);
+  }
+  const granular::Sandpile pile = granular::build_sandpile(c, report_progress, checkpoints);
   progress.finish(pile.settled_time_s);
   const auto& band = p.real_list("slope_fit_band");
   if (band.size() != 2 || band[0] >= band[1])
@@ -355,6 +377,7 @@ void run(cli::StageContext& ctx) {
                           {"fixed", "/grains/fixed", 1, artifact::DType::u8},
                           {"id", "/grains/id", 1, artifact::DType::i64},
                           {"velocity", "/grains/velocity", 3, artifact::DType::f64}}}});
+  fs::remove(checkpoint_file);
 }
 
 }  // namespace

@@ -2,4 +2,4 @@
 # the local.h5 layout (issue 7).
 tidepile_add_library(local
   SOURCES src/local_run.cpp src/checkpoint.cpp src/local_artifact.cpp
-  DEPS tidepile::core tidepile::dem tidepile::frames tidepile::artifact)
+  DEPS tidepile::core tidepile::dem tidepile::frames tidepile::artifact tidepile::restart)

@@ -149,6 +149,29 @@ TEST(Sandpile, NotSettledIsExitTwoWithTheEnergyAndNoArtifact) {
   EXPECT_FALSE(std::filesystem::exists(out));
 }
 
+// Killed during the pour (a checkpoint every 0.3 s of wall time) and resumed, the build ends with
+// the pile of an uninterrupted one, to the bit; checkpoints themselves change nothing.
+TEST(Sandpile, ResumeAfterAKillDuringThePourIsBitIdentical) {
+  const auto out = scratch() / "resumed.h5";
+  const auto checkpoint = scratch() / "resumed.h5.checkpoint.h5";
+  std::filesystem::remove(checkpoint);
+  const std::string args = bin("tidepile-sandpile") + kSmallPile +
+                           " --set material=gravel --threads 1 --set checkpoint_interval=0.3 --out " + out.string();
+  run_process("timeout -s KILL 3 " + args);
+  ASSERT_FALSE(std::filesystem::exists(out)) << "the killed build should not have finished";
+  ASSERT_TRUE(std::filesystem::exists(checkpoint));
+  EXPECT_EQ(artifact::Reader(checkpoint).vector<std::int64_t>("/build/counts")(0), 0) << "killed after the pour";
+  const auto resumed = run_process(args + " --resume");
+  ASSERT_EQ(resumed.exit_code, 0) << resumed.output;
+  EXPECT_FALSE(std::filesystem::exists(checkpoint));
+  const artifact::Reader a(gravel(), granular::sandpile_layout()), b(out, granular::sandpile_layout());
+  for (const char* path : {"/grains/position", "/grains/velocity", "/grains/spin", "/contacts/tangential_spring"})
+    EXPECT_EQ(a.matrix(path), b.matrix(path)) << path;
+  for (const char* path : {"/build/time", "/build/kinetic_energy", "/build/ledger_drift"})
+    EXPECT_EQ(a.vector(path), b.vector(path)) << path;
+  EXPECT_EQ(a.scalar("/build/funnel_lifts"), b.scalar("/build/funnel_lifts"));
+}
+
 TEST(SandpileMaterials, SlopeAngleOrdersSmoothBelowGlassBeadsBelowGravel) {
   const auto slope = [](const std::filesystem::path& path) {
     return artifact::Reader(path, granular::sandpile_layout()).scalar("/summary/slope_angle_deg");

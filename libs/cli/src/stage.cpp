@@ -185,6 +185,12 @@ std::vector<std::pair<std::string, std::filesystem::path>> StageContext::gathere
   return out;
 }
 
+std::string StageContext::run_fingerprint() const {
+  std::string text = params.to_yaml();
+  for (const auto& [name, hash] : provenance({}).input_hashes) text += name + ": " + hash + "\n";
+  return text;
+}
+
 artifact::Provenance StageContext::provenance(std::vector<artifact::ErrorEstimate> estimates) const {
   artifact::Provenance p;
   p.producer = spec.executable();

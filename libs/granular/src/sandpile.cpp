@@ -4,6 +4,7 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <memory>
 
@@ -238,6 +239,10 @@ std::vector<Vec3> parking(const Funnel& f, std::size_t count, double spacing_m) 
 /// each rebuild changed (dropped wall and pair contacts, grains released from parking, lifts).
 class Ledger {
  public:
+  Ledger() = default;
+  explicit Ledger(const std::array<double, 3>& state)
+      : stretch_start_J_(state[0]), drift_J_(state[1]), rebuilds_J_(state[2]) {}
+  [[nodiscard]] std::array<double, 3> state() const { return {stretch_start_J_, drift_J_, rebuilds_J_}; }
   /// Replaces the scene; returns the ledger change the rebuild made (before - after).
   double swap(std::unique_ptr<dem::Simulation>& sim, std::unique_ptr<dem::Simulation> next) {
     const double before = sim->energies().balance();
@@ -324,20 +329,28 @@ dem::Particles initial_particles(const SandpileConfig& c, const GrainDraw& draw,
 /// One build: the scene, the metering of the parked grains and the record.
 class Builder {
  public:
-  Builder(const SandpileConfig& c, const BuildProgress& progress)
-      : c_(c), progress_(progress), draw_(draw_grains(c)), jitter_(lattice_rng(c)) {
+  Builder(const SandpileConfig& c, const BuildProgress& progress, const BuildCheckpoints& checkpoints)
+      : c_(c), progress_(progress), checkpoints_(checkpoints), draw_(draw_grains(c)), jitter_(lattice_rng(c)) {
     sites_ = release_sites(c_.funnel, c_.radii.max_m, c_.lattice_gap, c_.release_layers);
     dem::Particles particles = initial_particles(c_, draw_, c_.funnel);
     parking_base_m_ = particles.position_m.front().z();
+    check_steps_ = std::max<std::int64_t>(1, std::llround(c_.settle.check_interval_s / c_.dt_s));
+    last_checkpoint_ = std::chrono::steady_clock::now();
+    if (checkpoints_.resume_from) {
+      restore(*checkpoints_.resume_from, particles);
+      return;
+    }
     sim_ = make_simulation(particles, c_, true);
     sim_->step(0);  // starts the engine so that its state can be exported
-    check_steps_ = std::max<std::int64_t>(1, std::llround(c_.settle.check_interval_s / c_.dt_s));
   }
 
   Sandpile run() {
-    record(0);
-    pour();
-    remove_funnel();
+    if (phase_ == 0) {
+      if (!checkpoints_.resume_from) record(0);
+      pour();
+      remove_funnel();
+      phase_ = 1;
+    }
     settle();
     pile_.steps = sim_->step_count();
     pile_.final_kinetic_per_grain_J = kinetic_per_grain(*sim_, c_.free_grains);
@@ -360,6 +373,39 @@ class Builder {
   }
 
   [[nodiscard]] double spacing_m() const { return 2.0 * c_.radii.max_m * (1.0 + c_.lattice_gap); }
+
+  /// The scene of a checkpoint: the grains released so far freed (as free_at_site does), the funnel
+  /// where its lifts left it, the engine's state imported.
+  void restore(const BuildCheckpoint& k, dem::Particles particles) {
+    phase_ = k.phase;
+    sites_ = k.release_sites_m;
+    c_.funnel.outlet_height_m = k.outlet_height_m;
+    next_parked_ = k.next_parked;
+    parking_base_m_ = k.parking_base_m;
+    jitter_ = Rng::from_state(k.jitter_state);
+    in_funnel_ = k.in_funnel;
+    last_progress_s_ = k.last_progress_s;
+    below_since_s_ = k.below_since_s;
+    ledger_ = Ledger(k.ledger_J);
+    pile_ = k.record;
+    for (std::size_t i = 0; i < next_parked_; ++i) {
+      particles.fixed[i] = 0;
+      particles.inv_mass_1_kg[i] = 1.0 / particles.mass_kg[i];
+      particles.inv_inertia_1_kg_m2[i] = 1.0 / particles.inertia_kg_m2[i];
+    }
+    sim_ = make_simulation(particles, c_, phase_ == 0);
+    sim_->import_state(k.state);
+  }
+
+  /// Between two checks: a checkpoint once the interval of wall time has passed.
+  void maybe_checkpoint() {
+    if (!(checkpoints_.interval_s > 0) || !checkpoints_.write) return;
+    const auto now = std::chrono::steady_clock::now();
+    if (std::chrono::duration<double>(now - last_checkpoint_).count() < checkpoints_.interval_s) return;
+    checkpoints_.write({phase_, sim_->export_state(), sites_, c_.funnel.outlet_height_m, next_parked_, parking_base_m_,
+                        jitter_.state(), in_funnel_, last_progress_s_, below_since_s_, ledger_.state(), pile_});
+    last_checkpoint_ = std::chrono::steady_clock::now();
+  }
 
   /// Releases parked grains into the funnel's clear sites; true if any was released. The parked
   /// grains are moved up first if a release comes within two lattice spacings of them.
@@ -413,9 +459,10 @@ class Builder {
   /// before that it is an error.
   void pour() {
     const std::size_t n = c_.free_grains;
-    std::size_t in_funnel = 0;
-    double last_progress_s = 0;
+    std::size_t& in_funnel = in_funnel_;
+    double& last_progress_s = last_progress_s_;
     for (;;) {
+      maybe_checkpoint();
       if (release()) last_progress_s = sim_->time_s();
       sim_->step(check_steps_);
       record(0);
@@ -448,8 +495,9 @@ class Builder {
   /// Funnel removed: the pile settles when the kinetic energy per grain stays below the threshold for
   /// the hold time.
   void settle() {
-    double below_since = -1;
+    double& below_since = below_since_s_;
     for (;;) {
+      maybe_checkpoint();
       sim_->step(check_steps_);
       record(1);
       const double per_grain = kinetic_per_grain(*sim_, c_.free_grains);
@@ -485,6 +533,12 @@ class Builder {
 
   SandpileConfig c_;
   BuildProgress progress_;
+  BuildCheckpoints checkpoints_;
+  std::chrono::steady_clock::time_point last_checkpoint_;
+  int phase_ = 0;
+  std::size_t in_funnel_ = 0;   ///< grains in the funnel at the last check
+  double last_progress_s_ = 0;  ///< last release or change of the funnel's contents
+  double below_since_s_ = -1;   ///< settling: below the threshold since (−1: not)
   GrainDraw draw_;
   Rng jitter_;
   std::vector<Vec3> sites_;
@@ -498,8 +552,9 @@ class Builder {
 
 }  // namespace
 
-Sandpile build_sandpile(const SandpileConfig& config, const BuildProgress& progress) {
-  return Builder(config, progress).run();
+Sandpile build_sandpile(const SandpileConfig& config, const BuildProgress& progress,
+                        const BuildCheckpoints& checkpoints) {
+  return Builder(config, progress, checkpoints).run();
 }
 
 }  // namespace tidepile::granular

@@ -4,6 +4,7 @@
 
 #include "tidepile/artifact/reader.hpp"
 #include "tidepile/artifact/writer.hpp"
+#include "tidepile/restart/restart_state.hpp"
 
 namespace tidepile::local {
 
@@ -30,69 +31,29 @@ std::vector<EnergySample> energy_samples(const Eigen::MatrixXd& m) {
 }  // namespace
 
 const artifact::Layout& checkpoint_layout() {
-  static const artifact::Layout layout{
-      "tidepile.local_checkpoint",
-      1,
-      "Exact checkpoint of a tidepile-local run (removed when the run completes)",
-      {
-          {"/fingerprint", DType::str, {}, "", "resolved parameters and inputs' hashes of the run"},
-          {"/state/step", DType::i64, {1}, "1", "engine step"},
-          {"/state/id", DType::i64, {-1}, "1", "particle ids in engine order"},
-          {"/state/position", DType::f64, {-1, 3}, "m", ""},
-          {"/state/velocity", DType::f64, {-1, 3}, "m/s", ""},
-          {"/state/spin", DType::f64, {-1, 3}, "rad/s", ""},
-          {"/state/contact_force", DType::f64, {-1, 3}, "N", "last evaluation"},
-          {"/state/torque", DType::f64, {-1, 3}, "N m", "last evaluation"},
-          {"/state/external_force", DType::f64, {-1, 3}, "N", "last evaluation"},
-          {"/state/friction_torque", DType::f64, {-1, 3}, "N m", "rolling + twisting part"},
-          {"/state/dissipated", DType::f64, {-1}, "J", "per-particle ledger"},
-          {"/state/external_work", DType::f64, {-1}, "J", "per-particle ledger"},
-          {"/state/pair_id_p", DType::i64, {-1}, "1", ""},
-          {"/state/pair_id_q", DType::i64, {-1}, "1", ""},
-          {"/state/pair_tangential_spring", DType::f64, {-1, 3}, "m", ""},
-          {"/state/pair_rolling_spring", DType::f64, {-1, 3}, "rad", ""},
-          {"/state/wall_index", DType::i64, {-1}, "1", ""},
-          {"/state/wall_particle_id", DType::i64, {-1}, "1", ""},
-          {"/state/wall_tangential_spring", DType::f64, {-1, 3}, "m", ""},
-          {"/state/wall_rolling_spring", DType::f64, {-1, 3}, "rad", ""},
-          {"/record/energy", DType::f64, {-1, energy_sample_fields}, "mixed", "EnergySample rows"},
-          {"/record/snapshot_step", DType::i64, {-1}, "1", ""},
-          {"/record/snapshot_time", DType::f64, {-1, 2}, "s", "simulation and forcing time"},
-          {"/snapshots/*/position", DType::f64, {-1, 3}, "m", "", false},
-          {"/snapshots/*/velocity", DType::f64, {-1, 3}, "m/s", "", false},
-      }};
+  static const artifact::Layout layout = [] {
+    artifact::Layout l{"tidepile.local_checkpoint",
+                       1,
+                       "Exact checkpoint of a tidepile-local run (removed when the run completes)",
+                       {{"/fingerprint", DType::str, {}, "", "resolved parameters and inputs' hashes of the run"}}};
+    for (auto& spec : restart::state_datasets("/state")) l.datasets.push_back(std::move(spec));
+    l.datasets.insert(l.datasets.end(),
+                      {{"/record/energy", DType::f64, {-1, energy_sample_fields}, "mixed", "EnergySample rows"},
+                       {"/record/snapshot_step", DType::i64, {-1}, "1", ""},
+                       {"/record/snapshot_time", DType::f64, {-1, 2}, "s", "simulation and forcing time"},
+                       {"/snapshots/*/position", DType::f64, {-1, 3}, "m", "", false},
+                       {"/snapshots/*/velocity", DType::f64, {-1, 3}, "m/s", "", false}});
+    return l;
+  }();
   return layout;
 }
 
-std::filesystem::path checkpoint_path(const std::filesystem::path& output) {
-  std::filesystem::path p = output;
-  p += ".checkpoint.h5";
-  return p;
-}
+std::filesystem::path checkpoint_path(const std::filesystem::path& output) { return restart::checkpoint_path(output); }
 
 void write_checkpoint(const std::filesystem::path& path, const Checkpoint& c) {
-  const dem::RestartState& s = c.state;
   artifact::Writer w(path, checkpoint_layout());
   w.write_string("/fingerprint", c.fingerprint);
-  w.write("/state/step", Ids::Constant(1, s.step));
-  w.write("/state/id", to_id_vector(s.id));
-  w.write("/state/position", s.position_m);
-  w.write("/state/velocity", s.velocity_m_s);
-  w.write("/state/spin", s.spin_rad_s);
-  w.write("/state/contact_force", s.contact_force_N);
-  w.write("/state/torque", s.torque_Nm);
-  w.write("/state/external_force", s.external_force_N);
-  w.write("/state/friction_torque", s.friction_torque_Nm);
-  w.write("/state/dissipated", s.dissipated_J);
-  w.write("/state/external_work", s.external_work_J);
-  w.write("/state/pair_id_p", to_id_vector(s.pair_id_p));
-  w.write("/state/pair_id_q", to_id_vector(s.pair_id_q));
-  w.write("/state/pair_tangential_spring", s.pair_tangential_spring_m);
-  w.write("/state/pair_rolling_spring", s.pair_rolling_spring_rad);
-  w.write("/state/wall_index", to_id_vector(s.wall_index));
-  w.write("/state/wall_particle_id", to_id_vector(s.wall_particle_id));
-  w.write("/state/wall_tangential_spring", s.wall_tangential_spring_m);
-  w.write("/state/wall_rolling_spring", s.wall_rolling_spring_rad);
+  restart::write_state(w, "/state", c.state);
   w.write("/record/energy", energy_matrix(c.record.energy));
   Ids steps(static_cast<Eigen::Index>(c.record.snapshots.size()));
   Eigen::MatrixXd times(static_cast<Eigen::Index>(c.record.snapshots.size()), 2);
@@ -112,26 +73,7 @@ Checkpoint read_checkpoint(const std::filesystem::path& path) {
   const artifact::Reader r(path, checkpoint_layout());
   Checkpoint c;
   c.fingerprint = r.string("/fingerprint");
-  dem::RestartState& s = c.state;
-  s.step = r.vector<std::int64_t>("/state/step")(0);
-  s.id = from_id_vector(r.vector<std::int64_t>("/state/id"));
-  s.position_m = r.matrix("/state/position");
-  s.velocity_m_s = r.matrix("/state/velocity");
-  s.spin_rad_s = r.matrix("/state/spin");
-  s.contact_force_N = r.matrix("/state/contact_force");
-  s.torque_Nm = r.matrix("/state/torque");
-  s.external_force_N = r.matrix("/state/external_force");
-  s.friction_torque_Nm = r.matrix("/state/friction_torque");
-  s.dissipated_J = r.vector("/state/dissipated");
-  s.external_work_J = r.vector("/state/external_work");
-  s.pair_id_p = from_id_vector(r.vector<std::int64_t>("/state/pair_id_p"));
-  s.pair_id_q = from_id_vector(r.vector<std::int64_t>("/state/pair_id_q"));
-  s.pair_tangential_spring_m = r.matrix("/state/pair_tangential_spring");
-  s.pair_rolling_spring_rad = r.matrix("/state/pair_rolling_spring");
-  s.wall_index = from_id_vector(r.vector<std::int64_t>("/state/wall_index"));
-  s.wall_particle_id = from_id_vector(r.vector<std::int64_t>("/state/wall_particle_id"));
-  s.wall_tangential_spring_m = r.matrix("/state/wall_tangential_spring");
-  s.wall_rolling_spring_rad = r.matrix("/state/wall_rolling_spring");
+  c.state = restart::read_state(r, "/state");
   c.record.energy = energy_samples(r.matrix("/record/energy"));
   const auto steps = r.vector<std::int64_t>("/record/snapshot_step");
   const auto times = r.matrix("/record/snapshot_time");

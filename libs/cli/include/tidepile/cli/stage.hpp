@@ -65,6 +65,9 @@ class StageContext {
   /// hashes, wall time since the stage started, threads and the stage's error estimates.
   [[nodiscard]] artifact::Provenance provenance(std::vector<artifact::ErrorEstimate> estimates) const;
   [[nodiscard]] double elapsed_s() const { return clock_.elapsed_s(); }
+  /// What identifies this run for its checkpoint: the resolved parameters and the inputs' content
+  /// hashes (a --resume with anything else is refused).
+  [[nodiscard]] std::string run_fingerprint() const;
 
  private:
   Progress clock_;

@@ -1,4 +1,5 @@
 #pragma once
+#include <array>
 #include <cstdint>
 
 namespace tidepile {
@@ -9,9 +10,17 @@ namespace tidepile {
 /// other distributions are written by hand on top of uniform01().
 class Rng {
  public:
+  using State = std::array<std::uint64_t, 4>;
   explicit Rng(std::uint64_t seed) {
     for (auto& word : state_) word = splitmix64(seed);
   }
+  /// The generator where state() was taken (an exact checkpoint continues the same stream).
+  static Rng from_state(const State& state) {
+    Rng rng(0);
+    rng.state_ = state;
+    return rng;
+  }
+  [[nodiscard]] State state() const { return state_; }
   std::uint64_t next() {
     const std::uint64_t result = rotl(state_[1] * 5, 7) * 9;
     const std::uint64_t t = state_[1] << 17;
@@ -35,7 +44,7 @@ class Rng {
     z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
     return z ^ (z >> 31);
   }
-  std::uint64_t state_[4]{};
+  State state_{};
 };
 
 }  // namespace tidepile

@@ -1,4 +1,5 @@
 #pragma once
+#include <array>
 #include <cstdint>
 #include <functional>
 #include <optional>
@@ -102,13 +103,39 @@ struct Sandpile {
 /// Progress callback at every check: simulated time, phase ("pour", "settle"), kinetic energy per free grain.
 using BuildProgress = std::function<void(double sim_time_s, const char* phase, double kinetic_per_grain_J)>;
 
+/// Where a build stands between two checks, exactly: resuming from it continues the same build to a
+/// bit-identical pile (tidepile-sandpile --resume).
+struct BuildCheckpoint {
+  int phase = 0;                                ///< 0 pour (funnel in place), 1 settling
+  dem::RestartState state;                      ///< the engine's state
+  std::vector<Vec3> release_sites_m;            ///< the funnel's release sites, lifted with it
+  double outlet_height_m = 0;                   ///< the funnel's outlet after its lifts
+  std::size_t next_parked = 0;                  ///< grains released so far (they are released in id order)
+  double parking_base_m = 0;                    ///< lowest centre of a parked grain
+  std::array<std::uint64_t, 4> jitter_state{};  ///< the release-site jitter's generator
+  std::size_t in_funnel = 0;                    ///< grains in the funnel at the last check
+  double last_progress_s = 0;                   ///< last release or change of in_funnel
+  double below_since_s = -1;                    ///< settling: below the threshold since (−1: not)
+  std::array<double, 3> ledger_J{};             ///< energy ledger: stretch start, drift, rebuilds
+  Sandpile record;  ///< history and counters so far (its particles, contacts and floor are not used)
+};
+
+/// Checkpoints of a build: `write` is called between two checks once `interval_s` of wall time has
+/// passed since the last one (0: never); `resume_from` continues a build from one.
+struct BuildCheckpoints {
+  double interval_s = 0;
+  std::function<void(const BuildCheckpoint&)> write;
+  const BuildCheckpoint* resume_from = nullptr;
+};
+
 /// Draws the grains (seeded), packs the floor, meters the grains into the funnel's release sites
 /// (at rest, each site once it is clear), lifts the funnel whenever the pile has grown up to its outlet,
 /// removes it once every grain is released and it has drained, and settles (docs/sandpile.md). Throws
 /// NumericalError if the pile does not settle by settle.max_time_s, or if the pour stalls with the pile
 /// below the outlet (an arch in the funnel) before every grain is released; after that, an arch's
 /// contents slump when the funnel is removed.
-Sandpile build_sandpile(const SandpileConfig& config, const BuildProgress& progress = {});
+Sandpile build_sandpile(const SandpileConfig& config, const BuildProgress& progress = {},
+                        const BuildCheckpoints& checkpoints = {});
 
 /// Radii of the free grains then of the floor, as build_sandpile draws them from the seed.
 struct GrainDraw {

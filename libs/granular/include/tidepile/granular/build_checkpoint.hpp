@@ -1,0 +1,20 @@
+#pragma once
+// The sandpile build's exact checkpoint file (tidepile-sandpile --resume).
+#include <filesystem>
+#include <string>
+
+#include "tidepile/artifact/layout.hpp"
+#include "tidepile/granular/sandpile.hpp"
+
+namespace tidepile::granular {
+
+const artifact::Layout& build_checkpoint_layout();
+
+/// Written atomically (temporary name, then rename): a kill during the write keeps the previous one.
+void write_build_checkpoint(const std::filesystem::path& path, const BuildCheckpoint& checkpoint,
+                            const std::string& fingerprint);
+
+/// The checkpoint, and the fingerprint of the run it belongs to.
+std::pair<BuildCheckpoint, std::string> read_build_checkpoint(const std::filesystem::path& path);
+
+}  // namespace tidepile::granular
