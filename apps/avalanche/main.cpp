@@ -35,6 +35,8 @@ cli::StageSpec make_spec() {
       .real("relative_prominence", "1", 1.0,
             "an event's peak exceeds (1 + this) x max(its key col, the baseline) (docs/avalanche.md)", cli::positive())
       .real("energy_floor", "J", 0.0, "the baseline is at least this (0: none)", cli::non_negative())
+      .real("reference_window", "s", 60.0,
+            "with a reference run: its level at t is its largest kinetic energy within this of t", cli::non_negative())
       .real_list("slope_fit_band", "1", {0.2, 0.8},
                  "surface grains in this height band (fraction of the pile height) fit the cone of theta_S",
                  cli::closed(0.0, 1.0))
@@ -67,6 +69,7 @@ avalanche::Settings settings_from(const cli::Params& p) {
     throw InputError(InputProblem{"parameters", "slope_fit_band", cli::value_text(band), "[low, high], low < high"});
   avalanche::Settings s;
   s.mad_factor = p.real("mad_factor");
+  s.reference_window_s = p.real("reference_window");
   s.events = {p.real("relative_prominence"), p.real("energy_floor")};
   s.motion = {p.real("displacement_threshold"), p.real("surface_depth")};
   s.slope_fit_band = {band[0], band[1]};
@@ -121,8 +124,10 @@ avalanche::LocalRun read_local(const fs::path& path, bool with_rotation) {
   return run;
 }
 
-/// The reference's noise level, after checking it is a no_flyby run of the same pile.
-double read_reference_level_J(const fs::path& path, const avalanche::LocalRun& run, bool with_rotation) {
+/// The reference's level at each of the run's window samples, after checking it is a no_flyby run
+/// of the same pile.
+VecX read_reference_level_J(const fs::path& path, const avalanche::LocalRun& run, bool with_rotation,
+                            double half_width_s) {
   const std::string mode = artifact::Reader(path, local::local_layout()).string("/window/mode");
   if (mode != "no_flyby")
     throw InputError(InputProblem{path.string(), "/window/mode", "'" + mode + "'", "'no_flyby' (a reference run)"});
@@ -130,7 +135,7 @@ double read_reference_level_J(const fs::path& path, const avalanche::LocalRun& r
   if (reference.grains.size() != run.grains.size() || reference.grains.radius_m != run.grains.radius_m)
     throw InputError(InputProblem{path.string(), "/grains/radius", "other grains than the local run's",
                                   "a reference run of the same pile"});
-  return avalanche::reference_level_J(reference, path.string());
+  return avalanche::reference_level_J(run, reference, half_width_s, path.string());
 }
 
 /// One value per row of `rows`, as a column of type T.
@@ -215,12 +220,15 @@ void run(cli::StageContext& ctx) {
   const fs::path local_path = ctx.input("local");
   const bool with_rotation = ctx.params.text("kinetic_energy") == "total";
   const avalanche::LocalRun run = read_local(local_path, with_rotation);
-  std::optional<double> reference_J;
-  if (ctx.inputs.count("reference")) reference_J = read_reference_level_J(ctx.input("reference"), run, with_rotation);
+  std::optional<VecX> reference_J;
+  if (ctx.inputs.count("reference"))
+    reference_J = read_reference_level_J(ctx.input("reference"), run, with_rotation, settings.reference_window_s);
   const avalanche::Analysis a = avalanche::analyse(run, settings, reference_J, local_path.string());
   artifact::Writer w(ctx.output, avalanche::avalanche_layout());
   w.write_string("/classification", avalanche::to_string(a.outcome));
   w.write_string("/detection/baseline_source", a.baseline_source);
+  w.write("/detection/time", run.series.from(run.window_start_s).time_s);
+  w.write("/detection/level", a.level_J);
   write_events(w, a.events);
   write_event_grains(w, a.events, run.grains);
   w.write("/encounter/snapshots",

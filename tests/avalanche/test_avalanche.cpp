@@ -75,16 +75,26 @@ TEST(AvalancheEvents, TheReferenceLevelSuppressesPeaksWithinIt) {
   EXPECT_EQ(find_events(e, 0.0, EventRule{1.0, 3e-10}).size(), 1u);
 }
 
-TEST(AvalancheEvents, TheReferenceLevelIsItsLargestEnergyAfterTheHoldsTail) {
-  LocalRun reference;
+// The flyby and its reference share the pile's relaxation after the hold (the same run until the
+// forcing differs); measured against the reference at each time, the relaxation is no event and a
+// peak the reference does not have is, however small beside the relaxation.
+TEST(AvalancheEvents, TheReferenceLevelFollowsTheReferenceInTime) {
   const VecX t = VecX::LinSpaced(41, 0.0, 400.0);
-  const VecX tail_J = (1e-8 * (-t.array() / 20.0).exp()).matrix();  // still decaying from the hold
-  const VecX e = tail_J + noisy_baseline(41, noise_J, noise_spread, 5) + bump(t, 300, 4e-10, 20);
-  reference.series = {t, t, e, t};
-  reference.snapshots.time_s = Eigen::Vector2d(0.0, 400.0);
-  EXPECT_NEAR(reference_level_J(reference, "reference.h5"), 4e-10, noise_spread * noise_J + noise_J);
+  const VecX relaxation_J = (1e-8 * (-t.array() / 20.0).exp()).matrix() + bump(t, 60, 3e-9, 10);
+  LocalRun flyby, reference;
+  flyby.series = {t, t, relaxation_J + noisy_baseline(41, noise_J, noise_spread, 5) + bump(t, 300, 4e-10, 20), t};
+  reference.series = {t, t, relaxation_J + noisy_baseline(41, noise_J, noise_spread, 6), t};
+  flyby.snapshots.time_s = reference.snapshots.time_s = Eigen::Vector2d(0.0, 400.0);
+  const VecX level = reference_level_J(flyby, reference, 10.0, "reference.h5");
+  ASSERT_EQ(level.size(), 41);
+  EXPECT_DOUBLE_EQ(level(6), reference.series.kinetic_J.segment(5, 3).maxCoeff());  // ±10 s: samples 5..7
+  const auto events = find_events(flyby.series.kinetic_J, level, EventRule{});
+  ASSERT_EQ(events.size(), 1u);
+  EXPECT_DOUBLE_EQ(t(events[0].peak), 300.0);
+  // one level for the whole window (the largest the reference reached) would hide it
+  EXPECT_TRUE(find_events(flyby.series.kinetic_J, level.maxCoeff(), EventRule{}).empty());
   reference.snapshots.time_s = Eigen::Matrix<double, 1, 1>(0.0);
-  EXPECT_THROW(reference_level_J(reference, "reference.h5"), InputError);  // a window needs two snapshots
+  EXPECT_THROW(reference_level_J(flyby, reference, 10.0, "reference.h5"), InputError);  // a window needs two snapshots
 }
 
 TEST(AvalancheEvents, OverlappingPeaksAreSplitAtTheirLowestPoint) {

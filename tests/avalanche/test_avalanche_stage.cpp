@@ -61,16 +61,17 @@ std::vector<std::pair<double, MatN3>> snapshots() {
 }
 
 /// A local.h5 in the local layout; `skip`: a dataset left out (the layout is told it is absent).
-/// `spin_J`: a constant rotational energy added (grains spinning freely, as on the plane with mu_t = 0).
+/// `spin_J`: a constant rotational energy added (grains spinning freely, as on the plane with mu_t = 0);
+/// `sample_shift_s`: the energy samples taken that much later (another schedule).
 void write_local(const fs::path& path, const VecX& kinetic, const std::string& mode, const std::string& skip = "",
-                 double spin_J = 0.0) {
+                 double spin_J = 0.0, double sample_shift_s = 0.0) {
   artifact::Layout layout = local::local_layout();
   std::erase_if(layout.datasets, [&](const artifact::DatasetSpec& d) { return d.path == skip; });
   artifact::Writer w(path, layout);
   const auto put = [&](const std::string& where, const auto& data) {
     if (where != skip) w.write(where, data);
   };
-  const VecX t = times_s();
+  const VecX t = (times_s().array() + sample_shift_s).matrix();
   const auto n = pile.position_m.rows();
   put("/series/time", t);
   put("/series/forcing_time", (t.array() - perigee_s).matrix());
@@ -109,8 +110,11 @@ class AvalancheStage : public ::testing::Test {
     dir_ = fs::temp_directory_path() / ("tidepile-avalanche-" + std::to_string(::getpid()));
     fs::create_directories(dir_);
     write_local(dir_ / "local.h5", kinetic_J(3e-10), "flyby");
-    write_local(dir_ / "reference.h5", noisy_baseline(401, 1e-12, 0.3, 9) + bump(times_s(), 2000, 4e-10, 20),
-                "no_flyby");
+    // The reference moved at 3000 s, when the local run has its 3e-10 J peak, and at 2000 s.
+    write_local(
+        dir_ / "reference.h5",
+        noisy_baseline(401, 1e-12, 0.3, 9) + bump(times_s(), 3000, 4e-10, 20) + bump(times_s(), 2000, 4e-10, 20),
+        "no_flyby");
     write_local(dir_ / "not-a-reference.h5", kinetic_J(3e-10), "flyby");
   }
   static void TearDownTestSuite() { fs::remove_all(dir_); }
@@ -213,15 +217,34 @@ TEST_F(AvalancheStage, TranslationalEnergyLeavesOutFreeSpins) {
   EXPECT_NEAR(a.vector("/events/peak_kinetic_energy")(0), 0.75e-9, 1.3e-12);  // the translational share
 }
 
-TEST_F(AvalancheStage, TheReferenceRunSuppressesPeaksWithinItsLevel) {
-  // The reference reached 4e-10 J: the 3e-10 J peak at 3000 s is within twice that, 1e-9 J is not.
+TEST_F(AvalancheStage, TheReferenceRunSuppressesPeaksWithinItsLevelAtTheirTime) {
+  // At 3000 s the reference reached 4e-10 J: the local run's 3e-10 J peak there is within twice
+  // that; its 1e-9 J peak at 1000 s, when the reference was quiet, is not.
   const auto result = avalanche("--in local=local.h5 --in reference=reference.h5 --out with-reference.h5");
   ASSERT_EQ(result.exit_code, 0) << result.output;
   const artifact::Reader a(dir_ / "with-reference.h5", avalanche::avalanche_layout());
   EXPECT_EQ(a.string("/detection/baseline_source"), "reference");
   ASSERT_EQ(a.vector("/events/peak_time").size(), 1);
   EXPECT_DOUBLE_EQ(a.vector("/events/peak_time")(0), 1000.0);
-  EXPECT_NEAR(a.scalar("/summary/baseline_kinetic_energy"), 4e-10, 2e-12);
+  // the level follows the reference within ±60 s (reference_window) and is the robust floor elsewhere
+  const VecX t = a.vector("/detection/time"), level = a.vector("/detection/level");
+  const auto at = [&](double time) { return level(static_cast<Eigen::Index>((time - t(0)) / 10.0 + 0.5)); };
+  EXPECT_NEAR(at(3000.0), 4e-10, 2e-12);
+  EXPECT_NEAR(at(3050.0), 4e-10, 2e-12);
+  EXPECT_DOUBLE_EQ(at(1000.0), a.scalar("/summary/baseline_kinetic_energy"));
+  EXPECT_LT(a.scalar("/summary/baseline_kinetic_energy"), 1e-11);
+  // with no window the level is the reference's own energy at each time: its 4e-10 J peak still counts
+  ASSERT_EQ(
+      avalanche("--in local=local.h5 --in reference=reference.h5 --set reference_window=0 --out narrow.h5").exit_code,
+      0);
+  EXPECT_EQ(artifact::Reader(dir_ / "narrow.h5", avalanche::avalanche_layout()).vector("/events/peak_time").size(), 1);
+}
+
+TEST_F(AvalancheStage, AReferenceOnAnotherScheduleIsRefused) {
+  write_local(dir_ / "other-schedule.h5", noisy_baseline(401, 1e-12, 0.3, 9), "no_flyby", "", 0.0, 20.0);
+  const auto r = avalanche("--in local=local.h5 --in reference=other-schedule.h5");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("the same schedule"), std::string::npos) << r.output;
 }
 
 TEST_F(AvalancheStage, BadInputExitsTwoNamingTheFile) {

@@ -66,15 +66,27 @@ Series Series::from(double start_s) const {
   return {time_s.tail(n), forcing_time_s.tail(n), kinetic_J.tail(n), planet_distance_m.tail(n)};
 }
 
-double reference_level_J(const LocalRun& reference, const std::string& source_name) {
+VecX reference_level_J(const LocalRun& run, const LocalRun& reference, double half_width_s,
+                       const std::string& source_name) {
   require_window(reference, source_name);
-  const VecX e = reference.series.from(reference.window_start_s).kinetic_J;
-  Eigen::Index first = 0;
-  while (first + 1 < e.size() && e(first + 1) < e(first)) ++first;  // the hold's decaying tail (docs/avalanche.md)
-  return e.tail(e.size() - first).maxCoeff();
+  const Series window = run.series.from(run.window_start_s);
+  const Series other = reference.series.from(reference.window_start_s);
+  if (other.time_s.size() != window.time_s.size() || !other.time_s.isApprox(window.time_s, 1e-12))
+    throw InputError(InputProblem{source_name, "/series/time",
+                                  fmt::format("{} samples from {} s", other.time_s.size(), other.time_s(0)),
+                                  fmt::format("the local run's {} samples from {} s (the same schedule)",
+                                              window.time_s.size(), window.time_s(0))});
+  VecX level(window.time_s.size());
+  Eigen::Index lo = 0, hi = 0;
+  for (Eigen::Index i = 0; i < level.size(); ++i) {
+    while (other.time_s(lo) < window.time_s(i) - half_width_s) ++lo;
+    while (hi + 1 < other.time_s.size() && other.time_s(hi + 1) <= window.time_s(i) + half_width_s) ++hi;
+    level(i) = other.kinetic_J.segment(lo, hi - lo + 1).maxCoeff();
+  }
+  return level;
 }
 
-Analysis analyse(const LocalRun& run, const Settings& s, std::optional<double> reference_level,
+Analysis analyse(const LocalRun& run, const Settings& s, const std::optional<VecX>& reference_level,
                  const std::string& source_name) {
   require_window(run, source_name);
   if (run.grains.free_count() == 0)
@@ -82,13 +94,15 @@ Analysis analyse(const LocalRun& run, const Settings& s, std::optional<double> r
   const Series window = run.series.from(run.window_start_s);
   Analysis a;
   a.baseline_source = reference_level ? "reference" : "robust";
-  a.baseline_J = reference_level ? *reference_level : robust_baseline_J(window.kinetic_J, s.mad_factor);
+  a.baseline_J = robust_baseline_J(window.kinetic_J, s.mad_factor);
+  a.level_J = VecX::Constant(window.kinetic_J.size(), a.baseline_J);
+  if (reference_level) a.level_J = a.level_J.cwiseMax(*reference_level);
   Eigen::Index peak = 0;
   a.peak_J = window.kinetic_J.maxCoeff(&peak);
   a.peak_forcing_time_s = window.forcing_time_s(peak);
   a.peak_planet_distance_m = window.planet_distance_m(peak);
   const Eigen::Index first_snapshot = first_at_or_after(run.snapshots.time_s, run.window_start_s);
-  for (const Event& e : find_events(window.kinetic_J, a.baseline_J, s.events))
+  for (const Event& e : find_events(window.kinetic_J, a.level_J, s.events))
     a.events.push_back(report_event(e, window, run, first_snapshot, s));
   a.encounter_snapshots = {first_snapshot, run.snapshots.time_s.size() - 1};
   const MatN3& before = run.snapshots.position_m[static_cast<std::size_t>(a.encounter_snapshots.before)];

@@ -20,10 +20,10 @@ double key_col_J(const VecX& e, Eigen::Index peak) {
   return std::max(lowest_before_higher(e, peak, -1), lowest_before_higher(e, peak, +1));
 }
 
-/// Walks from the peak in direction `step` to the first sample at or below `level`, stopping at `limit`.
-Eigen::Index edge(const VecX& e, Eigen::Index peak, Eigen::Index step, Eigen::Index limit, double level) {
+/// Walks from the peak in direction `step` to the first sample at or below its level, stopping at `limit`.
+Eigen::Index edge(const VecX& e, Eigen::Index peak, Eigen::Index step, Eigen::Index limit, const VecX& level) {
   Eigen::Index j = peak;
-  while (j != limit && e(j) > level) j += step;
+  while (j != limit && e(j) > level(j)) j += step;
   return j;
 }
 
@@ -35,7 +35,7 @@ Eigen::Index lowest_between(const VecX& e, Eigen::Index a, Eigen::Index b) {
 }
 
 /// Neighbouring events whose energy does not fall back to the level are split at their lowest sample.
-void set_extents(const VecX& e, double level, std::vector<Event>& events) {
+void set_extents(const VecX& e, const VecX& level, std::vector<Event>& events) {
   for (std::size_t k = 0; k < events.size(); ++k) {
     const Eigen::Index left = k > 0 ? lowest_between(e, events[k - 1].peak, events[k].peak) : 0;
     const Eigen::Index right =
@@ -64,16 +64,20 @@ double robust_baseline_J(const VecX& kinetic_J, double mad_factor) {
   return centre + mad_factor * 1.4826 * mad;
 }
 
-std::vector<Event> find_events(const VecX& e, double baseline_J, const EventRule& rule) {
-  const double level = std::max(baseline_J, rule.energy_floor_J);
+std::vector<Event> find_events(const VecX& e, const VecX& baseline_J, const EventRule& rule) {
+  const VecX level = baseline_J.cwiseMax(rule.energy_floor_J);
   std::vector<Event> events;
   for (Eigen::Index i = 1; i + 1 < e.size(); ++i) {
     if (!(e(i) > e(i - 1) && e(i) >= e(i + 1))) continue;
     const double col = key_col_J(e, i);
-    if (e(i) > (1.0 + rule.relative_prominence) * std::max(col, level)) events.push_back({i, i, i, e(i), col});
+    if (e(i) > (1.0 + rule.relative_prominence) * std::max(col, level(i))) events.push_back({i, i, i, e(i), col});
   }
   set_extents(e, level, events);
   return events;
+}
+
+std::vector<Event> find_events(const VecX& e, double baseline_J, const EventRule& rule) {
+  return find_events(e, VecX::Constant(e.size(), baseline_J), rule);
 }
 
 Bracket bracket(const VecX& t, double start_s, double end_s) {

@@ -51,7 +51,9 @@ const std::vector<SummaryField>& summary_fields() {
          for (const auto& e : a.events) peak_J = std::max(peak_J, e.samples.peak_J);
          return peak_J;
        }},
-      {"baseline_kinetic_energy", "J", "the noise floor events are measured against", [](A a) { return a.baseline_J; }},
+      {"baseline_kinetic_energy", "J",
+       "the robust noise floor (median + k MAD); with a reference run events also clear its level at their time",
+       [](A a) { return a.baseline_J; }},
       {"slope_angle_before_deg", "deg", "mean slope angle θ_S at the window's start",
        [](A a) { return a.before.slope_angle_rad * deg_per_rad; }},
       {"slope_angle_after_deg", "deg", "at its end", [](A a) { return a.after.slope_angle_rad * deg_per_rad; }},
@@ -71,6 +73,13 @@ const artifact::Layout& avalanche_layout() {
     std::vector<artifact::DatasetSpec> d{
         {"/classification", DType::str, {}, "", "none, local_slides or avalanche (docs/avalanche.md)"},
         {"/detection/baseline_source", DType::str, {}, "", "robust (median + k MAD) or reference (a no_flyby run)"},
+        {"/detection/time", DType::f64, {-1}, "s", "simulation time of each energy sample of the window"},
+        {"/detection/level",
+         DType::f64,
+         {-1},
+         "J",
+         "what the sample's events are measured against: the robust floor, or with a reference the higher of it "
+         "and the reference's largest energy within reference_window"},
         {"/events/peak_time", DType::f64, {-1}, "s", "simulation time of each event's kinetic-energy peak"},
         {"/events/peak_forcing_time", DType::f64, {-1}, "s", "its forcing time (from perigee)"},
         {"/events/planet_distance", DType::f64, {-1}, "m", "planet - centre of mass at the peak"},

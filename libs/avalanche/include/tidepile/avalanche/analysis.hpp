@@ -37,6 +37,7 @@ struct LocalRun {
 
 struct Settings {
   double mad_factor = 5.0;
+  double reference_window_s = 60.0;  ///< a reference run's level at t: its largest energy within ±this of t
   EventRule events;
   MotionRule motion;
   granular::ConeFitBand slope_fit_band;
@@ -53,8 +54,9 @@ struct EventReport {
 };
 
 struct Analysis {
-  double baseline_J = 0;
-  std::string baseline_source;  ///< "robust" or "reference"
+  double baseline_J = 0;        ///< the robust floor (median + k MAD of the window)
+  std::string baseline_source;  ///< "robust", or "reference" (the floor or the reference's level, the higher)
+  VecX level_J;                 ///< what each window sample's events are measured against
   double peak_J = 0, peak_forcing_time_s = 0, peak_planet_distance_m = 0;
   std::vector<EventReport> events;
   Bracket encounter_snapshots;  ///< the first snapshot of the window and the last one
@@ -66,14 +68,18 @@ struct Analysis {
   Outcome outcome = Outcome::none;
 };
 
-/// A reference run's noise level: the largest kinetic energy of its window once the decaying tail
-/// of the re-equilibration at the window's start has passed (docs/avalanche.md). InputError naming
-/// `source_name` when its window is too short (as for analyse).
-double reference_level_J(const LocalRun& reference, const std::string& source_name);
+/// A reference run's level at each sample of `run`'s window: the reference's largest kinetic energy
+/// within ±half_width_s of the same simulation time (docs/avalanche.md). The two runs share their
+/// schedule until the forcing differs, so what the pile does without the planet (its relaxation
+/// after the hold above all) is measured away at the time it happens. InputError naming
+/// `source_name` when the reference's samples are not at the run's times, or its window is too short.
+VecX reference_level_J(const LocalRun& run, const LocalRun& reference, double half_width_s,
+                       const std::string& source_name);
 
-/// `reference_level_J`: the baseline when a reference run is given; otherwise the robust one.
-/// InputError when the window holds fewer than 3 energy samples or fewer than 2 snapshots.
-Analysis analyse(const LocalRun& run, const Settings& settings, std::optional<double> reference_level_J,
+/// Events against max(robust floor, reference level) when a reference level is given, else
+/// against the robust floor. InputError when the window holds fewer than 3 energy samples or
+/// fewer than 2 snapshots.
+Analysis analyse(const LocalRun& run, const Settings& settings, const std::optional<VecX>& reference_level_J,
                  const std::string& source_name);
 
 }  // namespace tidepile::avalanche

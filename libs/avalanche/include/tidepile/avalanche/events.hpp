@@ -31,7 +31,10 @@ struct Event {
 };
 
 /// Local maxima of `kinetic_J` (endpoints excluded) that rise above (1 + relative_prominence) ×
-/// max(key col, level), level = max(baseline_J, energy_floor_J); in time order.
+/// max(key col, level), level = max(baseline_J, energy_floor_J) at the peak's sample; in time order.
+/// `baseline_J` holds one value per sample (a reference run's energy at the same time), or is given
+/// as one value for all.
+std::vector<Event> find_events(const VecX& kinetic_J, const VecX& baseline_J, const EventRule& rule);
 std::vector<Event> find_events(const VecX& kinetic_J, double baseline_J, const EventRule& rule);
 
 /// The snapshots that bracket [start_s, end_s]: the last at or before the start and the first at
