@@ -83,6 +83,7 @@ class ContactPassFor final : public ContactPass {
         if constexpr (Model::has_friction_torque) s.friction_torque_Nm[p] += out.friction_torque_p_Nm;
         s.dissipated_J[p] += out.dissipated_J;
         const int slot = list.cross_slot[k];
+        if (slot == no_reaction) continue;
         if (slot >= 0) {
           CrossResult& r = s.cross_results[static_cast<std::size_t>(slot)];
           r.force_N = -out.force_p_N;

@@ -26,12 +26,17 @@ struct PairList {
   std::vector<Vec3> spring_m;     ///< tangential history, zero when not touching
   std::vector<Vec3> rolling_rad;  ///< rolling-spring history of the SDS model, zero otherwise
   // Fixed decomposition of the rows into index blocks for threading (see contact_pass.cpp):
-  std::vector<int> block_start;      ///< first particle of each block, and N
-  std::vector<int> cross_slot;       ///< per pair: its slot when q lies in another block than p, else −1
+  std::vector<int> block_start;  ///< first particle of each block, and N
+  /// per pair: its slot when q lies in another block than p, −1 when in the same one, or
+  /// no_reaction when q is fixed (its reaction would never be used: a fixed particle does not move)
+  std::vector<int> cross_slot;
   std::vector<int> cross_col_start;  ///< per particle: its cross slots, contiguous, by ascending row
   std::size_t cross_slot_count = 0;
   [[nodiscard]] std::size_t size() const { return partner.size(); }
 };
+
+/// PairList::cross_slot of a pair whose q is fixed: nothing is added to q.
+inline constexpr int no_reaction = -2;
 
 /// Number of index blocks the pair rows are split into: fixed, so results do not depend on the
 /// thread count (parallelism is capped at this many threads for the pair pass).

@@ -132,7 +132,7 @@ double reduced_mass(double inv_mass_p, double inv_mass_q) { return 1.0 / (inv_ma
 
 /// Blocks of consecutive indices, and a slot for every pair whose members fall in different
 /// blocks; a particle's slots are contiguous and ordered by ascending row (from the column view).
-void assign_cross_slots(PairList& list, std::size_t n) {
+void assign_cross_slots(PairList& list, const std::vector<std::uint8_t>& fixed, std::size_t n) {
   const auto blocks = static_cast<std::size_t>(std::min<std::size_t>(pair_blocks, std::max<std::size_t>(n, 1)));
   list.block_start.resize(blocks + 1);
   for (std::size_t b = 0; b <= blocks; ++b) list.block_start[b] = static_cast<int>(b * n / blocks);
@@ -152,7 +152,11 @@ void assign_cross_slots(PairList& list, std::size_t n) {
   for (std::size_t q = 0; q < n; ++q) {
     for (int c = list.col_start[q]; c < list.col_start[q + 1]; ++c) {
       const auto k = static_cast<std::size_t>(list.col_pair[static_cast<std::size_t>(c)]);
-      if (block_of[static_cast<std::size_t>(row_of[k])] != block_of[q]) list.cross_slot[k] = slot++;
+      if (fixed[q]) {
+        list.cross_slot[k] = no_reaction;
+      } else if (block_of[static_cast<std::size_t>(row_of[k])] != block_of[q]) {
+        list.cross_slot[k] = slot++;
+      }
     }
     list.cross_col_start[q + 1] = slot;
   }
@@ -198,7 +202,7 @@ void build_pairs(EngineState& s) {
   for (std::size_t k = 0; k < list.partner.size(); ++k) {
     list.col_pair[static_cast<std::size_t>(fill[static_cast<std::size_t>(list.partner[k])]++)] = static_cast<int>(k);
   }
-  assign_cross_slots(list, n);
+  assign_cross_slots(list, p.fixed, n);
 }
 
 template <class WallType>
