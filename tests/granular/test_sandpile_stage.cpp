@@ -8,6 +8,8 @@
 
 #include "run_process.hpp"
 #include "tidepile/artifact/reader.hpp"
+#include "tidepile/artifact/writer.hpp"
+#include "tidepile/core/error.hpp"
 #include "tidepile/granular/layout.hpp"
 
 namespace {
@@ -170,6 +172,26 @@ TEST(Sandpile, ResumeAfterAKillDuringThePourIsBitIdentical) {
   for (const char* path : {"/build/time", "/build/kinetic_energy", "/build/ledger_drift"})
     EXPECT_EQ(a.vector(path), b.vector(path)) << path;
   EXPECT_EQ(a.scalar("/build/funnel_lifts"), b.scalar("/build/funnel_lifts"));
+}
+
+// The floor spheres' material: /material/floor, or for a pile written before it existed the
+// build's floor_material parameter in its provenance; a file with neither is refused.
+TEST(SandpileLayout, FloorMaterialFromTheDatasetOrTheBuildsParameters) {
+  const auto write = [](const std::string& name, const std::string& floor, const std::string& parameters) {
+    const auto path = scratch() / name;
+    const artifact::Layout layout{"test.floor", 1, "", {{"/material/floor", artifact::DType::str, {}, "", "", false}}};
+    artifact::Writer w(path, layout);
+    if (!floor.empty()) w.write_string("/material/floor", floor);
+    w.commit(artifact::Provenance{"test", "", parameters, {}, 0.0, 1, {}});
+    return path;
+  };
+  EXPECT_TRUE(granular::floor_of_ground_material(artifact::Reader(write("a.h5", "ground", "floor_material: pile\n"))));
+  EXPECT_FALSE(granular::floor_of_ground_material(artifact::Reader(write("b.h5", "pile", ""))));
+  EXPECT_FALSE(granular::floor_of_ground_material(artifact::Reader(write("c.h5", "", "floor_material: pile\n"))));
+  EXPECT_TRUE(granular::floor_of_ground_material(artifact::Reader(write("d.h5", "", "floor_material: ground\n"))));
+  EXPECT_THROW(granular::floor_of_ground_material(artifact::Reader(write("e.h5", "", "material: smooth\n"))),
+               InputError);
+  EXPECT_TRUE(granular::floor_of_ground_material(artifact::Reader(gravel())));  // what the stage writes
 }
 
 TEST(SandpileMaterials, SlopeAngleOrdersSmoothBelowGlassBeadsBelowGravel) {

@@ -126,14 +126,19 @@ void raise(dem::Particles& particles, dem::RestartState& state, std::size_t i, d
   state.position_m(static_cast<Eigen::Index>(i), 2) += dz_m;
 }
 
+/// A parked (fixed) grain made free to move.
+void unpark(dem::Particles& particles, std::size_t i) {
+  particles.fixed[i] = 0;
+  particles.inv_mass_1_kg[i] = 1.0 / particles.mass_kg[i];
+  particles.inv_inertia_1_kg_m2[i] = 1.0 / particles.inertia_kg_m2[i];
+}
+
 /// A parked grain freed at its release site, at rest, with the force of the last evaluation set to its
 /// weight (no contacts: its site is clear), so the first half-kick is exact.
 void free_at_site(dem::Particles& particles, dem::RestartState& state, const Release& r, double gravity_m_s2) {
   const auto i = r.index;
   const auto row = static_cast<Eigen::Index>(i);
-  particles.fixed[i] = 0;
-  particles.inv_mass_1_kg[i] = 1.0 / particles.mass_kg[i];
-  particles.inv_inertia_1_kg_m2[i] = 1.0 / particles.inertia_kg_m2[i];
+  unpark(particles, i);
   particles.position_m[i] = r.site_m;
   state.position_m.row(row) = r.site_m.transpose();
   state.velocity_m_s.row(row).setZero();
@@ -374,7 +379,7 @@ class Builder {
 
   [[nodiscard]] double spacing_m() const { return 2.0 * c_.radii.max_m * (1.0 + c_.lattice_gap); }
 
-  /// The scene of a checkpoint: the grains released so far freed (as free_at_site does), the funnel
+  /// The scene of a checkpoint: the grains released so far unparked, the funnel
   /// where its lifts left it, the engine's state imported.
   void restore(const BuildCheckpoint& k, dem::Particles particles) {
     phase_ = k.phase;
@@ -388,11 +393,7 @@ class Builder {
     below_since_s_ = k.below_since_s;
     ledger_ = Ledger(k.ledger_J);
     pile_ = k.record;
-    for (std::size_t i = 0; i < next_parked_; ++i) {
-      particles.fixed[i] = 0;
-      particles.inv_mass_1_kg[i] = 1.0 / particles.mass_kg[i];
-      particles.inv_inertia_1_kg_m2[i] = 1.0 / particles.inertia_kg_m2[i];
-    }
+    for (std::size_t i = 0; i < next_parked_; ++i) unpark(particles, i);
     sim_ = make_simulation(particles, c_, phase_ == 0);
     sim_->import_state(k.state);
   }
