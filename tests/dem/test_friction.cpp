@@ -202,3 +202,25 @@ TEST(Friction, RigidlyTurningPairDoesNotSlipWithTheHalfStepGeometry) {
   EXPECT_LT(tangential(u_half, g.normal).norm(), 1e-12 * spurious);
   EXPECT_NEAR(tangential(u_end, g.normal).norm(), spurious, 1e-3 * spurious);
 }
+
+// Smooth grains in a scene that has friction elsewhere (a gravel sphere): their contact is the
+// normal part alone (the frictional kernel, whose μ = 0 parts would give zero, is skipped). An
+// off-centre impact then turns neither sphere, and momentum is conserved.
+TEST(Friction, FrictionlessPairInAFrictionalSceneExchangesNormalMomentumOnly) {
+  const Material smooth = material_by_name("smooth");
+  const Material gravel = material_by_name("gravel");
+  const double r = radius_m, m = sphere_mass_kg();
+  Particles p;
+  p.add(1, Vec3(0, 0, 0), r, m, 0, false);
+  p.add(2, Vec3(3 * r, 1.2 * r, 0), r, m, 0, false);  // meets sphere 1 off-centre
+  p.add(3, Vec3(0, 0, 100 * r), r, m, 1, false);      // gravel, far away: the scene has friction
+  p.velocity_m_s[1] = Vec3(-0.01, 0, 0);
+  Simulation sim(std::move(p), {smooth, gravel}, open_config(contact_duration_s(smooth.k_n_kg_s2, 0.5 * m, 1.0) / 50));
+  sim.step(4000);
+  EXPECT_NE(sim.variant().find("tangential=spring"), std::string::npos) << sim.variant();
+  const Particles& q = sim.particles();
+  EXPECT_GT(q.velocity_m_s[0].norm(), 1e-4) << "the spheres met";
+  EXPECT_EQ(q.spin_rad_s[0], Vec3::Zero());
+  EXPECT_EQ(q.spin_rad_s[1], Vec3::Zero());
+  EXPECT_NEAR((q.velocity_m_s[0] + q.velocity_m_s[1] - Vec3(-0.01, 0, 0)).norm(), 0.0, 1e-15);
+}

@@ -7,6 +7,8 @@
 namespace tidepile::dem::detail {
 namespace {
 
+using NormalOnly = ContactModel<NoTangential, NoRolling, NoTwisting>;
+
 template <class Model>
 class ContactPassFor final : public ContactPass {
  public:
@@ -36,11 +38,21 @@ class ContactPassFor final : public ContactPass {
     }
     ContactGeometry g =
         sphere_contact_geometry(dx, distance2, parts.radius_m[p], parts.radius_m[q], list.reduced_radius_m[k]);
+    const PairMaterial& material = s.material(parts.material[p], parts.material[q]);
+    if constexpr (Model::has_torque) {
+      // a frictionless pair in a scene with friction elsewhere (smooth grains on a gravel floor):
+      // its friction parts would give exactly zero, so it pays for the normal part only
+      if (material.frictionless()) {
+        out = NormalOnly::respond(g, s.kinematics(p), s.kinematics(q), material, list.damping_n_kg_s[k], 0.0,
+                                  s.config.dt_s, pass.spring_dt_s, list.spring_m[k], list.rolling_rad[k]);
+        if (!pass.record_dissipation) out.dissipated_J = 0;
+        return true;
+      }
+    }
     if constexpr (Model::needs_history)
       set_half_step_geometry(g, dx - (0.5 * s.config.dt_s) * (parts.velocity_m_s[q] - parts.velocity_m_s[p]));
-    out = Model::respond(g, s.kinematics(p), s.kinematics(q), s.material(parts.material[p], parts.material[q]),
-                         list.damping_n_kg_s[k], list.damping_t_kg_s[k], s.config.dt_s, pass.spring_dt_s,
-                         list.spring_m[k], list.rolling_rad[k]);
+    out = Model::respond(g, s.kinematics(p), s.kinematics(q), material, list.damping_n_kg_s[k], list.damping_t_kg_s[k],
+                         s.config.dt_s, pass.spring_dt_s, list.spring_m[k], list.rolling_rad[k]);
     if (!pass.record_dissipation) out.dissipated_J = 0;
     return true;
   }

@@ -27,6 +27,8 @@ struct PairMaterial {
   double mu_t = 0;
   double damping_n_per_sqrt_kg = 0;  ///< C_n / sqrt(μ), SRM12 eq. 15
   double damping_t_per_sqrt_kg = 0;  ///< C_t / sqrt(μ), SRM12 eq. 15 with k_t, ε_t
+  /// No friction part acts (μ_s = μ_r = μ_t = 0): the normal spring–dashpot is the whole contact.
+  [[nodiscard]] bool frictionless() const { return mu_s == 0 && mu_r == 0 && mu_t == 0; }
 };
 
 /// Parameters of a contact between materials a and b: the mean of each parameter (a = b gives
