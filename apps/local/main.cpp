@@ -16,6 +16,7 @@
 #include "tidepile/frames/forcing_artifact.hpp"
 #include "tidepile/frames/local_frame_force.hpp"
 #include "tidepile/granular/layout.hpp"
+#include "tidepile/granular/sandpile.hpp"
 #include "tidepile/local/checkpoint.hpp"
 #include "tidepile/local/local_artifact.hpp"
 #include "tidepile/local/local_run.hpp"
@@ -78,10 +79,6 @@ cli::StageSpec make_spec() {
           {{"--resume", "", "Continue from <out>.checkpoint.h5 if it exists (same parameters and inputs)", true}}};
 }
 
-/// Material indices of the scene, as in the build (granular::make_simulation): the floor plane is
-/// of the ground material, the floor spheres of the ground's or the pile's (sandpile.h5 says which).
-constexpr int pile_material = 0, ground_material = 1;
-
 struct Pile {
   dem::Particles grains;
   dem::RestartState contacts;  ///< pair springs of the build (empty for a file without them)
@@ -109,7 +106,9 @@ Pile read_pile(const fs::path& path, bool at_rest) {
                    r.scalar("/material/mu_t"), r.scalar("/material/eps_n"), r.scalar("/material/eps_t"),
                    r.scalar("/material/k_n"),  r.scalar("/material/k_t")};
   pile.ground = dem::material_by_name(r.string("/material/ground"));
-  const int floor_material = granular::floor_of_ground_material(r) ? ground_material : pile_material;
+  // the build's scene: the floor plane of the ground, the floor spheres as sandpile.h5 says
+  const int floor_material =
+      granular::floor_of_ground_material(r) ? granular::ground_material_index : granular::pile_material_index;
   pile.density_kg_m3 = r.scalar("/material/density");
   pile.contacts = granular::pile_contacts(r);
   pile.radius_min_m = radius.minCoeff();
@@ -117,7 +116,7 @@ Pile read_pile(const fs::path& path, bool at_rest) {
   for (Eigen::Index i = 0; i < position.rows(); ++i) {
     // The LOC origin is the floor plane under the pile's axis: r = x − floor point.
     const std::size_t k = pile.grains.add(id(i), position.row(i).transpose() - floor, radius(i), mass(i),
-                                          fixed(i) ? floor_material : pile_material, fixed(i) != 0);
+                                          fixed(i) ? floor_material : granular::pile_material_index, fixed(i) != 0);
     if (!fixed(i) && !at_rest) {
       pile.grains.velocity_m_s[k] = velocity.row(i).transpose();
       pile.grains.spin_rad_s[k] = spin.row(i).transpose();
@@ -247,8 +246,8 @@ void run(cli::StageContext& ctx) {
   config.overlap_limit_fraction = p.real("overlap_limit");
   if (p.real("critical_speed") > 0) config.critical_speed_m_s = p.real("critical_speed");
   config.rolling_model = dem::rolling_model_from_name(p.text("rolling_model"));
-  dem::Simulation sim(std::move(pile.grains), {pile.material, pile.ground}, config);
-  sim.add_wall(dem::PlaneWall{Vec3::Zero(), Vec3::UnitZ(), ground_material});
+  dem::Simulation sim(std::move(pile.grains), {pile.material, pile.ground}, config);  // pile, ground indices
+  sim.add_wall(dem::PlaneWall{Vec3::Zero(), Vec3::UnitZ(), granular::ground_material_index});
   const frames::LocalTerms terms = terms_from(p);
   sim.add_force_term(frames::make_local_frame_force(site, terms, clock));
   const bool resuming = ctx.extra.count("--resume") && fs::exists(local::checkpoint_path(ctx.output));

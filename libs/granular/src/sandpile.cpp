@@ -31,13 +31,13 @@ std::unique_ptr<dem::Simulation> make_simulation(const dem::Particles& particles
   sim.overlap_limit_fraction = c.overlap_limit_fraction;
   sim.critical_speed_m_s = c.critical_speed_m_s;
   auto s = std::make_unique<dem::Simulation>(particles, std::vector<dem::Material>{c.material, c.ground_material}, sim);
-  s->add_wall(dem::PlaneWall{Vec3::Zero(), Vec3::UnitZ(), 1});
+  s->add_wall(dem::PlaneWall{Vec3::Zero(), Vec3::UnitZ(), ground_material_index});
   if (with_funnel) {
     const Funnel& f = c.funnel;
     s->add_wall(dem::ConeWall{Vec3(0, 0, f.outlet_height_m), Vec3::UnitZ(), f.outlet_radius_m, f.top_radius_m,
-                              f.cone_height_m, 0});
+                              f.cone_height_m, pile_material_index});
     s->add_wall(dem::CylinderWall{Vec3(0, 0, f.outlet_height_m + f.cone_height_m), Vec3::UnitZ(), f.top_radius_m,
-                                  f.hopper_height_m, 0});
+                                  f.hopper_height_m, pile_material_index});
   }
   s->add_force_term(std::make_unique<dem::UniformGravity>(Vec3(0, 0, -c.gravity_m_s2)));
   return s;
@@ -323,11 +323,13 @@ dem::Particles initial_particles(const SandpileConfig& c, const GrainDraw& draw,
   dem::Particles particles;
   const std::size_t n = c.free_grains;
   for (std::size_t i = 0; i < n; ++i)
-    particles.add_with_density(static_cast<std::int64_t>(i), parked[i], draw.free_radii_m[i], c.density_kg_m3, 0, true);
+    particles.add_with_density(static_cast<std::int64_t>(i), parked[i], draw.free_radii_m[i], c.density_kg_m3,
+                               pile_material_index, true);
   for (std::size_t k = 0; k < draw.floor.centre_m.size(); ++k)
     // The rigid layer is there "to reduce spreading" (paper §2.1); its material: docs/sandpile.md.
     particles.add_with_density(static_cast<std::int64_t>(n + k), draw.floor.centre_m[k], draw.floor.radius_m[k],
-                               c.density_kg_m3, c.floor_of_ground_material ? 1 : 0, true);
+                               c.density_kg_m3,
+                               c.floor_of_ground_material ? ground_material_index : pile_material_index, true);
   return particles;
 }
 

@@ -34,6 +34,10 @@ struct SettleCriterion {
   double max_time_s = 0;
 };
 
+/// Material indices of a sandpile scene (the build's, and the local stage's that rebuilds it): the
+/// pile's grains, and the ground (the floor plane; the floor spheres when floor_of_ground_material).
+inline constexpr int pile_material_index = 0, ground_material_index = 1;
+
 struct SandpileConfig {
   dem::Material material;
   /// Material of the floor plane under the rough disk: only grains that ran off the disk touch it,
