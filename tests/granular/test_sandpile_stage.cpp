@@ -156,6 +156,7 @@ TEST(Sandpile, NotSettledIsExitTwoWithTheEnergyAndNoArtifact) {
 TEST(Sandpile, ResumeAfterAKillDuringThePourIsBitIdentical) {
   const auto out = scratch() / "resumed.h5";
   const auto checkpoint = scratch() / "resumed.h5.checkpoint.h5";
+  std::filesystem::remove(out);  // the scratch piles outlive a test run: start from nothing
   std::filesystem::remove(checkpoint);
   const std::string args = bin("tidepile-sandpile") + kSmallPile +
                            " --set material=gravel --threads 1 --set checkpoint_interval=0.3 --out " + out.string();
