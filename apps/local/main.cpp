@@ -20,6 +20,7 @@
 #include "tidepile/local/checkpoint.hpp"
 #include "tidepile/local/local_artifact.hpp"
 #include "tidepile/local/local_run.hpp"
+#include "tidepile/restart/restart_state.hpp"
 
 using namespace tidepile;
 namespace fs = std::filesystem;
@@ -250,7 +251,8 @@ void run(cli::StageContext& ctx) {
   sim.add_wall(dem::PlaneWall{Vec3::Zero(), Vec3::UnitZ(), granular::ground_material_index});
   const frames::LocalTerms terms = terms_from(p);
   sim.add_force_term(frames::make_local_frame_force(site, terms, clock));
-  const bool resuming = ctx.extra.count("--resume") && fs::exists(local::checkpoint_path(ctx.output));
+  const fs::path checkpoint_file = restart::checkpoint_path(ctx.output);
+  const bool resuming = ctx.extra.count("--resume") && fs::exists(checkpoint_file);
   if (p.flag("loaded_contacts") && !resuming && !pile.contacts.pair_id_p.empty()) {
     sim.seed_pair_history(pile.contacts);
     spdlog::info("{} contacts start with the build's springs", pile.contacts.pair_id_p.size());
@@ -259,10 +261,9 @@ void run(cli::StageContext& ctx) {
   const local::Schedule schedule = local::make_schedule(dt, duration, p.real("energy_interval"),
                                                         p.real("snapshot_interval"), p.real("dense_snapshot_interval"),
                                                         forcing.scalar("/perigee_time"), p.real("dense_window"), clock);
-  const fs::path checkpoint_file = local::checkpoint_path(ctx.output);
   const std::string print = ctx.run_fingerprint();
   local::Record record;
-  if (ctx.extra.count("--resume") && fs::exists(checkpoint_file)) {
+  if (resuming) {
     local::Checkpoint c = local::read_checkpoint(checkpoint_file);
     if (c.fingerprint != print)
       throw InputError(InputProblem{checkpoint_file.string(), "--resume", "a checkpoint of another run",

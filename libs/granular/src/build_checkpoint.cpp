@@ -55,7 +55,7 @@ const artifact::Layout& build_checkpoint_layout() {
                        1,
                        "Exact checkpoint of a tidepile-sandpile build (removed when the build completes)",
                        {{"/fingerprint", DType::str, {}, "", "resolved parameters and inputs' hashes of the run"},
-                        {"/build/counts", DType::i64, {4}, "1", "phase (0 pour, 1 settle), next parked, in funnel, -"},
+                        {"/build/counts", DType::i64, {3}, "1", "phase (0 pour, 1 settle), next parked, in funnel"},
                         {"/build/jitter_state", DType::i64, {4}, "1", "xoshiro256** words of the site jitter"},
                         {"/build/release_sites", DType::f64, {-1, 3}, "m", "release sites, lifted with the funnel"},
                         {"/build/times",
@@ -83,8 +83,8 @@ void write_build_checkpoint(const std::filesystem::path& path, const BuildCheckp
   artifact::Writer w(path, build_checkpoint_layout());
   w.write_string("/fingerprint", fingerprint);
   restart::write_state(w, "/state", k.state);
-  IdVector counts(4);
-  counts << k.phase, static_cast<std::int64_t>(k.next_parked), static_cast<std::int64_t>(k.in_funnel), 0;
+  IdVector counts(3);
+  counts << k.phase, static_cast<std::int64_t>(k.next_parked), static_cast<std::int64_t>(k.in_funnel);
   w.write("/build/counts", counts);
   w.write("/build/jitter_state", words(k.jitter_state));
   w.write("/build/release_sites", rows_of(k.release_sites_m));

@@ -48,8 +48,6 @@ const artifact::Layout& checkpoint_layout() {
   return layout;
 }
 
-std::filesystem::path checkpoint_path(const std::filesystem::path& output) { return restart::checkpoint_path(output); }
-
 void write_checkpoint(const std::filesystem::path& path, const Checkpoint& c) {
   artifact::Writer w(path, checkpoint_layout());
   w.write_string("/fingerprint", c.fingerprint);

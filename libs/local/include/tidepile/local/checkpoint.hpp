@@ -22,7 +22,4 @@ const artifact::Layout& checkpoint_layout();
 void write_checkpoint(const std::filesystem::path& path, const Checkpoint& checkpoint);
 Checkpoint read_checkpoint(const std::filesystem::path& path);
 
-/// The checkpoint path of an output: "<out>.checkpoint.h5".
-std::filesystem::path checkpoint_path(const std::filesystem::path& output);
-
 }  // namespace tidepile::local
