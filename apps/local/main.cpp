@@ -261,22 +261,23 @@ void run(cli::StageContext& ctx) {
   const local::Schedule schedule = local::make_schedule(dt, duration, p.real("energy_interval"),
                                                         p.real("snapshot_interval"), p.real("dense_snapshot_interval"),
                                                         forcing.scalar("/perigee_time"), p.real("dense_window"), clock);
-  const std::string print = ctx.run_fingerprint();
   local::Record record;
+  double earlier_wall_s = 0;
   if (resuming) {
     local::Checkpoint c = local::read_checkpoint(checkpoint_file);
-    if (c.fingerprint != print)
-      throw InputError(InputProblem{checkpoint_file.string(), "--resume", "a checkpoint of another run",
-                                    "the same parameters and inputs (delete the checkpoint to start afresh)"});
+    earlier_wall_s = ctx.resume(c.stamp, checkpoint_file);
     sim.import_state(c.state);
     record = std::move(c.record);
     spdlog::info("resuming at step {} of {}", c.state.step, schedule.total_steps);
   }
   spdlog::info("{} grains, {}, dt {:.4g} s, {} steps ({:.2f} h simulated, window {:.2f} h)", sim.particles().size(),
                terms.describe(), dt, schedule.total_steps, duration / 3600, (window.end_s - window.start_s) / 3600);
-  local::run(sim, schedule, clock, interpolant, record, p.real("checkpoint_interval"), [&](const local::Record& r) {
-    local::write_checkpoint(checkpoint_file, {sim.export_state(), r, print});
-  });
+  local::run(
+      sim, schedule, clock, interpolant, record, p.real("checkpoint_interval"),
+      [&](const local::Record& r) {
+        local::write_checkpoint(checkpoint_file, {sim.export_state(), r, ctx.checkpoint_stamp()});
+      },
+      earlier_wall_s);
   write_output(ctx, sim, record, window, p.real("hold"), terms, p.flag("no_flyby"), interpolant, clock);
   fs::remove(checkpoint_file);
 }

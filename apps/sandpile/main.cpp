@@ -306,16 +306,13 @@ void run(cli::StageContext& ctx) {
     progress.update(t);
   };
   const fs::path checkpoint_file = restart::checkpoint_path(ctx.output);
-  const std::string print = ctx.run_fingerprint();
   granular::BuildCheckpoints checkpoints{p.real("checkpoint_interval"), [&](const granular::BuildCheckpoint& k) {
-                                           granular::write_build_checkpoint(checkpoint_file, k, print);
+                                           granular::write_build_checkpoint(checkpoint_file, k, ctx.checkpoint_stamp());
                                          }};
   std::optional<granular::BuildCheckpoint> resumed;
   if (ctx.extra.count("--resume") && fs::exists(checkpoint_file)) {
-    auto [checkpoint, fingerprint] = granular::read_build_checkpoint(checkpoint_file);
-    if (fingerprint != print)
-      throw InputError(InputProblem{checkpoint_file.string(), "--resume", "a checkpoint of another run",
-                                    "the same parameters and inputs (delete the checkpoint to start afresh)"});
+    auto [checkpoint, stamp] = granular::read_build_checkpoint(checkpoint_file);
+    progress.resume(ctx.resume(stamp, checkpoint_file), checkpoint.state.step * c.dt_s);
     resumed = std::move(checkpoint);
     checkpoints.resume_from = &*resumed;
     spdlog::info("resuming at t = {:.1f} s ({} of {} grains released)", resumed->state.step * c.dt_s,

@@ -141,8 +141,14 @@ int cmd_gc(const Options& o) {
       if (!o.dry_run) store.remove(key);
       ++removed;
     }
-  std::cout << fmt::format("{} {} unreferenced entries of {}\n", o.dry_run ? "would remove" : "removed", removed,
-                           store.root().string());
+  int checkpoints = 0;  // of interrupted stages no recorded run will continue, nor a runner now
+  for (const auto& key : store.resume_keys())
+    if (const Store::Lock lock = store.try_lock(key); !referenced.count(key) && lock.held()) {
+      if (!o.dry_run) fs::remove_all(store.resume_dir(key));
+      ++checkpoints;
+    }
+  std::cout << fmt::format("{} {} unreferenced entries and {} interrupted stages' work directories of {}\n",
+                           o.dry_run ? "would remove" : "removed", removed, checkpoints, store.root().string());
   return 0;
 }
 
@@ -204,7 +210,9 @@ int main(int argc, char** argv) {
   auto* dag = app.add_subcommand("dag", "Print the expanded graph of stage instances");
   add_workflow_options(dag, o);
   dag->add_option("--format", o.format, "text or dot (Graphviz)")->check(CLI::IsMember({"text", "dot"}));
-  auto* gc = app.add_subcommand("gc", "Remove store entries that no recorded run references");
+  auto* gc = app.add_subcommand("gc",
+                                "Remove store entries that no recorded run references, and the work directories "
+                                "(checkpoints) of interrupted stages");
   add_workflow_options(gc, o);
   gc->add_flag("-n,--dry-run", o.dry_run, "Only count them");
   auto* show =

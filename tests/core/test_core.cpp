@@ -1,6 +1,8 @@
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cmath>
+#include <thread>
 
 #include "tidepile/core/error.hpp"
 #include "tidepile/core/hash.hpp"
@@ -54,6 +56,20 @@ TEST(Json, QuotesAndNumbers) {
   EXPECT_EQ(json_quote("a\"b\\c\n"), "\"a\\\"b\\\\c\\n\"");
   EXPECT_EQ(json_number(0.1), "0.1");
   EXPECT_EQ(json_number(std::nan("")), "null");
+}
+
+TEST(Progress, AResumedRunCountsItsEarlierWallTimeAndTakesTheEtaFromItsOwnPace) {
+  Progress progress("test", 100.0);
+  progress.resume(1000.0, 50.0);  // half done after 1000 s of earlier segments
+  EXPECT_GE(progress.elapsed_s(), 1000.0);
+  EXPECT_TRUE(std::isnan(progress.eta_s(50.0)));  // nothing done in this segment yet
+  std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  const double here_s = progress.elapsed_s() - 1000.0;
+  // 25 s simulated in `here_s`: the remaining 25 s take as long (the whole-run mean would say ~333 s)
+  const double eta_s = progress.eta_s(75.0);
+  EXPECT_GE(eta_s, here_s);
+  EXPECT_LT(eta_s, here_s + 1.0);
+  EXPECT_EQ(progress.eta_s(100.0), 0.0);
 }
 
 TEST(Progress, DurationText) {

@@ -4,6 +4,7 @@
 // frictionless pile staying on the floor disk, and the energy ledger.
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <filesystem>
 
 #include "run_process.hpp"
@@ -164,7 +165,11 @@ TEST(Sandpile, ResumeAfterAKillDuringThePourIsBitIdentical) {
   ASSERT_FALSE(std::filesystem::exists(out)) << "the killed build should not have finished";
   ASSERT_TRUE(std::filesystem::exists(checkpoint));
   EXPECT_EQ(artifact::Reader(checkpoint).vector<std::int64_t>("/build/counts")(0), 0) << "killed after the pour";
+  const double wall_before_kill_s = artifact::Reader(checkpoint).provenance().wall_time_s;
+  EXPECT_GT(wall_before_kill_s, 0.0);
+  const auto segment_start = std::chrono::steady_clock::now();
   const auto resumed = run_process(args + " --resume");
+  const double segment_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - segment_start).count();
   ASSERT_EQ(resumed.exit_code, 0) << resumed.output;
   EXPECT_FALSE(std::filesystem::exists(checkpoint));
   const artifact::Reader a(gravel(), granular::sandpile_layout()), b(out, granular::sandpile_layout());
@@ -173,6 +178,9 @@ TEST(Sandpile, ResumeAfterAKillDuringThePourIsBitIdentical) {
   for (const char* path : {"/build/time", "/build/kinetic_energy", "/build/ledger_drift"})
     EXPECT_EQ(a.vector(path), b.vector(path)) << path;
   EXPECT_EQ(a.scalar("/build/funnel_lifts"), b.scalar("/build/funnel_lifts"));
+  // the whole build's wall time: the first segment up to its last checkpoint, and this one
+  EXPECT_LE(b.provenance().wall_time_s, wall_before_kill_s + segment_s);
+  EXPECT_GT(b.provenance().wall_time_s, wall_before_kill_s + segment_s - 0.5);
 }
 
 // The floor spheres' material: /material/floor, or for a pile written before it existed the

@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <filesystem>
 
@@ -188,13 +189,25 @@ TEST_F(LocalStage, ResumeAfterAKillIsBitIdentical) {
   sh("timeout -s KILL 2 " + args + " --out resumed.h5");
   ASSERT_FALSE(fs::exists(dir_ / "resumed.h5")) << "the killed run should not have finished";
   ASSERT_TRUE(fs::exists(dir_ / "resumed.h5.checkpoint.h5"));
+  // the checkpoint carries the run's provenance so far: its parameters and the wall time before the kill
+  const artifact::Provenance before = artifact::Reader(dir_ / "resumed.h5.checkpoint.h5").provenance();
+  EXPECT_NE(before.parameters_yaml.find("checkpoint_interval: 0.3"), std::string::npos) << before.parameters_yaml;
+  EXPECT_GT(before.wall_time_s, 0.0);
+  EXPECT_LT(before.wall_time_s, 2.0);
   std::string verbose = args;
   verbose.replace(verbose.find(" --quiet"), 8, "");
+  const auto segment_start = std::chrono::steady_clock::now();
   const auto resumed = sh(verbose + " --out resumed.h5 --resume");
+  const double segment_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - segment_start).count();
   ASSERT_EQ(resumed.exit_code, 0) << resumed.output;
   EXPECT_NE(resumed.output.find("resuming at step"), std::string::npos) << resumed.output;
   EXPECT_FALSE(fs::exists(dir_ / "resumed.h5.checkpoint.h5"));
   EXPECT_EQ(artifact::content_hash(dir_ / "reference.h5"), artifact::content_hash(dir_ / "resumed.h5"));
+  // the resumed artifact reports the whole run's wall time: the segment before the kill (up to its
+  // last checkpoint) and this one (its process, less the start-up before the stage's clock runs)
+  const double whole_s = artifact::Reader(dir_ / "resumed.h5").provenance().wall_time_s;
+  EXPECT_LE(whole_s, before.wall_time_s + segment_s);
+  EXPECT_GT(whole_s, before.wall_time_s + segment_s - 0.5);
   const artifact::Reader out(dir_ / "reference.h5", local::local_layout());
   EXPECT_GT(out.vector("/series/time").size(), 10);
   // the slope of the driving F_E: during the hold, that of forcing.h5 at the window start

@@ -10,6 +10,7 @@
 
 #include "run_process.hpp"
 #include "tidepile/artifact/reader.hpp"
+#include "tidepile/core/text_file.hpp"
 
 namespace fs = std::filesystem;
 using tidepile::testing::bin;
@@ -157,6 +158,54 @@ TEST(Runner, KilledRunLeavesNoHalfEntryAndResumesToTheSameResult) {
   ASSERT_EQ(clean.tidepile("run wf.yaml").exit_code, 0);
   EXPECT_EQ(tidepile::artifact::content_hash(box.dir / ".tidepile/runs/wf/outputs/b/b.h5"),
             tidepile::artifact::content_hash(clean.dir / ".tidepile/runs/wf/outputs/b/b.h5"));
+}
+
+// A stage that checkpoints (it accepts --resume) keeps its work directory when the run is stopped,
+// and the next run continues it from its checkpoint instead of from the start; its artifact and
+// the run's record (manifest, campaign table) then report the wall time of both segments. gc keeps the checkpoint while a
+// recorded run still needs it, and removes it once none does.
+TEST(Runner, AnInterruptedStageContinuesFromItsCheckpoint) {
+  Sandbox box("resume-stage");
+  const auto workflow = [&](int value) {
+    box.write("wf.yaml", "version: 1\nstages:\n  a: {run: teststage, params: {value: " + std::to_string(value) +
+                             ", steps: 8, step_s: 0.25}}\n");
+  };
+  // stop the run once the stage has written its first checkpoint (the command's `cd` is in the
+  // background job: the poll names the store by its full path)
+  const std::string stop_after_a_checkpoint = "run wf.yaml & pid=$!; for i in $(seq 400); do ls " +
+                                              (box.dir / ".tidepile/tmp").string() +
+                                              "/*.resume/output.h5.checkpoint.h5 >/dev/null 2>&1 && break; sleep "
+                                              "0.05; done; kill -TERM $pid; wait $pid; true";
+  workflow(3);
+  const auto stopped = box.tidepile(stop_after_a_checkpoint);
+  ASSERT_EQ(box.entries(), 0u) << stopped.output;
+  const auto dry_gc = box.tidepile("gc -n wf.yaml");
+  EXPECT_NE(dry_gc.output.find("and 0 interrupted"), std::string::npos) << dry_gc.output;  // the run needs it
+  const auto resumed = box.tidepile("run wf.yaml");
+  ASSERT_EQ(resumed.exit_code, 0) << resumed.output;
+  EXPECT_EQ(box.value("a/a.h5"), 3.0);
+  std::string log;
+  for (const auto& p : fs::recursive_directory_iterator(box.dir / ".tidepile/objects"))
+    if (p.path().filename() == "log.txt") log = tidepile::read_text_file(p.path()).value_or("");
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(log, m, std::regex("resuming at step (\\d+) of 8"))) << log;
+  const int step = std::stoi(m[1]);
+  EXPECT_GE(step, 1) << log;
+  EXPECT_LE(step, 7) << log;
+  const double whole_s =
+      tidepile::artifact::Reader(box.dir / ".tidepile/runs/wf/outputs/a/a.h5").provenance().wall_time_s;
+  EXPECT_GE(whole_s, 0.25 * 8) << "both segments' steps";
+  const auto manifest = tidepile::read_text_file(box.dir / ".tidepile/runs/wf/manifest.yaml").value_or("");
+  ASSERT_TRUE(std::regex_search(manifest, m, std::regex("wall_s: ([0-9.e+]+)"))) << manifest;
+  EXPECT_NEAR(std::stod(m[1]), whole_s, 1e-6) << "the run's record reports the whole run's time";
+  // a checkpoint no recorded run refers to any more is removed by gc
+  workflow(4);
+  (void)box.tidepile(stop_after_a_checkpoint);
+  workflow(3);
+  ASSERT_EQ(box.tidepile("run wf.yaml").exit_code, 0);  // cached: the run now records only value 3
+  const auto gc = box.tidepile("gc wf.yaml");
+  EXPECT_NE(gc.output.find("and 1 interrupted"), std::string::npos) << gc.output;
+  EXPECT_TRUE(fs::is_empty(box.dir / ".tidepile/tmp")) << gc.output;
 }
 
 // A run stopped by a signal publishes what finished: its outputs, and the campaign table with the

@@ -1,6 +1,7 @@
 // tidepile-teststage: a stand-in stage for the runner's tests. It follows the stage conventions
 // (it is built on cli::run_stage) and writes a one-number artifact: its `value` plus the values
-// of its inputs, so a test can see what ran with what.
+// of its inputs, so a test can see what ran with what. With `steps` it works in steps of `step_s`
+// of wall time, checkpointing after each, and continues from its checkpoint with --resume.
 #include <spdlog/spdlog.h>
 
 #include <chrono>
@@ -10,6 +11,7 @@
 #include "tidepile/artifact/writer.hpp"
 #include "tidepile/cli/stage.hpp"
 #include "tidepile/core/error.hpp"
+#include "tidepile/restart/restart_state.hpp"
 
 using namespace tidepile;
 
@@ -21,9 +23,38 @@ const artifact::Layout& layout() {
   return l;
 }
 
+const artifact::Layout& checkpoint_layout() {
+  static const artifact::Layout l{"tidepile.teststage_checkpoint",
+                                  1,
+                                  "test checkpoint",
+                                  {restart::stamp_dataset(), {"/step", artifact::DType::f64, {}, "1", "steps done"}}};
+  return l;
+}
+
+/// `steps` steps of `step_s`, a checkpoint after each; --resume continues after the last one.
+void work_in_steps(cli::StageContext& ctx) {
+  const auto steps = ctx.params.integer("steps");
+  const std::filesystem::path checkpoint = restart::checkpoint_path(ctx.output);
+  std::int64_t done = 0;
+  if (ctx.extra.count("--resume") && std::filesystem::exists(checkpoint)) {
+    const artifact::Reader r(checkpoint, checkpoint_layout());
+    ctx.resume(restart::read_stamp(r), checkpoint);
+    done = static_cast<std::int64_t>(r.scalar("/step"));
+    spdlog::info("resuming at step {} of {}", done, steps);
+  }
+  for (; done < steps; ++done) {
+    std::this_thread::sleep_for(std::chrono::duration<double>(ctx.params.real("step_s")));
+    artifact::Writer w(checkpoint, checkpoint_layout());
+    w.write_scalar("/step", static_cast<double>(done + 1));
+    restart::commit_checkpoint(w, ctx.checkpoint_stamp());
+  }
+  std::filesystem::remove(checkpoint);
+}
+
 void run(cli::StageContext& ctx) {
   if (ctx.params.flag("fail")) throw InputError("teststage asked to fail (fail=true)");
   std::this_thread::sleep_for(std::chrono::duration<double>(ctx.params.real("sleep_s")));
+  work_in_steps(ctx);
   double value = ctx.params.real("value");
   for (const auto& [name, path] : ctx.inputs) value += artifact::Reader(path, layout()).scalar("/value");
   if (!ctx.gathered("g").empty()) spdlog::info("gathered: {}", ctx.gathered("g").size());
@@ -38,17 +69,21 @@ int main(int argc, char** argv) {
   cli::ParamTable t;
   t.real("value", "1", 1.0, "number added to the inputs' values")
       .real("sleep_s", "s", 0.0, "wall time to sleep before writing", cli::non_negative())
+      .integer("steps", "1", 0, "steps of step_s to work in, checkpointed (resumable with --resume)",
+               cli::non_negative())
+      .real("step_s", "s", 0.1, "wall time of one step", cli::non_negative())
       .flag("fail", false, "exit 2 instead of writing")
       .text("tag", "", "free text, only to make instances differ");
-  const cli::StageSpec spec{"teststage",
-                            "Stand-in stage for tests",
-                            "Adds its value to its inputs' values.",
-                            t,
-                            {{"a", "tidepile.teststage", "first input", false},
-                             {"b", "tidepile.teststage", "second input", false},
-                             {"g", "tidepile.teststage", "gathered inputs", false, true}},
-                            &layout(),
-                            "teststage.h5",
-                            {}};
+  const cli::StageSpec spec{
+      "teststage",
+      "Stand-in stage for tests",
+      "Adds its value to its inputs' values.",
+      t,
+      {{"a", "tidepile.teststage", "first input", false},
+       {"b", "tidepile.teststage", "second input", false},
+       {"g", "tidepile.teststage", "gathered inputs", false, true}},
+      &layout(),
+      "teststage.h5",
+      {{"--resume", "", "Continue from <out>.checkpoint.h5 if it exists (same parameters and inputs)", true}}};
   return cli::run_stage(argc, argv, spec, run);
 }

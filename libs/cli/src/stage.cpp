@@ -187,15 +187,33 @@ std::vector<std::pair<std::string, std::filesystem::path>> StageContext::gathere
 
 std::string StageContext::run_fingerprint() const {
   std::string text = params.to_yaml();
-  for (const auto& [name, hash] : provenance({}).input_hashes) text += name + ": " + hash + "\n";
+  for (const auto& [name, hash] : input_hashes()) text += name + ": " + hash + "\n";
   return text;
+}
+
+const std::map<std::string, std::string>& StageContext::input_hashes() const {
+  if (!input_hashes_) {
+    input_hashes_.emplace();
+    for (const auto& [name, path] : inputs) (*input_hashes_)[name] = artifact::content_hash(path);
+  }
+  return *input_hashes_;
+}
+
+artifact::CheckpointStamp StageContext::checkpoint_stamp() const { return {run_fingerprint(), provenance({})}; }
+
+double StageContext::resume(const artifact::CheckpointStamp& stamp, const std::filesystem::path& checkpoint_file) {
+  if (stamp.fingerprint != run_fingerprint())
+    throw InputError(InputProblem{checkpoint_file.string(), "--resume", "a checkpoint of another run",
+                                  "the same parameters and inputs (delete the checkpoint to start afresh)"});
+  clock_.resume(stamp.provenance.wall_time_s, 0.0);
+  return stamp.provenance.wall_time_s;
 }
 
 artifact::Provenance StageContext::provenance(std::vector<artifact::ErrorEstimate> estimates) const {
   artifact::Provenance p;
   p.producer = spec.executable();
   p.parameters_yaml = params.to_yaml();
-  for (const auto& [name, path] : inputs) p.input_hashes[name] = artifact::content_hash(path);
+  p.input_hashes = input_hashes();
   p.wall_time_s = elapsed_s();
   p.threads = threads;
   p.error_estimates = std::move(estimates);

@@ -54,7 +54,7 @@ const artifact::Layout& build_checkpoint_layout() {
     artifact::Layout l{"tidepile.sandpile_checkpoint",
                        1,
                        "Exact checkpoint of a tidepile-sandpile build (removed when the build completes)",
-                       {{"/fingerprint", DType::str, {}, "", "resolved parameters and inputs' hashes of the run"},
+                       {restart::stamp_dataset(),
                         {"/build/counts", DType::i64, {3}, "1", "phase (0 pour, 1 settle), next parked, in funnel"},
                         {"/build/jitter_state", DType::i64, {4}, "1", "xoshiro256** words of the site jitter"},
                         {"/build/release_sites", DType::f64, {-1, 3}, "m", "release sites, lifted with the funnel"},
@@ -79,9 +79,8 @@ const artifact::Layout& build_checkpoint_layout() {
 }
 
 void write_build_checkpoint(const std::filesystem::path& path, const BuildCheckpoint& k,
-                            const std::string& fingerprint) {
+                            const artifact::CheckpointStamp& stamp) {
   artifact::Writer w(path, build_checkpoint_layout());
-  w.write_string("/fingerprint", fingerprint);
   restart::write_state(w, "/state", k.state);
   IdVector counts(3);
   counts << k.phase, static_cast<std::int64_t>(k.next_parked), static_cast<std::int64_t>(k.in_funnel);
@@ -101,10 +100,10 @@ void write_build_checkpoint(const std::filesystem::path& path, const BuildCheckp
   values << r.pour_end_time_s, r.last_release_time_s, r.funnel_removal_energy_J, r.release_energy_J,
       r.funnel_lift_energy_J;
   w.write("/record/values", values);
-  w.commit(artifact::Provenance{"tidepile-sandpile", "", "", {}, 0.0, 1, {}});
+  restart::commit_checkpoint(w, stamp);
 }
 
-std::pair<BuildCheckpoint, std::string> read_build_checkpoint(const std::filesystem::path& path) {
+std::pair<BuildCheckpoint, artifact::CheckpointStamp> read_build_checkpoint(const std::filesystem::path& path) {
   const artifact::Reader r(path, build_checkpoint_layout());
   BuildCheckpoint k;
   k.state = restart::read_state(r, "/state");
@@ -129,7 +128,7 @@ std::pair<BuildCheckpoint, std::string> read_build_checkpoint(const std::filesys
   const VecX values = r.vector("/record/values");
   rec.pour_end_time_s = values(0), rec.last_release_time_s = values(1), rec.funnel_removal_energy_J = values(2);
   rec.release_energy_J = values(3), rec.funnel_lift_energy_J = values(4);
-  return {std::move(k), r.string("/fingerprint")};
+  return {std::move(k), restart::read_stamp(r)};
 }
 
 }  // namespace tidepile::granular

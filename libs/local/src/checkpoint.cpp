@@ -35,7 +35,7 @@ const artifact::Layout& checkpoint_layout() {
     artifact::Layout l{"tidepile.local_checkpoint",
                        1,
                        "Exact checkpoint of a tidepile-local run (removed when the run completes)",
-                       {{"/fingerprint", DType::str, {}, "", "resolved parameters and inputs' hashes of the run"}}};
+                       {restart::stamp_dataset()}};
     for (auto& spec : restart::state_datasets("/state")) l.datasets.push_back(std::move(spec));
     l.datasets.insert(l.datasets.end(),
                       {{"/record/energy", DType::f64, {-1, energy_sample_fields}, "mixed", "EnergySample rows"},
@@ -50,7 +50,6 @@ const artifact::Layout& checkpoint_layout() {
 
 void write_checkpoint(const std::filesystem::path& path, const Checkpoint& c) {
   artifact::Writer w(path, checkpoint_layout());
-  w.write_string("/fingerprint", c.fingerprint);
   restart::write_state(w, "/state", c.state);
   w.write("/record/energy", energy_matrix(c.record.energy));
   Ids steps(static_cast<Eigen::Index>(c.record.snapshots.size()));
@@ -64,13 +63,13 @@ void write_checkpoint(const std::filesystem::path& path, const Checkpoint& c) {
   }
   w.write("/record/snapshot_step", steps);
   w.write("/record/snapshot_time", times);
-  w.commit(artifact::Provenance{"tidepile-local", "", "", {}, 0.0, 1, {}});
+  restart::commit_checkpoint(w, c.stamp);
 }
 
 Checkpoint read_checkpoint(const std::filesystem::path& path) {
   const artifact::Reader r(path, checkpoint_layout());
   Checkpoint c;
-  c.fingerprint = r.string("/fingerprint");
+  c.stamp = restart::read_stamp(r);
   c.state = restart::read_state(r, "/state");
   c.record.energy = energy_samples(r.matrix("/record/energy"));
   const auto steps = r.vector<std::int64_t>("/record/snapshot_step");

@@ -88,8 +88,9 @@ Schedule make_schedule(double dt_s, double duration_s, double energy_interval_s,
 
 void run(dem::Simulation& sim, const Schedule& schedule, const frames::ForcingClock& clock,
          const frames::SiteInterpolant& forcing, Record& record, double checkpoint_interval_s,
-         const std::function<void(const Record&)>& checkpoint) {
+         const std::function<void(const Record&)>& checkpoint, double earlier_wall_s) {
   Progress progress("tidepile-local", static_cast<double>(schedule.total_steps) * schedule.dt_s);
+  if (sim.step_count() > 0) progress.resume(earlier_wall_s, sim.time_s());
   auto last_checkpoint = std::chrono::steady_clock::now();
   auto next_snapshot =
       std::lower_bound(schedule.snapshot_steps.begin(), schedule.snapshot_steps.end(), sim.step_count());

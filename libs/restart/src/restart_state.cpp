@@ -74,6 +74,17 @@ dem::RestartState read_state(const artifact::Reader& r, const std::string& g) {
   return s;
 }
 
+artifact::DatasetSpec stamp_dataset() {
+  return {"/fingerprint", artifact::DType::str, {}, "", "resolved parameters and inputs' hashes of the run"};
+}
+
+void commit_checkpoint(artifact::Writer& w, const artifact::CheckpointStamp& stamp) {
+  w.write_string("/fingerprint", stamp.fingerprint);
+  w.commit(stamp.provenance);
+}
+
+artifact::CheckpointStamp read_stamp(const artifact::Reader& r) { return {r.string("/fingerprint"), r.provenance()}; }
+
 std::filesystem::path checkpoint_path(const std::filesystem::path& output) {
   std::filesystem::path p = output;
   p += ".checkpoint.h5";

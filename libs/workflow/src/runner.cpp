@@ -143,6 +143,7 @@ const StageTool& Runner::tool(const std::string& run) {
     if (version.exit_code != 0) continue;
     StageTool t{exe, last_lines(version.out, 1), true};
     t.writes_artifact = run_and_capture({exe.string(), "--emit-schema", "artifact"}).exit_code == 0;
+    t.resumable = run_and_capture({exe.string(), "--resume", "--version"}).exit_code == 0;
     return tools_[run] = t;
   }
   const StageDecl* decl = nullptr;
@@ -259,6 +260,7 @@ Job Runner::make_job(std::size_t i, const fs::path& workdir, const std::vector<O
   job.threads = inst.threads > 0 ? inst.threads : std::max(1, total / static_cast<int>(options_.jobs));
   job.argv = {t.exe.string(), "--config", (workdir / "params.yaml").string(), "--threads", std::to_string(job.threads)};
   if (t.writes_artifact) job.argv.insert(job.argv.end(), {"--out", (workdir / "output.h5").string()});
+  if (t.resumable) job.argv.emplace_back("--resume");
   for (const auto& [name, up] : inst.input_instances)
     job.argv.push_back("--in=" + name + "=" + outcomes[up].output.string());
   for (const auto& [name, file] : inst.input_files) job.argv.push_back("--in=" + name + "=" + file.string());
@@ -277,7 +279,11 @@ void Runner::finish(std::size_t i, const Completion& done, std::vector<Outcome>&
   const fs::path produced = workdir / (artifact ? "output.h5" : "stdout.txt");
   if (done.exit_code == 0 && fs::exists(produced)) {
     meta.output_hash = artifact ? artifact::content_hash(produced) : sha256_file(produced);
-    meta.wall_time_s = done.wall_s;
+    // the stage's own account: a resumed stage's counts its earlier segments, and a batch job's
+    // done.wall_s would include its time in the queue
+    const double own_s = artifact ? artifact::Reader(produced).provenance().wall_time_s : 0.0;
+    meta.wall_time_s = own_s > 0 ? own_s : done.wall_s;
+    o.wall_s = meta.wall_time_s;  // as a cached instance reports it (the campaign table's run time)
     store_.publish(workdir, meta);
     o.status = Status::ran;
     o.output = store_.entry(meta.key) / (artifact ? "output.h5" : "stdout.txt");
@@ -288,7 +294,9 @@ void Runner::finish(std::size_t i, const Completion& done, std::vector<Outcome>&
     fs::create_directories(run_dir() / "logs");
     fs::copy_file(workdir / "log.txt", run_dir() / "logs" / (inst.label() + ".log"),
                   fs::copy_options::overwrite_existing);
-    fs::remove_all(workdir);
+    // a stage killed (time limit, out of memory) or failed after a checkpoint continues from it
+    // next time; one that failed before any starts afresh
+    if (!tool(inst.run).resumable || !Store::holds_checkpoint(workdir)) fs::remove_all(workdir);
   }
   locks_.erase(i);
   workdirs_.erase(i);
@@ -355,7 +363,8 @@ std::vector<Outcome> Runner::run(Executor& executor) {
       if (store_.has(m.key) && !forced) continue;  // it finished meanwhile: cached on the next pass
       outcomes[i].key = m.key;
       outcomes[i].reason = reason_for(i, m);
-      const fs::path workdir = store_.make_workdir(m.key);
+      const fs::path workdir = tool(graph_.instances[i].run).resumable ? store_.prepare_resume_dir(m.key, forced)
+                                                                       : store_.make_workdir(m.key);
       workdirs_[i] = workdir;
       building_[i] = m;
       locks_[i] = std::move(lock);
@@ -371,13 +380,13 @@ std::vector<Outcome> Runner::run(Executor& executor) {
       if (done.instance == Completion::none) continue;  // another signal cut the wait short
       finish(done.instance, done, outcomes);
       const Outcome& o = outcomes[done.instance];
-      if (o.status == Status::ran) ran_wall += o.wall_s, ++ran;
+      if (o.status == Status::ran) ran_wall += done.wall_s, ++ran;  // this run's pace, for the ETA
       const std::size_t left = waiting.size();
       const double eta = ran > 0 ? ran_wall / ran * static_cast<double>(left + executor.running()) /
                                        static_cast<double>(executor.slots())
                                  : 0.0;
       spdlog::info("{} {} in {:.1f} s  [{} running, {} waiting, wall {}, ETA {}]", to_string(o.status),
-                   graph_.instances[done.instance].label(), o.wall_s, executor.running(), left,
+                   graph_.instances[done.instance].label(), done.wall_s, executor.running(), left,
                    format_duration(clock.elapsed_s()), ran > 0 ? format_duration(eta) : "?");
       if (o.status == Status::failed)
         spdlog::error("{} failed:\n{}", graph_.instances[done.instance].label(), o.message);
@@ -387,13 +396,15 @@ std::vector<Outcome> Runner::run(Executor& executor) {
   }
   if (interrupted()) {
     executor.terminate_all();
-    for (const auto& [i, dir] : workdirs_) fs::remove_all(dir);
+    for (const auto& [i, dir] : workdirs_)  // a checkpoint stays for the next run to continue from
+      if (!tool(graph_.instances[i].run).resumable || !Store::holds_checkpoint(dir)) fs::remove_all(dir);
     // what finished is published (manifest, outputs/, campaign table: the rest as "will run"),
     // so a campaign stopped part-way can be read and plotted
     write_records(outcomes);
-    throw Error(ExitCode::internal, "interrupted: finished stages are kept in the store and listed in " +
-                                        run_dir().string() +
-                                        " (manifest.yaml, outputs/, campaign table); run again to resume");
+    throw Error(ExitCode::internal,
+                "interrupted: finished stages are kept in the store and listed in " + run_dir().string() +
+                    " (manifest.yaml, outputs/, campaign table); run again to resume (a stage that checkpoints"
+                    " continues from its last checkpoint)");
   }
   write_records(outcomes);
   return outcomes;

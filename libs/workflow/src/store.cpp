@@ -82,6 +82,53 @@ fs::path Store::make_workdir(const std::string& key) const {
   return dir;
 }
 
+namespace {
+constexpr const char* resume_suffix = ".resume";
+constexpr const char* segment_log_prefix = "log.segment-";
+
+bool is_checkpoint(const fs::path& file) {
+  const std::string name = file.filename().string();
+  const std::string tail = ".checkpoint.h5";  // not a half-written "….checkpoint.h5.tmp-PID"
+  return name.size() > tail.size() && name.compare(name.size() - tail.size(), tail.size(), tail) == 0;
+}
+}  // namespace
+
+fs::path Store::resume_dir(const std::string& key) const { return root_ / "tmp" / (key + resume_suffix); }
+
+fs::path Store::prepare_resume_dir(const std::string& key, bool fresh) const {
+  const fs::path dir = resume_dir(key);
+  if (fresh) fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::vector<fs::path> left{fs::directory_iterator(dir), fs::directory_iterator()};
+  const auto segments = std::count_if(left.begin(), left.end(), [](const fs::path& p) {
+    return p.filename().string().rfind(segment_log_prefix, 0) == 0;
+  });
+  for (const fs::path& p : left) {
+    const std::string name = p.filename().string();
+    if (is_checkpoint(p) || name.rfind(segment_log_prefix, 0) == 0) continue;
+    if (name == "log.txt") {
+      fs::rename(p, dir / fmt::format("{}{}.txt", segment_log_prefix, segments + 1));
+      continue;
+    }
+    fs::remove_all(p);  // outputs, temporaries and batch-system files of the interrupted run
+  }
+  return dir;
+}
+
+bool Store::holds_checkpoint(const fs::path& workdir) {
+  if (!fs::is_directory(workdir)) return false;
+  return std::any_of(fs::directory_iterator(workdir), fs::directory_iterator(),
+                     [](const fs::directory_entry& e) { return is_checkpoint(e.path()); });
+}
+
+std::vector<std::string> Store::resume_keys() const {
+  std::vector<std::string> out;
+  for (const auto& e : fs::directory_iterator(root_ / "tmp"))
+    if (e.path().extension() == resume_suffix) out.push_back(e.path().stem().string());
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
 void Store::publish(const fs::path& workdir, const EntryMeta& meta) const {
   {
     std::ofstream out(workdir / "meta.yaml");

@@ -24,6 +24,14 @@ struct Provenance {
   std::vector<ErrorEstimate> error_estimates;
 };
 
+/// What a checkpoint carries besides the state: the fingerprint of its run (resolved parameters
+/// and inputs' hashes, which a resume must match) and the run's provenance so far, whose wall time
+/// a resumed run adds to its own so that the artifact reports the whole run's cost.
+struct CheckpointStamp {
+  std::string fingerprint;
+  Provenance provenance;
+};
+
 /// Root attributes that describe the run rather than the result; they are excluded from
 /// the content hash so that the same result has the same hash for any thread count or speed.
 inline const std::vector<std::string>& volatile_attributes() {

@@ -2,6 +2,7 @@
 #include <filesystem>
 #include <functional>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -68,9 +69,17 @@ class StageContext {
   /// What identifies this run for its checkpoint: the resolved parameters and the inputs' content
   /// hashes (a --resume with anything else is refused).
   [[nodiscard]] std::string run_fingerprint() const;
+  /// What this run's checkpoints carry: its fingerprint and its provenance so far.
+  [[nodiscard]] artifact::CheckpointStamp checkpoint_stamp() const;
+  /// Continues the run a checkpoint belongs to (--resume): refuses one of another run (InputError
+  /// naming the file) and counts its earlier wall time in elapsed_s(); returns that time [s].
+  double resume(const artifact::CheckpointStamp& stamp, const std::filesystem::path& checkpoint_file);
 
  private:
+  /// The inputs' content hashes, computed once (checkpoints ask for them every few minutes).
+  [[nodiscard]] const std::map<std::string, std::string>& input_hashes() const;
   Progress clock_;
+  mutable std::optional<std::map<std::string, std::string>> input_hashes_;
 };
 
 using StageBody = std::function<void(StageContext&)>;

@@ -13,12 +13,20 @@ class Progress {
   void update(double sim_time_s);
   /// Logs the final line (always).
   void finish(double sim_time_s);
+  /// A run resumed at sim_time_s after earlier segments took earlier_wall_s: elapsed_s() counts
+  /// them, and the ETA comes from this segment's pace alone (the earlier ones may have run on
+  /// other threads or a busier machine).
+  void resume(double earlier_wall_s, double sim_time_s);
+  /// Wall time since the start, earlier segments of a resumed run included.
   [[nodiscard]] double elapsed_s() const;
+  /// Wall time still needed to reach the total at this segment's pace; NaN until it has advanced.
+  [[nodiscard]] double eta_s(double sim_time_s) const;
 
  private:
   void report(double sim_time_s);
   std::string task_;
   double total_;
+  double earlier_wall_s_ = 0, resumed_at_sim_s_ = 0;
   std::chrono::steady_clock::time_point start_, last_;
   std::chrono::duration<double> interval_;
 };

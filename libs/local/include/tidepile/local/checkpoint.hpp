@@ -3,17 +3,18 @@
 #include <string>
 
 #include "tidepile/artifact/layout.hpp"
+#include "tidepile/artifact/provenance.hpp"
 #include "tidepile/dem/simulation.hpp"
 #include "tidepile/local/local_run.hpp"
 
 namespace tidepile::local {
 
-/// An exact checkpoint: the engine's restart state, what was recorded so far, and the fingerprint
-/// (resolved parameters and inputs' hashes) of the run it belongs to.
+/// An exact checkpoint: the engine's restart state, what was recorded so far, and the stamp
+/// (fingerprint and provenance so far) of the run it belongs to.
 struct Checkpoint {
   dem::RestartState state;
   Record record;
-  std::string fingerprint;
+  artifact::CheckpointStamp stamp;
 };
 
 const artifact::Layout& checkpoint_layout();

@@ -58,10 +58,11 @@ struct Record {
 
 /// Advances `sim` from its current step to schedule.total_steps, recording at the scheduled steps.
 /// `checkpoint(record)` is called at recording points once `checkpoint_interval_s` of wall time has
-/// passed since the last one (its result cannot depend on when: the steps are the same).
+/// passed since the last one (its result cannot depend on when: the steps are the same). A resumed
+/// run passes the wall time of its earlier segments, which its progress line counts.
 void run(dem::Simulation& sim, const Schedule& schedule, const frames::ForcingClock& clock,
          const frames::SiteInterpolant& forcing, Record& record, double checkpoint_interval_s,
-         const std::function<void(const Record&)>& checkpoint);
+         const std::function<void(const Record&)>& checkpoint, double earlier_wall_s = 0);
 
 /// Largest displacement of a free grain between two snapshots, in metres and in its radii.
 struct Displacement {

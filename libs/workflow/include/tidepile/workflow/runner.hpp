@@ -39,6 +39,7 @@ struct StageTool {
   std::filesystem::path exe;
   std::string version;
   bool writes_artifact = true;
+  bool resumable = false;  ///< accepts --resume: continues from the checkpoint in its work directory
 };
 
 /// Plans and runs one expanded workflow against its store.

@@ -36,6 +36,17 @@ class Store {
   [[nodiscard]] std::optional<EntryMeta> meta(const std::string& key) const;
   /// A fresh private directory to run a stage in.
   [[nodiscard]] std::filesystem::path make_workdir(const std::string& key) const;
+  /// The one directory a resumable stage runs its key in: kept when the run is interrupted or the
+  /// stage is killed, so that the next run continues from the checkpoint the stage left there.
+  [[nodiscard]] std::filesystem::path resume_dir(const std::string& key) const;
+  /// Readies resume_dir(key) for a run (hold the key's lock): of what an earlier run left, only the
+  /// checkpoints (*.checkpoint.h5) and the logs stay (log.txt becomes log.segment-<n>.txt); `fresh`
+  /// (--force) clears those too.
+  [[nodiscard]] std::filesystem::path prepare_resume_dir(const std::string& key, bool fresh) const;
+  /// Whether a work directory holds a checkpoint to continue from.
+  [[nodiscard]] static bool holds_checkpoint(const std::filesystem::path& workdir);
+  /// The keys of the resume directories present.
+  [[nodiscard]] std::vector<std::string> resume_keys() const;
   /// Writes meta.yaml into `workdir` and renames it into place (replacing an existing entry).
   void publish(const std::filesystem::path& workdir, const EntryMeta& meta) const;
   void remove(const std::string& key) const;
