@@ -162,8 +162,8 @@ TEST(Runner, KilledRunLeavesNoHalfEntryAndResumesToTheSameResult) {
 
 // A stage that checkpoints (it accepts --resume) keeps its work directory when the run is stopped,
 // and the next run continues it from its checkpoint instead of from the start; its artifact and
-// the run's record (manifest, campaign table) then report the wall time of both segments. gc keeps the checkpoint while a
-// recorded run still needs it, and removes it once none does.
+// the run's record (manifest, campaign table) then report the wall time of both segments. gc keeps the checkpoint while
+// a recorded run still needs it, and removes it once none does.
 TEST(Runner, AnInterruptedStageContinuesFromItsCheckpoint) {
   Sandbox box("resume-stage");
   const auto workflow = [&](int value) {
