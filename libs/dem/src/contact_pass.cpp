@@ -65,7 +65,9 @@ class ContactPassFor final : public ContactPass {
   static void pairs(EngineState& s, const ForcePass& pass) {
     PairList& list = s.pairs;
     const auto blocks = static_cast<std::ptrdiff_t>(list.block_start.size() - 1);
-    const auto n = static_cast<std::ptrdiff_t>(s.particles.size());
+    // only moving particles own cross slots (a fixed q gets no reaction): sharing the loop over
+    // all indices would give one thread every grain of a scene whose fixed floor is listed last
+    const auto moving = static_cast<std::ptrdiff_t>(s.moving.size());
     const int threads = pass_threads(s.particles.size(), omp_get_max_threads());
     s.cross_results.resize(list.cross_slot_count);
     std::size_t touching = 0;
@@ -74,7 +76,8 @@ class ContactPassFor final : public ContactPass {
 #pragma omp for schedule(dynamic, 1) reduction(+ : touching)
       for (std::ptrdiff_t b = 0; b < blocks; ++b) touching += block_rows(s, pass, static_cast<std::size_t>(b));
 #pragma omp for schedule(static)
-      for (std::ptrdiff_t i = 0; i < n; ++i) add_cross_slots(s, static_cast<std::size_t>(i));
+      for (std::ptrdiff_t k = 0; k < moving; ++k)
+        add_cross_slots(s, static_cast<std::size_t>(s.moving[static_cast<std::size_t>(k)]));
     }
     s.stats.pair_contacts = touching;
   }

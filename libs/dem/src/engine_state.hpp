@@ -38,9 +38,13 @@ struct PairList {
 /// PairList::cross_slot of a pair whose q is fixed: nothing is added to q.
 inline constexpr int no_reaction = -2;
 
-/// Number of index blocks the pair rows are split into: fixed, so results do not depend on the
-/// thread count (parallelism is capped at this many threads for the pair pass).
-inline constexpr int pair_blocks = 16;
+/// The pair rows are split into index blocks of about this many moving particles, their number a
+/// power of two in [2, max_pair_blocks]: set by the scene alone, so results do not depend on the
+/// thread count (parallelism is capped at the block count for the pair pass). Fewer, larger blocks
+/// send fewer pairs through a cross slot (docs/BENCHMARKS.md: 8 blocks for the local stage's 1683
+/// grains ran 6 % faster on 2 threads than 16).
+inline constexpr std::size_t moving_particles_per_pair_block = 200;
+inline constexpr std::size_t max_pair_blocks = 16;
 
 /// What a pair whose q lies in another block leaves for q.
 struct CrossResult {

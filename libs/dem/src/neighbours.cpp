@@ -130,12 +130,35 @@ void collect_partners(const EngineState& s, const CellGrid& grid, std::size_t i,
 
 double reduced_mass(double inv_mass_p, double inv_mass_q) { return 1.0 / (inv_mass_p + inv_mass_q); }
 
+/// The power of two nearest (in ratio) m / moving_particles_per_pair_block, within [2, max_pair_blocks].
+std::size_t pair_block_count(std::size_t moving) {
+  const double target = static_cast<double>(moving) / static_cast<double>(moving_particles_per_pair_block);
+  std::size_t blocks = 2;
+  while (blocks < max_pair_blocks && static_cast<double>(blocks) * std::sqrt(2.0) < target) blocks *= 2;
+  return blocks;
+}
+
+/// Block b starts at the moving particle of rank b·m/blocks (m moving): each block holds an equal
+/// share of the moving particles, which carry nearly all pairs (fixed–fixed pairs are not listed),
+/// wherever the scene puts its fixed ones (a floor listed last would otherwise fill empty blocks).
+/// Depends on the fixed flags only, so it is the same at every rebuild and for every thread count.
+void set_block_starts(PairList& list, const std::vector<std::uint8_t>& fixed, std::size_t n) {
+  std::vector<int> moving;
+  for (std::size_t i = 0; i < n; ++i)
+    if (!fixed[i]) moving.push_back(static_cast<int>(i));
+  const std::size_t m = std::max<std::size_t>(moving.size(), 1);
+  const std::size_t blocks = std::min(pair_block_count(m), m);
+  list.block_start.assign(blocks + 1, static_cast<int>(n));
+  list.block_start[0] = 0;
+  for (std::size_t b = 1; b < blocks && b * m / blocks < moving.size(); ++b)
+    list.block_start[b] = moving[b * m / blocks];
+}
+
 /// Blocks of consecutive indices, and a slot for every pair whose members fall in different
 /// blocks; a particle's slots are contiguous and ordered by ascending row (from the column view).
 void assign_cross_slots(PairList& list, const std::vector<std::uint8_t>& fixed, std::size_t n) {
-  const auto blocks = static_cast<std::size_t>(std::min<std::size_t>(pair_blocks, std::max<std::size_t>(n, 1)));
-  list.block_start.resize(blocks + 1);
-  for (std::size_t b = 0; b <= blocks; ++b) list.block_start[b] = static_cast<int>(b * n / blocks);
+  set_block_starts(list, fixed, n);
+  const std::size_t blocks = list.block_start.size() - 1;
   std::vector<int> block_of(n);
   for (std::size_t b = 0; b < blocks; ++b) {
     for (int i = list.block_start[b]; i < list.block_start[b + 1]; ++i)
