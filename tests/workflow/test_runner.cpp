@@ -229,6 +229,28 @@ TEST(Runner, InterruptedRunPublishesWhatFinished) {
   EXPECT_EQ(unfinished, 2u) << table;  // b at x = 1 and 2
 }
 
+// A stage that ends just as the run is stopped is published, not thrown away. The stand-in stops
+// the runner (SIGSTOP) as it exits; the test then sends SIGTERM and SIGCONT, so the runner takes
+// the signal while the stage's end is not yet handled (the wait cut short, or the stage reaped).
+TEST(Runner, AStageThatEndsAsTheRunIsStoppedIsKept) {
+  Sandbox box("ends-at-stop");
+  box.write("wf.yaml",
+            "version: 1\nstages:\n"
+            "  a: {run: teststage, params: {value: 2}}\n"
+            "  b: {run: teststage, params: {value: 1}, inputs: {a: a}}\n");
+  const auto stopped =
+      run_process("cd " + box.dir.string() + "; TIDEPILE_TESTSTAGE_STOP_RUNNER=1 " + bin("tidepile") +
+                  " run wf.yaml & pid=$!; for i in $(seq 400); do grep -q '^State:.T' /proc/$pid/status && break; "
+                  "sleep 0.05; done; sleep 0.3; kill -TERM $pid; kill -CONT $pid; wait $pid; echo rc=$?");
+  EXPECT_EQ(stopped.output.find("rc=0"), std::string::npos) << "the run reports its interruption";
+  EXPECT_EQ(box.entries(), 1u) << stopped.output;
+  EXPECT_TRUE(fs::exists(box.dir / ".tidepile/runs/wf/outputs/a/a.h5")) << stopped.output;
+  const auto again = box.tidepile("run wf.yaml");
+  ASSERT_EQ(again.exit_code, 0) << again.output;
+  EXPECT_EQ(count(again.output, "cached"), 1) << again.output;  // a is not run again
+  EXPECT_EQ(box.value("b/b.h5"), 3.0);
+}
+
 TEST(Runner, ConcurrentRunnersShareOneEntryPerKey) {
   Sandbox box("concurrent");
   box.write("wf.yaml",

@@ -1,10 +1,15 @@
 // tidepile-teststage: a stand-in stage for the runner's tests. It follows the stage conventions
 // (it is built on cli::run_stage) and writes a one-number artifact: its `value` plus the values
 // of its inputs, so a test can see what ran with what. With `steps` it works in steps of `step_s`
-// of wall time, checkpointing after each, and continues from its checkpoint with --resume.
+// of wall time, checkpointing after each, and continues from its checkpoint with --resume. With
+// TIDEPILE_TESTSTAGE_STOP_RUNNER set in its environment it stops its parent (SIGSTOP) once its
+// output is written, so that a test can signal the runner before it has seen the stage end.
 #include <spdlog/spdlog.h>
+#include <unistd.h>
 
 #include <chrono>
+#include <csignal>
+#include <cstdlib>
 #include <thread>
 
 #include "tidepile/artifact/reader.hpp"
@@ -61,6 +66,8 @@ void run(cli::StageContext& ctx) {
   artifact::Writer w(ctx.output, layout());
   w.write_scalar("/value", value);
   w.commit(ctx.provenance({{"made_up_error", 1e-3 * value, "1", "a stand-in error estimate"}}));
+  // outside the parameters, so that the stage's cache key does not depend on it
+  if (std::getenv("TIDEPILE_TESTSTAGE_STOP_RUNNER") != nullptr) ::kill(::getppid(), SIGSTOP);
 }
 
 }  // namespace

@@ -23,16 +23,33 @@ Completion LocalExecutor::wait_any() {
   } while (pid > 0 && !children_.count(pid));
   if (pid < 0 && errno == EINTR) return {Completion::none};
   if (pid < 0) throw Error(ExitCode::internal, "waitpid failed with jobs still running");
-  const Child child = children_.at(pid);
+  const Completion c = completion(children_.at(pid), status);
   children_.erase(pid);
+  return c;
+}
+
+Completion LocalExecutor::completion(const Child& child, int status) {
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - child.started).count();
   return {child.instance, exit_code_of(status), wall};
 }
 
-void LocalExecutor::terminate_all() {
+std::vector<Completion> LocalExecutor::terminate_all() {
+  std::vector<Completion> ended;
+  int status = 0;
+  for (auto it = children_.begin(); it != children_.end();) {  // those that ended on their own first
+    if (::waitpid(it->first, &status, WNOHANG) == it->first) {
+      ended.push_back(completion(it->second, status));
+      it = children_.erase(it);
+    } else {
+      ++it;
+    }
+  }
   for (const auto& [pid, child] : children_) ::kill(pid, SIGTERM);
-  for (const auto& [pid, child] : children_) ::waitpid(pid, nullptr, 0);
+  for (const auto& [pid, child] : children_) {
+    if (::waitpid(pid, &status, 0) == pid) ended.push_back(completion(child, status));
+  }
   children_.clear();
+  return ended;
 }
 
 }  // namespace tidepile::workflow

@@ -303,6 +303,13 @@ void Runner::finish(std::size_t i, const Completion& done, std::vector<Outcome>&
   building_.erase(i);
 }
 
+void Runner::keep_if_finished(const Completion& done, std::vector<Outcome>& outcomes) {
+  if (done.instance == Completion::none || done.exit_code != 0) return;
+  finish(done.instance, done, outcomes);
+  spdlog::info("{} {} as the run was stopped", to_string(outcomes[done.instance].status),
+               graph_.instances[done.instance].label());
+}
+
 void Runner::clean_stale_workdirs() const {
   for (const auto& e : fs::directory_iterator(store_.root() / "tmp")) {
     const std::string name = e.path().filename().string();
@@ -376,7 +383,10 @@ std::vector<Outcome> Runner::run(Executor& executor) {
     if (interrupted()) break;
     if (executor.running() > 0 && (!progressed || executor.running() >= executor.slots() || waiting.empty())) {
       const Completion done = executor.wait_any();
-      if (interrupted()) break;
+      if (interrupted()) {
+        keep_if_finished(done, outcomes);
+        break;
+      }
       if (done.instance == Completion::none) continue;  // another signal cut the wait short
       finish(done.instance, done, outcomes);
       const Outcome& o = outcomes[done.instance];
@@ -395,7 +405,7 @@ std::vector<Outcome> Runner::run(Executor& executor) {
     }
   }
   if (interrupted()) {
-    executor.terminate_all();
+    for (const Completion& ended : executor.terminate_all()) keep_if_finished(ended, outcomes);
     for (const auto& [i, dir] : workdirs_)  // a checkpoint stays for the next run to continue from
       if (!tool(graph_.instances[i].run).resumable || !Store::holds_checkpoint(dir)) fs::remove_all(dir);
     // what finished is published (manifest, outputs/, campaign table: the rest as "will run"),

@@ -28,6 +28,13 @@ std::string quoted(const std::string& word) {
   return out;
 }
 
+/// The exit status the job script wrote when the stage ended, or -1 while there is none.
+int written_exit_status(const std::filesystem::path& status_file) {
+  int status = -1;
+  if (std::ifstream in(status_file); in >> status) return status;
+  return -1;
+}
+
 double seconds_since(std::chrono::steady_clock::time_point t) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
 }
@@ -76,11 +83,9 @@ Completion SlurmExecutor::wait_any() {
   for (;;) {
     for (auto it = jobs_.begin(); it != jobs_.end(); ++it) {
       Submitted& job = it->second;
-      int status = -1;
-      bool done = false;
-      if (std::ifstream in(job.status_file); in >> status) {
-        done = true;
-      } else if (!still_queued(it->first)) {
+      const int status = written_exit_status(job.status_file);
+      bool done = status >= 0;
+      if (!done && !still_queued(it->first)) {
         // left the queue without a status (cancelled, node failure, time limit): failed
         if (job.vanished == std::chrono::steady_clock::time_point{}) job.vanished = std::chrono::steady_clock::now();
         done = seconds_since(job.vanished) > options_.vanished_grace_s;
@@ -94,11 +99,19 @@ Completion SlurmExecutor::wait_any() {
   }
 }
 
-void SlurmExecutor::terminate_all() {
+std::vector<Completion> SlurmExecutor::terminate_all() {
+  std::vector<Completion> ended;  // jobs that wrote their exit status before the cancel
   std::vector<std::string> argv = {"scancel"};
-  for (const auto& [id, job] : jobs_) argv.push_back(id);
+  for (const auto& [id, job] : jobs_) {
+    if (const int status = written_exit_status(job.status_file); status >= 0) {
+      ended.push_back({job.instance, status, seconds_since(job.started)});
+    } else {
+      argv.push_back(id);
+    }
+  }
   if (argv.size() > 1) (void)run_and_capture(argv);
   jobs_.clear();
+  return ended;
 }
 
 }  // namespace tidepile::workflow

@@ -38,8 +38,10 @@ class Executor {
   virtual void start(const Job& job) = 0;
   /// Blocks until one started job ends (only call while running() > 0).
   virtual Completion wait_any() = 0;
-  /// Stops every running job (on interruption).
-  virtual void terminate_all() = 0;
+  /// Stops every running job (on interruption) and returns the completions it collected: those
+  /// of jobs that had ended unnoticed (a signal cut the wait short) carry their own exit status,
+  /// so a job that finished as the run was stopped is not lost.
+  virtual std::vector<Completion> terminate_all() = 0;
 };
 
 /// Runs jobs as child processes of this one, at most `slots` at a time.
@@ -50,13 +52,14 @@ class LocalExecutor final : public Executor {
   [[nodiscard]] std::size_t running() const override { return children_.size(); }
   void start(const Job& job) override;
   Completion wait_any() override;
-  void terminate_all() override;
+  std::vector<Completion> terminate_all() override;
 
  private:
   struct Child {
     std::size_t instance;
     std::chrono::steady_clock::time_point started;
   };
+  static Completion completion(const Child& child, int status);
   std::size_t slots_;
   std::map<int, Child> children_;  // pid -> job
 };

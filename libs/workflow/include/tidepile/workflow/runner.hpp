@@ -69,6 +69,8 @@ class Runner {
   EntryMeta ingredients(std::size_t instance, const std::map<std::string, std::string>& hashes);
   Job make_job(std::size_t instance, const std::filesystem::path& workdir, const std::vector<Outcome>& outcomes);
   void finish(std::size_t instance, const Completion& done, std::vector<Outcome>& outcomes);
+  /// Publishes a job that ended cleanly as the run was being stopped (nothing finished is lost).
+  void keep_if_finished(const Completion& done, std::vector<Outcome>& outcomes);
   void write_records(const std::vector<Outcome>& outcomes) const;
   void write_campaign_table(const std::vector<Outcome>& outcomes) const;
   void clean_stale_workdirs() const;

@@ -30,7 +30,7 @@ class SlurmExecutor final : public Executor {
   [[nodiscard]] std::size_t running() const override { return jobs_.size(); }
   void start(const Job& job) override;
   Completion wait_any() override;
-  void terminate_all() override;
+  std::vector<Completion> terminate_all() override;
 
  private:
   struct Submitted {
