@@ -4,6 +4,8 @@
 #include <spdlog/spdlog.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 
@@ -124,10 +126,10 @@ avalanche::LocalRun read_local(const fs::path& path, bool with_rotation) {
   return run;
 }
 
-/// The reference's level at each of the run's window samples, after checking it is a no_flyby run
-/// of the same pile.
-VecX read_reference_level_J(const fs::path& path, const avalanche::LocalRun& run, bool with_rotation,
-                            double half_width_s) {
+/// The reference's level at each of the run's window samples and its end state, after checking it
+/// is a no_flyby run of the same pile that ends when the run does.
+avalanche::Reference read_reference(const fs::path& path, const avalanche::LocalRun& run, bool with_rotation,
+                                    double half_width_s) {
   const std::string mode = artifact::Reader(path, local::local_layout()).string("/window/mode");
   if (mode != "no_flyby")
     throw InputError(InputProblem{path.string(), "/window/mode", "'" + mode + "'", "'no_flyby' (a reference run)"});
@@ -135,7 +137,13 @@ VecX read_reference_level_J(const fs::path& path, const avalanche::LocalRun& run
   if (reference.grains.size() != run.grains.size() || reference.grains.radius_m != run.grains.radius_m)
     throw InputError(InputProblem{path.string(), "/grains/radius", "other grains than the local run's",
                                   "a reference run of the same pile"});
-  return avalanche::reference_level_J(run, reference, half_width_s, path.string());
+  const double end_s = run.snapshots.time_s(run.snapshots.time_s.size() - 1);
+  const double reference_end_s = reference.snapshots.time_s(reference.snapshots.time_s.size() - 1);
+  if (std::abs(reference_end_s - end_s) > 1e-9 * std::max(1.0, std::abs(end_s)))
+    throw InputError(InputProblem{path.string(), "/snapshot_times", fmt::format("last at {} s", reference_end_s),
+                                  fmt::format("the local run's last, at {} s (the same duration)", end_s)});
+  return {avalanche::reference_level_J(run, reference, half_width_s, path.string()),
+          reference.snapshots.position_m.back()};
 }
 
 /// One value per row of `rows`, as a column of type T.
@@ -220,10 +228,10 @@ void run(cli::StageContext& ctx) {
   const fs::path local_path = ctx.input("local");
   const bool with_rotation = ctx.params.text("kinetic_energy") == "total";
   const avalanche::LocalRun run = read_local(local_path, with_rotation);
-  std::optional<VecX> reference_J;
+  std::optional<avalanche::Reference> reference;
   if (ctx.inputs.count("reference"))
-    reference_J = read_reference_level_J(ctx.input("reference"), run, with_rotation, settings.reference_window_s);
-  const avalanche::Analysis a = avalanche::analyse(run, settings, reference_J, local_path.string());
+    reference = read_reference(ctx.input("reference"), run, with_rotation, settings.reference_window_s);
+  const avalanche::Analysis a = avalanche::analyse(run, settings, reference, local_path.string());
   artifact::Writer w(ctx.output, avalanche::avalanche_layout());
   w.write_string("/classification", avalanche::to_string(a.outcome));
   w.write_string("/detection/baseline_source", a.baseline_source);
@@ -238,9 +246,13 @@ void run(cli::StageContext& ctx) {
   for (const auto& f : avalanche::summary_fields()) w.write_scalar("/summary/" + f.name, f.value(a));
   w.commit(ctx.provenance(resolution(a, run)));
   write_csv(fs::path(ctx.output).replace_extension(".csv"), avalanche::summary_csv(a));
-  spdlog::info("{} events above {:.3e} J ({}); {} grains displaced beyond {} radius, largest {:.3f} radii: {}",
+  spdlog::info("{} events above {:.3e} J ({}); {} grains displaced beyond {} radius, largest {:.3f} radii{}: {}",
                a.events.size(), a.baseline_J, a.baseline_source, a.encounter.count(),
-               ctx.params.real("displacement_threshold"), a.encounter.max_over_radius, avalanche::to_string(a.outcome));
+               ctx.params.real("displacement_threshold"), a.encounter.max_over_radius,
+               a.against_reference ? fmt::format("; against the reference {}, largest {:.3f} radii",
+                                                 a.against_reference->count(), a.against_reference->max_over_radius)
+                                   : "",
+               avalanche::to_string(a.outcome));
 }
 
 }  // namespace

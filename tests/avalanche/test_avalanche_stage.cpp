@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -62,9 +63,10 @@ std::vector<std::pair<double, MatN3>> snapshots() {
 
 /// A local.h5 in the local layout; `skip`: a dataset left out (the layout is told it is absent).
 /// `spin_J`: a constant rotational energy added (grains spinning freely, as on the plane with mu_t = 0);
-/// `sample_shift_s`: the energy samples taken that much later (another schedule).
+/// `sample_shift_s`: the energy samples taken that much later (another schedule); `still`: a grain
+/// that does not move in this run (its moves left out of every snapshot).
 void write_local(const fs::path& path, const VecX& kinetic, const std::string& mode, const std::string& skip = "",
-                 double spin_J = 0.0, double sample_shift_s = 0.0) {
+                 double spin_J = 0.0, double sample_shift_s = 0.0, Eigen::Index still = -1) {
   artifact::Layout layout = local::local_layout();
   std::erase_if(layout.datasets, [&](const artifact::DatasetSpec& d) { return d.path == skip; });
   artifact::Writer w(path, layout);
@@ -80,7 +82,9 @@ void write_local(const fs::path& path, const VecX& kinetic, const std::string& m
   put("/series/max_speed", VecX::Zero(t.size()));
   put("/series/planet_distance", (3.5e7 + 1e3 * (t.array() - perigee_s).abs()).matrix());
   put("/series/energy_balance", VecX::Zero(t.size()));
-  const auto snaps = snapshots();
+  auto snaps = snapshots();
+  if (still >= 0)
+    for (auto& [time_s, x] : snaps) x.row(still) = pile.position_m.row(still);
   Eigen::MatrixXd times(static_cast<Eigen::Index>(snaps.size()), 2);
   for (std::size_t k = 0; k < snaps.size(); ++k) {
     put("/snapshots/00000" + std::to_string(k) + "/position", snaps[k].second);
@@ -238,6 +242,29 @@ TEST_F(AvalancheStage, TheReferenceRunSuppressesPeaksWithinItsLevelAtTheirTime) 
       avalanche("--in local=local.h5 --in reference=reference.h5 --set reference_window=0 --out narrow.h5").exit_code,
       0);
   EXPECT_EQ(artifact::Reader(dir_ / "narrow.h5", avalanche::avalanche_layout()).vector("/events/peak_time").size(), 1);
+}
+
+// With a reference run the outcome rests on where the grains end with and without the planet: the
+// moves both runs make (the pile's own relaxation after the hold, say) are not the planet's.
+TEST_F(AvalancheStage, AgainstAReferenceOnlyTheMovesItDidNotMakeCount) {
+  ASSERT_EQ(avalanche("--in local=local.h5 --out alone.h5").exit_code, 0);
+  const auto alone = csv_row(dir_ / "alone.csv");
+  EXPECT_TRUE(std::isnan(alone.at("displaced_grains_against_reference")));
+  EXPECT_EQ(alone.at("classification_code"), 1);  // three grains displaced: local slides
+  // reference.h5 makes the same moves as local.h5: none of them is the planet's
+  ASSERT_EQ(avalanche("--in local=local.h5 --in reference=reference.h5 --out same-moves.h5").exit_code, 0);
+  const auto same = csv_row(dir_ / "same-moves.csv");
+  EXPECT_EQ(same.at("displaced_grains"), 3);
+  EXPECT_EQ(same.at("displaced_grains_against_reference"), 0);
+  EXPECT_EQ(same.at("classification_code"), 0);
+  // a reference in which the ring grain stays put: its 0.8 r move alone is the planet's
+  write_local(dir_ / "ring-still.h5", noisy_baseline(401, 1e-12, 0.3, 9), "no_flyby", "", 0.0, 0.0, ring);
+  const auto r = avalanche("--in local=local.h5 --in reference=ring-still.h5 --out ring-moved.h5");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto moved = csv_row(dir_ / "ring-moved.csv");
+  EXPECT_EQ(moved.at("displaced_grains_against_reference"), 1);
+  EXPECT_NEAR(moved.at("max_displacement_against_reference_over_radius"), 0.8, 1e-9);
+  EXPECT_EQ(moved.at("classification_code"), 1);
 }
 
 TEST_F(AvalancheStage, AReferenceOnAnotherScheduleIsRefused) {

@@ -86,17 +86,17 @@ VecX reference_level_J(const LocalRun& run, const LocalRun& reference, double ha
   return level;
 }
 
-Analysis analyse(const LocalRun& run, const Settings& s, const std::optional<VecX>& reference_level,
+Analysis analyse(const LocalRun& run, const Settings& s, const std::optional<Reference>& reference,
                  const std::string& source_name) {
   require_window(run, source_name);
   if (run.grains.free_count() == 0)
     throw InputError(InputProblem{source_name, "/grains/fixed", "only floor spheres", "at least one free grain"});
   const Series window = run.series.from(run.window_start_s);
   Analysis a;
-  a.baseline_source = reference_level ? "reference" : "robust";
+  a.baseline_source = reference ? "reference" : "robust";
   a.baseline_J = robust_baseline_J(window.kinetic_J, s.mad_factor);
   a.level_J = VecX::Constant(window.kinetic_J.size(), a.baseline_J);
-  if (reference_level) a.level_J = a.level_J.cwiseMax(*reference_level);
+  if (reference) a.level_J = a.level_J.cwiseMax(reference->level_J);
   Eigen::Index peak = 0;
   a.peak_J = window.kinetic_J.maxCoeff(&peak);
   a.peak_forcing_time_s = window.forcing_time_s(peak);
@@ -110,8 +110,15 @@ Analysis analyse(const LocalRun& run, const Settings& s, const std::optional<Vec
   a.encounter = motion_between(before, after, run.grains, s.motion);
   a.free_grains = run.grains.free_count();
   add_shapes(before, after, run.grains, s, a);
-  a.outcome = classify(a.encounter.count(), a.free_grains, a.after.slope_angle_rad - a.before.slope_angle_rad,
-                       s.classification);
+  if (!reference) {
+    a.outcome = classify(a.encounter.count(), a.free_grains, a.after.slope_angle_rad - a.before.slope_angle_rad,
+                         s.classification);
+    return a;
+  }
+  a.against_reference = motion_between(reference->final_position_m, after, run.grains, s.motion);
+  a.reference_after = pile_shape(reference->final_position_m, run.grains, s.slope_fit_band);
+  a.outcome = classify(a.against_reference->count(), a.free_grains,
+                       a.after.slope_angle_rad - a.reference_after->slope_angle_rad, s.classification);
   return a;
 }
 

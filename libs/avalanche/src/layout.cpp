@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <limits>
 
 #include "tidepile/core/constants.hpp"
 
@@ -13,6 +14,12 @@ using artifact::DType;
 namespace {
 
 double count(std::int64_t n) { return static_cast<double>(n); }
+
+/// A value known only with a reference run; NaN without one (a campaign table then shows nan).
+template <class F>
+double with_reference(const Analysis& a, F value) {
+  return a.against_reference ? value(*a.against_reference) : std::numeric_limits<double>::quiet_NaN();
+}
 
 std::vector<artifact::DatasetSpec> summary_specs() {
   std::vector<artifact::DatasetSpec> specs;
@@ -38,6 +45,12 @@ const std::vector<SummaryField>& summary_fields() {
        [](A a) { return a.encounter.max_m; }},
       {"max_displacement_over_radius", "1", "the same in the grain's radii",
        [](A a) { return a.encounter.max_over_radius; }},
+      {"displaced_grains_against_reference", "1",
+       "free grains whose end positions with and without the planet (the reference run) lie beyond the threshold "
+       "apart; NaN without a reference. The classification uses it when there is one",
+       [](A a) { return with_reference(a, [](const Motion& m) { return count(m.count()); }); }},
+      {"max_displacement_against_reference_over_radius", "1", "the largest such distance, in the grain's radii",
+       [](A a) { return with_reference(a, [](const Motion& m) { return m.max_over_radius; }); }},
       {"classification_code", "1", "0 none, 1 local slides, 2 avalanche (docs/avalanche.md)",
        [](A a) { return count(static_cast<std::int64_t>(a.outcome)); }},
       {"peak_kinetic_energy", "J", "largest total kinetic energy in the window", [](A a) { return a.peak_J; }},

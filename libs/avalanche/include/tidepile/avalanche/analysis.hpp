@@ -35,6 +35,12 @@ struct LocalRun {
   double window_start_s = 0;
 };
 
+/// What a reference run of the same pile (local.h5 written with no_flyby) gives the analysis.
+struct Reference {
+  VecX level_J;            ///< reference_level_J at each of the run's window samples
+  MatN3 final_position_m;  ///< its last snapshot: where the grains end without the planet
+};
+
 struct Settings {
   double mad_factor = 5.0;
   double reference_window_s = 60.0;  ///< a reference run's level at t: its largest energy within ±this of t
@@ -63,6 +69,12 @@ struct Analysis {
   Motion encounter;
   std::int64_t free_grains = 0;
   PileShape before, after;
+  /// With a reference run: the grains whose end-of-window positions in the two runs lie more than
+  /// the threshold apart (what the planet did, beyond what the pile did by itself: its relaxation
+  /// after the hold moves the same grains in both), and the pile's shape at the reference's end.
+  /// The classification then rests on these.
+  std::optional<Motion> against_reference;
+  std::optional<PileShape> reference_after;
   RadialBins bins;
   VecX height_before_m, height_after_m;
   Outcome outcome = Outcome::none;
@@ -76,10 +88,10 @@ struct Analysis {
 VecX reference_level_J(const LocalRun& run, const LocalRun& reference, double half_width_s,
                        const std::string& source_name);
 
-/// Events against max(robust floor, reference level) when a reference level is given, else
-/// against the robust floor. InputError when the window holds fewer than 3 energy samples or
-/// fewer than 2 snapshots.
-Analysis analyse(const LocalRun& run, const Settings& settings, const std::optional<VecX>& reference_level_J,
+/// Events against max(robust floor, reference level) when a reference is given, else against the
+/// robust floor; with a reference, the displacements against its end state classify the outcome.
+/// InputError when the window holds fewer than 3 energy samples or fewer than 2 snapshots.
+Analysis analyse(const LocalRun& run, const Settings& settings, const std::optional<Reference>& reference,
                  const std::string& source_name);
 
 }  // namespace tidepile::avalanche
