@@ -142,10 +142,7 @@ std::size_t pair_block_count(std::size_t moving) {
 /// share of the moving particles, which carry nearly all pairs (fixed–fixed pairs are not listed),
 /// wherever the scene puts its fixed ones (a floor listed last would otherwise fill empty blocks).
 /// Depends on the fixed flags only, so it is the same at every rebuild and for every thread count.
-void set_block_starts(PairList& list, const std::vector<std::uint8_t>& fixed, std::size_t n) {
-  std::vector<int> moving;
-  for (std::size_t i = 0; i < n; ++i)
-    if (!fixed[i]) moving.push_back(static_cast<int>(i));
+void set_block_starts(PairList& list, const std::vector<int>& moving, std::size_t n) {
   const std::size_t m = std::max<std::size_t>(moving.size(), 1);
   const std::size_t blocks = std::min(pair_block_count(m), m);
   list.block_start.assign(blocks + 1, static_cast<int>(n));
@@ -156,8 +153,9 @@ void set_block_starts(PairList& list, const std::vector<std::uint8_t>& fixed, st
 
 /// Blocks of consecutive indices, and a slot for every pair whose members fall in different
 /// blocks; a particle's slots are contiguous and ordered by ascending row (from the column view).
-void assign_cross_slots(PairList& list, const std::vector<std::uint8_t>& fixed, std::size_t n) {
-  set_block_starts(list, fixed, n);
+void assign_cross_slots(PairList& list, const std::vector<std::uint8_t>& fixed, const std::vector<int>& moving,
+                        std::size_t n) {
+  set_block_starts(list, moving, n);
   const std::size_t blocks = list.block_start.size() - 1;
   std::vector<int> block_of(n);
   for (std::size_t b = 0; b < blocks; ++b) {
@@ -225,7 +223,7 @@ void build_pairs(EngineState& s) {
   for (std::size_t k = 0; k < list.partner.size(); ++k) {
     list.col_pair[static_cast<std::size_t>(fill[static_cast<std::size_t>(list.partner[k])]++)] = static_cast<int>(k);
   }
-  assign_cross_slots(list, p.fixed, n);
+  assign_cross_slots(list, p.fixed, s.moving, n);
 }
 
 template <class WallType>
