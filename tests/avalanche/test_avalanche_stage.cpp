@@ -256,6 +256,7 @@ TEST_F(AvalancheStage, AgainstAReferenceOnlyTheMovesItDidNotMakeCount) {
   const auto same = csv_row(dir_ / "same-moves.csv");
   EXPECT_EQ(same.at("displaced_grains"), 3);
   EXPECT_EQ(same.at("displaced_grains_against_reference"), 0);
+  EXPECT_EQ(same.at("slope_angle_change_against_reference_deg"), 0);  // the same end state
   EXPECT_EQ(same.at("classification_code"), 0);
   // a reference in which the ring grain stays put: its 0.8 r move alone is the planet's
   write_local(dir_ / "ring-still.h5", noisy_baseline(401, 1e-12, 0.3, 9), "no_flyby", "", 0.0, 0.0, ring);

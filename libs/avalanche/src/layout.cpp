@@ -18,7 +18,7 @@ double count(std::int64_t n) { return static_cast<double>(n); }
 /// A value known only with a reference run; NaN without one (a campaign table then shows nan).
 template <class F>
 double with_reference(const Analysis& a, F value) {
-  return a.against_reference ? value(*a.against_reference) : std::numeric_limits<double>::quiet_NaN();
+  return a.against_reference ? value(a) : std::numeric_limits<double>::quiet_NaN();
 }
 
 std::vector<artifact::DatasetSpec> summary_specs() {
@@ -48,9 +48,16 @@ const std::vector<SummaryField>& summary_fields() {
       {"displaced_grains_against_reference", "1",
        "free grains whose end positions with and without the planet (the reference run) lie beyond the threshold "
        "apart; NaN without a reference. The classification uses it when there is one",
-       [](A a) { return with_reference(a, [](const Motion& m) { return count(m.count()); }); }},
+       [](A a) { return with_reference(a, [](A r) { return count(r.against_reference->count()); }); }},
       {"max_displacement_against_reference_over_radius", "1", "the largest such distance, in the grain's radii",
-       [](A a) { return with_reference(a, [](const Motion& m) { return m.max_over_radius; }); }},
+       [](A a) { return with_reference(a, [](A r) { return r.against_reference->max_over_radius; }); }},
+      {"slope_angle_change_against_reference_deg", "deg",
+       "mean slope angle at the window's end less the reference's there (what the classification uses with a "
+       "reference); NaN without one",
+       [](A a) {
+         return with_reference(
+             a, [](A r) { return (r.after.slope_angle_rad - r.reference_after->slope_angle_rad) * deg_per_rad; });
+       }},
       {"classification_code", "1", "0 none, 1 local slides, 2 avalanche (docs/avalanche.md)",
        [](A a) { return count(static_cast<std::int64_t>(a.outcome)); }},
       {"peak_kinetic_energy", "J", "largest total kinetic energy in the window", [](A a) { return a.peak_J; }},
