@@ -189,10 +189,12 @@ TEST(Determinism, ImportRejectsAnotherScene) {
 
 namespace {
 /// A sphere resting on a fixed sphere 20° off the top, held there by friction (μ_s = 1 > tan 20°).
-std::unique_ptr<Simulation> perched_sphere(const Vec3& position, const Vec3& fixed_position) {
+/// `free_first` lists the free sphere (id 1) before the fixed one (id 0).
+std::unique_ptr<Simulation> perched_sphere(const Vec3& position, const Vec3& fixed_position, bool free_first = false) {
   Particles p;
+  if (free_first) p.add_with_density(1, position, radius_m, density_kg_m3, 0, false);
   p.add_with_density(0, fixed_position, radius_m, density_kg_m3, 0, true);
-  p.add_with_density(1, position, radius_m, density_kg_m3, 0, false);
+  if (!free_first) p.add_with_density(1, position, radius_m, density_kg_m3, 0, false);
   const Material m = custom_material(1.0, 2.0, 0, 0.3, 0.3, 1e3, 2.0 / 7.0 * 1e3);  // rolling held too
   SimulationConfig config = open_config(contact_duration_s(m.k_n_kg_s2, sphere_mass_kg(), m.eps_n) / 50);
   config.rolling_model = RollingModel::constant_torque_held;
@@ -211,15 +213,19 @@ TEST(Determinism, SeededPairHistoryStartsASettledContactLoaded) {
   const RestartState settled = settle->export_state();
   ASSERT_EQ(settled.pair_id_p.size(), 1u);
   const Vec3 at = settle->particles().position_m[1];
-  const auto moved_after_restart = [&](bool seeded) {
-    auto sim = perched_sphere(at, Vec3::Zero());
+  const auto moved_after_restart = [&](bool seeded, bool free_first) {
+    auto sim = perched_sphere(at, Vec3::Zero(), free_first);
     if (seeded) sim->seed_pair_history(settled);
     sim->step(2000);
-    return (sim->particles().position_m[1] - at).norm();
+    return (sim->particles().position_m[free_first ? 0 : 1] - at).norm();
   };
-  const double seeded = moved_after_restart(true), cold = moved_after_restart(false);
+  const double seeded = moved_after_restart(true, false), cold = moved_after_restart(false, false);
   EXPECT_LT(seeded, 1e-3 * cold) << seeded << " m vs " << cold << " m";
   EXPECT_GT(cold, 1e-6);
+  // the same contact in a scene that lists its spheres the other way round: the pair now lives in
+  // the free sphere's row and its springs are seen from that sphere (both histories change sign)
+  const double seeded_reversed = moved_after_restart(true, true);
+  EXPECT_LT(seeded_reversed, 1e-3 * cold) << seeded_reversed << " m vs " << cold << " m";
   RestartState far = settled;
   far.pair_id_q[0] = 7;  // no such grain
   auto sim = perched_sphere(at, Vec3::Zero());

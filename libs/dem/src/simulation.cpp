@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <sstream>
+#include <unordered_map>
 
 #include "engine_state.hpp"
 #include "tidepile/core/error.hpp"
@@ -481,39 +482,58 @@ RestartState Simulation::export_state() const {
 }
 
 namespace {
-/// Index of the particle with each stable id (ids are checked to be the scene's, in its order).
-std::size_t index_of_id(const Particles& p, std::int64_t id) {
-  const auto it = std::find(p.id.begin(), p.id.end(), id);
-  if (it == p.id.end())
-    throw InputError(InputProblem{"", "restart contact id", std::to_string(id), "an id of the scene"});
-  return static_cast<std::size_t>(it - p.id.begin());
-}
+/// Index of each stable id of the scene, looked up by id (a restart lists contacts by id).
+class IndexOfId {
+ public:
+  explicit IndexOfId(const Particles& p) {
+    for (std::size_t i = 0; i < p.size(); ++i) index_.emplace(p.id[i], i);
+  }
+  std::size_t operator()(std::int64_t id) const {
+    const auto it = index_.find(id);
+    if (it == index_.end())
+      throw InputError(InputProblem{"", "restart contact id", std::to_string(id), "an id of the scene"});
+    return it->second;
+  }
+
+ private:
+  std::unordered_map<std::int64_t, std::size_t> index_;
+};
 
 void restore_pair_history(EngineState& s, const RestartState& r) {
-  const Particles& p = s.particles;
+  const IndexOfId index_of_id(s.particles);
+  const bool with_rolling = r.pair_rolling_spring_rad.rows() == r.pair_tangential_spring_m.rows();
   for (std::size_t c = 0; c < r.pair_id_p.size(); ++c) {
-    const std::size_t i = index_of_id(p, r.pair_id_p[c]);
-    const auto j = static_cast<int>(index_of_id(p, r.pair_id_q[c]));
+    std::size_t i = index_of_id(r.pair_id_p[c]);
+    std::size_t j = index_of_id(r.pair_id_q[c]);
+    Vec3 spring = r.pair_tangential_spring_m.row(static_cast<Eigen::Index>(c)).transpose();
+    Vec3 rolling = with_rolling ? Vec3(r.pair_rolling_spring_rad.row(static_cast<Eigen::Index>(c)).transpose())
+                                : Vec3::Zero();
+    // the list holds the pair in the row of its lower index; seen from the other sphere both
+    // histories change sign (S follows u = v_q − v_p + …, θ follows ω_p − ω_q)
+    if (i > j) {
+      std::swap(i, j);
+      spring = -spring;
+      rolling = -rolling;
+    }
     const auto begin = s.pairs.partner.begin() + s.pairs.row_start[i];
     const auto end = s.pairs.partner.begin() + s.pairs.row_start[i + 1];
-    const auto it = std::lower_bound(begin, end, j);
-    if (it == end || *it != j) {
+    const auto it = std::lower_bound(begin, end, static_cast<int>(j));
+    if (it == end || *it != static_cast<int>(j)) {
       throw InputError(InputProblem{"", "restart pair contact",
                                     std::to_string(r.pair_id_p[c]) + "-" + std::to_string(r.pair_id_q[c]),
                                     "a pair within reach in the restored positions"});
     }
     const auto k = static_cast<std::size_t>(it - s.pairs.partner.begin());
-    s.pairs.spring_m[k] = r.pair_tangential_spring_m.row(static_cast<Eigen::Index>(c)).transpose();
-    if (r.pair_rolling_spring_rad.rows() == r.pair_tangential_spring_m.rows()) {
-      s.pairs.rolling_rad[k] = r.pair_rolling_spring_rad.row(static_cast<Eigen::Index>(c)).transpose();
-    }
+    s.pairs.spring_m[k] = spring;
+    if (with_rolling) s.pairs.rolling_rad[k] = rolling;
   }
 }
 
 void restore_wall_history(EngineState& s, const RestartState& r) {
+  const IndexOfId index_of_id(s.particles);
   for (std::size_t c = 0; c < r.wall_index.size(); ++c) {
     const auto w = static_cast<std::size_t>(r.wall_index[c]);
-    const auto i = static_cast<int>(index_of_id(s.particles, r.wall_particle_id[c]));
+    const auto i = static_cast<int>(index_of_id(r.wall_particle_id[c]));
     if (w + 1 >= s.wall_list.wall_start.size()) {
       throw InputError(InputProblem{"", "restart wall index", std::to_string(w), "a wall of the scene"});
     }
