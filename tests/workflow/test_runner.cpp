@@ -232,6 +232,15 @@ TEST(Runner, InterruptedRunPublishesWhatFinished) {
 // A stage that ends just as the run is stopped is published, not thrown away. The stand-in stops
 // the runner (SIGSTOP) as it exits; the test then sends SIGTERM and SIGCONT, so the runner takes
 // the signal while the stage's end is not yet handled (the wait cut short, or the stage reaped).
+namespace {
+/// Shell lines that wait (up to 20 s) until every child of `pid` has exited and is not yet reaped
+/// (state Z): on a loaded machine a stage may take a while to finish exiting after it stopped the runner.
+std::string wait_for_ended_children(const std::string& pid) {
+  return "for i in $(seq 400); do [ -z \"$(awk -v p=" + pid +
+         " '$4 == p && $3 != \"Z\"' /proc/[0-9]*/stat 2>/dev/null)\" ] && break; sleep 0.05; done; ";
+}
+}  // namespace
+
 TEST(Runner, AStageThatEndsAsTheRunIsStoppedIsKept) {
   Sandbox box("ends-at-stop");
   box.write("wf.yaml",
@@ -241,7 +250,8 @@ TEST(Runner, AStageThatEndsAsTheRunIsStoppedIsKept) {
   const auto stopped =
       run_process("cd " + box.dir.string() + "; TIDEPILE_TESTSTAGE_STOP_RUNNER=1 " + bin("tidepile") +
                   " run wf.yaml & pid=$!; for i in $(seq 400); do grep -q '^State:.T' /proc/$pid/status && break; "
-                  "sleep 0.05; done; sleep 0.3; kill -TERM $pid; kill -CONT $pid; wait $pid; echo rc=$?");
+                  "sleep 0.05; done; " + wait_for_ended_children("$pid") +
+                  "kill -TERM $pid; kill -CONT $pid; wait $pid; echo rc=$?");
   EXPECT_EQ(stopped.output.find("rc=0"), std::string::npos) << "the run reports its interruption";
   EXPECT_EQ(box.entries(), 1u) << stopped.output;
   EXPECT_TRUE(fs::exists(box.dir / ".tidepile/runs/wf/outputs/a/a.h5")) << stopped.output;
