@@ -332,7 +332,8 @@ void run(cli::StageContext& ctx) {
       pile.steps);
 
   artifact::Writer w(ctx.output, granular::sandpile_layout());
-  write_grains(w, pile.particles);
+  // stored in the order the engine runs fastest in (ids keep the release order)
+  write_grains(w, dem::reordered(pile.particles, dem::engine_order(pile.particles)));
   write_contacts(w, pile.contacts);
   write_material(w, c.material, c.ground_material, c.floor_of_ground_material, c.density_kg_m3);
   w.write("/gravity", Vec3(0, 0, -c.gravity_m_s2));

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 #include <omp.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 
@@ -76,7 +77,8 @@ namespace {
 /// A periodic bed of 640 grains over a floor whose lowest layer is fixed on a checkerboard, gravel
 /// with twisting, settling under gravity: every code path (pairs, fixed grains, walls,
 /// friction parts, rebuilds).
-std::unique_ptr<Simulation> busy_bed(RollingModel rolling = RollingModel::constant_torque) {
+std::unique_ptr<Simulation> busy_bed(RollingModel rolling = RollingModel::constant_torque,
+                                     bool in_engine_order = false) {
   Rng rng(2029);
   Particles p;
   const double box = 0.2;
@@ -95,6 +97,7 @@ std::unique_ptr<Simulation> busy_bed(RollingModel rolling = RollingModel::consta
       }
     }
   }
+  if (in_engine_order) p = reordered(p, engine_order(p));
   Material m = material_by_name("gravel");
   m.mu_t = 0.05;
   m.k_n_kg_s2 *= 100;  // overlaps ≤ 2% at the impact speeds of this drop
@@ -134,6 +137,32 @@ TEST(Determinism, OneAndTwoThreadsBitIdenticalAfter10000Steps) {
   EXPECT_TRUE(bit_identical(a.velocity_m_s, b.velocity_m_s));
   EXPECT_TRUE(bit_identical(a.spin_rad_s, b.spin_rad_s));
   EXPECT_EQ(runs[0]->energies().dissipated_J, runs[1]->energies().dissipated_J);
+}
+
+// The engine's preferred order (moving spheres first, each group along a Morton curve) is a
+// permutation of the scene: the bed follows the same trajectory, grain by grain (by id), to
+// rounding (the sums over a grain's contacts are taken in another order).
+TEST(Determinism, TheSceneInEngineOrderFollowsTheSameTrajectory) {
+  auto file_order = busy_bed();
+  auto engine = busy_bed(RollingModel::constant_torque, true);
+  const Particles& a = file_order->particles();
+  const Particles& b = engine->particles();
+  ASSERT_EQ(a.size(), b.size());
+  const auto first_fixed = std::find(b.fixed.begin(), b.fixed.end(), 1);
+  EXPECT_TRUE(std::all_of(first_fixed, b.fixed.end(), [](std::uint8_t f) { return f == 1; }));
+  EXPECT_NE(a.id, b.id);
+  file_order->step(6000);
+  engine->step(6000);
+  std::vector<std::size_t> index_in_a(a.size());
+  for (std::size_t i = 0; i < a.size(); ++i) index_in_a[static_cast<std::size_t>(a.id[i])] = i;
+  double largest_m = 0;
+  for (std::size_t k = 0; k < b.size(); ++k) {
+    const std::size_t i = index_in_a[static_cast<std::size_t>(b.id[k])];
+    EXPECT_EQ(a.fixed[i], b.fixed[k]);
+    largest_m = std::max(largest_m, (a.position_m[i] - b.position_m[k]).norm());
+  }
+  EXPECT_LT(largest_m, 1e-9) << "after " << engine->neighbour_stats().pair_contacts << " contacts";
+  EXPECT_GT(engine->neighbour_stats().pair_contacts, 100u);
 }
 
 // Export after 8000 steps, restore into a freshly built scene, continue: bit-identical to the

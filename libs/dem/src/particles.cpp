@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numeric>
+#include <type_traits>
 
 #include "tidepile/core/constants.hpp"
 
@@ -62,6 +63,44 @@ std::vector<std::size_t> morton_order(const std::vector<Vec3>& positions) {
   }
   std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return key[a] < key[b]; });
   return order;
+}
+
+std::vector<std::size_t> engine_order(const Particles& p) {
+  std::vector<std::size_t> order;
+  order.reserve(p.size());
+  for (const std::uint8_t fixed : {std::uint8_t{0}, std::uint8_t{1}}) {
+    std::vector<std::size_t> group;
+    std::vector<Vec3> positions;
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      if (p.fixed[i] != fixed) continue;
+      group.push_back(i);
+      positions.push_back(p.position_m[i]);
+    }
+    for (const std::size_t k : morton_order(positions)) order.push_back(group[k]);
+  }
+  return order;
+}
+
+Particles reordered(const Particles& p, const std::vector<std::size_t>& order) {
+  const auto pick = [&](const auto& column) {
+    std::remove_cvref_t<decltype(column)> out;
+    out.reserve(order.size());
+    for (const std::size_t i : order) out.push_back(column.at(i));
+    return out;
+  };
+  Particles out;
+  out.position_m = pick(p.position_m);
+  out.velocity_m_s = pick(p.velocity_m_s);
+  out.spin_rad_s = pick(p.spin_rad_s);
+  out.radius_m = pick(p.radius_m);
+  out.mass_kg = pick(p.mass_kg);
+  out.inertia_kg_m2 = pick(p.inertia_kg_m2);
+  out.inv_mass_1_kg = pick(p.inv_mass_1_kg);
+  out.inv_inertia_1_kg_m2 = pick(p.inv_inertia_1_kg_m2);
+  out.material = pick(p.material);
+  out.fixed = pick(p.fixed);
+  out.id = pick(p.id);
+  return out;
 }
 
 }  // namespace tidepile::dem
