@@ -112,6 +112,10 @@ TEST(LocalWindow, CrossingsOfTheRequestedDistances) {
   EXPECT_NEAR(w.start_s, -500.0, 1e-9);
   EXPECT_NEAR(w.end_s, 250.0, 1e-9);
   EXPECT_THROW(local::window_from_distances(t, d, 1e7 + 20000.0, 1e7), InputError);
+  // closer than the perigee: never reached, no window (it used to run backwards, then crash)
+  EXPECT_THROW(local::window_from_distances(t, d, 1e7 + 5000.0, 1e7 - 10.0), InputError);
+  EXPECT_THROW(local::window_from_distances(t, d, 1e7 - 10.0, 1e7 + 2500.0), InputError);
+  EXPECT_NO_THROW(local::window_from_distances(t, d, 1e7, 1e7));
 }
 
 TEST(LocalWindow, ScheduleHasStartHoldDenseAndEndSnapshots) {
