@@ -250,8 +250,8 @@ TEST(Runner, AStageThatEndsAsTheRunIsStoppedIsKept) {
   const auto stopped =
       run_process("cd " + box.dir.string() + "; TIDEPILE_TESTSTAGE_STOP_RUNNER=1 " + bin("tidepile") +
                   " run wf.yaml & pid=$!; for i in $(seq 400); do grep -q '^State:.T' /proc/$pid/status && break; "
-                  "sleep 0.05; done; " + wait_for_ended_children("$pid") +
-                  "kill -TERM $pid; kill -CONT $pid; wait $pid; echo rc=$?");
+                  "sleep 0.05; done; " +
+                  wait_for_ended_children("$pid") + "kill -TERM $pid; kill -CONT $pid; wait $pid; echo rc=$?");
   EXPECT_EQ(stopped.output.find("rc=0"), std::string::npos) << "the run reports its interruption";
   EXPECT_EQ(box.entries(), 1u) << stopped.output;
   EXPECT_TRUE(fs::exists(box.dir / ".tidepile/runs/wf/outputs/a/a.h5")) << stopped.output;

@@ -64,20 +64,18 @@ class ContactPassFor final : public ContactPass {
   /// Each particle thus sums the same terms in the same order for 1, 2 or N threads.
   static void pairs(EngineState& s, const ForcePass& pass) {
     PairList& list = s.pairs;
-    const auto blocks = static_cast<std::ptrdiff_t>(list.block_start.size() - 1);
-    // only moving particles own cross slots (a fixed q gets no reaction): sharing the loop over
-    // all indices would give one thread every grain of a scene whose fixed floor is listed last
-    const auto moving = static_cast<std::ptrdiff_t>(s.moving.size());
     const int threads = pass_threads(s.particles.size(), omp_get_max_threads());
     s.cross_results.resize(list.cross_slot_count);
     std::size_t touching = 0;
-#pragma omp parallel num_threads(threads)
+    // each thread its ThreadShare: the blocks' rows, then the cross slots of the blocks' moving
+    // particles (only those own slots: a fixed q gets no reaction)
+#pragma omp parallel num_threads(threads) reduction(+ : touching)
     {
-#pragma omp for schedule(dynamic, 1) reduction(+ : touching)
-      for (std::ptrdiff_t b = 0; b < blocks; ++b) touching += block_rows(s, pass, static_cast<std::size_t>(b));
-#pragma omp for schedule(static)
-      for (std::ptrdiff_t k = 0; k < moving; ++k)
-        add_cross_slots(s, static_cast<std::size_t>(s.moving[static_cast<std::size_t>(k)]));
+      const ThreadShare share = thread_share(list, omp_get_thread_num(), omp_get_num_threads());
+      for (std::size_t b = share.first_block; b < share.end_block; ++b) touching += block_rows(s, pass, b);
+#pragma omp barrier
+      for (std::size_t k = share.first_moving; k < share.end_moving; ++k)
+        add_cross_slots(s, static_cast<std::size_t>(s.moving[k]));
     }
     s.stats.pair_contacts = touching;
   }

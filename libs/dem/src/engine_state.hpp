@@ -27,6 +27,10 @@ struct PairList {
   std::vector<Vec3> rolling_rad;  ///< rolling-spring history of the SDS model, zero otherwise
   // Fixed decomposition of the rows into index blocks for threading (see contact_pass.cpp):
   std::vector<int> block_start;  ///< first particle of each block, and N
+  std::vector<std::size_t>
+      block_moving_start;  ///< rank in EngineState::moving of each block's first moving particle, and m
+  std::vector<std::size_t>
+      block_work_prefix;  ///< listed pairs + moving particles of the blocks before each, and the total
   /// per pair: its slot when q lies in another block than p, −1 when in the same one, or
   /// no_reaction when q is fixed (its reaction would never be used: a fixed particle does not move)
   std::vector<int> cross_slot;
@@ -70,6 +74,16 @@ struct ForcePass {
   double spring_dt_s;
   bool record_dissipation;
 };
+
+/// The blocks, and their moving particles, that one thread of a pass works on: a contiguous run
+/// of blocks of about equal work, the same in every pass of a step, so that a grain's data stays in
+/// the cache of the core that kicks it and computes its contacts. Which thread takes which block
+/// never changes a result (the blocks alone fix the order of every sum).
+struct ThreadShare {
+  std::size_t first_block = 0, end_block = 0;
+  std::size_t first_moving = 0, end_moving = 0;  ///< ranks in EngineState::moving
+};
+ThreadShare thread_share(const PairList& list, int thread, int threads);
 
 /// Below this many particles the passes run on one thread (same results, no fork/join cost).
 inline constexpr std::size_t min_particles_per_thread = 128;

@@ -146,9 +146,25 @@ void set_block_starts(PairList& list, const std::vector<int>& moving, std::size_
   const std::size_t m = std::max<std::size_t>(moving.size(), 1);
   const std::size_t blocks = std::min(pair_block_count(m), m);
   list.block_start.assign(blocks + 1, static_cast<int>(n));
+  list.block_moving_start.assign(blocks + 1, moving.size());
   list.block_start[0] = 0;
-  for (std::size_t b = 1; b < blocks && b * m / blocks < moving.size(); ++b)
+  list.block_moving_start[0] = 0;
+  for (std::size_t b = 1; b < blocks && b * m / blocks < moving.size(); ++b) {
     list.block_start[b] = moving[b * m / blocks];
+    list.block_moving_start[b] = b * m / blocks;
+  }
+}
+
+/// Work of each block, for ThreadShare: its listed pairs plus its moving particles (their kicks).
+void set_block_work(PairList& list) {
+  const std::size_t blocks = list.block_start.size() - 1;
+  list.block_work_prefix.assign(blocks + 1, 0);
+  for (std::size_t b = 0; b < blocks; ++b) {
+    const auto pairs = static_cast<std::size_t>(list.row_start[static_cast<std::size_t>(list.block_start[b + 1])] -
+                                                list.row_start[static_cast<std::size_t>(list.block_start[b])]);
+    const std::size_t moving = list.block_moving_start[b + 1] - list.block_moving_start[b];
+    list.block_work_prefix[b + 1] = list.block_work_prefix[b] + pairs + moving;
+  }
 }
 
 /// Blocks of consecutive indices, and a slot for every pair whose members fall in different
@@ -182,6 +198,7 @@ void assign_cross_slots(PairList& list, const std::vector<std::uint8_t>& fixed, 
     list.cross_col_start[q + 1] = slot;
   }
   list.cross_slot_count = static_cast<std::size_t>(slot);
+  set_block_work(list);
 }
 
 void build_pairs(EngineState& s) {
@@ -265,6 +282,25 @@ void build_walls(EngineState& s) {
 }
 
 }  // namespace
+
+ThreadShare thread_share(const PairList& list, int thread, int threads) {
+  const std::vector<std::size_t>& prefix = list.block_work_prefix;
+  const std::size_t total = prefix.back();
+  // thread t starts at the first block whose preceding work reaches t/T of the total
+  const auto first_block_of = [&](int t) {
+    if (t >= threads) return prefix.size() - 1;
+    const std::size_t target = total * static_cast<std::size_t>(t) / static_cast<std::size_t>(threads);
+    auto b = static_cast<std::size_t>(std::lower_bound(prefix.begin(), prefix.end() - 1, target) - prefix.begin());
+    if (b > 0 && target - prefix[b - 1] < prefix[b] - target) --b;  // the nearer block boundary
+    return b;
+  };
+  ThreadShare share;
+  share.first_block = first_block_of(thread);
+  share.end_block = first_block_of(thread + 1);
+  share.first_moving = list.block_moving_start[share.first_block];
+  share.end_moving = list.block_moving_start[share.end_block];
+  return share;
+}
 
 void rebuild_lists(EngineState& s) {
   build_pairs(s);

@@ -161,17 +161,16 @@ double kick_drift(EngineState& s) {
   Particles& p = s.particles;
   const double half_dt = 0.5 * s.config.dt_s;
   const double dt = s.config.dt_s;
-  const auto n = static_cast<std::ptrdiff_t>(s.moving.size());
   const int threads = detail::pass_threads(s.moving.size(), omp_get_max_threads());
   const auto fixed = static_cast<std::ptrdiff_t>(s.fixed.size());
   double max_displacement2 = 0;
-#pragma omp parallel num_threads(threads)
+#pragma omp parallel num_threads(threads) reduction(max : max_displacement2)
   {
 #pragma omp for schedule(static) nowait
     for (std::ptrdiff_t k = 0; k < fixed; ++k) clear_fixed_accumulators(s, static_cast<std::size_t>(k));
-#pragma omp for schedule(static) reduction(max : max_displacement2)
-    for (std::ptrdiff_t ii = 0; ii < n; ++ii) {
-      const auto i = static_cast<std::size_t>(s.moving[static_cast<std::size_t>(ii)]);
+    const detail::ThreadShare share = detail::thread_share(s.pairs, omp_get_thread_num(), omp_get_num_threads());
+    for (std::size_t ii = share.first_moving; ii < share.end_moving; ++ii) {
+      const auto i = static_cast<std::size_t>(s.moving[ii]);
       Vec3 force = s.contact_force_N[i];
       if constexpr (external) force += s.external_force_N[i];
       const Vec3 dv = force * (p.inv_mass_1_kg[i] * half_dt);
@@ -217,22 +216,24 @@ template <bool external, bool limited>
 void kick(EngineState& s, [[maybe_unused]] double v_c) {
   Particles& p = s.particles;
   const double half_dt = 0.5 * s.config.dt_s;
-  const auto n = static_cast<std::ptrdiff_t>(s.moving.size());
   const int threads = detail::pass_threads(s.moving.size(), omp_get_max_threads());
-#pragma omp parallel for schedule(static) num_threads(threads)
-  for (std::ptrdiff_t ii = 0; ii < n; ++ii) {
-    const auto i = static_cast<std::size_t>(s.moving[static_cast<std::size_t>(ii)]);
-    Vec3 force = s.contact_force_N[i];
-    if constexpr (external) force += s.external_force_N[i];
-    const Vec3 v_new = p.velocity_m_s[i] + force * (p.inv_mass_1_kg[i] * half_dt);
-    if constexpr (external) {
-      s.external_work_J[i] += s.external_force_N[i].dot(p.velocity_m_s[i] + v_new) * (0.5 * half_dt);
+#pragma omp parallel num_threads(threads)
+  {
+    const detail::ThreadShare share = detail::thread_share(s.pairs, omp_get_thread_num(), omp_get_num_threads());
+    for (std::size_t ii = share.first_moving; ii < share.end_moving; ++ii) {
+      const auto i = static_cast<std::size_t>(s.moving[ii]);
+      Vec3 force = s.contact_force_N[i];
+      if constexpr (external) force += s.external_force_N[i];
+      const Vec3 v_new = p.velocity_m_s[i] + force * (p.inv_mass_1_kg[i] * half_dt);
+      if constexpr (external) {
+        s.external_work_J[i] += s.external_force_N[i].dot(p.velocity_m_s[i] + v_new) * (0.5 * half_dt);
+      }
+      p.velocity_m_s[i] = v_new;
+      const Vec3 dw = s.torque_Nm[i] * (p.inv_inertia_1_kg_m2[i] * half_dt);
+      book_friction_torque_work(s, i, dw, half_dt);
+      p.spin_rad_s[i] += dw;
+      if constexpr (limited) limit_critical_speed(s, i, force, v_c);
     }
-    p.velocity_m_s[i] = v_new;
-    const Vec3 dw = s.torque_Nm[i] * (p.inv_inertia_1_kg_m2[i] * half_dt);
-    book_friction_torque_work(s, i, dw, half_dt);
-    p.spin_rad_s[i] += dw;
-    if constexpr (limited) limit_critical_speed(s, i, force, v_c);
   }
 }
 
@@ -506,8 +507,8 @@ void restore_pair_history(EngineState& s, const RestartState& r) {
     std::size_t i = index_of_id(r.pair_id_p[c]);
     std::size_t j = index_of_id(r.pair_id_q[c]);
     Vec3 spring = r.pair_tangential_spring_m.row(static_cast<Eigen::Index>(c)).transpose();
-    Vec3 rolling = with_rolling ? Vec3(r.pair_rolling_spring_rad.row(static_cast<Eigen::Index>(c)).transpose())
-                                : Vec3::Zero();
+    Vec3 rolling =
+        with_rolling ? Vec3(r.pair_rolling_spring_rad.row(static_cast<Eigen::Index>(c)).transpose()) : Vec3::Zero();
     // the list holds the pair in the row of its lower index; seen from the other sphere both
     // histories change sign (S follows u = v_q − v_p + …, θ follows ω_p − ω_q)
     if (i > j) {

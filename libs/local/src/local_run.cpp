@@ -55,9 +55,9 @@ Window window_from_distances(const VecX& t, const VecX& d, double start_m, doubl
   // a distance the pass never comes down to has no crossing (the window would run backwards)
   const auto require_reached = [&](const char* key, double distance_m) {
     if (distance_m < d(peri) * (1 - 1e-9))
-      throw InputError(InputProblem{"forcing", key, fmt::format("{:.6g} m", distance_m),
-                                    fmt::format("at least {:.6g} m, the closest approach in the forcing record",
-                                                d(peri))});
+      throw InputError(
+          InputProblem{"forcing", key, fmt::format("{:.6g} m", distance_m),
+                       fmt::format("at least {:.6g} m, the closest approach in the forcing record", d(peri))});
   };
   require_reached("start_distance", start_m);
   require_reached("end_distance", end_m);
