@@ -35,15 +35,26 @@ def runs(outputs):
 def overview(outputs):
     print("| material | peak kinetic energy [J] (time from perigee) | reference: peak [J] | events | displaced > 0.1 r "
           "(surface / interior) | largest displacement [r] | reference: largest displacement [r] | "
-          "slope θ_S before → after | classification |")
-    print("|---|---|---|---|---|---|---|---|---|")
+          "slope θ_S before → after | against the reference's end: grains > 0.1 r, largest [r], Δθ_S | "
+          "classification |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
     for material, r in runs(outputs):
         a, local, ref = r["avalanche"], r["local"], r["reference"]
         print(f"| {material} | {a['peak_kinetic_energy']:.2e} ({a['forcing_time_of_peak_kinetic_energy'] / 60:+.1f} min) | "
               f"{ref['max_kinetic_energy']:.2e} | {int(a['event_count'])} | {int(a['displaced_grains'])} "
               f"({int(a['displaced_surface_grains'])} / {int(a['displaced_interior_grains'])}) | "
               f"{a['max_displacement_over_radius']:.3g} | {ref['max_displacement_over_radius']:.2g} | "
-              f"{a['slope_angle_before_deg']:.2f}° → {a['slope_angle_after_deg']:.2f}° | {a['classification']} |")
+              f"{a['slope_angle_before_deg']:.2f}° → {a['slope_angle_after_deg']:.2f}° | "
+              f"{against_reference(a)} | {a['classification']} |")
+
+
+def against_reference(a):
+    """The end state against the reference run's end (NaN fields: an analysis without a reference)."""
+    count = a.get("displaced_grains_against_reference", float("nan"))
+    if not np.isfinite(count):
+        return "—"
+    return (f"{int(count)}, {a['max_displacement_against_reference_over_radius']:.3g}, "
+            f"{a['slope_angle_change_against_reference_deg']:+.3g}°")
 
 
 def events(outputs, most):
