@@ -286,7 +286,7 @@ void build_walls(EngineState& s) {
 ThreadShare thread_share(const PairList& list, int thread, int threads) {
   const std::vector<std::size_t>& prefix = list.block_work_prefix;
   const std::size_t total = prefix.back();
-  // thread t starts at the first block whose preceding work reaches t/T of the total
+  // thread t starts at the block boundary nearest to t/T of the total work (thread T: the end)
   const auto first_block_of = [&](int t) {
     if (t >= threads) return prefix.size() - 1;
     const std::size_t target = total * static_cast<std::size_t>(t) / static_cast<std::size_t>(threads);
