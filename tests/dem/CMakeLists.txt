@@ -1,5 +1,8 @@
 tidepile_add_test(test_dem_params LABELS unit physics SOURCES test_contact_params.cpp DEPS tidepile::dem)
-    tidepile_add_test(test_dem_collisions LABELS physics SOURCES test_collisions.cpp DEPS tidepile::dem)
-        tidepile_add_test(test_dem_friction LABELS physics SOURCES test_friction.cpp DEPS tidepile::dem)
-            tidepile_add_test(test_dem_conservation LABELS physics SOURCES test_conservation.cpp DEPS tidepile::dem)
-                tidepile_add_test(test_dem_pitfalls LABELS physics SOURCES test_pitfalls.cpp DEPS tidepile::dem)
+tidepile_add_test(test_dem_collisions LABELS physics SOURCES test_collisions.cpp DEPS tidepile::dem)
+tidepile_add_test(test_dem_friction LABELS physics SOURCES test_friction.cpp DEPS tidepile::dem)
+tidepile_add_test(test_dem_conservation LABELS physics SOURCES test_conservation.cpp DEPS tidepile::dem)
+tidepile_add_test(test_dem_pitfalls LABELS physics SOURCES test_pitfalls.cpp DEPS tidepile::dem)
+# ThreadShare is private to libs/dem: this test reads its header from the library's sources.
+tidepile_add_test(test_dem_thread_share LABELS unit SOURCES test_thread_share.cpp DEPS tidepile::dem)
+target_include_directories(test_dem_thread_share PRIVATE ${CMAKE_SOURCE_DIR}/libs/dem/src)

@@ -1,0 +1,117 @@
+// The engine's thread shares (libs/dem/src/engine_state.hpp, ThreadShare): for any thread count the
+// shares of a pass must cover every pair block exactly once, in order, and split the work evenly
+// up to one block. A gap would leave grains unkicked, an overlap would kick them twice; either
+// shows up elsewhere only as a wrong trajectory, so the rule is checked here on its own.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstddef>
+#include <vector>
+
+#include "engine_state.hpp"
+#include "tidepile/core/rng.hpp"
+
+using tidepile::dem::detail::PairList;
+using tidepile::dem::detail::thread_share;
+using tidepile::dem::detail::ThreadShare;
+
+namespace {
+
+/// A pair list with only the block bookkeeping thread_share reads: block b has moving[b] moving
+/// particles and pairs[b] listed pairs.
+PairList blocks_with(const std::vector<std::size_t>& moving, const std::vector<std::size_t>& pairs) {
+  PairList list;
+  list.block_moving_start.assign(1, 0);
+  list.block_work_prefix.assign(1, 0);
+  for (std::size_t b = 0; b < moving.size(); ++b) {
+    list.block_moving_start.push_back(list.block_moving_start.back() + moving[b]);
+    list.block_work_prefix.push_back(list.block_work_prefix.back() + moving[b] + pairs[b]);
+  }
+  return list;
+}
+
+std::size_t work_of(const PairList& list, const ThreadShare& share) {
+  return list.block_work_prefix[share.end_block] - list.block_work_prefix[share.first_block];
+}
+
+std::size_t largest_block_work(const PairList& list) {
+  std::size_t largest = 0;
+  for (std::size_t b = 0; b + 1 < list.block_work_prefix.size(); ++b)
+    largest = std::max(largest, list.block_work_prefix[b + 1] - list.block_work_prefix[b]);
+  return largest;
+}
+
+/// Every property a pass relies on, for T threads.
+void expect_shares_tile_and_balance(const PairList& list, int threads) {
+  const std::size_t blocks = list.block_work_prefix.size() - 1;
+  const std::size_t total = list.block_work_prefix.back();
+  std::size_t next_block = 0;
+  for (int t = 0; t < threads; ++t) {
+    const ThreadShare share = thread_share(list, t, threads);
+    EXPECT_EQ(share.first_block, next_block) << "thread " << t << " of " << threads;
+    EXPECT_LE(share.first_block, share.end_block) << "thread " << t << " of " << threads;
+    EXPECT_EQ(share.first_moving, list.block_moving_start[share.first_block]);
+    EXPECT_EQ(share.end_moving, list.block_moving_start[share.end_block]);
+    // each boundary is the one nearest t/T of the work: off by at most half a block each side
+    EXPECT_LE(work_of(list, share), total / static_cast<std::size_t>(threads) + largest_block_work(list) + 1)
+        << "thread " << t << " of " << threads;
+    next_block = share.end_block;
+  }
+  EXPECT_EQ(next_block, blocks) << threads << " threads leave blocks without a thread";
+  EXPECT_EQ(thread_share(list, threads - 1, threads).end_moving, list.block_moving_start.back());
+}
+
+}  // namespace
+
+TEST(ThreadShare, EqualBlocksSplitEvenly) {
+  const PairList list = blocks_with(std::vector<std::size_t>(8, 200), std::vector<std::size_t>(8, 1000));
+  for (int threads : {1, 2, 4, 8}) {
+    for (int t = 0; t < threads; ++t) {
+      const ThreadShare share = thread_share(list, t, threads);
+      EXPECT_EQ(share.end_block - share.first_block, static_cast<std::size_t>(8 / threads));
+      EXPECT_EQ(share.first_moving, static_cast<std::size_t>(t * (8 / threads) * 200));
+    }
+  }
+}
+
+// The local stage's pile: the blocks that hold its base carry more pairs than those at its top.
+// Block work 3200, 1200, 800, 800 (of 6000): an equal count of blocks would give the first thread
+// 4400; the boundary nearest half the work (3000) is after the first block, which gives 3200 and 2800.
+TEST(ThreadShare, UnequalBlocksMoveTheBoundaryToHalfTheWork) {
+  const PairList list = blocks_with({200, 200, 200, 200}, {3000, 1000, 600, 600});
+  const ThreadShare first = thread_share(list, 0, 2);
+  const ThreadShare second = thread_share(list, 1, 2);
+  EXPECT_EQ(first.first_block, 0u);
+  EXPECT_EQ(first.end_block, 1u);
+  EXPECT_EQ(second.first_block, 1u);
+  EXPECT_EQ(second.end_block, 4u);
+  EXPECT_EQ(work_of(list, first), 3200u);
+  EXPECT_EQ(work_of(list, second), 2800u);
+}
+
+TEST(ThreadShare, AnyThreadCountTilesRandomBlocks) {
+  tidepile::Rng rng(20261218);
+  for (int scene = 0; scene < 200; ++scene) {
+    const auto blocks = static_cast<std::size_t>(2 + rng.next() % 15);
+    std::vector<std::size_t> moving(blocks), pairs(blocks);
+    for (std::size_t b = 0; b < blocks; ++b) {
+      moving[b] = rng.next() % 4 == 0 ? 0 : 1 + rng.next() % 300;  // some blocks empty
+      pairs[b] = moving[b] == 0 ? 0 : rng.next() % 4000;
+    }
+    const PairList list = blocks_with(moving, pairs);
+    for (int threads = 1; threads <= 8; ++threads) expect_shares_tile_and_balance(list, threads);
+    if (HasFailure()) FAIL() << "scene " << scene << " with " << blocks << " blocks";
+  }
+}
+
+// More threads than blocks: the extra threads get empty shares, never a block twice.
+TEST(ThreadShare, MoreThreadsThanBlocksLeavesSomeIdle) {
+  const PairList list = blocks_with({100, 100}, {500, 500});
+  expect_shares_tile_and_balance(list, 8);
+  std::size_t busy = 0;
+  for (int t = 0; t < 8; ++t) {
+    const ThreadShare share = thread_share(list, t, 8);
+    busy += share.end_block > share.first_block ? 1 : 0;
+  }
+  EXPECT_EQ(busy, 2u);
+}
