@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "tidepile/core/error.hpp"
+#include "tidepile/core/hash.hpp"
 #include "tidepile/core/rng.hpp"
 #include "tidepile/dem/simulation.hpp"
 
@@ -182,6 +183,15 @@ std::unique_ptr<Simulation> make_scene(const std::vector<Grain>& grains, const O
   return sim;
 }
 
+/// First 16 hex digits of the SHA-256 of the positions, velocities and spins: equal digests for
+/// different thread counts (with --steps) show the runs bit-identical.
+std::string state_digest(const Particles& p) {
+  Sha256 hash;
+  for (const auto* field : {&p.position_m, &p.velocity_m_s, &p.spin_rad_s})
+    hash.update(field->data(), field->size() * sizeof(Vec3));
+  return hash.hex().substr(0, 16);
+}
+
 void run(const std::vector<Grain>& grains, const Options& o, double lx, double ly, int threads) {
   omp_set_num_threads(threads);
   auto sim = make_scene(grains, o, lx, ly);
@@ -207,13 +217,14 @@ void run(const std::vector<Grain>& grains, const Options& o, double lx, double l
   std::printf(
       "scene=%s N=%zu material=%s walls=%s order=%s dt=%g g=%g threads=%d steps=%lld seconds=%.2f "
       "Mparticle-steps/s=%.3f per-cpu-second=%.3f contacts/grain=%.2f list_pairs/grain=%.2f rebuilds=%lld "
-      "variant=[%s]\n",
+      "variant=[%s] state=%s\n",
       o.scene.c_str(), grains.size(), o.material.c_str(), o.walls ? "on" : "off", o.order.c_str(), o.dt_s,
       o.gravity_m_s2, threads, static_cast<long long>(steps), elapsed,
       static_cast<double>(grains.size()) * steps / elapsed / 1e6,
       static_cast<double>(grains.size()) * steps / cpu_seconds / 1e6, contacts / samples,
       static_cast<double>(s.pairs_in_list) / static_cast<double>(grains.size()),
-      static_cast<long long>(s.rebuilds - rebuilds_before), sim->variant().c_str());
+      static_cast<long long>(s.rebuilds - rebuilds_before), sim->variant().c_str(),
+      state_digest(sim->particles()).c_str());
   std::fflush(stdout);
 }
 
