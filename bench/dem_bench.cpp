@@ -99,7 +99,8 @@ std::string usage() {
     << "  --seconds S | --steps N       time at least S s of wall time, or exactly N steps [" << d.seconds << " s]\n"
     << "  --warmup N                    steps before the timed window [" << d.warmup << "]\n"
     << "  --csv PATH                    the bed (id, frozen, x, y, z, radius, mass; SI) [shared/bench/pile-2000.csv]\n"
-    << "Prints one line per thread count: wall and per-CPU-second M particle-steps/s, contacts/grain.\n";
+    << "Prints one line per thread count: wall and per-CPU-second M particle-steps/s, contacts/grain, and\n"
+    << "state=, a digest of the final state: with --steps, equal for every thread count (bit-identical).\n";
   return u.str();
 }
 
