@@ -70,7 +70,7 @@ std::vector<Grain> tile(const std::vector<Grain>& cell, int nx, int ny) {
 }
 
 struct Options {
-  std::string scene = "pile2000", material = "glass_beads", order = "file", csv;
+  std::string scene = "pile2000", material = "glass_beads", order = "file", isa = "best", csv;
   std::vector<int> threads{1, 2};
   bool walls = true;
   double dt_s = 1.5e-3;        // bench/README; a tiny dt freezes the bed to compare variants on one configuration
@@ -98,6 +98,8 @@ std::string usage() {
     << "]\n"
     << "  --seconds S | --steps N       time at least S s of wall time, or exactly N steps [" << d.seconds << " s]\n"
     << "  --warmup N                    steps before the timed window [" << d.warmup << "]\n"
+    << "  --isa best|baseline           the pair kernel's copy: AVX2 where the CPU has it, or the build's own\n"
+    << "                                target (SSE2); bit-identical results either way [" << d.isa << "]\n"
     << "  --csv PATH                    the bed (id, frozen, x, y, z, radius, mass; SI) [shared/bench/pile-2000.csv]\n"
     << "Prints one line per thread count: wall and per-CPU-second M particle-steps/s, contacts/grain, and\n"
     << "state=, a digest of the final state: with --steps, equal for every thread count (bit-identical).\n";
@@ -138,14 +140,18 @@ Options parse(int argc, char** argv) {
       o.warmup = std::stoi(value);
     } else if (key == "--csv") {
       o.csv = value;
+    } else if (key == "--isa") {
+      if (value != "best" && value != "baseline")
+        throw InputError(InputProblem{"command line", key, value, "best or baseline"});
+      o.isa = value;
     } else if (key == "--threads") {
       o.threads.clear();
       std::istringstream list(value);
       for (std::string t; std::getline(list, t, ',');) o.threads.push_back(std::stoi(t));
     } else {
-      throw InputError(
-          InputProblem{"command line", key, value,
-                       "--scene --threads --material --walls --order --dt --gravity --seconds --steps --warmup --csv"});
+      throw InputError(InputProblem{
+          "command line", key, value,
+          "--scene --threads --material --walls --order --dt --gravity --seconds --steps --warmup --isa --csv"});
     }
   }
   return o;
@@ -177,6 +183,7 @@ std::unique_ptr<Simulation> make_scene(const std::vector<Grain>& grains, const O
   SimulationConfig config;
   config.dt_s = o.dt_s;
   config.skin_m = 3e-3;
+  config.kernel_isa = o.isa == "baseline" ? KernelIsa::baseline : KernelIsa::best_available;
   config.box = Box{true, true, Vec3::Zero(), Vec3(length_x, length_y, 0)};
   auto sim = std::make_unique<Simulation>(std::move(p), std::vector<Material>{material_by_name(o.material)}, config);
   if (o.walls) sim->add_wall(PlaneWall{Vec3::Zero(), Vec3::UnitZ(), 0});
@@ -218,13 +225,13 @@ void run(const std::vector<Grain>& grains, const Options& o, double lx, double l
   std::printf(
       "scene=%s N=%zu material=%s walls=%s order=%s dt=%g g=%g threads=%d steps=%lld seconds=%.2f "
       "Mparticle-steps/s=%.3f per-cpu-second=%.3f contacts/grain=%.2f list_pairs/grain=%.2f rebuilds=%lld "
-      "variant=[%s] state=%s\n",
+      "variant=[%s] isa=%s state=%s\n",
       o.scene.c_str(), grains.size(), o.material.c_str(), o.walls ? "on" : "off", o.order.c_str(), o.dt_s,
       o.gravity_m_s2, threads, static_cast<long long>(steps), elapsed,
       static_cast<double>(grains.size()) * steps / elapsed / 1e6,
       static_cast<double>(grains.size()) * steps / cpu_seconds / 1e6, contacts / samples,
       static_cast<double>(s.pairs_in_list) / static_cast<double>(grains.size()),
-      static_cast<long long>(s.rebuilds - rebuilds_before), sim->variant().c_str(),
+      static_cast<long long>(s.rebuilds - rebuilds_before), sim->variant().c_str(), sim->kernel_isa().c_str(),
       state_digest(sim->particles()).c_str());
   std::fflush(stdout);
 }

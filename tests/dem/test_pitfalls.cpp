@@ -77,8 +77,8 @@ namespace {
 /// A periodic bed of 640 grains over a floor whose lowest layer is fixed on a checkerboard, gravel
 /// with twisting, settling under gravity: every code path (pairs, fixed grains, walls,
 /// friction parts, rebuilds).
-std::unique_ptr<Simulation> busy_bed(RollingModel rolling = RollingModel::constant_torque,
-                                     bool in_engine_order = false) {
+std::unique_ptr<Simulation> busy_bed(RollingModel rolling = RollingModel::constant_torque, bool in_engine_order = false,
+                                     KernelIsa isa = KernelIsa::best_available) {
   Rng rng(2029);
   Particles p;
   const double box = 0.2;
@@ -105,6 +105,7 @@ std::unique_ptr<Simulation> busy_bed(RollingModel rolling = RollingModel::consta
   SimulationConfig config = open_config(contact_duration_s(m.k_n_kg_s2, sphere_mass_kg(0.009) / 2, m.eps_n) / 30, 2e-3);
   config.box = Box{true, true, Vec3::Zero(), Vec3(box, box, 0)};
   config.rolling_model = rolling;
+  config.kernel_isa = isa;
   auto sim = std::make_unique<Simulation>(std::move(p), std::vector<Material>{m}, config);
   sim->add_wall(PlaneWall{Vec3::Zero(), Vec3::UnitZ(), 0});
   sim->add_force_term(std::make_unique<UniformGravity>(Vec3(0, 0, -0.2)));
@@ -137,6 +138,27 @@ TEST(Determinism, OneAndTwoThreadsBitIdenticalAfter10000Steps) {
   EXPECT_TRUE(bit_identical(a.velocity_m_s, b.velocity_m_s));
   EXPECT_TRUE(bit_identical(a.spin_rad_s, b.spin_rad_s));
   EXPECT_EQ(runs[0]->energies().dissipated_J, runs[1]->energies().dissipated_J);
+}
+
+// The pair kernel's AVX2 copy does the baseline's operations in the same order: the same bed
+// (tangential spring and dashpot, rolling and twisting friction) gives the same bits with either.
+TEST(Determinism, AvxAndBaselineKernelsBitIdentical) {
+  for (RollingModel rolling : {RollingModel::constant_torque, RollingModel::spring_dashpot_slider}) {
+    auto baseline = busy_bed(rolling, false, KernelIsa::baseline);
+    auto best = busy_bed(rolling, false, KernelIsa::best_available);
+    baseline->step(8000);  // the bed has landed: most grains touch
+    best->step(8000);
+    EXPECT_EQ(baseline->kernel_isa(), "baseline");
+    if (best->kernel_isa() == "baseline") GTEST_SKIP() << "this CPU has no AVX2: only the baseline kernel runs";
+    EXPECT_EQ(best->kernel_isa(), "avx2");
+    EXPECT_GT(best->neighbour_stats().pair_contacts, 100u);
+    const Particles& a = baseline->particles();
+    const Particles& b = best->particles();
+    EXPECT_TRUE(bit_identical(a.position_m, b.position_m));
+    EXPECT_TRUE(bit_identical(a.velocity_m_s, b.velocity_m_s));
+    EXPECT_TRUE(bit_identical(a.spin_rad_s, b.spin_rad_s));
+    EXPECT_EQ(baseline->energies().dissipated_J, best->energies().dissipated_J);
+  }
 }
 
 // The engine's preferred order (moving spheres first, each group along a Morton curve) is a

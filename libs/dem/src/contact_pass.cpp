@@ -4,7 +4,28 @@
 
 #include "engine_state.hpp"
 
+// The pair rows are compiled twice: for the build's target and, on x86-64, for AVX2. The second
+// copy does the same IEEE operations in the same order (no FMA: the library is built with
+// -ffp-contract=off, and Eigen keeps its SSE2 configuration, which the preprocessor fixed), so its
+// results are bit-identical; its VEX three-operand encoding saves the register copies of SSE2
+// (docs/BENCHMARKS.md: the local stage ~10 % faster on 1 thread on the AMD host).
+#if defined(__x86_64__) && defined(__GNUC__)
+#define TIDEPILE_DEM_WIDE_ISA 1
+#define TIDEPILE_DEM_WIDE_TARGET [[gnu::target("avx2")]]
+#else
+#define TIDEPILE_DEM_WIDE_ISA 0
+#endif
+
 namespace tidepile::dem::detail {
+
+bool cpu_has_wide_isa() {
+#if TIDEPILE_DEM_WIDE_ISA
+  return __builtin_cpu_supports("avx2") != 0;
+#else
+  return false;
+#endif
+}
+
 namespace {
 
 using NormalOnly = ContactModel<NoTangential, NoRolling, NoTwisting>;
@@ -67,12 +88,13 @@ class ContactPassFor final : public ContactPass {
     const int threads = pass_threads(s.particles.size(), omp_get_max_threads());
     s.cross_results.resize(list.cross_slot_count);
     std::size_t touching = 0;
+    const RowKernel rows = row_kernel(s);
     // each thread its ThreadShare: the blocks' rows, then the cross slots of the blocks' moving
     // particles (only those own slots: a fixed q gets no reaction)
 #pragma omp parallel num_threads(threads) reduction(+ : touching)
     {
       const ThreadShare share = thread_share(list, omp_get_thread_num(), omp_get_num_threads());
-      for (std::size_t b = share.first_block; b < share.end_block; ++b) touching += block_rows(s, pass, b);
+      for (std::size_t b = share.first_block; b < share.end_block; ++b) touching += rows(s, pass, b);
 #pragma omp barrier
       for (std::size_t k = share.first_moving; k < share.end_moving; ++k)
         add_cross_slots(s, static_cast<std::size_t>(s.moving[k]));
@@ -80,7 +102,25 @@ class ContactPassFor final : public ContactPass {
     s.stats.pair_contacts = touching;
   }
 
+  using RowKernel = std::size_t (*)(EngineState&, const ForcePass&, std::size_t);
+  static RowKernel row_kernel(const EngineState& s) {
+#if TIDEPILE_DEM_WIDE_ISA
+    if (s.wide_isa) return &block_rows_wide;
+#endif
+    return &block_rows;
+  }
   static std::size_t block_rows(EngineState& s, const ForcePass& pass, std::size_t block) {
+    return rows_of_block(s, pass, block);
+  }
+#if TIDEPILE_DEM_WIDE_ISA
+  TIDEPILE_DEM_WIDE_TARGET static std::size_t block_rows_wide(EngineState& s, const ForcePass& pass,
+                                                              std::size_t block) {
+    return rows_of_block(s, pass, block);
+  }
+#endif
+
+  /// The rows of one pair block, results added as pairs() describes.
+  TIDEPILE_DEM_KERNEL static std::size_t rows_of_block(EngineState& s, const ForcePass& pass, std::size_t block) {
     const PairList& list = s.pairs;
     std::size_t touching = 0;
     ContactForces out;

@@ -116,6 +116,7 @@ struct EngineState {
   std::vector<CrossResult> cross_results;  ///< per cross slot, zero unless written this pass
   std::int64_t step = 0;
   bool forces_valid = false;
+  bool wide_isa = false;  ///< the pair rows run in their AVX2 copy (contact_pass.cpp)
   NeighbourStats stats;
 
   [[nodiscard]] const PairMaterial& material(int a, int b) const {
@@ -124,7 +125,7 @@ struct EngineState {
   /// The inverse inertia a constant-torque cap may spend is the grain's 1/I divided among its k
   /// contacts of the last evaluation: k capped torques then remove at most the cap fraction of the
   /// rolling rate together (a row-sum bound on the linearised update), not k times it.
-  [[nodiscard]] SphereKinematics kinematics(std::size_t i) const {
+  [[nodiscard]] TIDEPILE_DEM_KERNEL SphereKinematics kinematics(std::size_t i) const {
     const double shares = contacts_last.empty() ? 1.0 : std::max(1, contacts_last[i]);
     return {particles.velocity_m_s[i],  particles.spin_rad_s[i],
             velocity_pred[i],           spin_pred[i],
@@ -162,6 +163,9 @@ class ContactPass {
   [[nodiscard]] virtual bool has_friction_torque() const = 0;
   [[nodiscard]] virtual std::string variant() const = 0;
 };
+
+/// Whether this CPU runs the pair kernel's AVX2 copy (false off x86-64).
+bool cpu_has_wide_isa();
 
 /// Picks the instantiation for the friction coefficients present (contact_pass.cpp).
 std::unique_ptr<ContactPass> make_contact_pass(const std::vector<PairMaterial>& pair_materials, RollingModel rolling);

@@ -71,6 +71,10 @@ Particles& Simulation::particles_mut() {
 std::int64_t Simulation::step_count() const { return state_ ? state_->step : 0; }
 double Simulation::time_s() const { return static_cast<double>(step_count()) * config_.dt_s; }
 std::string Simulation::variant() const { return pass_ ? pass_->variant() : "not started"; }
+std::string Simulation::kernel_isa() const {
+  if (!state_) return "not started";
+  return state_->wide_isa ? "avx2" : "baseline";
+}
 NeighbourStats Simulation::neighbour_stats() const { return state_ ? state_->stats : NeighbourStats{}; }
 
 namespace {
@@ -352,6 +356,7 @@ void Simulation::start() {
   s->spin_pred = particles_.spin_rad_s;
   for (Vec3& x : particles_.position_m) wrap_position(config_.box, x);
   pass_ = detail::make_contact_pass(s->pair_materials, config_.rolling_model);
+  s->wide_isa = config_.kernel_isa == KernelIsa::best_available && detail::cpu_has_wide_isa();
   if (pass_->has_friction_torque()) {
     s->friction_torque_Nm.assign(n, Vec3::Zero());
     s->contacts_last.assign(n, 0);

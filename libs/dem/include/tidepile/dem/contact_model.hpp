@@ -73,11 +73,19 @@ inline const SphereKinematics immovable{zero_vector, zero_vector, zero_vector, z
 /// torque on p (q gets minus it). Those torques have no potential: the integrator books the work
 /// they do in its kicks as dissipated, exactly as it applies them (docs/physics.md).
 struct ContactForces {
-  Vec3 force_p_N = Vec3::Zero();
-  Vec3 torque_p_Nm = Vec3::Zero();
-  Vec3 torque_q_Nm = Vec3::Zero();
-  Vec3 friction_torque_p_Nm = Vec3::Zero();
-  double dissipated_J = 0;
+  Vec3 force_p_N;
+  Vec3 torque_p_Nm;
+  Vec3 torque_q_Nm;
+  Vec3 friction_torque_p_Nm;
+  double dissipated_J;
+  // always inlined, also into the pass's AVX2 copy (contact_pass.cpp), which GCC does not inline
+  // ordinary functions of the default target into
+  TIDEPILE_DEM_KERNEL ContactForces()
+      : force_p_N(Vec3::Zero()),
+        torque_p_Nm(Vec3::Zero()),
+        torque_q_Nm(Vec3::Zero()),
+        friction_torque_p_Nm(Vec3::Zero()),
+        dissipated_J(0) {}
 };
 
 /// Sphere–sphere geometry for centres dx = x_q − x_p apart, |dx|² = distance2 < (s_p + s_q)² (SPEC §4).

@@ -38,6 +38,12 @@ inline constexpr const char* rolling_model_help =
 /// srm12, srm12_held or sds; InputError otherwise.
 RollingModel rolling_model_from_name(const std::string& name);
 
+/// Which compiled copy of the pair kernel runs (SimulationConfig::kernel_isa).
+enum class KernelIsa {
+  baseline,        ///< the build's own target (x86-64: SSE2)
+  best_available,  ///< AVX2 encoding when the CPU supports it, else baseline
+};
+
 struct SimulationConfig {
   double dt_s = 0;
   double skin_m = 0;  ///< Verlet skin; the list is rebuilt when a grain moved more than skin/2
@@ -49,6 +55,9 @@ struct SimulationConfig {
   /// Critical-speed limiter (SPEC §3, paper §3.3); off when empty. See docs/physics.md for the rule.
   std::optional<double> critical_speed_m_s;
   RollingModel rolling_model = RollingModel::constant_torque;
+  /// Instruction set of the pair kernel: the same arithmetic in the same order either way, so the
+  /// results are bit-identical; `best_available` takes AVX2 where the CPU has it (docs/BENCHMARKS.md).
+  KernelIsa kernel_isa = KernelIsa::best_available;
 };
 
 /// Energy bookkeeping (J). balance() = kinetic + potential + dissipated − external_work is
@@ -127,6 +136,8 @@ class Simulation {
   [[nodiscard]] NeighbourStats neighbour_stats() const;
   /// The compiled contact-model variant in use, e.g. "tangential=spring rolling=srm12 twisting=none".
   [[nodiscard]] std::string variant() const;
+  /// The instruction set the pair kernel runs with: "baseline" or "avx2" ("not started" before the first step).
+  [[nodiscard]] std::string kernel_isa() const;
 
   [[nodiscard]] RestartState export_state() const;
   /// Restores a state exported from the same scene (same particles in the same order; walls,
