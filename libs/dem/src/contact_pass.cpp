@@ -8,7 +8,7 @@
 // copy does the same IEEE operations in the same order (no FMA: the library is built with
 // -ffp-contract=off, and Eigen keeps its SSE2 configuration, which the preprocessor fixed), so its
 // results are bit-identical; its VEX three-operand encoding saves the register copies of SSE2
-// (docs/BENCHMARKS.md: the local stage ~10 % faster on 1 thread on the AMD host).
+// (docs/BENCHMARKS.md: 14-16 % fewer instructions, ~5 % less time on pile2000).
 #if defined(__x86_64__) && defined(__GNUC__)
 #define TIDEPILE_DEM_WIDE_ISA 1
 #define TIDEPILE_DEM_WIDE_TARGET [[gnu::target("avx2")]]
