@@ -157,50 +157,48 @@ void clear_fixed_accumulators(EngineState& s, std::size_t k) {
   if (!s.friction_torque_Nm.empty()) s.friction_torque_Nm[i].setZero();
 }
 
-/// First half-kick, drift, prediction of v and ω to t_{n+1}; returns the largest squared
-/// displacement since the last list build. With external forces, books their work exactly as
-/// the kick applies it: F·(v_before + v_after)/2 · dt/2.
+/// One grain's half-kick increments: the same for the second half-kick of a step and the first
+/// of the next (the forces do not change between them), so a fused pass computes them once.
+struct HalfKick {
+  Vec3 force;  ///< contact + external force on the grain
+  Vec3 dv;     ///< F dt/(2m)
+  Vec3 dw;     ///< τ dt/(2I)
+};
+
 template <bool external>
-double kick_drift(EngineState& s) {
+TIDEPILE_DEM_KERNEL HalfKick half_kick_of(const EngineState& s, std::size_t i, double half_dt) {
+  const Particles& p = s.particles;
+  Vec3 force = s.contact_force_N[i];
+  if constexpr (external) force += s.external_force_N[i];
+  return {force, force * (p.inv_mass_1_kg[i] * half_dt), s.torque_Nm[i] * (p.inv_inertia_1_kg_m2[i] * half_dt)};
+}
+
+/// First half-kick, drift and prediction of v and ω to t_{n+1} for grain i; returns its squared
+/// displacement since the last list build. Books external work exactly as the kick applies it:
+/// F·(v_before + v_after)/2 · dt/2.
+template <bool external>
+TIDEPILE_DEM_KERNEL double kick_drift_grain(EngineState& s, std::size_t i, const HalfKick& h, double half_dt,
+                                            double dt) {
   Particles& p = s.particles;
-  const double half_dt = 0.5 * s.config.dt_s;
-  const double dt = s.config.dt_s;
-  const int threads = detail::pass_threads(s.moving.size(), omp_get_max_threads());
-  const auto fixed = static_cast<std::ptrdiff_t>(s.fixed.size());
-  double max_displacement2 = 0;
-#pragma omp parallel num_threads(threads) reduction(max : max_displacement2)
-  {
-#pragma omp for schedule(static) nowait
-    for (std::ptrdiff_t k = 0; k < fixed; ++k) clear_fixed_accumulators(s, static_cast<std::size_t>(k));
-    const detail::ThreadShare share = detail::thread_share(s.pairs, omp_get_thread_num(), omp_get_num_threads());
-    for (std::size_t ii = share.first_moving; ii < share.end_moving; ++ii) {
-      const auto i = static_cast<std::size_t>(s.moving[ii]);
-      Vec3 force = s.contact_force_N[i];
-      if constexpr (external) force += s.external_force_N[i];
-      const Vec3 dv = force * (p.inv_mass_1_kg[i] * half_dt);
-      const Vec3 dw = s.torque_Nm[i] * (p.inv_inertia_1_kg_m2[i] * half_dt);
-      book_friction_torque_work(s, i, dw, half_dt);
-      const Vec3 v_half = p.velocity_m_s[i] + dv;
-      if constexpr (external) {
-        s.external_work_J[i] += s.external_force_N[i].dot(p.velocity_m_s[i] + v_half) * (0.5 * half_dt);
-      }
-      p.velocity_m_s[i] = v_half;
-      p.spin_rad_s[i] += dw;
-      const Vec3 step = v_half * dt;
-      p.position_m[i] += step;
-      wrap_position(s.config.box, p.position_m[i]);
-      s.displacement_m[i] += step;
-      max_displacement2 = std::max(max_displacement2, s.displacement_m[i].squaredNorm());
-      s.velocity_pred[i] = v_half + dv;
-      s.spin_pred[i] = p.spin_rad_s[i] + dw;
-      // used: clear for the next evaluation
-      s.contact_force_N[i].setZero();
-      s.torque_Nm[i].setZero();
-      if (!s.friction_torque_Nm.empty()) s.friction_torque_Nm[i].setZero();
-      if constexpr (external) s.external_force_N[i].setZero();
-    }
+  book_friction_torque_work(s, i, h.dw, half_dt);
+  const Vec3 v_half = p.velocity_m_s[i] + h.dv;
+  if constexpr (external) {
+    s.external_work_J[i] += s.external_force_N[i].dot(p.velocity_m_s[i] + v_half) * (0.5 * half_dt);
   }
-  return max_displacement2;
+  p.velocity_m_s[i] = v_half;
+  p.spin_rad_s[i] += h.dw;
+  const Vec3 step = v_half * dt;
+  p.position_m[i] += step;
+  wrap_position(s.config.box, p.position_m[i]);
+  s.displacement_m[i] += step;
+  s.velocity_pred[i] = v_half + h.dv;
+  s.spin_pred[i] = p.spin_rad_s[i] + h.dw;
+  // used: clear for the next evaluation
+  s.contact_force_N[i].setZero();
+  s.torque_Nm[i].setZero();
+  if (!s.friction_torque_Nm.empty()) s.friction_torque_Nm[i].setZero();
+  if constexpr (external) s.external_force_N[i].setZero();
+  return s.displacement_m[i].squaredNorm();
 }
 
 /// Critical-speed limiter (SPEC §3): a grain slower than v_c whose velocity opposes its
@@ -215,30 +213,59 @@ inline void limit_critical_speed(EngineState& s, std::size_t i, const Vec3& forc
   if (w.squaredNorm() < w_c * w_c && w.dot(s.torque_Nm[i]) < 0) w.setZero();
 }
 
-/// Second half-kick; with `limited`, the critical-speed limiter at v_c after it.
+/// Second half-kick of grain i; with `limited`, the critical-speed limiter at v_c after it.
 template <bool external, bool limited>
-void kick(EngineState& s, [[maybe_unused]] double v_c) {
+TIDEPILE_DEM_KERNEL void kick_grain(EngineState& s, std::size_t i, const HalfKick& h, double half_dt,
+                                    [[maybe_unused]] double v_c) {
   Particles& p = s.particles;
+  const Vec3 v_new = p.velocity_m_s[i] + h.dv;
+  if constexpr (external) {
+    s.external_work_J[i] += s.external_force_N[i].dot(p.velocity_m_s[i] + v_new) * (0.5 * half_dt);
+  }
+  p.velocity_m_s[i] = v_new;
+  book_friction_torque_work(s, i, h.dw, half_dt);
+  p.spin_rad_s[i] += h.dw;
+  if constexpr (limited) limit_critical_speed(s, i, h.force, v_c);
+}
+
+/// The kick passes. Each thread takes the grains of its ThreadShare, the ones whose contacts it
+/// computes. `second` ends a step (second half-kick); `first` begins one (first half-kick and
+/// drift), and returns the largest squared displacement since the last list build. Both at once
+/// is the same arithmetic per grain as the two passes in turn, in one sweep over the grains.
+template <bool external, bool limited, bool second, bool first>
+double kick_pass(EngineState& s, [[maybe_unused]] double v_c) {
   const double half_dt = 0.5 * s.config.dt_s;
+  [[maybe_unused]] const double dt = s.config.dt_s;
   const int threads = detail::pass_threads(s.moving.size(), omp_get_max_threads());
-#pragma omp parallel num_threads(threads)
+  [[maybe_unused]] const auto fixed = static_cast<std::ptrdiff_t>(s.fixed.size());
+  double max_displacement2 = 0;
+#pragma omp parallel num_threads(threads) reduction(max : max_displacement2)
   {
+    if constexpr (first) {
+      // the contact pass adds reactions to fixed particles too: clear them with the moving ones'
+#pragma omp for schedule(static) nowait
+      for (std::ptrdiff_t k = 0; k < fixed; ++k) clear_fixed_accumulators(s, static_cast<std::size_t>(k));
+    }
     const detail::ThreadShare share = detail::thread_share(s.pairs, omp_get_thread_num(), omp_get_num_threads());
     for (std::size_t ii = share.first_moving; ii < share.end_moving; ++ii) {
       const auto i = static_cast<std::size_t>(s.moving[ii]);
-      Vec3 force = s.contact_force_N[i];
-      if constexpr (external) force += s.external_force_N[i];
-      const Vec3 v_new = p.velocity_m_s[i] + force * (p.inv_mass_1_kg[i] * half_dt);
-      if constexpr (external) {
-        s.external_work_J[i] += s.external_force_N[i].dot(p.velocity_m_s[i] + v_new) * (0.5 * half_dt);
-      }
-      p.velocity_m_s[i] = v_new;
-      const Vec3 dw = s.torque_Nm[i] * (p.inv_inertia_1_kg_m2[i] * half_dt);
-      book_friction_torque_work(s, i, dw, half_dt);
-      p.spin_rad_s[i] += dw;
-      if constexpr (limited) limit_critical_speed(s, i, force, v_c);
+      const HalfKick h = half_kick_of<external>(s, i, half_dt);
+      if constexpr (second) kick_grain<external, limited>(s, i, h, half_dt, v_c);
+      if constexpr (first) max_displacement2 = std::max(max_displacement2, kick_drift_grain<external>(s, i, h, half_dt, dt));
     }
   }
+  return max_displacement2;
+}
+
+/// The kick pass for this scene: with or without external forces and the limiter.
+template <bool second, bool first>
+double kick_pass_for(EngineState& s, const std::optional<double>& critical_speed_m_s) {
+  const bool external = !s.force_terms.empty();
+  if (critical_speed_m_s) {
+    return external ? kick_pass<true, true, second, first>(s, *critical_speed_m_s)
+                    : kick_pass<false, true, second, first>(s, *critical_speed_m_s);
+  }
+  return external ? kick_pass<true, false, second, first>(s, 0.0) : kick_pass<false, false, second, first>(s, 0.0);
 }
 
 /// Why a contact went wrong: a time step beyond what resolves it, or (the step resolving it) grains
@@ -367,28 +394,36 @@ void Simulation::start() {
   if (pass_->has_friction_torque()) count_contacts(*state_);
 }
 
-void Simulation::step_once() {
+void Simulation::advance(double max_displacement2) {
   EngineState& s = *state_;
-  const bool external = !s.force_terms.empty();
-  const double max_displacement2 = external ? kick_drift<true>(s) : kick_drift<false>(s);
   if (4.0 * max_displacement2 > config_.skin_m * config_.skin_m) detail::rebuild_lists(s);
   ++s.step;
   evaluate_forces(s, *pass_, {config_.dt_s, true});
-  if (config_.critical_speed_m_s) {
-    external ? kick<true, true>(s, *config_.critical_speed_m_s) : kick<false, true>(s, *config_.critical_speed_m_s);
-  } else {
-    external ? kick<true, false>(s, 0.0) : kick<false, false>(s, 0.0);
-  }
-  if (config_.guard_interval_steps > 0 && s.step % config_.guard_interval_steps == 0) guard(s);
 }
 
+/// Between two steps that are neither the last nor a guard step, the second half-kick of the one
+/// and the first half-kick and drift of the next run as one pass (the same operations per grain).
 void Simulation::step(std::int64_t steps) {
   start();
-  if (!state_->forces_valid) {
-    evaluate_forces(*state_, *pass_, {0.0, false});
-    guard(*state_);
+  EngineState& s = *state_;
+  if (!s.forces_valid) {
+    evaluate_forces(s, *pass_, {0.0, false});
+    guard(s);
   }
-  for (std::int64_t k = 0; k < steps; ++k) step_once();
+  if (steps <= 0) return;
+  double max_displacement2 = kick_pass_for<false, true>(s, config_.critical_speed_m_s);
+  for (std::int64_t k = 0; k < steps; ++k) {
+    advance(max_displacement2);
+    const bool last = k + 1 == steps;
+    const bool guard_due = config_.guard_interval_steps > 0 && s.step % config_.guard_interval_steps == 0;
+    if (!last && !guard_due) {
+      max_displacement2 = kick_pass_for<true, true>(s, config_.critical_speed_m_s);
+      continue;
+    }
+    kick_pass_for<true, false>(s, config_.critical_speed_m_s);
+    if (guard_due) guard(s);
+    if (!last) max_displacement2 = kick_pass_for<false, true>(s, config_.critical_speed_m_s);
+  }
 }
 
 Energies Simulation::energies() const {
