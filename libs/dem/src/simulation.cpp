@@ -251,7 +251,8 @@ double kick_pass(EngineState& s, [[maybe_unused]] double v_c) {
       const auto i = static_cast<std::size_t>(s.moving[ii]);
       const HalfKick h = half_kick_of<external>(s, i, half_dt);
       if constexpr (second) kick_grain<external, limited>(s, i, h, half_dt, v_c);
-      if constexpr (first) max_displacement2 = std::max(max_displacement2, kick_drift_grain<external>(s, i, h, half_dt, dt));
+      if constexpr (first)
+        max_displacement2 = std::max(max_displacement2, kick_drift_grain<external>(s, i, h, half_dt, dt));
     }
   }
   return max_displacement2;
