@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cstdint>
 #include <memory>
+#include <utility>
 #include <vector>
 
 #include "tidepile/dem/contact_model.hpp"
@@ -84,6 +85,19 @@ struct ThreadShare {
   std::size_t first_moving = 0, end_moving = 0;  ///< ranks in EngineState::moving
 };
 ThreadShare thread_share(const PairList& list, int thread, int threads);
+struct EngineState;
+/// Ranks in EngineState::fixed (ascending) of the fixed particles within a share's blocks.
+std::pair<std::size_t, std::size_t> fixed_of_share(const EngineState& s, const ThreadShare& share);
+
+/// Asks for the cache line holding `address` with intent to write: x86's PREFETCHW (a no-op on the
+/// x86 CPUs that lack it), the compiler's write prefetch elsewhere. Changes no result.
+TIDEPILE_DEM_KERNEL void prefetch_for_write(const void* address) {
+#if defined(__x86_64__) && defined(__GNUC__)
+  asm volatile("prefetchw %0" ::"m"(*static_cast<const char*>(address)));
+#else
+  __builtin_prefetch(address, 1);
+#endif
+}
 
 /// Below this many particles the passes run on one thread (same results, no fork/join cost).
 inline constexpr std::size_t min_particles_per_thread = 128;

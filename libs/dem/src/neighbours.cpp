@@ -302,6 +302,14 @@ ThreadShare thread_share(const PairList& list, int thread, int threads) {
   return share;
 }
 
+std::pair<std::size_t, std::size_t> fixed_of_share(const EngineState& s, const ThreadShare& share) {
+  const auto rank_of_block = [&](std::size_t block) {
+    const int first = s.pairs.block_start[block];
+    return static_cast<std::size_t>(std::lower_bound(s.fixed.begin(), s.fixed.end(), first) - s.fixed.begin());
+  };
+  return {rank_of_block(share.first_block), rank_of_block(share.end_block)};
+}
+
 void rebuild_lists(EngineState& s) {
   build_pairs(s);
   build_walls(s);

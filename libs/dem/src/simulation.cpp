@@ -228,6 +228,21 @@ TIDEPILE_DEM_KERNEL void kick_grain(EngineState& s, std::size_t i, const HalfKic
   if constexpr (limited) limit_critical_speed(s, i, h.force, v_c);
 }
 
+/// The kick writes the state that the other threads' rows read for their boundary pairs, so those
+/// cache lines are shared with another core when it stores to them; asking for them a few grains
+/// ahead with intent to write overlaps the wait for their ownership (docs/BENCHMARKS.md: the second
+/// thread's kick 0.165 s -> 0.12 s on pile2000).
+inline constexpr std::size_t kick_prefetch_distance = 12;
+
+inline void prefetch_kick_writes(const EngineState& s, int j) {
+  const auto i = static_cast<std::size_t>(j);
+  detail::prefetch_for_write(&s.particles.velocity_m_s[i]);
+  detail::prefetch_for_write(&s.particles.spin_rad_s[i]);
+  detail::prefetch_for_write(&s.particles.position_m[i]);
+  detail::prefetch_for_write(&s.velocity_pred[i]);
+  detail::prefetch_for_write(&s.spin_pred[i]);
+}
+
 /// The kick passes. Each thread takes the grains of its ThreadShare, the ones whose contacts it
 /// computes. `second` ends a step (second half-kick); `first` begins one (first half-kick and
 /// drift), and returns the largest squared displacement since the last list build. Both at once
@@ -237,18 +252,20 @@ double kick_pass(EngineState& s, [[maybe_unused]] double v_c) {
   const double half_dt = 0.5 * s.config.dt_s;
   [[maybe_unused]] const double dt = s.config.dt_s;
   const int threads = detail::pass_threads(s.moving.size(), omp_get_max_threads());
-  [[maybe_unused]] const auto fixed = static_cast<std::ptrdiff_t>(s.fixed.size());
   double max_displacement2 = 0;
 #pragma omp parallel num_threads(threads) reduction(max : max_displacement2)
   {
-    if constexpr (first) {
-      // the contact pass adds reactions to fixed particles too: clear them with the moving ones'
-#pragma omp for schedule(static) nowait
-      for (std::ptrdiff_t k = 0; k < fixed; ++k) clear_fixed_accumulators(s, static_cast<std::size_t>(k));
-    }
     const detail::ThreadShare share = detail::thread_share(s.pairs, omp_get_thread_num(), omp_get_num_threads());
+    if constexpr (first) {
+      // the contact pass adds reactions to fixed particles too: each thread clears those of its
+      // own blocks, which its rows wrote, so that their cache lines stay with its core
+      const auto [first_fixed, end_fixed] = detail::fixed_of_share(s, share);
+      for (std::size_t k = first_fixed; k < end_fixed; ++k) clear_fixed_accumulators(s, k);
+    }
     for (std::size_t ii = share.first_moving; ii < share.end_moving; ++ii) {
       const auto i = static_cast<std::size_t>(s.moving[ii]);
+      if (ii + kick_prefetch_distance < share.end_moving)
+        prefetch_kick_writes(s, s.moving[ii + kick_prefetch_distance]);
       const HalfKick h = half_kick_of<external>(s, i, half_dt);
       if constexpr (second) kick_grain<external, limited>(s, i, h, half_dt, v_c);
       if constexpr (first)
