@@ -7,6 +7,7 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -200,6 +201,32 @@ std::string state_digest(const Particles& p) {
   return hash.hex().substr(0, 16);
 }
 
+/// Round trip of one cache line between two OpenMP threads, in ns: the least disturbed of 20 batches
+/// of 2000 hand-overs. The DEM's 2-thread scaling depends on it (docs/BENCHMARKS.md): a virtual
+/// machine's two cores may share an L3 (here ~95 ns) or not, and which it gets can change by the hour.
+double cache_line_round_trip_ns() {
+  constexpr int batches = 20, hand_overs = 2000;
+  alignas(64) std::atomic<int> turn{0};
+  double best_ns = 0;
+#pragma omp parallel num_threads(2)
+  {
+    const int me = omp_get_thread_num();
+    if (omp_get_num_threads() == 2) {
+      for (int b = 0; b < batches; ++b) {
+        const auto start = std::chrono::steady_clock::now();
+        for (int k = 0; k < hand_overs; ++k) {
+          while (turn.load(std::memory_order_acquire) != me) {
+          }
+          turn.store(1 - me, std::memory_order_release);
+        }
+        const double ns = std::chrono::duration<double, std::nano>(std::chrono::steady_clock::now() - start).count();
+        if (me == 0 && (b == 0 || ns / hand_overs < best_ns)) best_ns = ns / hand_overs;
+      }
+    }
+  }
+  return best_ns;
+}
+
 void run(const std::vector<Grain>& grains, const Options& o, double lx, double ly, int threads) {
   omp_set_num_threads(threads);
   auto sim = make_scene(grains, o, lx, ly);
@@ -249,6 +276,8 @@ int main(int argc, char** argv) {
       ly = 2 * box_length_m;
     }
     reorder(grains, o.order);
+    if (std::any_of(o.threads.begin(), o.threads.end(), [](int t) { return t > 1; }))
+      std::printf("core-to-core cache-line round trip: %.0f ns\n", cache_line_round_trip_ns());
     for (int t : o.threads) run(grains, o, lx, ly, t);
   } catch (const Error& e) {
     std::cerr << e.what() << "\n";
