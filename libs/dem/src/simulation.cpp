@@ -262,10 +262,11 @@ double kick_pass(EngineState& s, [[maybe_unused]] double v_c) {
       const auto [first_fixed, end_fixed] = detail::fixed_of_share(s, share);
       for (std::size_t k = first_fixed; k < end_fixed; ++k) clear_fixed_accumulators(s, k);
     }
+    // with one thread no other core holds the lines: the prefetch would only cost instructions
+    const std::size_t prefetch_end = omp_get_num_threads() > 1 ? share.end_moving : 0;
     for (std::size_t ii = share.first_moving; ii < share.end_moving; ++ii) {
       const auto i = static_cast<std::size_t>(s.moving[ii]);
-      if (ii + kick_prefetch_distance < share.end_moving)
-        prefetch_kick_writes(s, s.moving[ii + kick_prefetch_distance]);
+      if (ii + kick_prefetch_distance < prefetch_end) prefetch_kick_writes(s, s.moving[ii + kick_prefetch_distance]);
       const HalfKick h = half_kick_of<external>(s, i, half_dt);
       if constexpr (second) kick_grain<external, limited>(s, i, h, half_dt, v_c);
       if constexpr (first)
