@@ -7,6 +7,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <optional>
+#include <tuple>
 
 #include "dem_scenes.hpp"
 #include "tidepile/core/rng.hpp"
@@ -78,7 +80,8 @@ namespace {
 /// with twisting, settling under gravity: every code path (pairs, fixed grains, walls,
 /// friction parts, rebuilds).
 std::unique_ptr<Simulation> busy_bed(RollingModel rolling = RollingModel::constant_torque, bool in_engine_order = false,
-                                     KernelIsa isa = KernelIsa::best_available) {
+                                     KernelIsa isa = KernelIsa::best_available,
+                                     std::optional<double> critical_speed_m_s = std::nullopt) {
   Rng rng(2029);
   Particles p;
   const double box = 0.2;
@@ -106,6 +109,7 @@ std::unique_ptr<Simulation> busy_bed(RollingModel rolling = RollingModel::consta
   config.box = Box{true, true, Vec3::Zero(), Vec3(box, box, 0)};
   config.rolling_model = rolling;
   config.kernel_isa = isa;
+  config.critical_speed_m_s = critical_speed_m_s;
   auto sim = std::make_unique<Simulation>(std::move(p), std::vector<Material>{m}, config);
   sim->add_wall(PlaneWall{Vec3::Zero(), Vec3::UnitZ(), 0});
   sim->add_force_term(std::make_unique<UniformGravity>(Vec3(0, 0, -0.2)));
@@ -159,6 +163,37 @@ TEST(Determinism, AvxAndBaselineKernelsBitIdentical) {
     EXPECT_TRUE(bit_identical(a.spin_rad_s, b.spin_rad_s));
     EXPECT_EQ(baseline->energies().dissipated_J, best->energies().dissipated_J);
   }
+}
+
+// Within one step(n) call the second half-kick of a step and the first of the next run as one
+// pass; step by step they run apart. Both must give the same bits, with and without the
+// critical-speed limiter (applied between the two), across guard steps and list rebuilds.
+TEST(Determinism, StepsInOneCallEqualStepsOneByOne) {
+  constexpr std::int64_t steps = 3000;
+  const auto positions_after = [](std::optional<double> critical_speed, bool one_by_one) {
+    auto sim = busy_bed(RollingModel::constant_torque, false, KernelIsa::best_available, critical_speed);
+    if (one_by_one) {
+      for (std::int64_t k = 0; k < steps; ++k) sim->step(1);
+    } else {
+      sim->step(steps);
+    }
+    EXPECT_GT(sim->neighbour_stats().rebuilds, 1);
+    const Particles& p = sim->particles();
+    return std::tuple{p.position_m, p.velocity_m_s, p.spin_rad_s, sim->energies().dissipated_J,
+                      sim->energies().external_work_J};
+  };
+  for (std::optional<double> critical_speed : {std::optional<double>{}, std::optional<double>{2e-3}}) {
+    const auto [x_call, v_call, w_call, dissipated_call, work_call] = positions_after(critical_speed, false);
+    const auto [x_each, v_each, w_each, dissipated_each, work_each] = positions_after(critical_speed, true);
+    EXPECT_TRUE(bit_identical(x_call, x_each));
+    EXPECT_TRUE(bit_identical(v_call, v_each));
+    EXPECT_TRUE(bit_identical(w_call, w_each));
+    EXPECT_EQ(dissipated_call, dissipated_each);
+    EXPECT_EQ(work_call, work_each);
+  }
+  // the limiter acts in this bed: with it the grains end elsewhere
+  EXPECT_FALSE(
+      bit_identical(std::get<0>(positions_after(std::nullopt, false)), std::get<0>(positions_after(2e-3, false))));
 }
 
 // The engine's preferred order (moving spheres first, each group along a Morton curve) is a
