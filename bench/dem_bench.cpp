@@ -276,8 +276,10 @@ int main(int argc, char** argv) {
       ly = 2 * box_length_m;
     }
     reorder(grains, o.order);
-    if (std::any_of(o.threads.begin(), o.threads.end(), [](int t) { return t > 1; }))
-      std::printf("core-to-core cache-line round trip: %.0f ns\n", cache_line_round_trip_ns());
+    if (std::any_of(o.threads.begin(), o.threads.end(), [](int t) { return t > 1; })) {
+      const double round_trip_ns = cache_line_round_trip_ns();  // 0: OpenMP gave one thread
+      if (round_trip_ns > 0) std::printf("core-to-core cache-line round trip: %.0f ns\n", round_trip_ns);
+    }
     for (int t : o.threads) run(grains, o, lx, ly, t);
   } catch (const Error& e) {
     std::cerr << e.what() << "\n";

@@ -170,7 +170,7 @@ TEST(Determinism, AvxAndBaselineKernelsBitIdentical) {
 // critical-speed limiter (applied between the two), across guard steps and list rebuilds.
 TEST(Determinism, StepsInOneCallEqualStepsOneByOne) {
   constexpr std::int64_t steps = 3000;
-  const auto positions_after = [](std::optional<double> critical_speed, bool one_by_one) {
+  const auto state_after = [](std::optional<double> critical_speed, bool one_by_one) {
     auto sim = busy_bed(RollingModel::constant_torque, false, KernelIsa::best_available, critical_speed);
     if (one_by_one) {
       for (std::int64_t k = 0; k < steps; ++k) sim->step(1);
@@ -182,18 +182,19 @@ TEST(Determinism, StepsInOneCallEqualStepsOneByOne) {
     return std::tuple{p.position_m, p.velocity_m_s, p.spin_rad_s, sim->energies().dissipated_J,
                       sim->energies().external_work_J};
   };
+  std::vector<std::vector<Vec3>> positions_in_one_call;
   for (std::optional<double> critical_speed : {std::optional<double>{}, std::optional<double>{2e-3}}) {
-    const auto [x_call, v_call, w_call, dissipated_call, work_call] = positions_after(critical_speed, false);
-    const auto [x_each, v_each, w_each, dissipated_each, work_each] = positions_after(critical_speed, true);
+    const auto [x_call, v_call, w_call, dissipated_call, work_call] = state_after(critical_speed, false);
+    const auto [x_each, v_each, w_each, dissipated_each, work_each] = state_after(critical_speed, true);
     EXPECT_TRUE(bit_identical(x_call, x_each));
     EXPECT_TRUE(bit_identical(v_call, v_each));
     EXPECT_TRUE(bit_identical(w_call, w_each));
     EXPECT_EQ(dissipated_call, dissipated_each);
     EXPECT_EQ(work_call, work_each);
+    positions_in_one_call.push_back(x_call);
   }
   // the limiter acts in this bed: with it the grains end elsewhere
-  EXPECT_FALSE(
-      bit_identical(std::get<0>(positions_after(std::nullopt, false)), std::get<0>(positions_after(2e-3, false))));
+  EXPECT_FALSE(bit_identical(positions_in_one_call[0], positions_in_one_call[1]));
 }
 
 // The engine's preferred order (moving spheres first, each group along a Morton curve) is a

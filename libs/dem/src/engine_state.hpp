@@ -85,9 +85,9 @@ struct ThreadShare {
   std::size_t first_moving = 0, end_moving = 0;  ///< ranks in EngineState::moving
 };
 ThreadShare thread_share(const PairList& list, int thread, int threads);
-struct EngineState;
-/// Ranks in EngineState::fixed (ascending) of the fixed particles within a share's blocks.
-std::pair<std::size_t, std::size_t> fixed_of_share(const EngineState& s, const ThreadShare& share);
+/// Ranks in `fixed` (the fixed particles' indices, ascending) of those within a share's blocks.
+std::pair<std::size_t, std::size_t> fixed_of_share(const PairList& list, const std::vector<int>& fixed,
+                                                   const ThreadShare& share);
 
 /// Asks for the cache line holding `address` with intent to write: x86's PREFETCHW (a no-op on the
 /// x86 CPUs that lack it), the compiler's write prefetch elsewhere. Changes no result.

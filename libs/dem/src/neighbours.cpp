@@ -302,10 +302,11 @@ ThreadShare thread_share(const PairList& list, int thread, int threads) {
   return share;
 }
 
-std::pair<std::size_t, std::size_t> fixed_of_share(const EngineState& s, const ThreadShare& share) {
+std::pair<std::size_t, std::size_t> fixed_of_share(const PairList& list, const std::vector<int>& fixed,
+                                                   const ThreadShare& share) {
   const auto rank_of_block = [&](std::size_t block) {
-    const int first = s.pairs.block_start[block];
-    return static_cast<std::size_t>(std::lower_bound(s.fixed.begin(), s.fixed.end(), first) - s.fixed.begin());
+    const int first = list.block_start[block];
+    return static_cast<std::size_t>(std::lower_bound(fixed.begin(), fixed.end(), first) - fixed.begin());
   };
   return {rank_of_block(share.first_block), rank_of_block(share.end_block)};
 }

@@ -259,7 +259,7 @@ double kick_pass(EngineState& s, [[maybe_unused]] double v_c) {
     if constexpr (first) {
       // the contact pass adds reactions to fixed particles too: each thread clears those of its
       // own blocks, which its rows wrote, so that their cache lines stay with its core
-      const auto [first_fixed, end_fixed] = detail::fixed_of_share(s, share);
+      const auto [first_fixed, end_fixed] = detail::fixed_of_share(s.pairs, s.fixed, share);
       for (std::size_t k = first_fixed; k < end_fixed; ++k) clear_fixed_accumulators(s, k);
     }
     // with one thread no other core holds the lines: the prefetch would only cost instructions
