@@ -99,8 +99,9 @@ std::string usage() {
     << "]\n"
     << "  --seconds S | --steps N       time at least S s of wall time, or exactly N steps [" << d.seconds << " s]\n"
     << "  --warmup N                    steps before the timed window [" << d.warmup << "]\n"
-    << "  --isa best|baseline           the pair kernel's copy: AVX2 where the CPU has it, or the build's own\n"
-    << "                                target (SSE2); bit-identical results either way [" << d.isa << "]\n"
+    << "  --isa best|avx512|avx2|baseline  the pair kernel's copy: the widest the CPU has, 8 or 4 contacts\n"
+    << "                                per SIMD lane set, or the build's own target (SSE2), one at a time;\n"
+    << "                                bit-identical results either way [" << d.isa << "]\n"
     << "  --csv PATH                    the bed (id, frozen, x, y, z, radius, mass; SI) [shared/bench/pile-2000.csv]\n"
     << "Prints one line per thread count: wall and per-CPU-second M particle-steps/s, contacts/grain, and\n"
     << "state=, a digest of the final state: with --steps, equal for every thread count (bit-identical).\n";
@@ -142,8 +143,8 @@ Options parse(int argc, char** argv) {
     } else if (key == "--csv") {
       o.csv = value;
     } else if (key == "--isa") {
-      if (value != "best" && value != "baseline")
-        throw InputError(InputProblem{"command line", key, value, "best or baseline"});
+      if (value != "best" && value != "avx512" && value != "avx2" && value != "baseline")
+        throw InputError(InputProblem{"command line", key, value, "best, avx512, avx2 or baseline"});
       o.isa = value;
     } else if (key == "--threads") {
       o.threads.clear();
@@ -184,7 +185,10 @@ std::unique_ptr<Simulation> make_scene(const std::vector<Grain>& grains, const O
   SimulationConfig config;
   config.dt_s = o.dt_s;
   config.skin_m = 3e-3;
-  config.kernel_isa = o.isa == "baseline" ? KernelIsa::baseline : KernelIsa::best_available;
+  config.kernel_isa = o.isa == "baseline" ? KernelIsa::baseline
+                      : o.isa == "avx2"   ? KernelIsa::avx2
+                      : o.isa == "avx512" ? KernelIsa::avx512
+                                          : KernelIsa::best_available;
   config.box = Box{true, true, Vec3::Zero(), Vec3(length_x, length_y, 0)};
   auto sim = std::make_unique<Simulation>(std::move(p), std::vector<Material>{material_by_name(o.material)}, config);
   if (o.walls) sim->add_wall(PlaneWall{Vec3::Zero(), Vec3::UnitZ(), 0});

@@ -19,12 +19,19 @@
 
 namespace tidepile::dem::detail {
 
-bool cpu_has_wide_isa() {
+bool cpu_supports(KernelIsa isa) {
 #if TIDEPILE_DEM_WIDE_ISA
-  return __builtin_cpu_supports("avx2") != 0;
-#else
-  return false;
+  if (isa == KernelIsa::avx2) return __builtin_cpu_supports("avx2") != 0;
+  if (isa == KernelIsa::avx512) return __builtin_cpu_supports("avx2") != 0 && __builtin_cpu_supports("avx512f") != 0;
 #endif
+  return isa == KernelIsa::baseline;
+}
+
+KernelIsa resolve_kernel_isa(KernelIsa requested) {
+  if (requested == KernelIsa::best_available) requested = KernelIsa::avx512;
+  if (requested == KernelIsa::avx512 && !cpu_supports(requested)) requested = KernelIsa::avx2;
+  if (requested == KernelIsa::avx2 && !cpu_supports(requested)) requested = KernelIsa::baseline;
+  return requested;
 }
 
 namespace {
@@ -43,7 +50,7 @@ class ContactPassFor final : public ContactPass {
   [[nodiscard]] std::string variant() const override { return Model::name(); }
   [[nodiscard]] bool has_friction_torque() const override { return Model::has_friction_torque; }
 
- private:
+  // pair() and add_pair_result() are also the lane copies' (contact_lanes.inc)
   /// One pair (p, q = list.partner[k]); false when not touching (its history is cleared).
   TIDEPILE_DEM_KERNEL static bool pair(EngineState& s, const ForcePass& pass, std::size_t p, std::size_t k,
                                        ContactForces& out) {
@@ -79,6 +86,7 @@ class ContactPassFor final : public ContactPass {
     return true;
   }
 
+ private:
   /// The pairs in a fixed decomposition into index blocks (PairList::block_start), independent of
   /// the thread count: a block's rows are processed in order by one thread, which adds each
   /// result directly to p and, when q is in the same block, to q; a result for a q in another
@@ -106,11 +114,13 @@ class ContactPassFor final : public ContactPass {
   using RowKernel = std::size_t (*)(EngineState&, const ForcePass&, std::size_t);
   static RowKernel row_kernel(const EngineState& s) {
 #if TIDEPILE_DEM_HAS_LANES
-    if constexpr (lanes::transcribed<Model>)
-      if (s.wide_isa) return &block_rows_lanes;
+    if constexpr (lanes::transcribed<Model>) {
+      if (s.isa == KernelIsa::avx512) return &lanes::avx512::block_rows<Model, ContactPassFor>;
+      if (s.isa == KernelIsa::avx2) return &lanes::avx2::block_rows<Model, ContactPassFor>;
+    }
 #endif
 #if TIDEPILE_DEM_WIDE_ISA
-    if (s.wide_isa) return &block_rows_wide;
+    if (s.isa != KernelIsa::baseline) return &block_rows_wide;
 #endif
     return &block_rows;
   }
@@ -141,6 +151,7 @@ class ContactPassFor final : public ContactPass {
     return touching;
   }
 
+ public:
   /// Adds one touching pair's result to p, and to q directly or through its cross slot.
   TIDEPILE_DEM_KERNEL static void add_pair_result(EngineState& s, std::size_t p, std::size_t k,
                                                   const ContactForces& out) {
@@ -171,120 +182,7 @@ class ContactPassFor final : public ContactPass {
     }
   }
 
-#if TIDEPILE_DEM_HAS_LANES
-  /// Touching frictional pairs waiting for a full set of lanes, in row order.
-  struct PendingLanes {
-    std::size_t p[lanes::width], q[lanes::width], k[lanes::width];
-    Vec3 dx[lanes::width];
-    double distance2[lanes::width];
-    int count = 0;
-  };
-
-  /// rows_of_block with the touching frictional pairs computed four at a time (contact_lanes.hpp).
-  /// A frictionless pair runs alone, after the pending ones: results are added in row order.
-  TIDEPILE_DEM_WIDE_TARGET static std::size_t block_rows_lanes(EngineState& s, const ForcePass& pass,
-                                                               std::size_t block) {
-    PairList& list = s.pairs;
-    const Particles& parts = s.particles;
-    std::size_t touching = 0;
-    PendingLanes pending;
-    for (auto p = static_cast<std::size_t>(list.block_start[block]);
-         p < static_cast<std::size_t>(list.block_start[block + 1]); ++p) {
-      for (auto k = static_cast<std::size_t>(list.row_start[p]); k < static_cast<std::size_t>(list.row_start[p + 1]);
-           ++k) {
-        const auto q = static_cast<std::size_t>(list.partner[k]);
-        const Vec3 dx = s.separation(p, q);
-        const double distance2 = dx.squaredNorm();
-        const double reach = parts.radius_m[p] + parts.radius_m[q];
-        if (distance2 >= reach * reach) {
-          list.spring_m[k].setZero();
-          if constexpr (Model::has_rolling_history) list.rolling_rad[k].setZero();
-          continue;
-        }
-        ++touching;
-        if (s.material(parts.material[p], parts.material[q]).frictionless()) {
-          flush_lanes(s, pass, pending);
-          ContactForces out;
-          pair(s, pass, p, k, out);
-          add_pair_result(s, p, k, out);
-          continue;
-        }
-        const int l = pending.count++;
-        pending.p[l] = p, pending.q[l] = q, pending.k[l] = k, pending.dx[l] = dx, pending.distance2[l] = distance2;
-        if (pending.count == lanes::width) flush_lanes(s, pass, pending);
-      }
-    }
-    flush_lanes(s, pass, pending);
-    return touching;
-  }
-
-  /// Computes the pending pairs (unused lanes repeat the first) and adds their results in order.
-  TIDEPILE_LANE static void flush_lanes(EngineState& s, const ForcePass& pass, PendingLanes& pending) {
-    if (pending.count == 0) return;
-    for (int l = pending.count; l < lanes::width; ++l) {
-      pending.p[l] = pending.p[0], pending.q[l] = pending.q[0], pending.k[l] = pending.k[0];
-      pending.dx[l] = pending.dx[0], pending.distance2[l] = pending.distance2[0];
-    }
-    lanes::Contacts c = gather_contacts(s, pending);
-    const lanes::Forces f = lanes::respond<Model>(c, s.config.dt_s, pass.spring_dt_s);
-    PairList& list = s.pairs;
-    for (int l = 0; l < pending.count; ++l) {
-      const std::size_t k = pending.k[l];
-      list.spring_m[k] = lanes::lane(c.spring_m, l);
-      if constexpr (Model::has_rolling_history) list.rolling_rad[k] = lanes::lane(c.rolling_rad, l);
-      ContactForces out;
-      out.force_p_N = lanes::lane(f.force_p, l);
-      out.torque_p_Nm = lanes::lane(f.torque_p, l);
-      out.torque_q_Nm = lanes::lane(f.torque_q, l);
-      out.friction_torque_p_Nm = lanes::lane(f.friction_torque_p, l);
-      out.dissipated_J = pass.record_dissipation ? f.dissipated[l] : 0.0;
-      add_pair_result(s, pending.p[l], k, out);
-    }
-    pending.count = 0;
-  }
-
-  /// The lanes' inputs: what pair() hands the scalar model for each pending pair.
-  TIDEPILE_LANE static lanes::Contacts gather_contacts(const EngineState& s, const PendingLanes& pending) {
-    const Particles& parts = s.particles;
-    const PairList& list = s.pairs;
-    lanes::Contacts c;
-    c.dx = {lanes::D4{pending.dx[0].x(), pending.dx[1].x(), pending.dx[2].x(), pending.dx[3].x()},
-            lanes::D4{pending.dx[0].y(), pending.dx[1].y(), pending.dx[2].y(), pending.dx[3].y()}, lanes::D4 {
-              pending.dx[0].z(),
-              pending.dx[1].z(),
-              pending.dx[2].z(),
-              pending.dx[3].z()
-            }};
-    c.distance2 = lanes::D4{pending.distance2[0], pending.distance2[1], pending.distance2[2], pending.distance2[3]};
-    c.radius_p = lanes::gather(parts.radius_m.data(), pending.p);
-    c.radius_q = lanes::gather(parts.radius_m.data(), pending.q);
-    c.reduced_radius = lanes::gather(list.reduced_radius_m.data(), pending.k);
-    c.damping_n = lanes::gather(list.damping_n_kg_s.data(), pending.k);
-    c.damping_t = lanes::gather(list.damping_t_kg_s.data(), pending.k);
-    for (int l = 0; l < lanes::width; ++l) {
-      const PairMaterial& m = s.material(parts.material[pending.p[l]], parts.material[pending.q[l]]);
-      c.k_n[l] = m.k_n_kg_s2, c.k_t[l] = m.k_t_kg_s2, c.mu_s[l] = m.mu_s, c.mu_r[l] = m.mu_r, c.mu_t[l] = m.mu_t;
-    }
-    c.p = gather_body(s, pending.p);
-    c.q = gather_body(s, pending.q);
-    c.spring_m = lanes::gather(list.spring_m.data(), pending.k);
-    if constexpr (Model::has_rolling_history) c.rolling_rad = lanes::gather(list.rolling_rad.data(), pending.k);
-    return c;
-  }
-
-  TIDEPILE_LANE static lanes::Body gather_body(const EngineState& s, const std::size_t* index) {
-    const Particles& parts = s.particles;
-    lanes::Body b;
-    b.velocity_half = lanes::gather(parts.velocity_m_s.data(), index);
-    b.spin_half = lanes::gather(parts.spin_rad_s.data(), index);
-    b.velocity_pred = lanes::gather(s.velocity_pred.data(), index);
-    b.spin_pred = lanes::gather(s.spin_pred.data(), index);
-    b.inv_inertia = lanes::D4{s.kinematics(index[0]).inv_inertia, s.kinematics(index[1]).inv_inertia,
-                              s.kinematics(index[2]).inv_inertia, s.kinematics(index[3]).inv_inertia};
-    return b;
-  }
-#endif
-
+ private:
   /// Cross-block contributions to particle i, by ascending row; a slot of a pair that did not
   /// touch this step holds zeros (cleared below once read, so it never carries stale values).
   static void add_cross_slots(EngineState& s, std::size_t i) {

@@ -130,7 +130,7 @@ struct EngineState {
   std::vector<CrossResult> cross_results;  ///< per cross slot, zero unless written this pass
   std::int64_t step = 0;
   bool forces_valid = false;
-  bool wide_isa = false;  ///< the pair rows run in their AVX2 copy (contact_pass.cpp)
+  KernelIsa isa = KernelIsa::baseline;  ///< the copy of the pair rows that runs (contact_pass.cpp)
   NeighbourStats stats;
 
   [[nodiscard]] const PairMaterial& material(int a, int b) const {
@@ -178,8 +178,10 @@ class ContactPass {
   [[nodiscard]] virtual std::string variant() const = 0;
 };
 
-/// Whether this CPU runs the pair kernel's AVX2 copy (false off x86-64).
-bool cpu_has_wide_isa();
+/// Whether this CPU runs the pair kernel's copy for `isa` (only baseline off x86-64).
+bool cpu_supports(KernelIsa isa);
+/// The copy that runs for a request: the request, or the widest supported set below it.
+KernelIsa resolve_kernel_isa(KernelIsa requested);
 
 /// Picks the instantiation for the friction coefficients present (contact_pass.cpp).
 std::unique_ptr<ContactPass> make_contact_pass(const std::vector<PairMaterial>& pair_materials, RollingModel rolling);

@@ -73,7 +73,14 @@ double Simulation::time_s() const { return static_cast<double>(step_count()) * c
 std::string Simulation::variant() const { return pass_ ? pass_->variant() : "not started"; }
 std::string Simulation::kernel_isa() const {
   if (!state_) return "not started";
-  return state_->wide_isa ? "avx2" : "baseline";
+  switch (state_->isa) {
+    case KernelIsa::avx512:
+      return "avx512";
+    case KernelIsa::avx2:
+      return "avx2";
+    default:
+      return "baseline";
+  }
 }
 NeighbourStats Simulation::neighbour_stats() const { return state_ ? state_->stats : NeighbourStats{}; }
 
@@ -402,7 +409,7 @@ void Simulation::start() {
   s->spin_pred = particles_.spin_rad_s;
   for (Vec3& x : particles_.position_m) wrap_position(config_.box, x);
   pass_ = detail::make_contact_pass(s->pair_materials, config_.rolling_model);
-  s->wide_isa = config_.kernel_isa == KernelIsa::best_available && detail::cpu_has_wide_isa();
+  s->isa = detail::resolve_kernel_isa(config_.kernel_isa);
   if (pass_->has_friction_torque()) {
     s->friction_torque_Nm.assign(n, Vec3::Zero());
     s->contacts_last.assign(n, 0);

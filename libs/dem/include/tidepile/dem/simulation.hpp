@@ -40,8 +40,10 @@ RollingModel rolling_model_from_name(const std::string& name);
 
 /// Which compiled copy of the pair kernel runs (SimulationConfig::kernel_isa).
 enum class KernelIsa {
-  baseline,        ///< the build's own target (x86-64: SSE2)
-  best_available,  ///< AVX2 encoding when the CPU supports it, else baseline
+  baseline,        ///< the build's own target (x86-64: SSE2), one contact at a time
+  avx2,            ///< AVX2: frictional pairs four at a time, other models' rows in AVX2 encoding
+  avx512,          ///< AVX-512: frictional pairs eight at a time
+  best_available,  ///< the widest of these the CPU supports
 };
 
 struct SimulationConfig {
@@ -56,7 +58,8 @@ struct SimulationConfig {
   std::optional<double> critical_speed_m_s;
   RollingModel rolling_model = RollingModel::constant_torque;
   /// Instruction set of the pair kernel: the same arithmetic in the same order either way, so the
-  /// results are bit-identical; `best_available` takes AVX2 where the CPU has it (docs/BENCHMARKS.md).
+  /// results are bit-identical; a set the CPU lacks falls back to the widest it has below
+  /// (docs/BENCHMARKS.md).
   KernelIsa kernel_isa = KernelIsa::best_available;
 };
 
