@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <iostream>
 #include <optional>
 #include <tuple>
 
@@ -79,9 +80,12 @@ namespace {
 /// A periodic bed of 640 grains over a floor whose lowest layer is fixed on a checkerboard, gravel
 /// with twisting, settling under gravity: every code path (pairs, fixed grains, walls,
 /// friction parts, rebuilds).
+/// With smooth_on_gravel the moving grains are `smooth`, the fixed ones gravel: the pairs between
+/// moving grains are frictionless, those with the floor frictional.
 std::unique_ptr<Simulation> busy_bed(RollingModel rolling = RollingModel::constant_torque, bool in_engine_order = false,
                                      KernelIsa isa = KernelIsa::best_available,
-                                     std::optional<double> critical_speed_m_s = std::nullopt) {
+                                     std::optional<double> critical_speed_m_s = std::nullopt,
+                                     bool smooth_on_gravel = false) {
   Rng rng(2029);
   Particles p;
   const double box = 0.2;
@@ -95,7 +99,8 @@ std::unique_ptr<Simulation> busy_bed(RollingModel rolling = RollingModel::consta
         const double r = fixed ? 0.011 : rng.uniform(0.009, 0.0115);
         const Vec3 x((ix + 0.5) * spacing + rng.uniform(-1e-3, 1e-3), (iy + 0.5) * spacing + rng.uniform(-1e-3, 1e-3),
                      (fixed ? 0.011 : 0.0116) + layer * 0.0232);
-        const std::size_t i = p.add_with_density(id++, x, r, density_kg_m3, 0, fixed);
+        const int material = smooth_on_gravel && !fixed ? 1 : 0;
+        const std::size_t i = p.add_with_density(id++, x, r, density_kg_m3, material, fixed);
         if (!fixed) p.velocity_m_s[i] = 0.01 * Vec3(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 0));
       }
     }
@@ -105,12 +110,16 @@ std::unique_ptr<Simulation> busy_bed(RollingModel rolling = RollingModel::consta
   m.mu_t = 0.05;
   m.k_n_kg_s2 *= 100;  // overlaps ≤ 2% at the impact speeds of this drop
   m.k_t_kg_s2 *= 100;
+  Material smooth = material_by_name("smooth");
+  smooth.k_n_kg_s2 = m.k_n_kg_s2, smooth.k_t_kg_s2 = m.k_t_kg_s2, smooth.eps_n = m.eps_n;  // settles as fast
   SimulationConfig config = open_config(contact_duration_s(m.k_n_kg_s2, sphere_mass_kg(0.009) / 2, m.eps_n) / 30, 2e-3);
   config.box = Box{true, true, Vec3::Zero(), Vec3(box, box, 0)};
   config.rolling_model = rolling;
   config.kernel_isa = isa;
   config.critical_speed_m_s = critical_speed_m_s;
-  auto sim = std::make_unique<Simulation>(std::move(p), std::vector<Material>{m}, config);
+  std::vector<Material> materials{m};
+  if (smooth_on_gravel) materials.push_back(smooth);
+  auto sim = std::make_unique<Simulation>(std::move(p), materials, config);
   sim->add_wall(PlaneWall{Vec3::Zero(), Vec3::UnitZ(), 0});
   sim->add_force_term(std::make_unique<UniformGravity>(Vec3(0, 0, -0.2)));
   return sim;
@@ -144,24 +153,36 @@ TEST(Determinism, OneAndTwoThreadsBitIdenticalAfter10000Steps) {
   EXPECT_EQ(runs[0]->energies().dissipated_J, runs[1]->energies().dissipated_J);
 }
 
-// The pair kernel's AVX2 copy does the baseline's operations in the same order: the same bed
-// (tangential spring and dashpot, rolling and twisting friction) gives the same bits with either.
-TEST(Determinism, AvxAndBaselineKernelsBitIdentical) {
-  for (RollingModel rolling : {RollingModel::constant_torque, RollingModel::spring_dashpot_slider}) {
-    auto baseline = busy_bed(rolling, false, KernelIsa::baseline);
-    auto best = busy_bed(rolling, false, KernelIsa::best_available);
-    baseline->step(8000);  // the bed has landed: most grains touch
-    best->step(8000);
+// The pair kernel's lane copies (AVX2: 4 contacts at once, AVX-512: 8) do the baseline's
+// operations in the same order: the same bed (tangential spring and dashpot, each rolling model,
+// twisting friction) gives the same bits with any of them; so does a bed whose frictionless pairs
+// run between the lanes' frictional ones.
+TEST(Determinism, LaneAndBaselineKernelsBitIdentical) {
+  struct Case {
+    RollingModel rolling;
+    bool smooth_on_gravel;
+  };
+  for (const Case& c : {Case{RollingModel::constant_torque, false}, Case{RollingModel::spring_dashpot_slider, false},
+                        Case{RollingModel::constant_torque_held, false}, Case{RollingModel::constant_torque, true}}) {
+    auto baseline = busy_bed(c.rolling, false, KernelIsa::baseline, std::nullopt, c.smooth_on_gravel);
+    const std::int64_t steps = c.smooth_on_gravel ? 20000 : 8000;  // the bed has landed: most grains touch
+    baseline->step(steps);
     EXPECT_EQ(baseline->kernel_isa(), "baseline");
-    if (best->kernel_isa() == "baseline") GTEST_SKIP() << "this CPU has no AVX2: only the baseline kernel runs";
-    EXPECT_EQ(best->kernel_isa(), "avx2");
-    EXPECT_GT(best->neighbour_stats().pair_contacts, 100u);
-    const Particles& a = baseline->particles();
-    const Particles& b = best->particles();
-    EXPECT_TRUE(bit_identical(a.position_m, b.position_m));
-    EXPECT_TRUE(bit_identical(a.velocity_m_s, b.velocity_m_s));
-    EXPECT_TRUE(bit_identical(a.spin_rad_s, b.spin_rad_s));
-    EXPECT_EQ(baseline->energies().dissipated_J, best->energies().dissipated_J);
+    EXPECT_GT(baseline->neighbour_stats().pair_contacts, 100u) << "smooth_on_gravel " << c.smooth_on_gravel;
+    for (const auto& [isa, name] : {std::pair{KernelIsa::avx2, "avx2"}, std::pair{KernelIsa::avx512, "avx512"}}) {
+      auto lanes = busy_bed(c.rolling, false, isa, std::nullopt, c.smooth_on_gravel);
+      lanes->step(steps);
+      if (lanes->kernel_isa() != name) {
+        std::cout << "this CPU has no " << name << ": its copy is not compared\n";
+        continue;
+      }
+      const Particles& a = baseline->particles();
+      const Particles& b = lanes->particles();
+      EXPECT_TRUE(bit_identical(a.position_m, b.position_m)) << name;
+      EXPECT_TRUE(bit_identical(a.velocity_m_s, b.velocity_m_s)) << name;
+      EXPECT_TRUE(bit_identical(a.spin_rad_s, b.spin_rad_s)) << name;
+      EXPECT_EQ(baseline->energies().dissipated_J, lanes->energies().dissipated_J) << name;
+    }
   }
 }
 
