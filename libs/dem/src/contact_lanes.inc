@@ -58,13 +58,35 @@ TIDEPILE_LANE D4 gather(const double* values, const std::size_t* index) {
   for (int l = 0; l < width; ++l) r[l] = values[index[l]];
   return r;
 }
+/// Four 3-vectors as (x, y, z, 0) rows, read with a masked load (never past the vector's 24 bytes),
+/// transposed to x, y, z of four lanes.
+TIDEPILE_LANE void gather4(const Vec3* values, const std::size_t* index, __m256d& x, __m256d& y, __m256d& z) {
+  const __m256i xyz = _mm256_set_epi64x(0, -1, -1, -1);
+  const __m256d r0 = _mm256_maskload_pd(values[index[0]].data(), xyz);
+  const __m256d r1 = _mm256_maskload_pd(values[index[1]].data(), xyz);
+  const __m256d r2 = _mm256_maskload_pd(values[index[2]].data(), xyz);
+  const __m256d r3 = _mm256_maskload_pd(values[index[3]].data(), xyz);
+  const __m256d xz01 = _mm256_unpacklo_pd(r0, r1), xz23 = _mm256_unpacklo_pd(r2, r3);  // x0 x1 z0 z1, x2 x3 z2 z3
+  const __m256d y01 = _mm256_unpackhi_pd(r0, r1), y23 = _mm256_unpackhi_pd(r2, r3);    // y0 y1 0 0, y2 y3 0 0
+  x = _mm256_permute2f128_pd(xz01, xz23, 0x20);
+  y = _mm256_permute2f128_pd(y01, y23, 0x20);
+  z = _mm256_permute2f128_pd(xz01, xz23, 0x31);
+}
+#if TIDEPILE_LANES_WIDTH == 8
+/// Lanes 0–3 from lo, 4–7 from hi (not _mm512_insertf64x4, which trips GCC 12's
+/// -Wmaybe-uninitialized inside the intrinsic).
+TIDEPILE_LANE D4 join(__m256d lo, __m256d hi) { return __builtin_shufflevector(lo, hi, 0, 1, 2, 3, 4, 5, 6, 7); }
+#endif
 TIDEPILE_LANE V3 gather(const Vec3* values, const std::size_t* index) {
-  V3 r;
-  for (int l = 0; l < width; ++l) {
-    const Vec3& v = values[index[l]];
-    r.x[l] = v.x(), r.y[l] = v.y(), r.z[l] = v.z();
-  }
-  return r;
+  __m256d x0, y0, z0;
+  gather4(values, index, x0, y0, z0);
+#if TIDEPILE_LANES_WIDTH == 8
+  __m256d x1, y1, z1;
+  gather4(values, index + 4, x1, y1, z1);
+  return {join(x0, x1), join(y0, y1), join(z0, z1)};
+#else
+  return {x0, y0, z0};
+#endif
 }
 TIDEPILE_LANE Vec3 lane(const V3& v, int l) { return {v.x[l], v.y[l], v.z[l]}; }
 
