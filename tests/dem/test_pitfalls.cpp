@@ -111,7 +111,9 @@ std::unique_ptr<Simulation> busy_bed(RollingModel rolling = RollingModel::consta
   m.k_n_kg_s2 *= 100;  // overlaps ≤ 2% at the impact speeds of this drop
   m.k_t_kg_s2 *= 100;
   Material smooth = material_by_name("smooth");
-  smooth.k_n_kg_s2 = m.k_n_kg_s2, smooth.k_t_kg_s2 = m.k_t_kg_s2, smooth.eps_n = m.eps_n;  // settles as fast
+  // as the gravel but frictionless: it settles as fast, and its tangential dashpot would dissipate
+  // if a frictional part ran on its pairs
+  smooth.k_n_kg_s2 = m.k_n_kg_s2, smooth.k_t_kg_s2 = m.k_t_kg_s2, smooth.eps_n = m.eps_n, smooth.eps_t = m.eps_t;
   SimulationConfig config = open_config(contact_duration_s(m.k_n_kg_s2, sphere_mass_kg(0.009) / 2, m.eps_n) / 30, 2e-3);
   config.box = Box{true, true, Vec3::Zero(), Vec3(box, box, 0)};
   config.rolling_model = rolling;

@@ -346,9 +346,9 @@ TIDEPILE_LANE void flush(EngineState& s, const ForcePass& pass, Pending& pending
   pending.count = 0;
 }
 
-/// Pass::rows_of_block with the touching frictional pairs computed `width` at a time. A
-/// frictionless pair runs alone through Pass::pair, after the pending ones: every result is added
-/// in row order, so the sums are those of the scalar rows.
+/// Pass::rows_of_block with the touching pairs computed `width` at a time, for a scene whose every
+/// pair is frictional (ContactPassFor::row_kernel); every result is added in row order, so the
+/// sums are those of the scalar rows.
 template <class Model, class Pass>
 std::size_t block_rows(EngineState& s, const ForcePass& pass, std::size_t block) {
   PairList& list = s.pairs;
@@ -369,13 +369,6 @@ std::size_t block_rows(EngineState& s, const ForcePass& pass, std::size_t block)
         continue;
       }
       ++touching;
-      if (s.material(parts.material[p], parts.material[q]).frictionless()) {
-        flush<Model, Pass>(s, pass, pending);
-        ContactForces out;
-        Pass::pair(s, pass, p, k, out);
-        Pass::add_pair_result(s, p, k, out);
-        continue;
-      }
       const int l = pending.count++;
       pending.p[l] = p, pending.q[l] = q, pending.k[l] = k, pending.dx[l] = dx, pending.distance2[l] = distance2;
       if (pending.count == width) flush<Model, Pass>(s, pass, pending);

@@ -50,7 +50,7 @@ class ContactPassFor final : public ContactPass {
   [[nodiscard]] std::string variant() const override { return Model::name(); }
   [[nodiscard]] bool has_friction_torque() const override { return Model::has_friction_torque; }
 
-  // pair() and add_pair_result() are also the lane copies' (contact_lanes.inc)
+ private:
   /// One pair (p, q = list.partner[k]); false when not touching (its history is cleared).
   TIDEPILE_DEM_KERNEL static bool pair(EngineState& s, const ForcePass& pass, std::size_t p, std::size_t k,
                                        ContactForces& out) {
@@ -86,7 +86,6 @@ class ContactPassFor final : public ContactPass {
     return true;
   }
 
- private:
   /// The pairs in a fixed decomposition into index blocks (PairList::block_start), independent of
   /// the thread count: a block's rows are processed in order by one thread, which adds each
   /// result directly to p and, when q is in the same block, to q; a result for a q in another
@@ -114,9 +113,14 @@ class ContactPassFor final : public ContactPass {
   using RowKernel = std::size_t (*)(EngineState&, const ForcePass&, std::size_t);
   static RowKernel row_kernel(const EngineState& s) {
 #if TIDEPILE_DEM_HAS_LANES
+    // lanes only where every pair is frictional: a scene of smooth grains on a rough floor has
+    // mostly normal-only pairs, which the scalar rows do faster than the lanes' full contact
+    // (docs/BENCHMARKS.md: 1.3x the time of the local stage's smooth pile)
     if constexpr (lanes::transcribed<Model>) {
-      if (s.isa == KernelIsa::avx512) return &lanes::avx512::block_rows<Model, ContactPassFor>;
-      if (s.isa == KernelIsa::avx2) return &lanes::avx2::block_rows<Model, ContactPassFor>;
+      const bool every_pair_frictional = std::none_of(s.pair_materials.begin(), s.pair_materials.end(),
+                                                      [](const PairMaterial& m) { return m.frictionless(); });
+      if (every_pair_frictional && s.isa == KernelIsa::avx512) return &lanes::avx512::block_rows<Model, ContactPassFor>;
+      if (every_pair_frictional && s.isa == KernelIsa::avx2) return &lanes::avx2::block_rows<Model, ContactPassFor>;
     }
 #endif
 #if TIDEPILE_DEM_WIDE_ISA
@@ -152,7 +156,8 @@ class ContactPassFor final : public ContactPass {
   }
 
  public:
-  /// Adds one touching pair's result to p, and to q directly or through its cross slot.
+  /// Adds one touching pair's result to p, and to q directly or through its cross slot (also for
+  /// the lane copies, contact_lanes.inc).
   TIDEPILE_DEM_KERNEL static void add_pair_result(EngineState& s, std::size_t p, std::size_t k,
                                                   const ContactForces& out) {
     const PairList& list = s.pairs;
