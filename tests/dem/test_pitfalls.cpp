@@ -9,6 +9,7 @@
 #include <cstring>
 #include <iostream>
 #include <optional>
+#include <string>
 #include <tuple>
 
 #include "dem_scenes.hpp"
@@ -80,12 +81,12 @@ namespace {
 /// A periodic bed of 640 grains over a floor whose lowest layer is fixed on a checkerboard, gravel
 /// with twisting, settling under gravity: every code path (pairs, fixed grains, walls,
 /// friction parts, rebuilds).
-/// With smooth_on_gravel the moving grains are `smooth`, the fixed ones gravel: the pairs between
-/// moving grains are frictionless, those with the floor frictional.
+/// With a moving_material the moving grains are of that named material (with the gravel's
+/// stiffness and ε_n, so they settle as fast), the fixed ones gravel: two materials, mixed pairs.
 std::unique_ptr<Simulation> busy_bed(RollingModel rolling = RollingModel::constant_torque, bool in_engine_order = false,
                                      KernelIsa isa = KernelIsa::best_available,
                                      std::optional<double> critical_speed_m_s = std::nullopt,
-                                     bool smooth_on_gravel = false) {
+                                     const std::string& moving_material = "") {
   Rng rng(2029);
   Particles p;
   const double box = 0.2;
@@ -99,7 +100,7 @@ std::unique_ptr<Simulation> busy_bed(RollingModel rolling = RollingModel::consta
         const double r = fixed ? 0.011 : rng.uniform(0.009, 0.0115);
         const Vec3 x((ix + 0.5) * spacing + rng.uniform(-1e-3, 1e-3), (iy + 0.5) * spacing + rng.uniform(-1e-3, 1e-3),
                      (fixed ? 0.011 : 0.0116) + layer * 0.0232);
-        const int material = smooth_on_gravel && !fixed ? 1 : 0;
+        const int material = !moving_material.empty() && !fixed ? 1 : 0;
         const std::size_t i = p.add_with_density(id++, x, r, density_kg_m3, material, fixed);
         if (!fixed) p.velocity_m_s[i] = 0.01 * Vec3(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 0));
       }
@@ -110,17 +111,17 @@ std::unique_ptr<Simulation> busy_bed(RollingModel rolling = RollingModel::consta
   m.mu_t = 0.05;
   m.k_n_kg_s2 *= 100;  // overlaps ≤ 2% at the impact speeds of this drop
   m.k_t_kg_s2 *= 100;
-  Material smooth = material_by_name("smooth");
-  // as the gravel but frictionless: it settles as fast, and its tangential dashpot would dissipate
-  // if a frictional part ran on its pairs
-  smooth.k_n_kg_s2 = m.k_n_kg_s2, smooth.k_t_kg_s2 = m.k_t_kg_s2, smooth.eps_n = m.eps_n, smooth.eps_t = m.eps_t;
   SimulationConfig config = open_config(contact_duration_s(m.k_n_kg_s2, sphere_mass_kg(0.009) / 2, m.eps_n) / 30, 2e-3);
   config.box = Box{true, true, Vec3::Zero(), Vec3(box, box, 0)};
   config.rolling_model = rolling;
   config.kernel_isa = isa;
   config.critical_speed_m_s = critical_speed_m_s;
   std::vector<Material> materials{m};
-  if (smooth_on_gravel) materials.push_back(smooth);
+  if (!moving_material.empty()) {
+    Material moving = material_by_name(moving_material);
+    moving.k_n_kg_s2 = m.k_n_kg_s2, moving.k_t_kg_s2 = m.k_t_kg_s2, moving.eps_n = m.eps_n;
+    materials.push_back(moving);
+  }
   auto sim = std::make_unique<Simulation>(std::move(p), materials, config);
   sim->add_wall(PlaneWall{Vec3::Zero(), Vec3::UnitZ(), 0});
   sim->add_force_term(std::make_unique<UniformGravity>(Vec3(0, 0, -0.2)));
@@ -156,34 +157,43 @@ TEST(Determinism, OneAndTwoThreadsBitIdenticalAfter10000Steps) {
 }
 
 // The pair kernel's lane copies (AVX2: 4 contacts at once, AVX-512: 8) do the baseline's
-// operations in the same order: the same bed (tangential spring and dashpot, each rolling model,
-// twisting friction) gives the same bits with any of them; so does a bed whose frictionless pairs
-// run between the lanes' frictional ones.
+// operations in the same order: the same bed gives the same bits with any of them. The beds: gravel
+// with twisting for each rolling model (one material); glass beads on the gravel floor (two
+// materials gathered per lane, glass–glass pairs without a tangential dashpot: ε_t = 1); smooth
+// grains on it, whose frictionless pairs keep the scene on the scalar rows.
 TEST(Determinism, LaneAndBaselineKernelsBitIdentical) {
   struct Case {
     RollingModel rolling;
-    bool smooth_on_gravel;
+    std::string moving_material;
+    bool on_lanes;
   };
-  for (const Case& c : {Case{RollingModel::constant_torque, false}, Case{RollingModel::spring_dashpot_slider, false},
-                        Case{RollingModel::constant_torque_held, false}, Case{RollingModel::constant_torque, true}}) {
-    auto baseline = busy_bed(c.rolling, false, KernelIsa::baseline, std::nullopt, c.smooth_on_gravel);
-    const std::int64_t steps = c.smooth_on_gravel ? 20000 : 8000;  // the bed has landed: most grains touch
+  for (const Case& c :
+       {Case{RollingModel::constant_torque, "", true}, Case{RollingModel::spring_dashpot_slider, "", true},
+        Case{RollingModel::constant_torque_held, "", true},
+        Case{RollingModel::constant_torque_held, "glass_beads", true},
+        Case{RollingModel::constant_torque, "smooth", false}}) {
+    SCOPED_TRACE("moving material '" + c.moving_material + "'");
+    auto baseline = busy_bed(c.rolling, false, KernelIsa::baseline, std::nullopt, c.moving_material);
+    const std::int64_t steps = c.moving_material.empty() ? 8000 : 20000;  // the bed has landed: most grains touch
     baseline->step(steps);
     EXPECT_EQ(baseline->kernel_isa(), "baseline");
-    EXPECT_GT(baseline->neighbour_stats().pair_contacts, 100u) << "smooth_on_gravel " << c.smooth_on_gravel;
-    for (const auto& [isa, name] : {std::pair{KernelIsa::avx2, "avx2"}, std::pair{KernelIsa::avx512, "avx512"}}) {
-      auto lanes = busy_bed(c.rolling, false, isa, std::nullopt, c.smooth_on_gravel);
+    EXPECT_GT(baseline->neighbour_stats().pair_contacts, 100u);
+    for (const std::string isa : {"avx2", "avx512"}) {
+      auto lanes = busy_bed(c.rolling, false, isa == "avx2" ? KernelIsa::avx2 : KernelIsa::avx512, std::nullopt,
+                            c.moving_material);
       lanes->step(steps);
-      if (lanes->kernel_isa() != name) {
-        std::cout << "this CPU has no " << name << ": its copy is not compared\n";
+      const std::string expected = c.on_lanes ? isa + "-lanes" : "avx2-rows";
+      if (lanes->kernel_isa() != expected) {
+        ASSERT_TRUE(c.on_lanes) << lanes->kernel_isa();  // a mixed scene always runs the scalar rows
+        std::cout << "this CPU has no " << isa << " (it runs " << lanes->kernel_isa() << "): not compared\n";
         continue;
       }
       const Particles& a = baseline->particles();
       const Particles& b = lanes->particles();
-      EXPECT_TRUE(bit_identical(a.position_m, b.position_m)) << name;
-      EXPECT_TRUE(bit_identical(a.velocity_m_s, b.velocity_m_s)) << name;
-      EXPECT_TRUE(bit_identical(a.spin_rad_s, b.spin_rad_s)) << name;
-      EXPECT_EQ(baseline->energies().dissipated_J, lanes->energies().dissipated_J) << name;
+      EXPECT_TRUE(bit_identical(a.position_m, b.position_m)) << expected;
+      EXPECT_TRUE(bit_identical(a.velocity_m_s, b.velocity_m_s)) << expected;
+      EXPECT_TRUE(bit_identical(a.spin_rad_s, b.spin_rad_s)) << expected;
+      EXPECT_EQ(baseline->energies().dissipated_J, lanes->energies().dissipated_J) << expected;
     }
   }
 }

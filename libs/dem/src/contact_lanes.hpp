@@ -2,6 +2,7 @@
 // Several sphere–sphere contacts at once on SIMD lanes: the frictional contact of
 // contact_model.hpp (tangential spring, rolling and twisting parts) transcribed operation for
 // operation, so each lane rounds exactly as the scalar model does (test
+// ContactLanes.EachLaneEqualsTheScalarModel and
 // Determinism.LaneAndBaselineKernelsBitIdentical). The scalar model stays the reference and the
 // home of the equations and their sources; this code only changes how many contacts one
 // instruction stream carries. Why: a contact is a chain of dependent square roots and divisions
@@ -9,8 +10,11 @@
 // leaves the core idle (docs/BENCHMARKS.md, "Contacts on SIMD lanes").
 // Branches of the scalar model become selects: both sides are computed, the taken one is kept
 // bit for bit (an untaken side may hold inf or NaN, never read).
-// Two copies: 4 lanes for AVX2, 8 for AVX-512 (contact_lanes.inc, compiled once for each).
-#if defined(__x86_64__) && defined(__GNUC__)
+// Two copies: 4 lanes for AVX2, 8 for AVX-512 (contact_lanes.inc, compiled once for each), used
+// where every pair that can touch is frictional (ContactPassFor::row_copy).
+// GCC 12 or later (its `#pragma GCC target` regions, which clang ignores, and
+// __builtin_shufflevector); any other compiler builds the scalar rows alone.
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && __GNUC__ >= 12
 #include <immintrin.h>
 
 #include <type_traits>
@@ -23,11 +27,14 @@ namespace tidepile::dem::detail::lanes {
 /// The scalar model's parts that this file transcribes: the tangential spring, any rolling part,
 /// and either twisting part. Other models run the scalar rows.
 template <class Model>
-inline constexpr bool transcribed = std::is_same_v<typename Model::tangential, TangentialSpring> &&
-                                    (std::is_same_v<typename Model::rolling, NoRolling> ||
-                                     std::is_same_v<typename Model::rolling, RollingConstantTorque> ||
-                                     std::is_same_v<typename Model::rolling, RollingSpringDashpotSlider> ||
-                                     std::is_same_v<typename Model::rolling, RollingHeldConstantTorque>);
+inline constexpr bool transcribed =
+    std::is_same_v<typename Model::tangential, TangentialSpring> &&
+    (std::is_same_v<typename Model::rolling, NoRolling> ||
+     std::is_same_v<typename Model::rolling, RollingConstantTorque> ||
+     std::is_same_v<typename Model::rolling, RollingSpringDashpotSlider> ||
+     std::is_same_v<typename Model::rolling,
+                    RollingHeldConstantTorque>)&&(std::is_same_v<typename Model::twisting, NoTwisting> ||
+                                                  std::is_same_v<typename Model::twisting, TwistingConstantTorque>);
 }  // namespace tidepile::dem::detail::lanes
 
 /// Lane code is always inlined into its copy's block_rows, compiled for that copy's set.

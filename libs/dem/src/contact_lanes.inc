@@ -315,7 +315,11 @@ TIDEPILE_LANE Contacts gather_contacts(const EngineState& s, const Pending& pend
   c.p = gather_body(s, pending.p);
   c.q = gather_body(s, pending.q);
   c.spring_m = gather(list.spring_m.data(), pending.k);
-  if constexpr (Model::has_rolling_history) c.rolling_rad = gather(list.rolling_rad.data(), pending.k);
+  if constexpr (Model::has_rolling_history) {
+    c.rolling_rad = gather(list.rolling_rad.data(), pending.k);
+  } else {
+    c.rolling_rad = zero3();  // never read, but copied with the rest
+  }
   return c;
 }
 

@@ -48,6 +48,7 @@ class ContactPassFor final : public ContactPass {
     if constexpr (Model::has_friction_torque) s.contacts_last.swap(s.contacts_now);
   }
   [[nodiscard]] std::string variant() const override { return Model::name(); }
+  [[nodiscard]] std::string row_copy_name(const EngineState& s) const override { return row_copy(s).name; }
   [[nodiscard]] bool has_friction_torque() const override { return Model::has_friction_torque; }
 
  private:
@@ -111,23 +112,28 @@ class ContactPassFor final : public ContactPass {
   }
 
   using RowKernel = std::size_t (*)(EngineState&, const ForcePass&, std::size_t);
-  static RowKernel row_kernel(const EngineState& s) {
+  struct RowCopy {
+    RowKernel rows;
+    const char* name;  ///< what Simulation::kernel_isa() reports
+  };
+  static RowCopy row_copy(const EngineState& s) {
 #if TIDEPILE_DEM_HAS_LANES
-    // lanes only where every pair is frictional: a scene of smooth grains on a rough floor has
-    // mostly normal-only pairs, which the scalar rows do faster than the lanes' full contact
-    // (docs/BENCHMARKS.md: 1.3x the time of the local stage's smooth pile)
+    // lanes only where every pair that can touch is frictional: in a scene of smooth grains on a
+    // rough floor most pairs are normal-only, which the scalar rows do faster than the lanes' full
+    // contact (docs/BENCHMARKS.md: 1.3x the time of the local stage's smooth pile)
     if constexpr (lanes::transcribed<Model>) {
-      const bool every_pair_frictional = std::none_of(s.pair_materials.begin(), s.pair_materials.end(),
-                                                      [](const PairMaterial& m) { return m.frictionless(); });
-      if (every_pair_frictional && s.isa == KernelIsa::avx512) return &lanes::avx512::block_rows<Model, ContactPassFor>;
-      if (every_pair_frictional && s.isa == KernelIsa::avx2) return &lanes::avx2::block_rows<Model, ContactPassFor>;
+      if (s.every_pair_frictional && s.isa == KernelIsa::avx512)
+        return {&lanes::avx512::block_rows<Model, ContactPassFor>, "avx512-lanes"};
+      if (s.every_pair_frictional && s.isa == KernelIsa::avx2)
+        return {&lanes::avx2::block_rows<Model, ContactPassFor>, "avx2-lanes"};
     }
 #endif
 #if TIDEPILE_DEM_WIDE_ISA
-    if (s.isa != KernelIsa::baseline) return &block_rows_wide;
+    if (s.isa != KernelIsa::baseline) return {&block_rows_wide, "avx2-rows"};
 #endif
-    return &block_rows;
+    return {&block_rows, "baseline"};
   }
+  static RowKernel row_kernel(const EngineState& s) { return row_copy(s).rows; }
   static std::size_t block_rows(EngineState& s, const ForcePass& pass, std::size_t block) {
     return rows_of_block(s, pass, block);
   }

@@ -130,7 +130,10 @@ struct EngineState {
   std::vector<CrossResult> cross_results;  ///< per cross slot, zero unless written this pass
   std::int64_t step = 0;
   bool forces_valid = false;
-  KernelIsa isa = KernelIsa::baseline;  ///< the copy of the pair rows that runs (contact_pass.cpp)
+  KernelIsa isa = KernelIsa::baseline;  ///< the instruction set of the pair rows (contact_pass.cpp)
+  /// Every pair that can touch (a moving grain's material with any present) has a friction part:
+  /// the condition for the pair rows on SIMD lanes (contact_lanes.hpp).
+  bool every_pair_frictional = false;
   NeighbourStats stats;
 
   [[nodiscard]] const PairMaterial& material(int a, int b) const {
@@ -176,6 +179,8 @@ class ContactPass {
   virtual void run(EngineState& s, const ForcePass& pass) const = 0;
   [[nodiscard]] virtual bool has_friction_torque() const = 0;
   [[nodiscard]] virtual std::string variant() const = 0;
+  /// The copy of the pair rows this state runs: baseline, avx2-rows, avx2-lanes or avx512-lanes.
+  [[nodiscard]] virtual std::string row_copy_name(const EngineState& s) const = 0;
 };
 
 /// Whether this CPU runs the pair kernel's copy for `isa` (only baseline off x86-64).

@@ -73,18 +73,27 @@ double Simulation::time_s() const { return static_cast<double>(step_count()) * c
 std::string Simulation::variant() const { return pass_ ? pass_->variant() : "not started"; }
 std::string Simulation::kernel_isa() const {
   if (!state_) return "not started";
-  switch (state_->isa) {
-    case KernelIsa::avx512:
-      return "avx512";
-    case KernelIsa::avx2:
-      return "avx2";
-    default:
-      return "baseline";
-  }
+  return pass_->row_copy_name(*state_);
 }
 NeighbourStats Simulation::neighbour_stats() const { return state_ ? state_->stats : NeighbourStats{}; }
 
 namespace {
+/// Whether every material pair that can touch, a moving grain's material with any present one, has
+/// a friction part (EngineState::every_pair_frictional).
+bool every_pair_frictional(const detail::EngineState& s) {
+  std::vector<char> present(static_cast<std::size_t>(s.material_count), 0), moving(present);
+  for (std::size_t i = 0; i < s.particles.size(); ++i) {
+    const auto m = static_cast<std::size_t>(s.particles.material[i]);
+    present[m] = 1;
+    if (!s.particles.fixed[i]) moving[m] = 1;
+  }
+  for (int a = 0; a < s.material_count; ++a)
+    for (int b = 0; b < s.material_count; ++b)
+      if (moving[static_cast<std::size_t>(a)] && present[static_cast<std::size_t>(b)] &&
+          s.material(a, b).frictionless())
+        return false;
+  return true;
+}
 
 /// Calls visit(i, j, list entry k, overlap) for every pair of the Verlet list (overlap may be ≤ 0).
 template <class State, class Visit>
@@ -410,6 +419,7 @@ void Simulation::start() {
   for (Vec3& x : particles_.position_m) wrap_position(config_.box, x);
   pass_ = detail::make_contact_pass(s->pair_materials, config_.rolling_model);
   s->isa = detail::resolve_kernel_isa(config_.kernel_isa);
+  s->every_pair_frictional = every_pair_frictional(*s);
   if (pass_->has_friction_torque()) {
     s->friction_torque_Nm.assign(n, Vec3::Zero());
     s->contacts_last.assign(n, 0);
