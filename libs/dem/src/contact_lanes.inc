@@ -375,6 +375,10 @@ std::size_t block_rows(EngineState& s, const ForcePass& pass, std::size_t block)
       ++touching;
       const int l = pending.count++;
       pending.p[l] = p, pending.q[l] = q, pending.k[l] = k, pending.dx[l] = dx, pending.distance2[l] = distance2;
+      // q's kinematics are first read at the flush, up to `width` pairs later: ask for them now
+      // (docs/BENCHMARKS.md: 0.984 of the time on bed20000, none on pile2000, which fits in L2)
+      __builtin_prefetch(&parts.velocity_m_s[q]), __builtin_prefetch(&parts.spin_rad_s[q]);
+      __builtin_prefetch(&s.velocity_pred[q]), __builtin_prefetch(&s.spin_pred[q]);
       if (pending.count == width) flush<Model, Pass>(s, pass, pending);
     }
   }
