@@ -6,7 +6,6 @@
 #include <gtest/gtest.h>
 
 #include <cstring>
-#include <iostream>
 
 #include "contact_lanes.hpp"
 #include "engine_state.hpp"
