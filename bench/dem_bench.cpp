@@ -2,7 +2,7 @@
 // pile-2000 bed and on a 20000-grain bed tiled from it, for chosen threads, materials and walls.
 //
 //   tidepile-bench-dem [--scene pile2000|bed20000] [--threads 1,2] [--material glass_beads]
-//                      [--walls on|off] [--order file|morton|shuffled] [--dt 1.5e-3] [--gravity 1e-4]
+//                      [--walls on|off] [--order file|morton|engine|shuffled] [--dt 1.5e-3] [--gravity 1e-4]
 //                      [--seconds 20 | --steps N] [--warmup 1000] [--csv PATH]
 #include <omp.h>
 
@@ -93,7 +93,8 @@ std::string usage() {
   u << "]\n"
     << "  --material NAME               gravel, glass_beads or smooth (SPEC §3) [" << d.material << "]\n"
     << "  --walls on|off                the floor plane under the frozen layer [" << (d.walls ? "on" : "off") << "]\n"
-    << "  --order file|morton|shuffled  grain order before the scene is built [" << d.order << "]\n"
+    << "  --order file|morton|engine|shuffled  grain order before the scene is built (engine: dem::engine_order,\n"
+    << "                                moving grains by bisection into the pair blocks) [" << d.order << "]\n"
     << "  --dt S                        time step in s; a tiny one (1e-12) freezes the bed [" << d.dt_s << "]\n"
     << "  --gravity M/S2                along -z in m/s^2; 0 leaves the force-term pass out [" << d.gravity_m_s2
     << "]\n"
@@ -129,6 +130,8 @@ Options parse(int argc, char** argv) {
     } else if (key == "--walls") {
       o.walls = value == "on";
     } else if (key == "--order") {
+      if (value != "file" && value != "morton" && value != "engine" && value != "shuffled")
+        throw InputError(InputProblem{"command line", key, value, "file, morton, engine or shuffled"});
       o.order = value;
     } else if (key == "--dt") {
       o.dt_s = std::stod(value);
@@ -166,6 +169,10 @@ void reorder(std::vector<Grain>& grains, const std::string& order) {
     std::vector<Vec3> x;
     for (const Grain& g : grains) x.push_back(g.position_m);
     perm = morton_order(x);
+  } else if (order == "engine") {
+    Particles p;
+    for (const Grain& g : grains) p.add(0, g.position_m, g.radius_m, g.mass_kg, 0, g.fixed);
+    perm = engine_order(p);
   } else if (order == "shuffled") {
     Rng rng(12345);
     for (std::size_t i = perm.size() - 1; i > 0; --i) std::swap(perm[i], perm[rng.next() % (i + 1)]);

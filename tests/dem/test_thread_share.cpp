@@ -5,11 +5,14 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstddef>
+#include <cstdint>
 #include <vector>
 
 #include "engine_state.hpp"
 #include "tidepile/core/rng.hpp"
+#include "tidepile/dem/particles.hpp"
 
 using tidepile::dem::detail::PairList;
 using tidepile::dem::detail::thread_share;
@@ -114,4 +117,66 @@ TEST(ThreadShare, MoreThreadsThanBlocksLeavesSomeIdle) {
     busy += share.end_block > share.first_block ? 1 : 0;
   }
   EXPECT_EQ(busy, 2u);
+}
+
+namespace {
+
+using tidepile::Vec3;
+
+/// A heap of moving grains on a floor of fixed ones, in random order: a cone, as the local stage's pile.
+tidepile::dem::Particles random_heap(std::size_t moving, std::size_t fixed) {
+  tidepile::Rng rng(20261222);
+  tidepile::dem::Particles p;
+  for (std::size_t k = 0; k < moving + fixed; ++k) {
+    const bool is_fixed = rng.uniform01() < static_cast<double>(fixed) / static_cast<double>(moving + fixed);
+    const double r = 0.3 * std::sqrt(rng.uniform01()), phi = rng.uniform(0, 6.283185307179586);
+    const double z = is_fixed ? 0.0 : rng.uniform(0.015, 0.015 + 0.6 * (0.3 - r));
+    p.add(static_cast<std::int64_t>(k), Vec3(r * std::cos(phi), r * std::sin(phi), z), 0.0146, 0.03, 0, is_fixed);
+  }
+  return p;
+}
+
+struct Box {
+  Vec3 low = Vec3::Constant(1e300), high = Vec3::Constant(-1e300);
+  void add(const Vec3& x) { low = low.cwiseMin(x), high = high.cwiseMax(x); }
+  /// Whether a plane normal to an axis separates the two (touching faces allowed).
+  [[nodiscard]] bool separated_from(const Box& o) const {
+    for (int a = 0; a < 3; ++a) {
+      if (high[a] <= o.low[a] || o.high[a] <= low[a]) return true;
+    }
+    return false;
+  }
+};
+
+}  // namespace
+
+// engine_order (libs/dem/src/particles.cpp) must make every pair block a compact region, and each
+// half of the blocks (a thread's share on two threads) one too: then only the grains along a cut
+// have pairs in another block. Checked as the bisection's defining property: the bounding boxes
+// of any two blocks, and of the two halves, are separated by a plane normal to an axis. Blocks cut
+// from a Morton curve or the release order are not (the Z-curve jumps across the heap).
+TEST(EngineOrder, EveryPairBlockIsOneCellOfABisection) {
+  const tidepile::dem::Particles heap = random_heap(1683, 600);
+  const std::vector<std::size_t> order = tidepile::dem::engine_order(heap);
+  ASSERT_EQ(order.size(), heap.size());
+  std::vector<std::size_t> sorted = order;
+  std::sort(sorted.begin(), sorted.end());
+  for (std::size_t k = 0; k < sorted.size(); ++k) ASSERT_EQ(sorted[k], k) << "not a permutation";
+  std::size_t m = 0;
+  while (m < order.size() && heap.fixed[order[m]] == 0) ++m;
+  for (std::size_t k = m; k < order.size(); ++k) ASSERT_EQ(heap.fixed[order[k]], 1) << "moving grains first";
+
+  const std::size_t blocks = tidepile::dem::detail::pair_block_count(m);
+  ASSERT_EQ(blocks, 8u);
+  std::vector<Box> block_box(blocks), half_box(2);
+  for (std::size_t rank = 0; rank < m; ++rank) {
+    const std::size_t b = rank * blocks / m;  // block b holds the ranks [b·m/blocks, (b+1)·m/blocks)
+    block_box[b].add(heap.position_m[order[rank]]);
+    half_box[2 * b / blocks].add(heap.position_m[order[rank]]);
+  }
+  for (std::size_t a = 0; a < blocks; ++a) {
+    for (std::size_t b = a + 1; b < blocks; ++b)
+      EXPECT_TRUE(block_box[a].separated_from(block_box[b])) << "blocks " << a << " and " << b << " interpenetrate";
+  }
+  EXPECT_TRUE(half_box[0].separated_from(half_box[1]));
 }

@@ -50,6 +50,9 @@ inline constexpr int no_reaction = -2;
 /// grains ran 6 % faster on 2 threads than 16).
 inline constexpr std::size_t moving_particles_per_pair_block = 200;
 inline constexpr std::size_t max_pair_blocks = 16;
+/// The power of two nearest (in ratio) m / moving_particles_per_pair_block, within [2, max_pair_blocks]
+/// (neighbours.cpp); block b then starts at the moving particle of rank b·m/blocks.
+std::size_t pair_block_count(std::size_t moving);
 
 /// What a pair whose q lies in another block leaves for q.
 struct CrossResult {

@@ -130,14 +130,6 @@ void collect_partners(const EngineState& s, const CellGrid& grid, std::size_t i,
 
 double reduced_mass(double inv_mass_p, double inv_mass_q) { return 1.0 / (inv_mass_p + inv_mass_q); }
 
-/// The power of two nearest (in ratio) m / moving_particles_per_pair_block, within [2, max_pair_blocks].
-std::size_t pair_block_count(std::size_t moving) {
-  const double target = static_cast<double>(moving) / static_cast<double>(moving_particles_per_pair_block);
-  std::size_t blocks = 2;
-  while (blocks < max_pair_blocks && static_cast<double>(blocks) * std::sqrt(2.0) < target) blocks *= 2;
-  return blocks;
-}
-
 /// Block b starts at the moving particle of rank b·m/blocks (m moving): each block holds an equal
 /// share of the moving particles, which carry nearly all pairs (fixed–fixed pairs are not listed),
 /// wherever the scene puts its fixed ones (a floor listed last would otherwise fill empty blocks).
@@ -282,6 +274,13 @@ void build_walls(EngineState& s) {
 }
 
 }  // namespace
+
+std::size_t pair_block_count(std::size_t moving) {
+  const double target = static_cast<double>(moving) / static_cast<double>(moving_particles_per_pair_block);
+  std::size_t blocks = 2;
+  while (blocks < max_pair_blocks && static_cast<double>(blocks) * std::sqrt(2.0) < target) blocks *= 2;
+  return blocks;
+}
 
 ThreadShare thread_share(const PairList& list, int thread, int threads) {
   const std::vector<std::size_t>& prefix = list.block_work_prefix;

@@ -5,6 +5,7 @@
 #include <numeric>
 #include <type_traits>
 
+#include "engine_state.hpp"
 #include "tidepile/core/constants.hpp"
 
 namespace tidepile::dem {
@@ -65,19 +66,80 @@ std::vector<std::size_t> morton_order(const std::vector<Vec3>& positions) {
   return order;
 }
 
-std::vector<std::size_t> engine_order(const Particles& p) {
-  std::vector<std::size_t> order;
-  order.reserve(p.size());
-  for (const std::uint8_t fixed : {std::uint8_t{0}, std::uint8_t{1}}) {
-    std::vector<std::size_t> group;
-    std::vector<Vec3> positions;
-    for (std::size_t i = 0; i < p.size(); ++i) {
-      if (p.fixed[i] != fixed) continue;
-      group.push_back(i);
-      positions.push_back(p.position_m[i]);
-    }
-    for (const std::size_t k : morton_order(positions)) order.push_back(group[k]);
+namespace {
+/// Sorts idx[lo, hi) along coordinate `axis`, ties by index: a strict total order, so the result does
+/// not depend on the sort's implementation.
+void sort_along(std::vector<std::size_t>& idx, std::size_t lo, std::size_t hi, const std::vector<Vec3>& x, int axis) {
+  std::sort(
+      idx.begin() + static_cast<std::ptrdiff_t>(lo), idx.begin() + static_cast<std::ptrdiff_t>(hi),
+      [&](std::size_t a, std::size_t b) { return x[a][axis] < x[b][axis] || (x[a][axis] == x[b][axis] && a < b); });
+}
+
+/// The axis of the largest extent of the points idx[lo, hi) (the first one on a tie).
+int widest_axis(const std::vector<std::size_t>& idx, std::size_t lo, std::size_t hi, const std::vector<Vec3>& x) {
+  Vec3 low = x[idx[lo]], high = x[idx[lo]];
+  for (std::size_t k = lo; k < hi; ++k) low = low.cwiseMin(x[idx[k]]), high = high.cwiseMax(x[idx[k]]);
+  int axis = 0;
+  for (int a = 1; a < 3; ++a) {
+    if (high[a] - low[a] > high[axis] - low[axis]) axis = a;
   }
+  return axis;
+}
+
+/// A leaf of the bisection: by z, then y, then x, then index.
+void sort_leaf(std::vector<std::size_t>& idx, std::size_t lo, std::size_t hi, const std::vector<Vec3>& x) {
+  for (const int axis : {0, 1, 2}) {
+    std::stable_sort(idx.begin() + static_cast<std::ptrdiff_t>(lo), idx.begin() + static_cast<std::ptrdiff_t>(hi),
+                     [&](std::size_t a, std::size_t b) { return x[a][axis] < x[b][axis]; });
+  }
+}
+
+/// Pair blocks [first_block, end_block) of `blocks` over m moving points, for the bisection.
+struct BlockRange {
+  std::size_t first_block, end_block, blocks, m;
+};
+
+inline constexpr std::size_t bisection_leaf_points = 8;
+
+/// Recursive coordinate bisection of idx[lo, hi), each range cut across its widest extent: a range
+/// spanning several pair blocks at the middle block's first rank (so that every block is one cell of
+/// the bisection), one inside a block at its middle, down to leaves of a few points.
+void bisect(std::vector<std::size_t>& idx, std::size_t lo, std::size_t hi, const BlockRange& r,
+            const std::vector<Vec3>& x) {
+  const bool spans_blocks = r.end_block - r.first_block > 1;
+  if (!spans_blocks && hi - lo <= bisection_leaf_points) return sort_leaf(idx, lo, hi, x);
+  sort_along(idx, lo, hi, x, widest_axis(idx, lo, hi, x));
+  if (spans_blocks) {
+    const std::size_t middle_block = (r.first_block + r.end_block) / 2;
+    const std::size_t cut = middle_block * r.m / r.blocks;
+    bisect(idx, lo, cut, {r.first_block, middle_block, r.blocks, r.m}, x);
+    bisect(idx, cut, hi, {middle_block, r.end_block, r.blocks, r.m}, x);
+    return;
+  }
+  const std::size_t cut = lo + (hi - lo) / 2;
+  bisect(idx, lo, cut, r, x);
+  bisect(idx, cut, hi, r, x);
+}
+}  // namespace
+
+std::vector<std::size_t> engine_order(const Particles& p) {
+  std::vector<std::size_t> moving, fixed;
+  std::vector<Vec3> fixed_positions;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    if (p.fixed[i] == 0) {
+      moving.push_back(i);
+    } else {
+      fixed.push_back(i);
+      fixed_positions.push_back(p.position_m[i]);
+    }
+  }
+  const std::size_t m = moving.size();
+  if (m > 0) {
+    const std::size_t blocks = std::min(detail::pair_block_count(m), m);
+    bisect(moving, 0, m, {0, blocks, blocks, m}, p.position_m);
+  }
+  std::vector<std::size_t> order = std::move(moving);
+  for (const std::size_t k : morton_order(fixed_positions)) order.push_back(fixed[k]);
   return order;
 }
 

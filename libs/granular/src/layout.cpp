@@ -14,8 +14,9 @@ const artifact::Layout& sandpile_layout() {
       1,
       "Settled sandpile on a rigid rough floor (paper §2.1, Fig. 1), in the local frame: floor plane z = 0, "
       "z up (against gravity), pile on the z axis. /grains holds the free grains first (fixed = 0, ids 0..N-1 in "
-      "release order), then the fixed floor spheres (fixed = 1), each group along a Morton curve (the order "
-      "the engine runs fastest in; look grains up by id). Protocol in docs/sandpile.md",
+      "release order), then the fixed floor spheres (fixed = 1): the free grains by recursive bisection, the floor "
+      "along a Morton curve (the order the engine runs fastest in; look grains up by id). Protocol in "
+      "docs/sandpile.md",
       {
           {"/grains/position", DType::f64, {-1, 3}, "m", "sphere centres"},
           {"/grains/velocity", DType::f64, {-1, 3}, "m/s", "velocities at the end of the build"},

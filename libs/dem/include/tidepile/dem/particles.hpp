@@ -36,10 +36,12 @@ struct Particles {
 /// (before ids are fixed) for cache locality; measured in docs/BENCHMARKS.md.
 std::vector<std::size_t> morton_order(const std::vector<Vec3>& positions);
 
-/// The order the engine runs a scene fastest in: the moving spheres first, then the fixed ones,
-/// each group along its own Morton curve. Neighbours in space are then near in index, so far fewer
-/// pairs cross a thread's block and each core keeps its grains' data (docs/BENCHMARKS.md: the local
-/// stage on 2 threads). order[k] is the index, in p, of the sphere that goes k-th.
+/// The order the engine runs a scene fastest in: the moving spheres first, by recursive coordinate
+/// bisection whose cells at the top levels are the engine's pair blocks (each block a compact
+/// region, a thread's share of blocks one too), then the fixed ones along a Morton curve. Far fewer
+/// pairs then cross a block or a thread's share, and each core keeps its grains' data
+/// (docs/BENCHMARKS.md: the local stage on 2 threads). order[k] is the index, in p, of the sphere
+/// that goes k-th.
 std::vector<std::size_t> engine_order(const Particles& p);
 
 /// The spheres of p in the order `order` (order[k]: index in p of the k-th), every attribute kept.
