@@ -115,6 +115,10 @@ struct EngineState {
   Particles& particles;
   const WallSet& walls;
   const std::vector<std::unique_ptr<ForceTerm>>& force_terms;
+  /// How many of the leading force terms are per_grain(): the kick–drift pass adds those, each
+  /// thread for the grains it drifts; evaluate_forces adds the rest after them, so every grain sums
+  /// the terms in their order.
+  std::size_t grain_terms = 0;
   SimulationConfig config;
   int material_count = 0;
   std::vector<PairMaterial> pair_materials;  ///< [a * material_count + b]

@@ -140,18 +140,30 @@ void wrap_position(const Box& box, Vec3& x) {
   if (box.periodic_y) wrap(x.y(), box.lo_m.y(), box.hi_m.y());
 }
 
-void evaluate_forces(EngineState& s, const detail::ContactPass& pass, const detail::ForcePass& mode) {
-  const std::size_t n = s.particles.size();
+/// What the force terms see at step `step` for the moving grains of ranks [first, end).
+ForceContext force_context(const EngineState& s, std::int64_t step, std::size_t first, std::size_t end) {
+  return {static_cast<double>(step) * s.config.dt_s,
+          step,
+          s.particles.position_m,
+          s.velocity_pred,
+          s.particles.mass_kg,
+          std::span<const int>(s.moving).subspan(first, end - first)};
+}
+
+/// Adds force terms [first_term, end_term) for the moving grains of ranks [first, end).
+void add_force_terms(EngineState& s, std::int64_t step, std::size_t first_term, std::size_t end_term, std::size_t first,
+                     std::size_t end) {
+  const ForceContext context = force_context(s, step, first, end);
+  for (std::size_t t = first_term; t < end_term; ++t)
+    s.force_terms[t]->add_forces(context, std::span<Vec3>(s.external_force_N.data(), s.external_force_N.size()));
+}
+
+/// Forces at the current step; the first `terms_done` force terms were already added by the
+/// kick–drift pass (EngineState::grain_terms), or none.
+void evaluate_forces(EngineState& s, const detail::ContactPass& pass, const detail::ForcePass& mode,
+                     std::size_t terms_done) {
   // the force arrays were zeroed by kick_drift once it had used them
-  if (!s.force_terms.empty()) {
-    const ForceContext context{static_cast<double>(s.step) * s.config.dt_s,
-                               s.step,
-                               s.particles.position_m,
-                               s.velocity_pred,
-                               s.particles.mass_kg,
-                               s.moving};
-    for (const auto& term : s.force_terms) term->add_forces(context, std::span<Vec3>(s.external_force_N.data(), n));
-  }
+  add_force_terms(s, s.step, terms_done, s.force_terms.size(), 0, s.moving.size());
   pass.run(s, mode);
   s.forces_valid = true;
 }
@@ -288,6 +300,10 @@ double kick_pass(EngineState& s, [[maybe_unused]] double v_c) {
       if constexpr (first)
         max_displacement2 = std::max(max_displacement2, kick_drift_grain<external>(s, i, h, half_dt, dt));
     }
+    // the per-grain terms of the next evaluation (step + 1) on the grains just drifted, whose data
+    // this core holds
+    if constexpr (first && external)
+      add_force_terms(s, s.step + 1, 0, s.grain_terms, share.first_moving, share.end_moving);
   }
   return max_displacement2;
 }
@@ -420,6 +436,7 @@ void Simulation::start() {
   pass_ = detail::make_contact_pass(s->pair_materials, config_.rolling_model);
   s->isa = detail::resolve_kernel_isa(config_.kernel_isa);
   s->every_pair_frictional = every_pair_frictional(*s);
+  while (s->grain_terms < force_terms_.size() && force_terms_[s->grain_terms]->per_grain()) ++s->grain_terms;
   if (pass_->has_friction_torque()) {
     s->friction_torque_Nm.assign(n, Vec3::Zero());
     s->contacts_last.assign(n, 0);
@@ -434,7 +451,7 @@ void Simulation::advance(double max_displacement2) {
   EngineState& s = *state_;
   if (4.0 * max_displacement2 > config_.skin_m * config_.skin_m) detail::rebuild_lists(s);
   ++s.step;
-  evaluate_forces(s, *pass_, {config_.dt_s, true});
+  evaluate_forces(s, *pass_, {config_.dt_s, true}, s.grain_terms);
 }
 
 /// Between two steps that are neither the last nor a guard step, the second half-kick of the one
@@ -443,7 +460,7 @@ void Simulation::step(std::int64_t steps) {
   start();
   EngineState& s = *state_;
   if (!s.forces_valid) {
-    evaluate_forces(s, *pass_, {0.0, false});
+    evaluate_forces(s, *pass_, {0.0, false}, 0);
     guard(s);
   }
   if (steps <= 0) return;

@@ -75,6 +75,7 @@ class LocalFrameForce final : public dem::ForceTerm {
   LocalFrameForce(const SiteRecord& record, const LocalTerms& terms, const ForcingClock& clock)
       : interpolant_(record), terms_(terms), clock_(clock) {}
   [[nodiscard]] std::string name() const override { return "local_frame(" + terms_.describe() + ")"; }
+  [[nodiscard]] bool per_grain() const override { return true; }  // a0 + A r − 2ω×v of the grain's own r, v
   /// The field over the pile is affine in r (plus Coriolis): a0 + A r − 2ω×v, with a0 and A
   /// evaluated once per step at the site, so a grain costs a matrix–vector product.
   void add_forces(const dem::ForceContext& c, std::span<Vec3> force_N) const override {

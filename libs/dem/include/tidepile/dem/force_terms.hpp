@@ -29,6 +29,10 @@ class ForceTerm {
   /// Adds this term's force (N) on each moving particle (context.moving) to force_N; the entries of
   /// fixed particles are never read, so a term need not compute them.
   virtual void add_forces(const ForceContext& context, std::span<Vec3> force_N) const = 0;
+  /// Whether the force on a grain depends on that grain alone (and the time). The engine then calls
+  /// add_forces inside its parallel kick–drift pass, from each thread at once with the grains it
+  /// has just drifted (a part of context.moving), instead of in a serial pass of its own.
+  [[nodiscard]] virtual bool per_grain() const { return false; }
 };
 
 /// Uniform acceleration field g (m/s²): F = m g.
@@ -37,6 +41,7 @@ class UniformGravity final : public ForceTerm {
   explicit UniformGravity(const Vec3& acceleration_m_s2) : acceleration_m_s2_(acceleration_m_s2) {}
   [[nodiscard]] std::string name() const override { return "uniform_gravity"; }
   void add_forces(const ForceContext& context, std::span<Vec3> force_N) const override;
+  [[nodiscard]] bool per_grain() const override { return true; }
   [[nodiscard]] const Vec3& acceleration_m_s2() const { return acceleration_m_s2_; }
 
  private:
