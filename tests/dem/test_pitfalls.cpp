@@ -83,10 +83,11 @@ namespace {
 /// friction parts, rebuilds).
 /// With a moving_material the moving grains are of that named material (with the gravel's
 /// stiffness and ε_n, so they settle as fast), the fixed ones gravel: two materials, mixed pairs.
-std::unique_ptr<Simulation> busy_bed(RollingModel rolling = RollingModel::constant_torque, bool in_engine_order = false,
-                                     KernelIsa isa = KernelIsa::best_available,
-                                     std::optional<double> critical_speed_m_s = std::nullopt,
-                                     const std::string& moving_material = "") {
+std::unique_ptr<Simulation> busy_bed(
+    RollingModel rolling = RollingModel::constant_torque, bool in_engine_order = false,
+    KernelIsa isa = KernelIsa::best_available, std::optional<double> critical_speed_m_s = std::nullopt,
+    const std::string& moving_material = "",
+    std::size_t branch_free_scan_min_pairs = SimulationConfig{}.branch_free_scan_min_pairs) {
   Rng rng(2029);
   Particles p;
   const double box = 0.2;
@@ -116,6 +117,7 @@ std::unique_ptr<Simulation> busy_bed(RollingModel rolling = RollingModel::consta
   config.rolling_model = rolling;
   config.kernel_isa = isa;
   config.critical_speed_m_s = critical_speed_m_s;
+  config.branch_free_scan_min_pairs = branch_free_scan_min_pairs;
   std::vector<Material> materials{m};
   if (!moving_material.empty()) {
     Material moving = material_by_name(moving_material);
@@ -160,7 +162,8 @@ TEST(Determinism, OneAndTwoThreadsBitIdenticalAfter10000Steps) {
 // operations in the same order: the same bed gives the same bits with any of them. The beds: gravel
 // with twisting for each rolling model (one material); glass beads on the gravel floor (two
 // materials gathered per lane, glass–glass pairs without a tangential dashpot: ε_t = 1); smooth
-// grains on it, whose frictionless pairs keep the scene on the scalar rows.
+// grains on it, whose frictionless pairs keep the scene on the scalar rows. The lanes scan the list
+// with a branch on the touching test and, forced here, without one.
 TEST(Determinism, LaneAndBaselineKernelsBitIdentical) {
   struct Case {
     RollingModel rolling;
@@ -178,9 +181,12 @@ TEST(Determinism, LaneAndBaselineKernelsBitIdentical) {
     baseline->step(steps);
     EXPECT_EQ(baseline->kernel_isa(), "baseline");
     EXPECT_GT(baseline->neighbour_stats().pair_contacts, 100u);
-    for (const std::string isa : {"avx2", "avx512"}) {
+    // the lanes' scan with its branch (this bed's ~2000 listed pairs) and without (forced)
+    for (const auto& [isa, branch_free_min_pairs] :
+         {std::pair<std::string, std::size_t>{"avx2", 16384}, {"avx2", 0}, {"avx512", 16384}, {"avx512", 0}}) {
+      SCOPED_TRACE("branch-free scan above " + std::to_string(branch_free_min_pairs) + " pairs");
       auto lanes = busy_bed(c.rolling, false, isa == "avx2" ? KernelIsa::avx2 : KernelIsa::avx512, std::nullopt,
-                            c.moving_material);
+                            c.moving_material, branch_free_min_pairs);
       lanes->step(steps);
       const std::string expected = c.on_lanes ? isa + "-lanes" : "avx2-rows";
       if (lanes->kernel_isa() != expected) {

@@ -17,6 +17,8 @@
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && __GNUC__ >= 12
 #include <immintrin.h>
 
+#include <bit>
+#include <cstdint>
 #include <type_traits>
 
 #include "engine_state.hpp"

@@ -350,38 +350,65 @@ TIDEPILE_LANE void flush(EngineState& s, const ForcePass& pass, Pending& pending
   pending.count = 0;
 }
 
+/// A history kept where the pair touches and cleared to +0 where it does not, without a branch.
+TIDEPILE_LANE void keep_if(Vec3& history, std::uint64_t keep_mask) {
+  for (int c = 0; c < 3; ++c) history[c] = std::bit_cast<double>(std::bit_cast<std::uint64_t>(history[c]) & keep_mask);
+}
+
 /// Pass::rows_of_block with the touching pairs computed `width` at a time, for a scene whose every
 /// pair is frictional (ContactPassFor::row_kernel); every result is added in row order, so the
-/// sums are those of the scalar rows.
-template <class Model, class Pass>
+/// sums are those of the scalar rows. BranchFree (SimulationConfig::branch_free_scan_min_pairs):
+/// every pair is written to the next free pending entry, which only a touching pair then keeps,
+/// and the history of a pair that does not touch is cleared by a mask; otherwise a branch skips
+/// the pairs that do not touch, and q's kinematics are prefetched for the flush.
+template <class Model, class Pass, bool BranchFree>
 std::size_t block_rows(EngineState& s, const ForcePass& pass, std::size_t block) {
   PairList& list = s.pairs;
   const Particles& parts = s.particles;
+  const Vec3* position = parts.position_m.data();
+  const double* radius = parts.radius_m.data();
+  const int* partner = list.partner.data();
+  Vec3* spring = list.spring_m.data();
+  Vec3* rolling = list.rolling_rad.data();
   std::size_t touching = 0;
   Pending pending;
   for (auto p = static_cast<std::size_t>(list.block_start[block]);
        p < static_cast<std::size_t>(list.block_start[block + 1]); ++p) {
+    const Vec3 x_p = position[p];
+    const double radius_p = radius[p];
     for (auto k = static_cast<std::size_t>(list.row_start[p]); k < static_cast<std::size_t>(list.row_start[p + 1]);
          ++k) {
-      const auto q = static_cast<std::size_t>(list.partner[k]);
-      const Vec3 dx = s.separation(p, q);
+      const auto q = static_cast<std::size_t>(partner[k]);
+      Vec3 dx = position[q] - x_p;  // EngineState::separation(p, q)
+      s.wrap_separation(dx);
       const double distance2 = dx.squaredNorm();
-      const double reach = parts.radius_m[p] + parts.radius_m[q];
-      if (distance2 >= reach * reach) {
-        list.spring_m[k].setZero();
-        if constexpr (Model::has_rolling_history) list.rolling_rad[k].setZero();
+      const double reach = radius_p + radius[q];
+      const bool touches = distance2 < reach * reach;
+      if constexpr (BranchFree) {
+        const std::uint64_t keep_mask = -static_cast<std::uint64_t>(touches);
+        keep_if(spring[k], keep_mask);
+        if constexpr (Model::has_rolling_history) keep_if(rolling[k], keep_mask);
+      } else if (!touches) {
+        spring[k].setZero();
+        if constexpr (Model::has_rolling_history) rolling[k].setZero();
         continue;
       }
-      ++touching;
-      const int l = pending.count++;
+      const int l = pending.count;
       pending.p[l] = p, pending.q[l] = q, pending.k[l] = k, pending.dx[l] = dx, pending.distance2[l] = distance2;
-      // q's kinematics are first read at the flush, up to `width` pairs later: ask for them now
-      // (docs/BENCHMARKS.md: 0.984 of the time on bed20000, none on pile2000, which fits in L2)
-      __builtin_prefetch(&parts.velocity_m_s[q]), __builtin_prefetch(&parts.spin_rad_s[q]);
-      __builtin_prefetch(&s.velocity_pred[q]), __builtin_prefetch(&s.spin_pred[q]);
-      if (pending.count == width) flush<Model, Pass>(s, pass, pending);
+      pending.count += static_cast<int>(touches);
+      if constexpr (!BranchFree) {
+        // q's kinematics are first read at the flush, up to `width` pairs later: ask for them now
+        // (docs/BENCHMARKS.md: 0.984 of the time on bed20000, none on pile2000, which fits in L2)
+        __builtin_prefetch(&parts.velocity_m_s[q]), __builtin_prefetch(&parts.spin_rad_s[q]);
+        __builtin_prefetch(&s.velocity_pred[q]), __builtin_prefetch(&s.spin_pred[q]);
+      }
+      if (pending.count == width) {
+        touching += width;
+        flush<Model, Pass>(s, pass, pending);
+      }
     }
   }
+  touching += static_cast<std::size_t>(pending.count);
   flush<Model, Pass>(s, pass, pending);
   return touching;
 }

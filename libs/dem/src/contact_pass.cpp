@@ -122,10 +122,17 @@ class ContactPassFor final : public ContactPass {
     // rough floor most pairs are normal-only, which the scalar rows do faster than the lanes' full
     // contact (docs/BENCHMARKS.md: 1.3x the time of the local stage's smooth pile)
     if constexpr (lanes::transcribed<Model>) {
-      if (s.every_pair_frictional && s.isa == KernelIsa::avx512)
-        return {&lanes::avx512::block_rows<Model, ContactPassFor>, "avx512-lanes"};
-      if (s.every_pair_frictional && s.isa == KernelIsa::avx2)
-        return {&lanes::avx2::block_rows<Model, ContactPassFor>, "avx2-lanes"};
+      const bool branch_free =
+          s.pairs.size() > s.config.branch_free_scan_min_pairs *
+                               static_cast<std::size_t>(pass_threads(s.particles.size(), omp_get_max_threads()));
+      if (s.every_pair_frictional && s.isa == KernelIsa::avx512) {
+        if (branch_free) return {&lanes::avx512::block_rows<Model, ContactPassFor, true>, "avx512-lanes"};
+        return {&lanes::avx512::block_rows<Model, ContactPassFor, false>, "avx512-lanes"};
+      }
+      if (s.every_pair_frictional && s.isa == KernelIsa::avx2) {
+        if (branch_free) return {&lanes::avx2::block_rows<Model, ContactPassFor, true>, "avx2-lanes"};
+        return {&lanes::avx2::block_rows<Model, ContactPassFor, false>, "avx2-lanes"};
+      }
     }
 #endif
 #if TIDEPILE_DEM_WIDE_ISA

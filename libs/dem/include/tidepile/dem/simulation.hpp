@@ -61,6 +61,12 @@ struct SimulationConfig {
   /// results are bit-identical; a set the CPU lacks falls back to the widest it has below
   /// (docs/BENCHMARKS.md).
   KernelIsa kernel_isa = KernelIsa::best_available;
+  /// The SIMD lanes' scan of the list runs without a branch on the touching test when a thread has
+  /// more listed pairs than this per step: the branch's outcomes repeat from step to step, and a
+  /// core predicts them for a few thousand pairs but not for tens of thousands (docs/BENCHMARKS.md:
+  /// pile2000, 6800 pairs, runs 5 % slower branch-free, bed20000, 68 000, 12 % faster).
+  /// Bit-identical either way.
+  std::size_t branch_free_scan_min_pairs = 16384;
 };
 
 /// Energy bookkeeping (J). balance() = kinetic + potential + dissipated − external_work is
