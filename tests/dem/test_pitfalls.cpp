@@ -87,7 +87,8 @@ std::unique_ptr<Simulation> busy_bed(
     RollingModel rolling = RollingModel::constant_torque, bool in_engine_order = false,
     KernelIsa isa = KernelIsa::best_available, std::optional<double> critical_speed_m_s = std::nullopt,
     const std::string& moving_material = "",
-    std::size_t branch_free_scan_min_pairs = SimulationConfig{}.branch_free_scan_min_pairs) {
+    std::size_t branch_free_scan_min_pairs = SimulationConfig{}.branch_free_scan_min_pairs, bool floor_plane = true,
+    bool merged_region = true) {
   Rng rng(2029);
   Particles p;
   const double box = 0.2;
@@ -97,7 +98,8 @@ std::unique_ptr<Simulation> busy_bed(
   for (int layer = 0; layer < 10; ++layer) {
     for (int ix = 0; ix < per_side; ++ix) {
       for (int iy = 0; iy < per_side; ++iy) {
-        const bool fixed = layer == 0 && (ix + iy) % 2 == 0;
+        // without the plane every floor sphere is fixed: the hollows between them hold the grains
+        const bool fixed = layer == 0 && ((ix + iy) % 2 == 0 || !floor_plane);
         const double r = fixed ? 0.011 : rng.uniform(0.009, 0.0115);
         const Vec3 x((ix + 0.5) * spacing + rng.uniform(-1e-3, 1e-3), (iy + 0.5) * spacing + rng.uniform(-1e-3, 1e-3),
                      (fixed ? 0.011 : 0.0116) + layer * 0.0232);
@@ -118,6 +120,7 @@ std::unique_ptr<Simulation> busy_bed(
   config.kernel_isa = isa;
   config.critical_speed_m_s = critical_speed_m_s;
   config.branch_free_scan_min_pairs = branch_free_scan_min_pairs;
+  config.merged_region = merged_region;
   std::vector<Material> materials{m};
   if (!moving_material.empty()) {
     Material moving = material_by_name(moving_material);
@@ -125,7 +128,7 @@ std::unique_ptr<Simulation> busy_bed(
     materials.push_back(moving);
   }
   auto sim = std::make_unique<Simulation>(std::move(p), materials, config);
-  sim->add_wall(PlaneWall{Vec3::Zero(), Vec3::UnitZ(), 0});
+  if (floor_plane) sim->add_wall(PlaneWall{Vec3::Zero(), Vec3::UnitZ(), 0});
   sim->add_force_term(std::make_unique<UniformGravity>(Vec3(0, 0, -0.2)));
   return sim;
 }
@@ -201,6 +204,29 @@ TEST(Determinism, LaneAndBaselineKernelsBitIdentical) {
       EXPECT_TRUE(bit_identical(a.spin_rad_s, b.spin_rad_s)) << expected;
       EXPECT_EQ(baseline->energies().dissipated_J, lanes->energies().dissipated_J) << expected;
     }
+  }
+}
+
+// Where no wall has a grain in reach, the pair pass and the kicks after it run in one parallel
+// region (simulation.cpp, forces_then_kicks); it must give the bits of the separate passes, with
+// the limiter, on 1 and 2 threads.
+TEST(Determinism, MergedRegionEqualsSeparatePasses) {
+  for (const int threads : {1, 2}) {
+    ThreadCount scope(threads);
+    std::vector<std::unique_ptr<Simulation>> runs;
+    for (const bool merged : {true, false}) {
+      runs.push_back(busy_bed(RollingModel::constant_torque, false, KernelIsa::best_available, 1e-4, "",
+                              SimulationConfig{}.branch_free_scan_min_pairs, false, merged));
+      runs.back()->step(8000);  // the bed has landed: most grains touch
+    }
+    EXPECT_EQ(runs[0]->neighbour_stats().wall_contacts, 0u);
+    EXPECT_GT(runs[0]->neighbour_stats().pair_contacts, 100u);
+    const Particles& a = runs[0]->particles();
+    const Particles& b = runs[1]->particles();
+    EXPECT_TRUE(bit_identical(a.position_m, b.position_m)) << threads << " threads";
+    EXPECT_TRUE(bit_identical(a.velocity_m_s, b.velocity_m_s)) << threads << " threads";
+    EXPECT_TRUE(bit_identical(a.spin_rad_s, b.spin_rad_s)) << threads << " threads";
+    EXPECT_EQ(runs[0]->energies().dissipated_J, runs[1]->energies().dissipated_J);
   }
 }
 

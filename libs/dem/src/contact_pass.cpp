@@ -50,6 +50,13 @@ class ContactPassFor final : public ContactPass {
   [[nodiscard]] std::string variant() const override { return Model::name(); }
   [[nodiscard]] std::string row_copy_name(const EngineState& s) const override { return row_copy(s).name; }
   [[nodiscard]] bool has_friction_torque() const override { return Model::has_friction_torque; }
+  std::size_t pairs_of_share(EngineState& s, const ForcePass& pass, const ThreadShare& share) const override {
+    if constexpr (Model::has_friction_torque) {
+      std::fill(s.contacts_now.begin() + s.pairs.block_start[share.first_block],
+                s.contacts_now.begin() + s.pairs.block_start[share.end_block], 0);
+    }
+    return rows_and_slots(s, pass, share, row_kernel(s));
+  }
 
  private:
   /// One pair (p, q = list.partner[k]); false when not touching (its history is cleared).
@@ -101,14 +108,19 @@ class ContactPassFor final : public ContactPass {
     // each thread its ThreadShare: the blocks' rows, then the cross slots of the blocks' moving
     // particles (only those own slots: a fixed q gets no reaction)
 #pragma omp parallel num_threads(threads) reduction(+ : touching)
-    {
-      const ThreadShare share = thread_share(list, omp_get_thread_num(), omp_get_num_threads());
-      for (std::size_t b = share.first_block; b < share.end_block; ++b) touching += rows(s, pass, b);
-#pragma omp barrier
-      for (std::size_t k = share.first_moving; k < share.end_moving; ++k)
-        add_cross_slots(s, static_cast<std::size_t>(s.moving[k]));
-    }
+    { touching += rows_and_slots(s, pass, thread_share(list, omp_get_thread_num(), omp_get_num_threads()), rows); }
     s.stats.pair_contacts = touching;
+  }
+
+  /// One thread's part of pairs(): its blocks' rows, a barrier of the team, its cross slots.
+  static std::size_t rows_and_slots(EngineState& s, const ForcePass& pass, const ThreadShare& share,
+                                    std::size_t (*rows)(EngineState&, const ForcePass&, std::size_t)) {
+    std::size_t touching = 0;
+    for (std::size_t b = share.first_block; b < share.end_block; ++b) touching += rows(s, pass, b);
+#pragma omp barrier
+    for (std::size_t k = share.first_moving; k < share.end_moving; ++k)
+      add_cross_slots(s, static_cast<std::size_t>(s.moving[k]));
+    return touching;
   }
 
   using RowKernel = std::size_t (*)(EngineState&, const ForcePass&, std::size_t);

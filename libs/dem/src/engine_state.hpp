@@ -188,6 +188,10 @@ class ContactPass {
   [[nodiscard]] virtual std::string variant() const = 0;
   /// The copy of the pair rows this state runs: baseline, avx2-rows, avx2-lanes or avx512-lanes.
   [[nodiscard]] virtual std::string row_copy_name(const EngineState& s) const = 0;
+  /// The pair part of run() for one thread's share, called by every thread of a team (it holds a
+  /// barrier): the share's contact counts zeroed, its rows, then its moving grains' cross slots.
+  /// Returns the share's touching pairs.
+  virtual std::size_t pairs_of_share(EngineState& s, const ForcePass& pass, const ThreadShare& share) const = 0;
 };
 
 /// Whether this CPU runs the pair kernel's copy for `isa` (only baseline off x86-64).

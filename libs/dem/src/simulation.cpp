@@ -158,12 +158,11 @@ void add_force_terms(EngineState& s, std::int64_t step, std::size_t first_term, 
     s.force_terms[t]->add_forces(context, std::span<Vec3>(s.external_force_N.data(), s.external_force_N.size()));
 }
 
-/// Forces at the current step; the first `terms_done` force terms were already added by the
-/// kick–drift pass (EngineState::grain_terms), or none.
-void evaluate_forces(EngineState& s, const detail::ContactPass& pass, const detail::ForcePass& mode,
-                     std::size_t terms_done) {
-  // the force arrays were zeroed by kick_drift once it had used them
-  add_force_terms(s, s.step, terms_done, s.force_terms.size(), 0, s.moving.size());
+/// Forces at the current step from scratch (the first evaluation of a run): every force term, then
+/// the contact pass.
+void evaluate_forces(EngineState& s, const detail::ContactPass& pass, const detail::ForcePass& mode) {
+  // the force arrays are zero: fresh, or cleared by the kick–drift that used them
+  add_force_terms(s, s.step, 0, s.force_terms.size(), 0, s.moving.size());
   pass.run(s, mode);
   s.forces_valid = true;
 }
@@ -276,36 +275,95 @@ inline void prefetch_kick_writes(const EngineState& s, int j) {
 /// drift), and returns the largest squared displacement since the last list build. Both at once
 /// is the same arithmetic per grain as the two passes in turn, in one sweep over the grains.
 template <bool external, bool limited, bool second, bool first>
-double kick_pass(EngineState& s, [[maybe_unused]] double v_c) {
+double kick_share(EngineState& s, const detail::ThreadShare& share, [[maybe_unused]] double v_c) {
   const double half_dt = 0.5 * s.config.dt_s;
   [[maybe_unused]] const double dt = s.config.dt_s;
+  double max_displacement2 = 0;
+  if constexpr (first) {
+    // the contact pass adds reactions to fixed particles too: each thread clears those of its
+    // own blocks, which its rows wrote, so that their cache lines stay with its core
+    const auto [first_fixed, end_fixed] = detail::fixed_of_share(s.pairs, s.fixed, share);
+    for (std::size_t k = first_fixed; k < end_fixed; ++k) clear_fixed_accumulators(s, k);
+  }
+  // with one thread no other core holds the lines: the prefetch would only cost instructions
+  const std::size_t prefetch_end = omp_get_num_threads() > 1 ? share.end_moving : 0;
+  for (std::size_t ii = share.first_moving; ii < share.end_moving; ++ii) {
+    const auto i = static_cast<std::size_t>(s.moving[ii]);
+    if (ii + kick_prefetch_distance < prefetch_end) prefetch_kick_writes(s, s.moving[ii + kick_prefetch_distance]);
+    const HalfKick h = half_kick_of<external>(s, i, half_dt);
+    if constexpr (second) kick_grain<external, limited>(s, i, h, half_dt, v_c);
+    if constexpr (first)
+      max_displacement2 = std::max(max_displacement2, kick_drift_grain<external>(s, i, h, half_dt, dt));
+  }
+  // the per-grain terms of the next evaluation (step + 1) on the grains just drifted, whose data
+  // this core holds
+  if constexpr (first && external)
+    add_force_terms(s, s.step + 1, 0, s.grain_terms, share.first_moving, share.end_moving);
+  return max_displacement2;
+}
+
+/// kick_share in a parallel region of its own.
+template <bool external, bool limited, bool second, bool first>
+double kick_pass(EngineState& s, double v_c) {
   const int threads = detail::pass_threads(s.moving.size(), omp_get_max_threads());
   double max_displacement2 = 0;
 #pragma omp parallel num_threads(threads) reduction(max : max_displacement2)
   {
     const detail::ThreadShare share = detail::thread_share(s.pairs, omp_get_thread_num(), omp_get_num_threads());
-    if constexpr (first) {
-      // the contact pass adds reactions to fixed particles too: each thread clears those of its
-      // own blocks, which its rows wrote, so that their cache lines stay with its core
-      const auto [first_fixed, end_fixed] = detail::fixed_of_share(s.pairs, s.fixed, share);
-      for (std::size_t k = first_fixed; k < end_fixed; ++k) clear_fixed_accumulators(s, k);
-    }
-    // with one thread no other core holds the lines: the prefetch would only cost instructions
-    const std::size_t prefetch_end = omp_get_num_threads() > 1 ? share.end_moving : 0;
-    for (std::size_t ii = share.first_moving; ii < share.end_moving; ++ii) {
-      const auto i = static_cast<std::size_t>(s.moving[ii]);
-      if (ii + kick_prefetch_distance < prefetch_end) prefetch_kick_writes(s, s.moving[ii + kick_prefetch_distance]);
-      const HalfKick h = half_kick_of<external>(s, i, half_dt);
-      if constexpr (second) kick_grain<external, limited>(s, i, h, half_dt, v_c);
-      if constexpr (first)
-        max_displacement2 = std::max(max_displacement2, kick_drift_grain<external>(s, i, h, half_dt, dt));
-    }
-    // the per-grain terms of the next evaluation (step + 1) on the grains just drifted, whose data
-    // this core holds
-    if constexpr (first && external)
-      add_force_terms(s, s.step + 1, 0, s.grain_terms, share.first_moving, share.end_moving);
+    max_displacement2 = kick_share<external, limited, second, first>(s, share, v_c);
   }
   return max_displacement2;
+}
+
+/// The pair pass and the kicks after it in one parallel region (ContactPass::pairs_of_share, then
+/// kick_share): after its rows, a barrier and its cross slots, each thread's grains are complete,
+/// so it kicks them at once; 3 synchronisations a step instead of 5. Only where no wall has a grain
+/// in reach (wall contacts come after all pairs) and both passes take the same threads; the same
+/// operations in the same order as the separate passes.
+template <bool external, bool limited, bool second, bool first>
+double forces_then_kicks(EngineState& s, const detail::ContactPass& pass, double v_c) {
+  const detail::ForcePass mode{s.config.dt_s, true};
+  const int threads = detail::pass_threads(s.particles.size(), omp_get_max_threads());
+  s.cross_results.resize(s.pairs.cross_slot_count);
+  const bool counts = !s.contacts_now.empty();
+  double max_displacement2 = 0;
+  std::size_t touching = 0;
+#pragma omp parallel num_threads(threads) reduction(max : max_displacement2) reduction(+ : touching)
+  {
+    const detail::ThreadShare share = detail::thread_share(s.pairs, omp_get_thread_num(), omp_get_num_threads());
+    touching += pass.pairs_of_share(s, mode, share);
+    if (counts) {  // the swap of ContactPass::run, share by share (no row reads them until the next step)
+      const auto first_particle = static_cast<std::ptrdiff_t>(s.pairs.block_start[share.first_block]);
+      const auto end_particle = static_cast<std::ptrdiff_t>(s.pairs.block_start[share.end_block]);
+      std::copy(s.contacts_now.begin() + first_particle, s.contacts_now.begin() + end_particle,
+                s.contacts_last.begin() + first_particle);
+    }
+    max_displacement2 = kick_share<external, limited, second, first>(s, share, v_c);
+  }
+  s.stats.pair_contacts = touching;
+  s.stats.wall_contacts = 0;
+  s.forces_valid = true;
+  return max_displacement2;
+}
+
+/// Whether forces_then_kicks applies to this scene now.
+bool merged_region_applies(const EngineState& s) {
+  return s.config.merged_region && s.wall_list.particle.empty() &&
+         detail::pass_threads(s.particles.size(), omp_get_max_threads()) ==
+             detail::pass_threads(s.moving.size(), omp_get_max_threads());
+}
+
+/// forces_then_kicks for this scene: with or without external forces and the limiter.
+template <bool second, bool first>
+double forces_then_kicks_for(EngineState& s, const detail::ContactPass& pass,
+                             const std::optional<double>& critical_speed_m_s) {
+  const bool external = !s.force_terms.empty();
+  if (critical_speed_m_s) {
+    return external ? forces_then_kicks<true, true, second, first>(s, pass, *critical_speed_m_s)
+                    : forces_then_kicks<false, true, second, first>(s, pass, *critical_speed_m_s);
+  }
+  return external ? forces_then_kicks<true, false, second, first>(s, pass, 0.0)
+                  : forces_then_kicks<false, false, second, first>(s, pass, 0.0);
 }
 
 /// The kick pass for this scene: with or without external forces and the limiter.
@@ -451,7 +509,7 @@ void Simulation::advance(double max_displacement2) {
   EngineState& s = *state_;
   if (4.0 * max_displacement2 > config_.skin_m * config_.skin_m) detail::rebuild_lists(s);
   ++s.step;
-  evaluate_forces(s, *pass_, {config_.dt_s, true}, s.grain_terms);
+  add_force_terms(s, s.step, s.grain_terms, s.force_terms.size(), 0, s.moving.size());
 }
 
 /// Between two steps that are neither the last nor a guard step, the second half-kick of the one
@@ -460,7 +518,7 @@ void Simulation::step(std::int64_t steps) {
   start();
   EngineState& s = *state_;
   if (!s.forces_valid) {
-    evaluate_forces(s, *pass_, {0.0, false}, 0);
+    evaluate_forces(s, *pass_, {0.0, false});
     guard(s);
   }
   if (steps <= 0) return;
@@ -469,11 +527,21 @@ void Simulation::step(std::int64_t steps) {
     advance(max_displacement2);
     const bool last = k + 1 == steps;
     const bool guard_due = config_.guard_interval_steps > 0 && s.step % config_.guard_interval_steps == 0;
+    const bool merged = merged_region_applies(s);
+    if (!merged) {
+      pass_->run(s, {config_.dt_s, true});
+      s.forces_valid = true;
+    }
     if (!last && !guard_due) {
-      max_displacement2 = kick_pass_for<true, true>(s, config_.critical_speed_m_s);
+      max_displacement2 = merged ? forces_then_kicks_for<true, true>(s, *pass_, config_.critical_speed_m_s)
+                                 : kick_pass_for<true, true>(s, config_.critical_speed_m_s);
       continue;
     }
-    kick_pass_for<true, false>(s, config_.critical_speed_m_s);
+    if (merged) {
+      forces_then_kicks_for<true, false>(s, *pass_, config_.critical_speed_m_s);
+    } else {
+      kick_pass_for<true, false>(s, config_.critical_speed_m_s);
+    }
     if (guard_due) guard(s);
     if (!last) max_displacement2 = kick_pass_for<false, true>(s, config_.critical_speed_m_s);
   }
