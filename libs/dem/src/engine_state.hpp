@@ -116,7 +116,7 @@ struct EngineState {
   const WallSet& walls;
   const std::vector<std::unique_ptr<ForceTerm>>& force_terms;
   /// How many of the leading force terms are per_grain(): the kick–drift pass adds those, each
-  /// thread for the grains it drifts; evaluate_forces adds the rest after them, so every grain sums
+  /// thread for the grains it drifts; Simulation::advance adds the rest after them, so every grain sums
   /// the terms in their order.
   std::size_t grain_terms = 0;
   SimulationConfig config;
