@@ -180,3 +180,96 @@ TEST(EngineOrder, EveryPairBlockIsOneCellOfABisection) {
   }
   EXPECT_TRUE(half_box[0].separated_from(half_box[1]));
 }
+
+namespace {
+
+/// A random half list over n particles (about one in four fixed) in `blocks` blocks of equal moving
+/// counts, with the block bookkeeping thread_share and make_kick_order read.
+struct RandomRows {
+  PairList list;
+  std::vector<int> moving;
+  std::vector<char> fixed;
+};
+RandomRows random_rows(std::size_t n, std::size_t blocks, tidepile::Rng& rng) {
+  RandomRows r;
+  r.fixed.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    r.fixed[i] = rng.next() % 4 == 0 ? 1 : 0;
+    if (!r.fixed[i]) r.moving.push_back(static_cast<int>(i));
+  }
+  PairList& list = r.list;
+  const std::size_t m = r.moving.size();
+  list.block_start.assign(1, 0);
+  list.block_moving_start.assign(1, 0);
+  for (std::size_t b = 1; b < blocks; ++b) {
+    list.block_start.push_back(r.moving[b * m / blocks]);
+    list.block_moving_start.push_back(b * m / blocks);
+  }
+  list.block_start.push_back(static_cast<int>(n));
+  list.block_moving_start.push_back(m);
+  for (std::size_t i = 0; i < n; ++i) {  // partners j > i, ascending, mostly near i (a sorted scene)
+    for (std::size_t j = i + 1; j < n && j < i + 80; ++j)
+      if (rng.next() % 16 == 0 && !(r.fixed[i] && r.fixed[j])) list.partner.push_back(static_cast<int>(j));
+    list.row_start.push_back(static_cast<int>(list.partner.size()));
+  }
+  list.block_work_prefix.assign(1, 0);
+  for (std::size_t b = 0; b < blocks; ++b) {
+    const auto first = static_cast<std::size_t>(list.block_start[b]),
+               end = static_cast<std::size_t>(list.block_start[b + 1]);
+    list.block_work_prefix.push_back(list.block_work_prefix.back() +
+                                     static_cast<std::size_t>(list.row_start[end] - list.row_start[first]) +
+                                     list.block_moving_start[b + 1] - list.block_moving_start[b]);
+  }
+  return r;
+}
+
+}  // namespace
+
+// The merged region's hand-off (libs/dem/src/simulation.cpp, forces_then_kicks) kicks a thread's
+// independent grains while the lower threads' rows still run: a grain those rows read (a partner
+// across the share boundary) kicked then would change under them, a race that no trajectory test
+// reliably catches. So the order is checked against the rows themselves: each share lists exactly
+// its moving grains, and every moving partner of a lower thread's row is in the waiting part, with
+// its neighbours in index (which may share its cache line); thread 0 waits for nothing.
+TEST(KickOrder, EveryGrainALowerThreadReadsWaits) {
+  tidepile::Rng rng(20261222);
+  for (int scene = 0; scene < 20; ++scene) {
+    const RandomRows r = random_rows(400 + rng.next() % 800, 2 + rng.next() % 15, rng);
+    for (int threads = 1; threads <= 6; ++threads) {
+      const auto order = tidepile::dem::detail::make_kick_order(r.list, r.moving, threads, 7);
+      ASSERT_EQ(order.threads, threads);
+      ASSERT_EQ(order.grains.size(), r.moving.size());
+      std::vector<int> owner(r.fixed.size(), -1), waits(r.fixed.size(), 0);
+      for (int t = 0; t < threads; ++t) {
+        const ThreadShare share = thread_share(r.list, t, threads);
+        const auto [independent, dependent] = order.of_share(share, t);
+        std::vector<int> listed(independent.begin(), independent.end());
+        listed.insert(listed.end(), dependent.begin(), dependent.end());
+        std::sort(listed.begin(), listed.end());
+        const std::vector<int> own(r.moving.begin() + static_cast<std::ptrdiff_t>(share.first_moving),
+                                   r.moving.begin() + static_cast<std::ptrdiff_t>(share.end_moving));
+        ASSERT_EQ(listed, own) << "thread " << t << " of " << threads;
+        for (const int i : own) owner[static_cast<std::size_t>(i)] = t;
+        for (const int i : dependent) waits[static_cast<std::size_t>(i)] = 1;
+        if (t == 0) {
+          EXPECT_TRUE(dependent.empty());
+        }
+      }
+      for (int u = 0; u < threads; ++u) {
+        const ThreadShare share = thread_share(r.list, u, threads);
+        for (auto p = static_cast<std::size_t>(r.list.block_start[share.first_block]);
+             p < static_cast<std::size_t>(r.list.block_start[share.end_block]); ++p)
+          for (auto k = r.list.row_start[p]; k < r.list.row_start[p + 1]; ++k) {
+            const auto q = static_cast<std::size_t>(r.list.partner[static_cast<std::size_t>(k)]);
+            if (owner[q] <= u) continue;
+            for (std::size_t j = std::max<std::size_t>(q, 2) - 2; j <= q + 2 && j < owner.size(); ++j) {
+              if (owner[j] == owner[q]) {
+                EXPECT_TRUE(waits[j]) << "grain " << j << ", near partner " << q << " of row " << p;
+              }
+            }
+          }
+      }
+      if (HasFailure()) FAIL() << "scene " << scene << ", " << threads << " threads";
+    }
+  }
+}

@@ -55,6 +55,12 @@ class LocalStage : public ::testing::Test {
   static tidepile::testing::ProcessResult sh(const std::string& command) {
     return run_process("cd " + dir_.string() + " && " + command);
   }
+  /// Runs `command --out out` and kills it (SIGKILL) as soon as its first checkpoint is on disk
+  /// (or after 10 s): mid-run however fast the machine.
+  static void kill_at_first_checkpoint(const std::string& command, const std::string& out) {
+    sh("{ " + command + " --out " + out + " & pid=$!; i=0; while [ ! -f " + out +
+       ".checkpoint.h5 ] && [ $i -lt 400 ]; do sleep 0.025; i=$((i+1)); done; kill -KILL $pid; wait $pid; }");
+  }
 
   /// A simulation of the pile under a uniform field g (m/s²) tilted by `tilt_rad` from −z.
   static std::unique_ptr<dem::Simulation> pile_under_field(
@@ -190,7 +196,7 @@ TEST_F(LocalStage, ResumeAfterAKillIsBitIdentical) {
                            " --quiet --in sandpile=pile.h5 --in forcing=forcing.h5 --set start_distance=5.605"
                            " --set end_distance=5.605 --set hold=5 --set checkpoint_interval=0.3";
   ASSERT_EQ(sh(args + " --out reference.h5").exit_code, 0);
-  sh("timeout -s KILL 2 " + args + " --out resumed.h5");
+  kill_at_first_checkpoint(args, "resumed.h5");
   ASSERT_FALSE(fs::exists(dir_ / "resumed.h5")) << "the killed run should not have finished";
   ASSERT_TRUE(fs::exists(dir_ / "resumed.h5.checkpoint.h5"));
   // the checkpoint carries the run's provenance so far: its parameters and the wall time before the kill
@@ -262,7 +268,7 @@ TEST_F(LocalStage, AResumeWithOtherParametersIsRefused) {
   const std::string args = bin("tidepile-local") +
                            " --quiet --in sandpile=pile.h5 --in forcing=forcing.h5 --set start_distance=5.605"
                            " --set end_distance=5.605 --set checkpoint_interval=0.3";
-  sh("timeout -s KILL 2 " + args + " --set hold=5 --out other.h5");
+  kill_at_first_checkpoint(args + " --set hold=5", "other.h5");
   ASSERT_TRUE(fs::exists(dir_ / "other.h5.checkpoint.h5"));
   const auto r = sh(args + " --set hold=6 --out other.h5 --resume");
   EXPECT_EQ(r.exit_code, 2);

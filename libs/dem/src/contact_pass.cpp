@@ -50,12 +50,15 @@ class ContactPassFor final : public ContactPass {
   [[nodiscard]] std::string variant() const override { return Model::name(); }
   [[nodiscard]] std::string row_copy_name(const EngineState& s) const override { return row_copy(s).name; }
   [[nodiscard]] bool has_friction_torque() const override { return Model::has_friction_torque; }
-  std::size_t pairs_of_share(EngineState& s, const ForcePass& pass, const ThreadShare& share) const override {
+  std::size_t rows_of_share(EngineState& s, const ForcePass& pass, const ThreadShare& share) const override {
     if constexpr (Model::has_friction_torque) {
       std::fill(s.contacts_now.begin() + s.pairs.block_start[share.first_block],
                 s.contacts_now.begin() + s.pairs.block_start[share.end_block], 0);
     }
-    return rows_and_slots(s, pass, share, row_kernel(s));
+    return rows(s, pass, share, row_kernel(s));
+  }
+  void add_cross_slots(EngineState& s, std::span<const int> grains) const override {
+    for (const int i : grains) add_grain_cross_slots(s, static_cast<std::size_t>(i));
   }
 
  private:
@@ -112,14 +115,21 @@ class ContactPassFor final : public ContactPass {
     s.stats.pair_contacts = touching;
   }
 
+  /// One share's blocks' rows; returns its touching pairs.
+  static std::size_t rows(EngineState& s, const ForcePass& pass, const ThreadShare& share,
+                          std::size_t (*block_rows)(EngineState&, const ForcePass&, std::size_t)) {
+    std::size_t touching = 0;
+    for (std::size_t b = share.first_block; b < share.end_block; ++b) touching += block_rows(s, pass, b);
+    return touching;
+  }
+
   /// One thread's part of pairs(): its blocks' rows, a barrier of the team, its cross slots.
   static std::size_t rows_and_slots(EngineState& s, const ForcePass& pass, const ThreadShare& share,
-                                    std::size_t (*rows)(EngineState&, const ForcePass&, std::size_t)) {
-    std::size_t touching = 0;
-    for (std::size_t b = share.first_block; b < share.end_block; ++b) touching += rows(s, pass, b);
+                                    std::size_t (*block_rows)(EngineState&, const ForcePass&, std::size_t)) {
+    const std::size_t touching = rows(s, pass, share, block_rows);
 #pragma omp barrier
     for (std::size_t k = share.first_moving; k < share.end_moving; ++k)
-      add_cross_slots(s, static_cast<std::size_t>(s.moving[k]));
+      add_grain_cross_slots(s, static_cast<std::size_t>(s.moving[k]));
     return touching;
   }
 
@@ -215,7 +225,7 @@ class ContactPassFor final : public ContactPass {
  private:
   /// Cross-block contributions to particle i, by ascending row; a slot of a pair that did not
   /// touch this step holds zeros (cleared below once read, so it never carries stale values).
-  static void add_cross_slots(EngineState& s, std::size_t i) {
+  static void add_grain_cross_slots(EngineState& s, std::size_t i) {
     const PairList& list = s.pairs;
     for (auto c = static_cast<std::size_t>(list.cross_col_start[i]);
          c < static_cast<std::size_t>(list.cross_col_start[i + 1]); ++c) {

@@ -2,8 +2,10 @@
 // Private to libs/dem: the integrator's arrays, shared by the non-template integrator
 // (simulation.cpp, neighbours.cpp) and the templated contact passes (contact_pass.hpp).
 #include <algorithm>
+#include <atomic>
 #include <cstdint>
 #include <memory>
+#include <span>
 #include <utility>
 #include <vector>
 
@@ -37,6 +39,9 @@ struct PairList {
   std::vector<int> cross_slot;
   std::vector<int> cross_col_start;  ///< per particle: its cross slots, contiguous, by ascending row
   std::size_t cross_slot_count = 0;
+  /// The fixed particles, ascending, whose row holds pairs: the rows add reactions to those alone
+  /// (a floor listed after the moving grains has none)
+  std::vector<int> fixed_with_rows;
   [[nodiscard]] std::size_t size() const { return partner.size(); }
 };
 
@@ -88,9 +93,37 @@ struct ThreadShare {
   std::size_t first_moving = 0, end_moving = 0;  ///< ranks in EngineState::moving
 };
 ThreadShare thread_share(const PairList& list, int thread, int threads);
-/// Ranks in `fixed` (the fixed particles' indices, ascending) of those within a share's blocks.
+/// Ranks in `fixed` (fixed particles' indices, ascending) of those within a share's blocks.
 std::pair<std::size_t, std::size_t> fixed_of_share(const PairList& list, const std::vector<int>& fixed,
                                                    const ThreadShare& share);
+
+/// The merged region's order of kicks (simulation.cpp, forces_then_kicks). Thread t's rows read the
+/// state of their partners in higher threads' blocks; only those grains (`dependent`) must wait for
+/// the lower threads' rows before their cross slots and kick, the rest go on at once. Each share's
+/// moving grains are listed independent first, then dependent. Made for one list build and thread
+/// count; the kick order never changes a result (each grain's kick reads only its own sums).
+struct KickOrder {
+  std::vector<int> grains;                   ///< moving grain indices, share by share
+  std::vector<std::size_t> dependent_start;  ///< per thread: where its dependent grains start in grains
+  int threads = 0;
+  std::int64_t list_build = -1;  ///< NeighbourStats::rebuilds when made
+  /// Thread t's grains that no lower thread's rows read, and those they do.
+  [[nodiscard]] std::pair<std::span<const int>, std::span<const int>> of_share(const ThreadShare& share,
+                                                                               int thread) const {
+    const auto t = static_cast<std::size_t>(thread);
+    const std::span<const int> all(grains);
+    return {all.subspan(share.first_moving, dependent_start[t] - share.first_moving),
+            all.subspan(dependent_start[t], share.end_moving - dependent_start[t])};
+  }
+};
+/// The kick order of `list` for `threads` threads (neighbours.cpp).
+KickOrder make_kick_order(const PairList& list, const std::vector<int>& moving, int threads, std::int64_t list_build);
+
+/// One thread's hand-off in the merged region: the count of the merged passes whose rows it has
+/// finished (a cache line of its own, so that the waiting thread's reads do not slow the writer).
+struct alignas(64) RowsDone {
+  std::atomic<std::int64_t> passes{0};
+};
 
 /// Asks for the cache line holding `address` with intent to write: x86's PREFETCHW (a no-op on the
 /// x86 CPUs that lack it), the compiler's write prefetch elsewhere. Changes no result.
@@ -135,6 +168,10 @@ struct EngineState {
   PairList pairs;
   WallList wall_list;
   std::vector<CrossResult> cross_results;  ///< per cross slot, zero unless written this pass
+  KickOrder kick_order;                    ///< of the merged region
+  std::unique_ptr<RowsDone[]> rows_done;   ///< per thread of the merged region
+  int rows_done_threads = 0;
+  std::int64_t merged_passes = 0;  ///< merged regions run: the token of RowsDone
   std::int64_t step = 0;
   bool forces_valid = false;
   KernelIsa isa = KernelIsa::baseline;  ///< the instruction set of the pair rows (contact_pass.cpp)
@@ -188,10 +225,11 @@ class ContactPass {
   [[nodiscard]] virtual std::string variant() const = 0;
   /// The copy of the pair rows this state runs: baseline, avx2-rows, avx2-lanes or avx512-lanes.
   [[nodiscard]] virtual std::string row_copy_name(const EngineState& s) const = 0;
-  /// The pair part of run() for one thread's share, called by every thread of a team (it holds a
-  /// barrier): the share's contact counts zeroed, its rows, then its moving grains' cross slots.
-  /// Returns the share's touching pairs.
-  virtual std::size_t pairs_of_share(EngineState& s, const ForcePass& pass, const ThreadShare& share) const = 0;
+  /// The rows of the pair part of run() for one thread's share: the share's contact counts zeroed,
+  /// then its blocks' rows. Returns the share's touching pairs.
+  virtual std::size_t rows_of_share(EngineState& s, const ForcePass& pass, const ThreadShare& share) const = 0;
+  /// The cross slots of these moving grains added to them, once every row that writes them is done.
+  virtual void add_cross_slots(EngineState& s, std::span<const int> grains) const = 0;
 };
 
 /// Whether this CPU runs the pair kernel's copy for `isa` (only baseline off x86-64).

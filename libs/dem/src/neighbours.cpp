@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <iterator>
 
 #include "engine_state.hpp"
 #include "tidepile/core/error.hpp"
@@ -233,6 +234,10 @@ void build_pairs(EngineState& s) {
     list.col_pair[static_cast<std::size_t>(fill[static_cast<std::size_t>(list.partner[k])]++)] = static_cast<int>(k);
   }
   assign_cross_slots(list, p.fixed, s.moving, n);
+  list.fixed_with_rows.clear();
+  for (const int i : s.fixed)
+    if (list.row_start[static_cast<std::size_t>(i) + 1] > list.row_start[static_cast<std::size_t>(i)])
+      list.fixed_with_rows.push_back(i);
 }
 
 template <class WallType>
@@ -308,6 +313,50 @@ std::pair<std::size_t, std::size_t> fixed_of_share(const PairList& list, const s
     return static_cast<std::size_t>(std::lower_bound(fixed.begin(), fixed.end(), first) - fixed.begin());
   };
   return {rank_of_block(share.first_block), rank_of_block(share.end_block)};
+}
+
+/// Grains on each side of one whose Vec3 state may share its 64-byte cache line.
+constexpr std::size_t line_neighbours = 2;
+
+KickOrder make_kick_order(const PairList& list, const std::vector<int>& moving, int threads, std::int64_t list_build) {
+  KickOrder order{{}, std::vector<std::size_t>(static_cast<std::size_t>(threads)), threads, list_build};
+  std::vector<int> owner(list.row_start.size() - 1, -1);  // the thread of each moving grain
+  std::vector<ThreadShare> shares;
+  for (int t = 0; t < threads; ++t) {
+    shares.push_back(thread_share(list, t, threads));
+    for (std::size_t r = shares.back().first_moving; r < shares.back().end_moving; ++r)
+      owner[static_cast<std::size_t>(moving[r])] = t;
+  }
+  std::vector<char> dependent(owner.size(), 0);
+  for (int t = 0; t < threads; ++t) {
+    const ThreadShare& share = shares[static_cast<std::size_t>(t)];
+    for (auto p = static_cast<std::size_t>(list.block_start[share.first_block]);
+         p < static_cast<std::size_t>(list.block_start[share.end_block]); ++p)
+      for (auto k = static_cast<std::size_t>(list.row_start[p]); k < static_cast<std::size_t>(list.row_start[p + 1]);
+           ++k)
+        if (owner[static_cast<std::size_t>(list.partner[k])] > t)
+          dependent[static_cast<std::size_t>(list.partner[k])] = 1;
+  }
+  // a grain whose state shares a cache line with a dependent grain's waits too: kicked while the
+  // lower thread's rows read that line, it would take the line from them, and they it back
+  std::vector<char> delayed(dependent);
+  for (std::size_t i = 0; i < dependent.size(); ++i)
+    if (dependent[i])
+      for (std::size_t j = i >= line_neighbours ? i - line_neighbours : 0;
+           j <= std::min(i + line_neighbours, dependent.size() - 1); ++j)
+        if (owner[j] == owner[i]) delayed[j] = 1;
+  dependent = delayed;
+  for (int t = 0; t < threads; ++t) {
+    const ThreadShare& share = shares[static_cast<std::size_t>(t)];
+    const auto first = moving.begin() + static_cast<std::ptrdiff_t>(share.first_moving);
+    const auto end = moving.begin() + static_cast<std::ptrdiff_t>(share.end_moving);
+    std::copy_if(first, end, std::back_inserter(order.grains),
+                 [&](int i) { return !dependent[static_cast<std::size_t>(i)]; });
+    order.dependent_start[static_cast<std::size_t>(t)] = order.grains.size();
+    std::copy_if(first, end, std::back_inserter(order.grains),
+                 [&](int i) { return dependent[static_cast<std::size_t>(i)] != 0; });
+  }
+  return order;
 }
 
 void rebuild_lists(EngineState& s) {

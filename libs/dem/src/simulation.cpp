@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <span>
 #include <sstream>
 #include <unordered_map>
 
@@ -175,10 +176,10 @@ inline void book_friction_torque_work(EngineState& s, std::size_t i, const Vec3&
   s.dissipated_J[i] -= s.friction_torque_Nm[i].dot(w + 0.5 * dw) * half_dt;
 }
 
-/// The contact pass adds reactions to fixed particles too; they are never used (a fixed particle
-/// does not move), and are cleared with the moving ones' so they never accumulate.
-void clear_fixed_accumulators(EngineState& s, std::size_t k) {
-  const auto i = static_cast<std::size_t>(s.fixed[k]);
+/// The rows add reactions to fixed particles with a row of their own too (PairList::fixed_with_rows);
+/// they are never used (a fixed particle does not move), and are cleared with the moving ones' so
+/// they never accumulate.
+void clear_fixed_accumulators(EngineState& s, std::size_t i) {
   s.contact_force_N[i].setZero();
   s.torque_Nm[i].setZero();
   if (!s.friction_torque_Nm.empty()) s.friction_torque_Nm[i].setZero();
@@ -270,35 +271,54 @@ inline void prefetch_kick_writes(const EngineState& s, int j) {
   detail::prefetch_for_write(&s.spin_pred[i]);
 }
 
-/// The kick passes. Each thread takes the grains of its ThreadShare, the ones whose contacts it
-/// computes. `second` ends a step (second half-kick); `first` begins one (first half-kick and
-/// drift), and returns the largest squared displacement since the last list build. Both at once
-/// is the same arithmetic per grain as the two passes in turn, in one sweep over the grains.
+/// The kicks of `grains` (moving grain indices). `second` ends a step (second half-kick); `first`
+/// begins one (first half-kick and drift), and returns the largest squared displacement since the
+/// last list build. Both at once is the same arithmetic per grain as the two passes in turn, in one
+/// sweep over the grains. `prefetch`: another core's rows read these grains.
 template <bool external, bool limited, bool second, bool first>
-double kick_share(EngineState& s, const detail::ThreadShare& share, [[maybe_unused]] double v_c) {
+double kick_grains(EngineState& s, std::span<const int> grains, bool prefetch, [[maybe_unused]] double v_c) {
   const double half_dt = 0.5 * s.config.dt_s;
   [[maybe_unused]] const double dt = s.config.dt_s;
   double max_displacement2 = 0;
-  if constexpr (first) {
-    // the contact pass adds reactions to fixed particles too: each thread clears those of its
-    // own blocks, which its rows wrote, so that their cache lines stay with its core
-    const auto [first_fixed, end_fixed] = detail::fixed_of_share(s.pairs, s.fixed, share);
-    for (std::size_t k = first_fixed; k < end_fixed; ++k) clear_fixed_accumulators(s, k);
-  }
-  // with one thread no other core holds the lines: the prefetch would only cost instructions
-  const std::size_t prefetch_end = omp_get_num_threads() > 1 ? share.end_moving : 0;
-  for (std::size_t ii = share.first_moving; ii < share.end_moving; ++ii) {
-    const auto i = static_cast<std::size_t>(s.moving[ii]);
-    if (ii + kick_prefetch_distance < prefetch_end) prefetch_kick_writes(s, s.moving[ii + kick_prefetch_distance]);
+  const std::size_t prefetch_end = prefetch ? grains.size() : 0;
+  for (std::size_t ii = 0; ii < grains.size(); ++ii) {
+    const auto i = static_cast<std::size_t>(grains[ii]);
+    if (ii + kick_prefetch_distance < prefetch_end) prefetch_kick_writes(s, grains[ii + kick_prefetch_distance]);
     const HalfKick h = half_kick_of<external>(s, i, half_dt);
     if constexpr (second) kick_grain<external, limited>(s, i, h, half_dt, v_c);
     if constexpr (first)
       max_displacement2 = std::max(max_displacement2, kick_drift_grain<external>(s, i, h, half_dt, dt));
   }
-  // the per-grain terms of the next evaluation (step + 1) on the grains just drifted, whose data
-  // this core holds
-  if constexpr (first && external)
-    add_force_terms(s, s.step + 1, 0, s.grain_terms, share.first_moving, share.end_moving);
+  return max_displacement2;
+}
+
+/// Before a share's first half-kick: the contact pass adds reactions to fixed particles too, and
+/// each thread clears those of its own blocks, which its rows wrote, so that their cache lines stay
+/// with its core.
+void clear_fixed_of_share(EngineState& s, const detail::ThreadShare& share) {
+  const std::vector<int>& fixed = s.pairs.fixed_with_rows;
+  const auto [first_fixed, end_fixed] = detail::fixed_of_share(s.pairs, fixed, share);
+  for (std::size_t k = first_fixed; k < end_fixed; ++k) clear_fixed_accumulators(s, static_cast<std::size_t>(fixed[k]));
+}
+
+/// After a share's first half-kick and drift: the per-grain terms of the next evaluation
+/// (step + 1) on the grains just drifted, whose data this core holds.
+void add_grain_terms(EngineState& s, const detail::ThreadShare& share) {
+  add_force_terms(s, s.step + 1, 0, s.grain_terms, share.first_moving, share.end_moving);
+}
+
+std::span<const int> moving_of_share(const EngineState& s, const detail::ThreadShare& share) {
+  return std::span<const int>(s.moving).subspan(share.first_moving, share.end_moving - share.first_moving);
+}
+
+/// The kick pass of one thread: the grains of its ThreadShare, the ones whose contacts it computes.
+template <bool external, bool limited, bool second, bool first>
+double kick_share(EngineState& s, const detail::ThreadShare& share, double v_c) {
+  if constexpr (first) clear_fixed_of_share(s, share);
+  // with one thread no other core holds the lines: the prefetch would only cost instructions
+  const double max_displacement2 =
+      kick_grains<external, limited, second, first>(s, moving_of_share(s, share), omp_get_num_threads() > 1, v_c);
+  if constexpr (first && external) add_grain_terms(s, share);
   return max_displacement2;
 }
 
@@ -315,30 +335,75 @@ double kick_pass(EngineState& s, double v_c) {
   return max_displacement2;
 }
 
-/// The pair pass and the kicks after it in one parallel region (ContactPass::pairs_of_share, then
-/// kick_share): after its rows, a barrier and its cross slots, each thread's grains are complete,
-/// so it kicks them at once; 3 synchronisations a step instead of 5. Only where no wall has a grain
-/// in reach (wall contacts come after all pairs) and both passes take the same threads; the same
-/// operations in the same order as the separate passes.
+/// A short wait in a spin loop (x86's PAUSE: it frees the core's resources for its sibling).
+inline void spin_pause() {
+#if defined(__x86_64__) && defined(__GNUC__)
+  __builtin_ia32_pause();
+#endif
+}
+
+/// The merged region's kick order and hand-off flags, made for this list build and team size.
+void prepare_hand_off(EngineState& s, int threads) {
+  if (s.kick_order.threads != threads || s.kick_order.list_build != s.stats.rebuilds)
+    s.kick_order = detail::make_kick_order(s.pairs, s.moving, threads, s.stats.rebuilds);
+  if (s.rows_done_threads < threads) {
+    s.rows_done = std::make_unique<detail::RowsDone[]>(static_cast<std::size_t>(threads));
+    s.rows_done_threads = threads;
+  }
+}
+
+/// Until every thread below `thread` has finished the rows of merged pass `token`.
+void wait_for_lower_rows(const EngineState& s, int thread, std::int64_t token) {
+  for (int u = 0; u < thread; ++u)
+    while (s.rows_done[static_cast<std::size_t>(u)].passes.load(std::memory_order_acquire) < token) spin_pause();
+}
+
+/// The pair pass and the kicks after it in one parallel region (ContactPass::rows_of_share, then
+/// the cross slots and kick_grains). A thread's rows read only its own grains and, across its
+/// share's end, grains of higher threads, and a lower thread's rows fill some of its cross slots:
+/// so each thread, its rows done, raises its flag (RowsDone), adds the cross slots of and kicks its
+/// grains that no lower thread reads (KickOrder), then waits for the lower threads' flags and does
+/// the rest. Thread 0 never waits; with one join a step instead of a barrier of the team and a join.
+/// Only where no wall has a grain in reach (wall contacts come after all pairs) and both passes take
+/// the same threads; the same operations per grain in the same order as the separate passes.
 template <bool external, bool limited, bool second, bool first>
 double forces_then_kicks(EngineState& s, const detail::ContactPass& pass, double v_c) {
   const detail::ForcePass mode{s.config.dt_s, true};
   const int threads = detail::pass_threads(s.particles.size(), omp_get_max_threads());
   s.cross_results.resize(s.pairs.cross_slot_count);
+  prepare_hand_off(s, threads);
+  const std::int64_t token = ++s.merged_passes;
   const bool counts = !s.contacts_now.empty();
   double max_displacement2 = 0;
   std::size_t touching = 0;
 #pragma omp parallel num_threads(threads) reduction(max : max_displacement2) reduction(+ : touching)
   {
-    const detail::ThreadShare share = detail::thread_share(s.pairs, omp_get_thread_num(), omp_get_num_threads());
-    touching += pass.pairs_of_share(s, mode, share);
+    const int thread = omp_get_thread_num();
+    const detail::ThreadShare share = detail::thread_share(s.pairs, thread, omp_get_num_threads());
+    touching += pass.rows_of_share(s, mode, share);
+    // a team smaller than asked for: no kick order for it, a barrier instead
+    const bool ordered = omp_get_num_threads() == s.kick_order.threads;
+    const auto [independent, dependent] =
+        ordered ? s.kick_order.of_share(share, thread) : std::pair{std::span<const int>{}, moving_of_share(s, share)};
+    if (ordered) s.rows_done[static_cast<std::size_t>(thread)].passes.store(token, std::memory_order_release);
+    if constexpr (first) clear_fixed_of_share(s, share);
+    pass.add_cross_slots(s, independent);
+    max_displacement2 = kick_grains<external, limited, second, first>(s, independent, false, v_c);
+    if (ordered) {
+      wait_for_lower_rows(s, thread, token);
+    } else {
+#pragma omp barrier
+    }
+    pass.add_cross_slots(s, dependent);
     if (counts) {  // the swap of ContactPass::run, share by share (no row reads them until the next step)
       const auto first_particle = static_cast<std::ptrdiff_t>(s.pairs.block_start[share.first_block]);
       const auto end_particle = static_cast<std::ptrdiff_t>(s.pairs.block_start[share.end_block]);
       std::copy(s.contacts_now.begin() + first_particle, s.contacts_now.begin() + end_particle,
                 s.contacts_last.begin() + first_particle);
     }
-    max_displacement2 = kick_share<external, limited, second, first>(s, share, v_c);
+    max_displacement2 = std::max(
+        max_displacement2, kick_grains<external, limited, second, first>(s, dependent, omp_get_num_threads() > 1, v_c));
+    if constexpr (first && external) add_grain_terms(s, share);
   }
   s.stats.pair_contacts = touching;
   s.stats.wall_contacts = 0;
