@@ -88,7 +88,7 @@ std::unique_ptr<Simulation> busy_bed(
     KernelIsa isa = KernelIsa::best_available, std::optional<double> critical_speed_m_s = std::nullopt,
     const std::string& moving_material = "",
     std::size_t branch_free_scan_min_pairs = SimulationConfig{}.branch_free_scan_min_pairs, bool floor_plane = true,
-    bool merged_region = true) {
+    bool merged_region = true, double skin_m = 2e-3) {
   Rng rng(2029);
   Particles p;
   const double box = 0.2;
@@ -114,7 +114,8 @@ std::unique_ptr<Simulation> busy_bed(
   m.mu_t = 0.05;
   m.k_n_kg_s2 *= 100;  // overlaps ≤ 2% at the impact speeds of this drop
   m.k_t_kg_s2 *= 100;
-  SimulationConfig config = open_config(contact_duration_s(m.k_n_kg_s2, sphere_mass_kg(0.009) / 2, m.eps_n) / 30, 2e-3);
+  SimulationConfig config =
+      open_config(contact_duration_s(m.k_n_kg_s2, sphere_mass_kg(0.009) / 2, m.eps_n) / 30, skin_m);
   config.box = Box{true, true, Vec3::Zero(), Vec3(box, box, 0)};
   config.rolling_model = rolling;
   config.kernel_isa = isa;
@@ -155,6 +156,27 @@ TEST(Determinism, OneAndTwoThreadsBitIdenticalAfter10000Steps) {
   const Particles& b = runs[1]->particles();
   EXPECT_GT(runs[0]->neighbour_stats().rebuilds, 1);
   EXPECT_GT(runs[0]->neighbour_stats().pair_contacts, 100u);
+  EXPECT_TRUE(bit_identical(a.position_m, b.position_m));
+  EXPECT_TRUE(bit_identical(a.velocity_m_s, b.velocity_m_s));
+  EXPECT_TRUE(bit_identical(a.spin_rad_s, b.spin_rad_s));
+  EXPECT_EQ(runs[0]->energies().dissipated_J, runs[1]->energies().dissipated_J);
+}
+
+// The Verlet skin decides which pairs beyond contact are listed, and when the list is rebuilt, but
+// no sum: a pair that does not touch adds nothing, and the touching ones are summed in the same
+// order whatever else is listed. So a smaller skin (a shorter scan, more rebuilds) gives the same
+// bits, which is what lets a stage pick its skin for speed alone (docs/BENCHMARKS.md).
+TEST(Determinism, TheVerletSkinChangesNoBit) {
+  std::vector<std::unique_ptr<Simulation>> runs;
+  for (const double skin_m : {2e-3, 2e-4}) {
+    runs.push_back(busy_bed(RollingModel::constant_torque, false, KernelIsa::best_available, std::nullopt, "",
+                            SimulationConfig{}.branch_free_scan_min_pairs, true, true, skin_m));
+    runs.back()->step(4000);
+  }
+  EXPECT_GT(runs[1]->neighbour_stats().rebuilds, 2 * runs[0]->neighbour_stats().rebuilds);
+  EXPECT_LT(runs[1]->neighbour_stats().pairs_in_list, runs[0]->neighbour_stats().pairs_in_list);
+  const Particles& a = runs[0]->particles();
+  const Particles& b = runs[1]->particles();
   EXPECT_TRUE(bit_identical(a.position_m, b.position_m));
   EXPECT_TRUE(bit_identical(a.velocity_m_s, b.velocity_m_s));
   EXPECT_TRUE(bit_identical(a.spin_rad_s, b.spin_rad_s));
@@ -207,26 +229,35 @@ TEST(Determinism, LaneAndBaselineKernelsBitIdentical) {
   }
 }
 
-// Where no wall has a grain in reach, the pair pass and the kicks after it run in one parallel
-// region (simulation.cpp, forces_then_kicks); it must give the bits of the separate passes, with
-// the limiter, on 1 and 2 threads.
+// The pair pass, the wall contacts and the kicks after them run in one parallel region
+// (simulation.cpp, forces_then_kicks); it must give the bits of the separate passes, with the
+// limiter, on 1 and 2 threads, on the bed without its floor plane and with it (whose contacts each
+// grain adds after its pairs).
 TEST(Determinism, MergedRegionEqualsSeparatePasses) {
-  for (const int threads : {1, 2}) {
-    ThreadCount scope(threads);
-    std::vector<std::unique_ptr<Simulation>> runs;
-    for (const bool merged : {true, false}) {
-      runs.push_back(busy_bed(RollingModel::constant_torque, false, KernelIsa::best_available, 1e-4, "",
-                              SimulationConfig{}.branch_free_scan_min_pairs, false, merged));
-      runs.back()->step(8000);  // the bed has landed: most grains touch
+  for (const bool floor_plane : {false, true}) {
+    for (const int threads : {1, 2}) {
+      ThreadCount scope(threads);
+      std::vector<std::unique_ptr<Simulation>> runs;
+      for (const bool merged : {true, false}) {
+        runs.push_back(busy_bed(RollingModel::constant_torque, false, KernelIsa::best_available, 1e-4, "",
+                                SimulationConfig{}.branch_free_scan_min_pairs, floor_plane, merged));
+        runs.back()->step(8000);  // the bed has landed: most grains touch
+      }
+      const std::string what = std::to_string(threads) + " threads, floor plane " + (floor_plane ? "on" : "off");
+      if (floor_plane) {
+        EXPECT_GT(runs[0]->neighbour_stats().wall_contacts, 0u);
+      } else {
+        EXPECT_EQ(runs[0]->neighbour_stats().wall_contacts, 0u);
+      }
+      EXPECT_EQ(runs[0]->neighbour_stats().wall_contacts, runs[1]->neighbour_stats().wall_contacts) << what;
+      EXPECT_GT(runs[0]->neighbour_stats().pair_contacts, 100u);
+      const Particles& a = runs[0]->particles();
+      const Particles& b = runs[1]->particles();
+      EXPECT_TRUE(bit_identical(a.position_m, b.position_m)) << what;
+      EXPECT_TRUE(bit_identical(a.velocity_m_s, b.velocity_m_s)) << what;
+      EXPECT_TRUE(bit_identical(a.spin_rad_s, b.spin_rad_s)) << what;
+      EXPECT_EQ(runs[0]->energies().dissipated_J, runs[1]->energies().dissipated_J) << what;
     }
-    EXPECT_EQ(runs[0]->neighbour_stats().wall_contacts, 0u);
-    EXPECT_GT(runs[0]->neighbour_stats().pair_contacts, 100u);
-    const Particles& a = runs[0]->particles();
-    const Particles& b = runs[1]->particles();
-    EXPECT_TRUE(bit_identical(a.position_m, b.position_m)) << threads << " threads";
-    EXPECT_TRUE(bit_identical(a.velocity_m_s, b.velocity_m_s)) << threads << " threads";
-    EXPECT_TRUE(bit_identical(a.spin_rad_s, b.spin_rad_s)) << threads << " threads";
-    EXPECT_EQ(runs[0]->energies().dissipated_J, runs[1]->energies().dissipated_J);
   }
 }
 

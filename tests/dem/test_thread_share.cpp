@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <span>
 #include <vector>
 
 #include "engine_state.hpp"
@@ -187,6 +188,7 @@ namespace {
 /// counts, with the block bookkeeping thread_share and make_kick_order read.
 struct RandomRows {
   PairList list;
+  tidepile::dem::detail::WallList walls;
   std::vector<int> moving;
   std::vector<char> fixed;
 };
@@ -212,6 +214,11 @@ RandomRows random_rows(std::size_t n, std::size_t blocks, tidepile::Rng& rng) {
       if (rng.next() % 16 == 0 && !(r.fixed[i] && r.fixed[j])) list.partner.push_back(static_cast<int>(j));
     list.row_start.push_back(static_cast<int>(list.partner.size()));
   }
+  for (int wall = 0; wall < 3; ++wall) {  // each wall: some moving grains, ascending
+    for (const int i : r.moving)
+      if (rng.next() % 8 == 0) r.walls.particle.push_back(i);
+    r.walls.wall_start.push_back(static_cast<int>(r.walls.particle.size()));
+  }
   list.block_work_prefix.assign(1, 0);
   for (std::size_t b = 0; b < blocks; ++b) {
     const auto first = static_cast<std::size_t>(list.block_start[b]),
@@ -230,21 +237,31 @@ RandomRows random_rows(std::size_t n, std::size_t blocks, tidepile::Rng& rng) {
 // across the share boundary) kicked then would change under them, a race that no trajectory test
 // reliably catches. So the order is checked against the rows themselves: each share lists exactly
 // its moving grains, and every moving partner of a lower thread's row is in the waiting part, with
-// its neighbours in index (which may share its cache line); thread 0 waits for nothing.
+// its neighbours in index (which may share its cache line); thread 0 waits for nothing. Each part
+// carries the wall candidates of its grains, which must come after their pair sums.
 TEST(KickOrder, EveryGrainALowerThreadReadsWaits) {
   tidepile::Rng rng(20261222);
   for (int scene = 0; scene < 20; ++scene) {
     const RandomRows r = random_rows(400 + rng.next() % 800, 2 + rng.next() % 15, rng);
     for (int threads = 1; threads <= 6; ++threads) {
-      const auto order = tidepile::dem::detail::make_kick_order(r.list, r.moving, threads, 7);
+      const auto order = tidepile::dem::detail::make_kick_order(r.list, r.walls, r.moving, threads, 7);
       ASSERT_EQ(order.threads, threads);
       ASSERT_EQ(order.grains.size(), r.moving.size());
       std::vector<int> owner(r.fixed.size(), -1), waits(r.fixed.size(), 0);
       for (int t = 0; t < threads; ++t) {
         const ThreadShare share = thread_share(r.list, t, threads);
-        const auto [independent, dependent] = order.of_share(share, t);
+        const auto [independent_part, dependent_part] = order.of_share(share, t);
+        const std::span<const int> independent = independent_part.grains, dependent = dependent_part.grains;
         std::vector<int> listed(independent.begin(), independent.end());
         listed.insert(listed.end(), dependent.begin(), dependent.end());
+        // each part's wall candidates: exactly those of its grains, in the wall list's order
+        for (const auto& part : {independent_part, dependent_part}) {
+          std::vector<int> expected;
+          for (std::size_t k = 0; k < r.walls.particle.size(); ++k)
+            if (std::find(part.grains.begin(), part.grains.end(), r.walls.particle[k]) != part.grains.end())
+              expected.push_back(static_cast<int>(k));
+          EXPECT_EQ(std::vector<int>(part.walls.begin(), part.walls.end()), expected) << "thread " << t;
+        }
         std::sort(listed.begin(), listed.end());
         const std::vector<int> own(r.moving.begin() + static_cast<std::ptrdiff_t>(share.first_moving),
                                    r.moving.begin() + static_cast<std::ptrdiff_t>(share.end_moving));

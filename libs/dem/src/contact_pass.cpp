@@ -60,6 +60,23 @@ class ContactPassFor final : public ContactPass {
   void add_cross_slots(EngineState& s, std::span<const int> grains) const override {
     for (const int i : grains) add_grain_cross_slots(s, static_cast<std::size_t>(i));
   }
+  std::size_t add_wall_contacts(EngineState& s, const ForcePass& pass, std::span<const int> candidates) const override {
+    std::size_t touching = 0;
+    std::size_t wall_index = 0;
+    auto next = candidates.begin();
+    std::apply(
+        [&](const auto&... per_type) {
+          (..., [&] {
+            for (const auto& wall : per_type) {
+              const int end = s.wall_list.wall_start[++wall_index];
+              for (; next != candidates.end() && *next < end; ++next)
+                touching += wall_contact(s, pass, wall, static_cast<std::size_t>(*next)) ? 1 : 0;
+            }
+          }());
+        },
+        s.walls.walls);
+    return touching;
+  }
 
  private:
   /// One pair (p, q = list.partner[k]); false when not touching (its history is cleared).
@@ -263,31 +280,37 @@ class ContactPassFor final : public ContactPass {
     std::size_t touching = 0;
 #pragma omp parallel for schedule(static) reduction(+ : touching) if (end - begin > 256)\
     num_threads(pass_threads(s.particles.size(), omp_get_max_threads()))
-    for (std::ptrdiff_t kk = begin; kk < end; ++kk) {
-      const auto k = static_cast<std::size_t>(kk);
-      const auto i = static_cast<std::size_t>(list.particle[k]);
-      const Particles& p = s.particles;
-      const Vec3 dx = wall.closest_point(p.position_m[i]) - p.position_m[i];
-      const double distance2 = dx.squaredNorm();
-      if (distance2 >= p.radius_m[i] * p.radius_m[i]) {
-        if constexpr (Model::needs_history) list.spring_m[k].setZero();
-        if constexpr (Model::has_rolling_history) list.rolling_rad[k].setZero();
-        continue;
-      }
-      const ContactGeometry g = wall_contact_geometry(dx, distance2, p.radius_m[i]);
-      ContactForces out = Model::respond(g, s.kinematics(i), immovable, s.material(p.material[i], wall.material),
-                                         list.damping_n_kg_s[k], list.damping_t_kg_s[k], s.config.dt_s,
-                                         pass.spring_dt_s, list.spring_m[k], list.rolling_rad[k]);
-      s.contact_force_N[i] += out.force_p_N;
-      s.torque_Nm[i] += out.torque_p_Nm;
-      if constexpr (Model::has_friction_torque) {
-        s.friction_torque_Nm[i] += out.friction_torque_p_Nm;
-        ++s.contacts_now[i];
-      }
-      if (pass.record_dissipation) s.dissipated_J[i] += out.dissipated_J;
-      ++touching;
-    }
+    for (std::ptrdiff_t kk = begin; kk < end; ++kk)
+      touching += wall_contact(s, pass, wall, static_cast<std::size_t>(kk)) ? 1 : 0;
     return touching;
+  }
+
+  /// Wall candidate k of the wall list (its wall: `wall`); false when not touching (its history is
+  /// cleared).
+  template <class WallType>
+  static bool wall_contact(EngineState& s, const ForcePass& pass, const WallType& wall, std::size_t k) {
+    WallList& list = s.wall_list;
+    const auto i = static_cast<std::size_t>(list.particle[k]);
+    const Particles& p = s.particles;
+    const Vec3 dx = wall.closest_point(p.position_m[i]) - p.position_m[i];
+    const double distance2 = dx.squaredNorm();
+    if (distance2 >= p.radius_m[i] * p.radius_m[i]) {
+      if constexpr (Model::needs_history) list.spring_m[k].setZero();
+      if constexpr (Model::has_rolling_history) list.rolling_rad[k].setZero();
+      return false;
+    }
+    const ContactGeometry g = wall_contact_geometry(dx, distance2, p.radius_m[i]);
+    ContactForces out =
+        Model::respond(g, s.kinematics(i), immovable, s.material(p.material[i], wall.material), list.damping_n_kg_s[k],
+                       list.damping_t_kg_s[k], s.config.dt_s, pass.spring_dt_s, list.spring_m[k], list.rolling_rad[k]);
+    s.contact_force_N[i] += out.force_p_N;
+    s.torque_Nm[i] += out.torque_p_Nm;
+    if constexpr (Model::has_friction_torque) {
+      s.friction_torque_Nm[i] += out.friction_torque_p_Nm;
+      ++s.contacts_now[i];
+    }
+    if (pass.record_dissipation) s.dissipated_J[i] += out.dissipated_J;
+    return true;
   }
 };
 

@@ -105,19 +105,33 @@ std::pair<std::size_t, std::size_t> fixed_of_share(const PairList& list, const s
 struct KickOrder {
   std::vector<int> grains;                   ///< moving grain indices, share by share
   std::vector<std::size_t> dependent_start;  ///< per thread: where its dependent grains start in grains
+  /// The wall candidates (WallList indices) of those grains: per thread, of its independent grains,
+  /// then of its dependent ones, each ascending; thread t's start at wall_start[2t], its dependent
+  /// ones' at wall_start[2t + 1].
+  std::vector<int> walls;
+  std::vector<std::size_t> wall_start{0};
   int threads = 0;
   std::int64_t list_build = -1;  ///< NeighbourStats::rebuilds when made
+
+  /// Some of a thread's moving grains and their wall candidates.
+  struct Part {
+    std::span<const int> grains, walls;
+  };
   /// Thread t's grains that no lower thread's rows read, and those they do.
-  [[nodiscard]] std::pair<std::span<const int>, std::span<const int>> of_share(const ThreadShare& share,
-                                                                               int thread) const {
+  [[nodiscard]] std::pair<Part, Part> of_share(const ThreadShare& share, int thread) const {
     const auto t = static_cast<std::size_t>(thread);
-    const std::span<const int> all(grains);
-    return {all.subspan(share.first_moving, dependent_start[t] - share.first_moving),
-            all.subspan(dependent_start[t], share.end_moving - dependent_start[t])};
+    const auto part = [](const std::vector<int>& v, std::size_t first, std::size_t end) {
+      return std::span<const int>(v).subspan(first, end - first);
+    };
+    return {
+        {part(grains, share.first_moving, dependent_start[t]), part(walls, wall_start[2 * t], wall_start[2 * t + 1])},
+        {part(grains, dependent_start[t], share.end_moving),
+         part(walls, wall_start[2 * t + 1], wall_start[2 * t + 2])}};
   }
 };
-/// The kick order of `list` for `threads` threads (neighbours.cpp).
-KickOrder make_kick_order(const PairList& list, const std::vector<int>& moving, int threads, std::int64_t list_build);
+/// The kick order of the lists for `threads` threads (neighbours.cpp).
+KickOrder make_kick_order(const PairList& list, const WallList& walls, const std::vector<int>& moving, int threads,
+                          std::int64_t list_build);
 
 /// One thread's hand-off in the merged region: the count of the merged passes whose rows it has
 /// finished (a cache line of its own, so that the waiting thread's reads do not slow the writer).
@@ -230,6 +244,10 @@ class ContactPass {
   virtual std::size_t rows_of_share(EngineState& s, const ForcePass& pass, const ThreadShare& share) const = 0;
   /// The cross slots of these moving grains added to them, once every row that writes them is done.
   virtual void add_cross_slots(EngineState& s, std::span<const int> grains) const = 0;
+  /// These wall candidates (indices into the wall list, ascending), after their grains' pair sums;
+  /// returns how many touch.
+  virtual std::size_t add_wall_contacts(EngineState& s, const ForcePass& pass,
+                                        std::span<const int> candidates) const = 0;
 };
 
 /// Whether this CPU runs the pair kernel's copy for `isa` (only baseline off x86-64).

@@ -315,46 +315,73 @@ std::pair<std::size_t, std::size_t> fixed_of_share(const PairList& list, const s
   return {rank_of_block(share.first_block), rank_of_block(share.end_block)};
 }
 
+namespace {
 /// Grains on each side of one whose Vec3 state may share its 64-byte cache line.
 constexpr std::size_t line_neighbours = 2;
 
-KickOrder make_kick_order(const PairList& list, const std::vector<int>& moving, int threads, std::int64_t list_build) {
-  KickOrder order{{}, std::vector<std::size_t>(static_cast<std::size_t>(threads)), threads, list_build};
-  std::vector<int> owner(list.row_start.size() - 1, -1);  // the thread of each moving grain
-  std::vector<ThreadShare> shares;
-  for (int t = 0; t < threads; ++t) {
-    shares.push_back(thread_share(list, t, threads));
-    for (std::size_t r = shares.back().first_moving; r < shares.back().end_moving; ++r)
-      owner[static_cast<std::size_t>(moving[r])] = t;
-  }
-  std::vector<char> dependent(owner.size(), 0);
-  for (int t = 0; t < threads; ++t) {
-    const ThreadShare& share = shares[static_cast<std::size_t>(t)];
-    for (auto p = static_cast<std::size_t>(list.block_start[share.first_block]);
-         p < static_cast<std::size_t>(list.block_start[share.end_block]); ++p)
+/// The thread of each moving grain among `threads` (−1 for the fixed particles).
+std::vector<int> owners(const PairList& list, const std::vector<int>& moving, const std::vector<ThreadShare>& shares) {
+  std::vector<int> owner(list.row_start.size() - 1, -1);
+  for (std::size_t t = 0; t < shares.size(); ++t)
+    for (std::size_t r = shares[t].first_moving; r < shares[t].end_moving; ++r)
+      owner[static_cast<std::size_t>(moving[r])] = static_cast<int>(t);
+  return owner;
+}
+
+/// The grains that wait for the lower threads' rows: those the rows read (their moving partners in
+/// higher threads), and those whose state shares a cache line with one of them. Kicked while the
+/// lower thread's rows read that line, a grain would take the line from them, and they it back.
+std::vector<char> waiting_grains(const PairList& list, const std::vector<int>& owner,
+                                 const std::vector<ThreadShare>& shares) {
+  std::vector<char> read(owner.size(), 0);
+  for (std::size_t t = 0; t < shares.size(); ++t) {
+    for (auto p = static_cast<std::size_t>(list.block_start[shares[t].first_block]);
+         p < static_cast<std::size_t>(list.block_start[shares[t].end_block]); ++p)
       for (auto k = static_cast<std::size_t>(list.row_start[p]); k < static_cast<std::size_t>(list.row_start[p + 1]);
-           ++k)
-        if (owner[static_cast<std::size_t>(list.partner[k])] > t)
-          dependent[static_cast<std::size_t>(list.partner[k])] = 1;
+           ++k) {
+        const auto q = static_cast<std::size_t>(list.partner[k]);
+        if (owner[q] > static_cast<int>(t)) read[q] = 1;
+      }
   }
-  // a grain whose state shares a cache line with a dependent grain's waits too: kicked while the
-  // lower thread's rows read that line, it would take the line from them, and they it back
-  std::vector<char> delayed(dependent);
-  for (std::size_t i = 0; i < dependent.size(); ++i)
-    if (dependent[i])
-      for (std::size_t j = i >= line_neighbours ? i - line_neighbours : 0;
-           j <= std::min(i + line_neighbours, dependent.size() - 1); ++j)
-        if (owner[j] == owner[i]) delayed[j] = 1;
-  dependent = delayed;
-  for (int t = 0; t < threads; ++t) {
-    const ThreadShare& share = shares[static_cast<std::size_t>(t)];
-    const auto first = moving.begin() + static_cast<std::ptrdiff_t>(share.first_moving);
-    const auto end = moving.begin() + static_cast<std::ptrdiff_t>(share.end_moving);
-    std::copy_if(first, end, std::back_inserter(order.grains),
-                 [&](int i) { return !dependent[static_cast<std::size_t>(i)]; });
-    order.dependent_start[static_cast<std::size_t>(t)] = order.grains.size();
-    std::copy_if(first, end, std::back_inserter(order.grains),
-                 [&](int i) { return dependent[static_cast<std::size_t>(i)] != 0; });
+  std::vector<char> waits(read);
+  for (std::size_t i = 0; i < read.size(); ++i) {
+    if (!read[i]) continue;
+    const std::size_t first = i >= line_neighbours ? i - line_neighbours : 0;
+    for (std::size_t j = first; j <= std::min(i + line_neighbours, read.size() - 1); ++j)
+      if (owner[j] == owner[i]) waits[j] = 1;
+  }
+  return waits;
+}
+}  // namespace
+
+KickOrder make_kick_order(const PairList& list, const WallList& walls, const std::vector<int>& moving, int threads,
+                          std::int64_t list_build) {
+  KickOrder order;
+  order.dependent_start.resize(static_cast<std::size_t>(threads));
+  order.threads = threads;
+  order.list_build = list_build;
+  std::vector<ThreadShare> shares;
+  for (int t = 0; t < threads; ++t) shares.push_back(thread_share(list, t, threads));
+  const std::vector<int> owner = owners(list, moving, shares);
+  const std::vector<char> dependent = waiting_grains(list, owner, shares);
+  const auto waits = [&](int i) { return dependent[static_cast<std::size_t>(i)] != 0; };
+  for (std::size_t t = 0; t < shares.size(); ++t) {
+    const auto first = moving.begin() + static_cast<std::ptrdiff_t>(shares[t].first_moving);
+    const auto end = moving.begin() + static_cast<std::ptrdiff_t>(shares[t].end_moving);
+    std::copy_if(first, end, std::back_inserter(order.grains), [&](int i) { return !waits(i); });
+    order.dependent_start[t] = order.grains.size();
+    std::copy_if(first, end, std::back_inserter(order.grains), waits);
+  }
+  // per thread: the wall candidates of its independent grains, then of its dependent ones
+  std::vector<std::vector<int>> parts(2 * shares.size());
+  for (std::size_t k = 0; k < walls.particle.size(); ++k) {
+    const int i = walls.particle[k];
+    parts[2 * static_cast<std::size_t>(owner[static_cast<std::size_t>(i)]) + (waits(i) ? 1 : 0)].push_back(
+        static_cast<int>(k));
+  }
+  for (const std::vector<int>& part : parts) {
+    order.walls.insert(order.walls.end(), part.begin(), part.end());
+    order.wall_start.push_back(order.walls.size());
   }
   return order;
 }

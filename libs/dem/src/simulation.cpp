@@ -342,10 +342,15 @@ inline void spin_pause() {
 #endif
 }
 
-/// The merged region's kick order and hand-off flags, made for this list build and team size.
-void prepare_hand_off(EngineState& s, int threads) {
+/// The merged region's kick order for this list build and team size.
+void make_kick_order_for(EngineState& s, int threads) {
   if (s.kick_order.threads != threads || s.kick_order.list_build != s.stats.rebuilds)
-    s.kick_order = detail::make_kick_order(s.pairs, s.moving, threads, s.stats.rebuilds);
+    s.kick_order = detail::make_kick_order(s.pairs, s.wall_list, s.moving, threads, s.stats.rebuilds);
+}
+
+/// The merged region's kick order and hand-off flags, for `threads` threads.
+void prepare_hand_off(EngineState& s, int threads) {
+  make_kick_order_for(s, threads);
   if (s.rows_done_threads < threads) {
     s.rows_done = std::make_unique<detail::RowsDone[]>(static_cast<std::size_t>(threads));
     s.rows_done_threads = threads;
@@ -358,14 +363,14 @@ void wait_for_lower_rows(const EngineState& s, int thread, std::int64_t token) {
     while (s.rows_done[static_cast<std::size_t>(u)].passes.load(std::memory_order_acquire) < token) spin_pause();
 }
 
-/// The pair pass and the kicks after it in one parallel region (ContactPass::rows_of_share, then
-/// the cross slots and kick_grains). A thread's rows read only its own grains and, across its
-/// share's end, grains of higher threads, and a lower thread's rows fill some of its cross slots:
-/// so each thread, its rows done, raises its flag (RowsDone), adds the cross slots of and kicks its
-/// grains that no lower thread reads (KickOrder), then waits for the lower threads' flags and does
-/// the rest. Thread 0 never waits; with one join a step instead of a barrier of the team and a join.
-/// Only where no wall has a grain in reach (wall contacts come after all pairs) and both passes take
-/// the same threads; the same operations per grain in the same order as the separate passes.
+/// The pair pass, the wall contacts and the kicks after them in one parallel region
+/// (ContactPass::rows_of_share, then the cross slots, the walls and kick_grains). A thread's rows
+/// read only its own grains and, across its share's end, grains of higher threads, and a lower
+/// thread's rows fill some of its cross slots: so each thread, its rows done, raises its flag
+/// (RowsDone), finishes and kicks its grains that no lower thread reads (KickOrder), then waits for
+/// the lower threads' flags and does the rest. Thread 0 never waits; one join a step instead of a
+/// barrier of the team and a join. Each grain sums its rows, its cross slots and its walls (in
+/// their global order) as the separate passes do: the same operations in the same order.
 template <bool external, bool limited, bool second, bool first>
 double forces_then_kicks(EngineState& s, const detail::ContactPass& pass, double v_c) {
   const detail::ForcePass mode{s.config.dt_s, true};
@@ -375,47 +380,45 @@ double forces_then_kicks(EngineState& s, const detail::ContactPass& pass, double
   const std::int64_t token = ++s.merged_passes;
   const bool counts = !s.contacts_now.empty();
   double max_displacement2 = 0;
-  std::size_t touching = 0;
-#pragma omp parallel num_threads(threads) reduction(max : max_displacement2) reduction(+ : touching)
+  std::size_t touching = 0, wall_touching = 0;
+#pragma omp parallel num_threads(threads) reduction(max : max_displacement2) reduction(+ : touching, wall_touching)
   {
+    if (omp_get_num_threads() != s.kick_order.threads) {  // a smaller team than asked for
+#pragma omp single
+      make_kick_order_for(s, omp_get_num_threads());
+    }
     const int thread = omp_get_thread_num();
     const detail::ThreadShare share = detail::thread_share(s.pairs, thread, omp_get_num_threads());
     touching += pass.rows_of_share(s, mode, share);
-    // a team smaller than asked for: no kick order for it, a barrier instead
-    const bool ordered = omp_get_num_threads() == s.kick_order.threads;
-    const auto [independent, dependent] =
-        ordered ? s.kick_order.of_share(share, thread) : std::pair{std::span<const int>{}, moving_of_share(s, share)};
-    if (ordered) s.rows_done[static_cast<std::size_t>(thread)].passes.store(token, std::memory_order_release);
+    s.rows_done[static_cast<std::size_t>(thread)].passes.store(token, std::memory_order_release);
+    const auto [independent, dependent] = s.kick_order.of_share(share, thread);
     if constexpr (first) clear_fixed_of_share(s, share);
-    pass.add_cross_slots(s, independent);
-    max_displacement2 = kick_grains<external, limited, second, first>(s, independent, false, v_c);
-    if (ordered) {
-      wait_for_lower_rows(s, thread, token);
-    } else {
-#pragma omp barrier
-    }
-    pass.add_cross_slots(s, dependent);
+    pass.add_cross_slots(s, independent.grains);
+    wall_touching += pass.add_wall_contacts(s, mode, independent.walls);
+    max_displacement2 = kick_grains<external, limited, second, first>(s, independent.grains, false, v_c);
+    wait_for_lower_rows(s, thread, token);
+    pass.add_cross_slots(s, dependent.grains);
+    wall_touching += pass.add_wall_contacts(s, mode, dependent.walls);
     if (counts) {  // the swap of ContactPass::run, share by share (no row reads them until the next step)
       const auto first_particle = static_cast<std::ptrdiff_t>(s.pairs.block_start[share.first_block]);
       const auto end_particle = static_cast<std::ptrdiff_t>(s.pairs.block_start[share.end_block]);
       std::copy(s.contacts_now.begin() + first_particle, s.contacts_now.begin() + end_particle,
                 s.contacts_last.begin() + first_particle);
     }
-    max_displacement2 = std::max(
-        max_displacement2, kick_grains<external, limited, second, first>(s, dependent, omp_get_num_threads() > 1, v_c));
+    max_displacement2 = std::max(max_displacement2, kick_grains<external, limited, second, first>(
+                                                        s, dependent.grains, omp_get_num_threads() > 1, v_c));
     if constexpr (first && external) add_grain_terms(s, share);
   }
   s.stats.pair_contacts = touching;
-  s.stats.wall_contacts = 0;
+  s.stats.wall_contacts = wall_touching;
   s.forces_valid = true;
   return max_displacement2;
 }
 
 /// Whether forces_then_kicks applies to this scene now.
 bool merged_region_applies(const EngineState& s) {
-  return s.config.merged_region && s.wall_list.particle.empty() &&
-         detail::pass_threads(s.particles.size(), omp_get_max_threads()) ==
-             detail::pass_threads(s.moving.size(), omp_get_max_threads());
+  return s.config.merged_region && detail::pass_threads(s.particles.size(), omp_get_max_threads()) ==
+                                       detail::pass_threads(s.moving.size(), omp_get_max_threads());
 }
 
 /// forces_then_kicks for this scene: with or without external forces and the limiter.

@@ -67,9 +67,9 @@ struct SimulationConfig {
   /// pile2000, 6800 pairs, runs 5 % slower branch-free, bed20000, 68 000, 12 % faster).
   /// Bit-identical either way.
   std::size_t branch_free_scan_min_pairs = 16384;
-  /// The pair pass and the kicks after it in one parallel region where no wall has a grain in
-  /// reach (docs/BENCHMARKS.md: 0.96 of the local stage's time on 2 threads). Bit-identical either
-  /// way; false only to compare the two.
+  /// The pair pass, the wall contacts and the kicks after them in one parallel region
+  /// (docs/BENCHMARKS.md: 0.96 of the local stage's time on 2 threads). Bit-identical either way;
+  /// false only to compare the two.
   bool merged_region = true;
 };
 
