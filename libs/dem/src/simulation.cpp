@@ -141,20 +141,20 @@ void wrap_position(const Box& box, Vec3& x) {
   if (box.periodic_y) wrap(x.y(), box.lo_m.y(), box.hi_m.y());
 }
 
-/// What the force terms see at step `step` for the moving grains of ranks [first, end).
-ForceContext force_context(const EngineState& s, std::int64_t step, std::size_t first, std::size_t end) {
+/// What the force terms see at step `step` for these moving grains.
+ForceContext force_context(const EngineState& s, std::int64_t step, std::span<const int> grains) {
   return {static_cast<double>(step) * s.config.dt_s,
           step,
           s.particles.position_m,
           s.velocity_pred,
           s.particles.mass_kg,
-          std::span<const int>(s.moving).subspan(first, end - first)};
+          grains};
 }
 
-/// Adds force terms [first_term, end_term) for the moving grains of ranks [first, end).
-void add_force_terms(EngineState& s, std::int64_t step, std::size_t first_term, std::size_t end_term, std::size_t first,
-                     std::size_t end) {
-  const ForceContext context = force_context(s, step, first, end);
+/// Adds force terms [first_term, end_term) for these moving grains.
+void add_force_terms(EngineState& s, std::int64_t step, std::size_t first_term, std::size_t end_term,
+                     std::span<const int> grains) {
+  const ForceContext context = force_context(s, step, grains);
   for (std::size_t t = first_term; t < end_term; ++t)
     s.force_terms[t]->add_forces(context, std::span<Vec3>(s.external_force_N.data(), s.external_force_N.size()));
 }
@@ -163,7 +163,7 @@ void add_force_terms(EngineState& s, std::int64_t step, std::size_t first_term, 
 /// the contact pass.
 void evaluate_forces(EngineState& s, const detail::ContactPass& pass, const detail::ForcePass& mode) {
   // the force arrays are zero: fresh, or cleared by the kick–drift that used them
-  add_force_terms(s, s.step, 0, s.force_terms.size(), 0, s.moving.size());
+  add_force_terms(s, s.step, 0, s.force_terms.size(), s.moving);
   pass.run(s, mode);
   s.forces_valid = true;
 }
@@ -301,10 +301,10 @@ void clear_fixed_of_share(EngineState& s, const detail::ThreadShare& share) {
   for (std::size_t k = first_fixed; k < end_fixed; ++k) clear_fixed_accumulators(s, static_cast<std::size_t>(fixed[k]));
 }
 
-/// After a share's first half-kick and drift: the per-grain terms of the next evaluation
-/// (step + 1) on the grains just drifted, whose data this core holds.
-void add_grain_terms(EngineState& s, const detail::ThreadShare& share) {
-  add_force_terms(s, s.step + 1, 0, s.grain_terms, share.first_moving, share.end_moving);
+/// After their first half-kick and drift: the per-grain terms of the next evaluation (step + 1) on
+/// the grains just drifted, whose data this core holds.
+void add_grain_terms(EngineState& s, std::span<const int> grains) {
+  add_force_terms(s, s.step + 1, 0, s.grain_terms, grains);
 }
 
 std::span<const int> moving_of_share(const EngineState& s, const detail::ThreadShare& share) {
@@ -318,7 +318,7 @@ double kick_share(EngineState& s, const detail::ThreadShare& share, double v_c) 
   // with one thread no other core holds the lines: the prefetch would only cost instructions
   const double max_displacement2 =
       kick_grains<external, limited, second, first>(s, moving_of_share(s, share), omp_get_num_threads() > 1, v_c);
-  if constexpr (first && external) add_grain_terms(s, share);
+  if constexpr (first && external) add_grain_terms(s, moving_of_share(s, share));
   return max_displacement2;
 }
 
@@ -396,6 +396,7 @@ double forces_then_kicks(EngineState& s, const detail::ContactPass& pass, double
     pass.add_cross_slots(s, independent.grains);
     wall_touching += pass.add_wall_contacts(s, mode, independent.walls);
     max_displacement2 = kick_grains<external, limited, second, first>(s, independent.grains, false, v_c);
+    if constexpr (first && external) add_grain_terms(s, independent.grains);
     wait_for_lower_rows(s, thread, token);
     pass.add_cross_slots(s, dependent.grains);
     wall_touching += pass.add_wall_contacts(s, mode, dependent.walls);
@@ -407,7 +408,7 @@ double forces_then_kicks(EngineState& s, const detail::ContactPass& pass, double
     }
     max_displacement2 = std::max(max_displacement2, kick_grains<external, limited, second, first>(
                                                         s, dependent.grains, omp_get_num_threads() > 1, v_c));
-    if constexpr (first && external) add_grain_terms(s, share);
+    if constexpr (first && external) add_grain_terms(s, dependent.grains);
   }
   s.stats.pair_contacts = touching;
   s.stats.wall_contacts = wall_touching;
@@ -577,7 +578,7 @@ void Simulation::advance(double max_displacement2) {
   EngineState& s = *state_;
   if (4.0 * max_displacement2 > config_.skin_m * config_.skin_m) detail::rebuild_lists(s);
   ++s.step;
-  add_force_terms(s, s.step, s.grain_terms, s.force_terms.size(), 0, s.moving.size());
+  add_force_terms(s, s.step, s.grain_terms, s.force_terms.size(), s.moving);
 }
 
 /// Between two steps that are neither the last nor a guard step, the second half-kick of the one
