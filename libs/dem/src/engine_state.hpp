@@ -98,9 +98,10 @@ std::pair<std::size_t, std::size_t> fixed_of_share(const PairList& list, const s
                                                    const ThreadShare& share);
 
 /// The merged region's order of kicks (simulation.cpp, forces_then_kicks). Thread t's rows read the
-/// state of their partners in higher threads' blocks; only those grains (`dependent`) must wait for
-/// the lower threads' rows before their cross slots and kick, the rest go on at once. Each share's
-/// moving grains are listed independent first, then dependent. Made for one list build and thread
+/// state of their partners in higher threads' blocks; only those grains (`dependent`, with the
+/// grains that share their cache lines) must wait for the lower threads' rows before their cross
+/// slots, walls and kick, the rest go on at once. Each share's moving grains are listed independent
+/// first, then dependent. Made for one list build and thread
 /// count; the kick order never changes a result (each grain's kick reads only its own sums).
 struct KickOrder {
   std::vector<int> grains;                   ///< moving grain indices, share by share
