@@ -184,9 +184,8 @@ struct EngineState {
   WallList wall_list;
   std::vector<CrossResult> cross_results;  ///< per cross slot, zero unless written this pass
   KickOrder kick_order;                    ///< of the merged region
-  std::unique_ptr<RowsDone[]> rows_done;   ///< per thread of the merged region
-  int rows_done_threads = 0;
-  std::int64_t merged_passes = 0;  ///< merged regions run: the token of RowsDone
+  std::vector<RowsDone> rows_done;         ///< per thread of the merged region
+  std::int64_t merged_passes = 0;          ///< merged regions run: the token of RowsDone
   std::int64_t step = 0;
   bool forces_valid = false;
   KernelIsa isa = KernelIsa::baseline;  ///< the instruction set of the pair rows (contact_pass.cpp)

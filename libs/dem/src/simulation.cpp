@@ -351,10 +351,9 @@ void make_kick_order_for(EngineState& s, int threads) {
 /// The merged region's kick order and hand-off flags, for `threads` threads.
 void prepare_hand_off(EngineState& s, int threads) {
   make_kick_order_for(s, threads);
-  if (s.rows_done_threads < threads) {
-    s.rows_done = std::make_unique<detail::RowsDone[]>(static_cast<std::size_t>(threads));
-    s.rows_done_threads = threads;
-  }
+  // a new vector, moved in: its flags are made in place (an atomic neither copies nor moves)
+  if (s.rows_done.size() < static_cast<std::size_t>(threads))
+    s.rows_done = std::vector<detail::RowsDone>(static_cast<std::size_t>(threads));
 }
 
 /// Until every thread below `thread` has finished the rows of merged pass `token`.
