@@ -83,8 +83,12 @@ namespace {
 /// friction parts, rebuilds).
 /// With a moving_material the moving grains are of that named material (with the gravel's
 /// stiffness and ε_n, so they settle as fast), the fixed ones gravel: two materials, mixed pairs.
+/// The bed's particle order: as built (layer by layer), the engine's (engine_order), or shuffled (every
+/// grain's neighbours spread over the index range, so each thread's rows read the other's grains).
+enum class BedOrder { built, engine, shuffled };
+
 std::unique_ptr<Simulation> busy_bed(
-    RollingModel rolling = RollingModel::constant_torque, bool in_engine_order = false,
+    RollingModel rolling = RollingModel::constant_torque, BedOrder order = BedOrder::built,
     KernelIsa isa = KernelIsa::best_available, std::optional<double> critical_speed_m_s = std::nullopt,
     const std::string& moving_material = "",
     std::size_t branch_free_scan_min_pairs = SimulationConfig{}.branch_free_scan_min_pairs, bool floor_plane = true,
@@ -109,7 +113,14 @@ std::unique_ptr<Simulation> busy_bed(
       }
     }
   }
-  if (in_engine_order) p = reordered(p, engine_order(p));
+  if (order == BedOrder::engine) p = reordered(p, engine_order(p));
+  if (order == BedOrder::shuffled) {
+    std::vector<std::size_t> permutation(p.size());
+    for (std::size_t k = 0; k < permutation.size(); ++k) permutation[k] = k;
+    for (std::size_t k = permutation.size() - 1; k > 0; --k)
+      std::swap(permutation[k], permutation[rng.next() % (k + 1)]);
+    p = reordered(p, permutation);
+  }
   Material m = material_by_name("gravel");
   m.mu_t = 0.05;
   m.k_n_kg_s2 *= 100;  // overlaps ≤ 2% at the impact speeds of this drop
@@ -169,7 +180,7 @@ TEST(Determinism, OneAndTwoThreadsBitIdenticalAfter10000Steps) {
 TEST(Determinism, TheVerletSkinChangesNoBit) {
   std::vector<std::unique_ptr<Simulation>> runs;
   for (const double skin_m : {2e-3, 2e-4}) {
-    runs.push_back(busy_bed(RollingModel::constant_torque, false, KernelIsa::best_available, std::nullopt, "",
+    runs.push_back(busy_bed(RollingModel::constant_torque, BedOrder::built, KernelIsa::best_available, std::nullopt, "",
                             SimulationConfig{}.branch_free_scan_min_pairs, true, true, skin_m));
     runs.back()->step(4000);
   }
@@ -201,7 +212,7 @@ TEST(Determinism, LaneAndBaselineKernelsBitIdentical) {
         Case{RollingModel::constant_torque_held, "glass_beads", true},
         Case{RollingModel::constant_torque, "smooth", false}}) {
     SCOPED_TRACE("moving material '" + c.moving_material + "'");
-    auto baseline = busy_bed(c.rolling, false, KernelIsa::baseline, std::nullopt, c.moving_material);
+    auto baseline = busy_bed(c.rolling, BedOrder::built, KernelIsa::baseline, std::nullopt, c.moving_material);
     const std::int64_t steps = c.moving_material.empty() ? 8000 : 20000;  // the bed has landed: most grains touch
     baseline->step(steps);
     EXPECT_EQ(baseline->kernel_isa(), "baseline");
@@ -210,8 +221,8 @@ TEST(Determinism, LaneAndBaselineKernelsBitIdentical) {
     for (const auto& [isa, branch_free_min_pairs] :
          {std::pair<std::string, std::size_t>{"avx2", 16384}, {"avx2", 0}, {"avx512", 16384}, {"avx512", 0}}) {
       SCOPED_TRACE("branch-free scan above " + std::to_string(branch_free_min_pairs) + " pairs");
-      auto lanes = busy_bed(c.rolling, false, isa == "avx2" ? KernelIsa::avx2 : KernelIsa::avx512, std::nullopt,
-                            c.moving_material, branch_free_min_pairs);
+      auto lanes = busy_bed(c.rolling, BedOrder::built, isa == "avx2" ? KernelIsa::avx2 : KernelIsa::avx512,
+                            std::nullopt, c.moving_material, branch_free_min_pairs);
       lanes->step(steps);
       const std::string expected = c.on_lanes ? isa + "-lanes" : "avx2-rows";
       if (lanes->kernel_isa() != expected) {
@@ -232,18 +243,22 @@ TEST(Determinism, LaneAndBaselineKernelsBitIdentical) {
 // The pair pass, the wall contacts and the kicks after them run in one parallel region
 // (simulation.cpp, forces_then_kicks); it must give the bits of the separate passes, with the
 // limiter, on 1 and 2 threads, on the bed without its floor plane and with it (whose contacts each
-// grain adds after its pairs).
+// grain adds after its pairs). In the bed as built thread 1 holds the upper layers, so no grain it
+// waits for touches the floor; shuffled, many do (their walls come after the hand-off's wait).
 TEST(Determinism, MergedRegionEqualsSeparatePasses) {
-  for (const bool floor_plane : {false, true}) {
+  const std::vector<std::pair<BedOrder, bool>> beds{
+      {BedOrder::built, false}, {BedOrder::built, true}, {BedOrder::shuffled, true}};
+  for (const auto& [order, floor_plane] : beds) {
     for (const int threads : {1, 2}) {
       ThreadCount scope(threads);
       std::vector<std::unique_ptr<Simulation>> runs;
       for (const bool merged : {true, false}) {
-        runs.push_back(busy_bed(RollingModel::constant_torque, false, KernelIsa::best_available, 1e-4, "",
+        runs.push_back(busy_bed(RollingModel::constant_torque, order, KernelIsa::best_available, 1e-4, "",
                                 SimulationConfig{}.branch_free_scan_min_pairs, floor_plane, merged));
         runs.back()->step(8000);  // the bed has landed: most grains touch
       }
-      const std::string what = std::to_string(threads) + " threads, floor plane " + (floor_plane ? "on" : "off");
+      const std::string what = std::to_string(threads) + " threads, floor plane " + (floor_plane ? "on" : "off") +
+                               (order == BedOrder::shuffled ? ", shuffled" : "");
       if (floor_plane) {
         EXPECT_GT(runs[0]->neighbour_stats().wall_contacts, 0u);
       } else {
@@ -267,7 +282,7 @@ TEST(Determinism, MergedRegionEqualsSeparatePasses) {
 TEST(Determinism, StepsInOneCallEqualStepsOneByOne) {
   constexpr std::int64_t steps = 3000;
   const auto state_after = [](std::optional<double> critical_speed, bool one_by_one) {
-    auto sim = busy_bed(RollingModel::constant_torque, false, KernelIsa::best_available, critical_speed);
+    auto sim = busy_bed(RollingModel::constant_torque, BedOrder::built, KernelIsa::best_available, critical_speed);
     if (one_by_one) {
       for (std::int64_t k = 0; k < steps; ++k) sim->step(1);
     } else {
@@ -298,7 +313,7 @@ TEST(Determinism, StepsInOneCallEqualStepsOneByOne) {
 // rounding (the sums over a grain's contacts are taken in another order).
 TEST(Determinism, TheSceneInEngineOrderFollowsTheSameTrajectory) {
   auto file_order = busy_bed();
-  auto engine = busy_bed(RollingModel::constant_torque, true);
+  auto engine = busy_bed(RollingModel::constant_torque, BedOrder::engine);
   const Particles& a = file_order->particles();
   const Particles& b = engine->particles();
   ASSERT_EQ(a.size(), b.size());
