@@ -182,6 +182,43 @@ TEST(EngineOrder, EveryPairBlockIsOneCellOfABisection) {
   EXPECT_TRUE(half_box[0].separated_from(half_box[1]));
 }
 
+// On two threads the first thread's rows read the grains of the second half that lie within reach
+// across the cut between the halves, and every step those grains' cache lines go from core to core
+// and back. engine_order puts them first in each of their blocks, on as few lines as they fill, not
+// spread among the grains no pair across the cut reads. Checked against the geometry alone: in each
+// block of the upper half, every grain within contact-plus-skin reach of a lower-half grain comes
+// before every grain farther than three radii from the plane between the halves.
+TEST(EngineOrder, GrainsInReachAcrossTheCutLeadTheirBlocks) {
+  const tidepile::dem::Particles heap = random_heap(1683, 600);
+  const std::vector<std::size_t> order = tidepile::dem::engine_order(heap);
+  std::size_t m = 0;
+  while (m < order.size() && heap.fixed[order[m]] == 0) ++m;
+  const std::size_t blocks = tidepile::dem::detail::pair_block_count(m);
+  const std::size_t upper_first = blocks / 2 * m / blocks;  // the first rank of block blocks / 2
+  std::vector<Box> half_box(2);
+  for (std::size_t rank = 0; rank < m; ++rank) half_box[rank < upper_first ? 0 : 1].add(heap.position_m[order[rank]]);
+  int axis = 0;  // the cut: a plane normal to the axis that separates the halves' boxes
+  while (axis < 3 && half_box[0].high[axis] > half_box[1].low[axis]) ++axis;
+  ASSERT_LT(axis, 3) << "the halves are not separated along an axis";
+  const double radius_m = 0.0146, skin_m = 0.5 * radius_m;
+  const auto position = [&](std::size_t rank) -> const Vec3& { return heap.position_m[order[rank]]; };
+  std::size_t blocks_with_both = 0;
+  for (std::size_t b = blocks / 2; b < blocks; ++b) {
+    std::ptrdiff_t last_in_reach = -1, first_far = static_cast<std::ptrdiff_t>(m);
+    for (std::size_t rank = b * m / blocks; rank < (b + 1) * m / blocks; ++rank) {
+      bool in_reach = false;
+      for (std::size_t lower = 0; lower < upper_first && !in_reach; ++lower)
+        in_reach = (position(rank) - position(lower)).norm() < 2 * radius_m + skin_m;
+      const bool far = position(rank)[axis] - half_box[0].high[axis] > 3 * radius_m;
+      if (in_reach) last_in_reach = static_cast<std::ptrdiff_t>(rank);
+      if (far) first_far = std::min(first_far, static_cast<std::ptrdiff_t>(rank));
+    }
+    if (last_in_reach >= 0 && first_far < static_cast<std::ptrdiff_t>(m)) ++blocks_with_both;
+    EXPECT_LT(last_in_reach, first_far) << "block " << b;
+  }
+  EXPECT_GT(blocks_with_both, 0u) << "no block has grains of both kinds: the check would pass on any order";
+}
+
 namespace {
 
 /// A random half list over n particles (about one in four fixed) in `blocks` blocks of equal moving

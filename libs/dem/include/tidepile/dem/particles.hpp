@@ -40,8 +40,10 @@ std::vector<std::size_t> morton_order(const std::vector<Vec3>& positions);
 /// bisection whose cells at the top levels are the engine's pair blocks (each block a compact
 /// region, a thread's share of blocks one too), then the fixed ones along a Morton curve. Far fewer
 /// pairs then cross a block or a thread's share, and each core keeps its grains' data
-/// (docs/BENCHMARKS.md: the local stage on 2 threads). order[k] is the index, in p, of the sphere
-/// that goes k-th.
+/// (docs/BENCHMARKS.md: the local stage on 2 threads). Within a block the grains near a cut from
+/// lower blocks come first (those of the shallowest cut first), so that the grains another thread's
+/// rows read fill few cache lines of their own. order[k] is the index, in p, of the sphere that goes
+/// k-th.
 std::vector<std::size_t> engine_order(const Particles& p);
 
 /// The spheres of p in the order `order` (order[k]: index in p of the k-th), every attribute kept.
