@@ -122,7 +122,7 @@ class ContactPassFor final : public ContactPass {
   static void pairs(EngineState& s, const ForcePass& pass) {
     PairList& list = s.pairs;
     const int threads = pass_threads(s.particles.size(), omp_get_max_threads());
-    s.cross_results.resize(list.cross_slot_count);
+    s.size_cross_slots();
     std::size_t touching = 0;
     const RowKernel rows = row_kernel(s);
     // each thread its ThreadShare: the blocks' rows, then the cross slots of the blocks' moving
@@ -224,10 +224,8 @@ class ContactPassFor final : public ContactPass {
       CrossResult& r = s.cross_results[static_cast<std::size_t>(slot)];
       r.force_N = -out.force_p_N;
       if constexpr (Model::has_torque) r.torque_Nm = out.torque_q_Nm;
-      if constexpr (Model::has_friction_torque) {
-        r.friction_torque_Nm = -out.friction_torque_p_Nm;
-        r.touching = 1;
-      }
+      if constexpr (Model::has_friction_torque)
+        s.cross_friction[static_cast<std::size_t>(slot)] = {-out.friction_torque_p_Nm, 1};
       return;
     }
     const auto q = static_cast<std::size_t>(list.partner[k]);
@@ -249,11 +247,13 @@ class ContactPassFor final : public ContactPass {
       CrossResult& r = s.cross_results[c];
       s.contact_force_N[i] += r.force_N;
       if constexpr (Model::has_torque) s.torque_Nm[i] += r.torque_Nm;
-      if constexpr (Model::has_friction_torque) {
-        s.friction_torque_Nm[i] += r.friction_torque_Nm;
-        s.contacts_now[i] += r.touching;
-      }
       r = CrossResult{};
+      if constexpr (Model::has_friction_torque) {
+        CrossFriction& f = s.cross_friction[c];
+        s.friction_torque_Nm[i] += f.friction_torque_Nm;
+        s.contacts_now[i] += f.touching;
+        f = CrossFriction{};
+      }
     }
   }
 

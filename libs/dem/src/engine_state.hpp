@@ -59,10 +59,15 @@ inline constexpr std::size_t max_pair_blocks = 16;
 /// (neighbours.cpp); block b then starts at the moving particle of rank b·m/blocks.
 std::size_t pair_block_count(std::size_t moving);
 
-/// What a pair whose q lies in another block leaves for q.
+/// What a pair whose q lies in another block leaves for q. Its reader is often another core, so a
+/// slot holds only what every frictional model leaves (48 bytes); the constant-torque models'
+/// part is apart (CrossFriction).
 struct CrossResult {
   Vec3 force_N = Vec3::Zero();
   Vec3 torque_Nm = Vec3::Zero();
+};
+/// The rest of a cross slot for a model with a friction torque (has_friction_torque).
+struct CrossFriction {
   Vec3 friction_torque_Nm = Vec3::Zero();
   int touching = 0;  ///< 1 when the pair touched (counted only for the constant-torque caps)
 };
@@ -182,10 +187,11 @@ struct EngineState {
   std::vector<int> moving, fixed;
   PairList pairs;
   WallList wall_list;
-  std::vector<CrossResult> cross_results;  ///< per cross slot, zero unless written this pass
-  KickOrder kick_order;                    ///< of the merged region
-  std::vector<RowsDone> rows_done;         ///< per thread of the merged region
-  std::int64_t merged_passes = 0;          ///< merged regions run: the token of RowsDone
+  std::vector<CrossResult> cross_results;     ///< per cross slot, zero unless written this pass
+  std::vector<CrossFriction> cross_friction;  ///< likewise, read and written by friction-torque models only
+  KickOrder kick_order;                       ///< of the merged region
+  std::vector<RowsDone> rows_done;            ///< per thread of the merged region
+  std::int64_t merged_passes = 0;             ///< merged regions run: the token of RowsDone
   std::int64_t step = 0;
   bool forces_valid = false;
   KernelIsa isa = KernelIsa::baseline;  ///< the instruction set of the pair rows (contact_pass.cpp)
@@ -211,6 +217,11 @@ struct EngineState {
     Vec3 dx = particles.position_m[q] - particles.position_m[p];
     wrap_separation(dx);
     return dx;
+  }
+  /// The cross slots of the current list (new ones zero).
+  void size_cross_slots() {
+    cross_results.resize(pairs.cross_slot_count);
+    cross_friction.resize(pairs.cross_slot_count);
   }
   void wrap_separation(Vec3& dx) const {
     const Box& b = config.box;

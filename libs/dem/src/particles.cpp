@@ -119,7 +119,7 @@ inline constexpr std::size_t bisection_leaf_points = 8;
 /// spanning several pair blocks at the middle block's first rank (so that every block is one cell of
 /// the bisection), one inside a block at its middle, down to leaves of a few points.
 void bisect(std::vector<std::size_t>& idx, std::size_t lo, std::size_t hi, const BlockRange& r,
-            const std::vector<Vec3>& x, InterfaceDepth& interface) {
+            const std::vector<Vec3>& x, InterfaceDepth& near_cut) {
   const bool spans_blocks = r.end_block - r.first_block > 1;
   if (!spans_blocks && hi - lo <= bisection_leaf_points) return sort_leaf(idx, lo, hi, x);
   const int axis = widest_axis(idx, lo, hi, x);
@@ -128,26 +128,26 @@ void bisect(std::vector<std::size_t>& idx, std::size_t lo, std::size_t hi, const
     const std::size_t middle_block = (r.first_block + r.end_block) / 2;
     const std::size_t cut = middle_block * r.m / r.blocks;
     // the higher blocks' points near the cut: the lower blocks' rows read them
-    for (std::size_t k = cut; k < hi && x[idx[k]][axis] - x[idx[cut - 1]][axis] < interface.width_m; ++k)
-      interface.depth[idx[k]] = std::min(interface.depth[idx[k]], r.depth);
-    bisect(idx, lo, cut, {r.first_block, middle_block, r.blocks, r.m, r.depth + 1}, x, interface);
-    bisect(idx, cut, hi, {middle_block, r.end_block, r.blocks, r.m, r.depth + 1}, x, interface);
+    for (std::size_t k = cut; k < hi && x[idx[k]][axis] - x[idx[cut - 1]][axis] < near_cut.width_m; ++k)
+      near_cut.depth[idx[k]] = std::min(near_cut.depth[idx[k]], r.depth);
+    bisect(idx, lo, cut, {r.first_block, middle_block, r.blocks, r.m, r.depth + 1}, x, near_cut);
+    bisect(idx, cut, hi, {middle_block, r.end_block, r.blocks, r.m, r.depth + 1}, x, near_cut);
     return;
   }
   const std::size_t cut = lo + (hi - lo) / 2;
-  bisect(idx, lo, cut, r, x, interface);
-  bisect(idx, cut, hi, r, x, interface);
+  bisect(idx, lo, cut, r, x, near_cut);
+  bisect(idx, cut, hi, r, x, near_cut);
 }
 
 /// Each pair block's points by the depth of the cut they lie above, shallowest first, in their
 /// bisection order otherwise: the points a lower thread's rows read are then contiguous, on as few
-/// cache lines as they can be, and so are those its own rows alone read.
-void interface_first(std::vector<std::size_t>& idx, std::size_t blocks, const InterfaceDepth& interface) {
+/// cache lines as they can fill, apart from those no other thread reads.
+void interface_first(std::vector<std::size_t>& idx, std::size_t blocks, const InterfaceDepth& near_cut) {
   const std::size_t m = idx.size();
   for (std::size_t b = 0; b < blocks; ++b)
     std::stable_sort(idx.begin() + static_cast<std::ptrdiff_t>(b * m / blocks),
                      idx.begin() + static_cast<std::ptrdiff_t>((b + 1) * m / blocks),
-                     [&](std::size_t i, std::size_t j) { return interface.depth[i] < interface.depth[j]; });
+                     [&](std::size_t i, std::size_t j) { return near_cut.depth[i] < near_cut.depth[j]; });
 }
 }  // namespace
 
@@ -167,11 +167,9 @@ std::vector<std::size_t> engine_order(const Particles& p) {
     const std::size_t blocks = std::min(detail::pair_block_count(m), m);
     double largest_radius_m = 0;
     for (const std::size_t i : moving) largest_radius_m = std::max(largest_radius_m, p.radius_m[i]);
-    InterfaceDepth interface {
-      std::vector<int>(p.size(), InterfaceDepth::none), interface_width_radii* largest_radius_m
-    };
-    bisect(moving, 0, m, {0, blocks, blocks, m}, p.position_m, interface);
-    interface_first(moving, blocks, interface);
+    InterfaceDepth near_cut{std::vector<int>(p.size(), InterfaceDepth::none), interface_width_radii * largest_radius_m};
+    bisect(moving, 0, m, {0, blocks, blocks, m}, p.position_m, near_cut);
+    interface_first(moving, blocks, near_cut);
   }
   std::vector<std::size_t> order = std::move(moving);
   for (const std::size_t k : morton_order(fixed_positions)) order.push_back(fixed[k]);
