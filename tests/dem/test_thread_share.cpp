@@ -125,6 +125,8 @@ namespace {
 using tidepile::Vec3;
 
 /// A heap of moving grains on a floor of fixed ones, in random order: a cone, as the local stage's pile.
+constexpr double heap_radius_m = 0.0146;  ///< every sphere of random_heap
+
 tidepile::dem::Particles random_heap(std::size_t moving, std::size_t fixed) {
   tidepile::Rng rng(20261222);
   tidepile::dem::Particles p;
@@ -132,7 +134,8 @@ tidepile::dem::Particles random_heap(std::size_t moving, std::size_t fixed) {
     const bool is_fixed = rng.uniform01() < static_cast<double>(fixed) / static_cast<double>(moving + fixed);
     const double r = 0.3 * std::sqrt(rng.uniform01()), phi = rng.uniform(0, 6.283185307179586);
     const double z = is_fixed ? 0.0 : rng.uniform(0.015, 0.015 + 0.6 * (0.3 - r));
-    p.add(static_cast<std::int64_t>(k), Vec3(r * std::cos(phi), r * std::sin(phi), z), 0.0146, 0.03, 0, is_fixed);
+    p.add(static_cast<std::int64_t>(k), Vec3(r * std::cos(phi), r * std::sin(phi), z), heap_radius_m, 0.03, 0,
+          is_fixed);
   }
   return p;
 }
@@ -200,7 +203,7 @@ TEST(EngineOrder, GrainsInReachAcrossTheCutLeadTheirBlocks) {
   int axis = 0;  // the cut: a plane normal to the axis that separates the halves' boxes
   while (axis < 3 && half_box[0].high[axis] > half_box[1].low[axis]) ++axis;
   ASSERT_LT(axis, 3) << "the halves are not separated along an axis";
-  const double radius_m = 0.0146, skin_m = 0.5 * radius_m;
+  const double radius_m = heap_radius_m, skin_m = 0.5 * radius_m;
   const auto position = [&](std::size_t rank) -> const Vec3& { return heap.position_m[order[rank]]; };
   std::size_t blocks_with_both = 0;
   for (std::size_t b = blocks / 2; b < blocks; ++b) {

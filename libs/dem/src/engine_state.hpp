@@ -60,8 +60,8 @@ inline constexpr std::size_t max_pair_blocks = 16;
 std::size_t pair_block_count(std::size_t moving);
 
 /// What a pair whose q lies in another block leaves for q. Its reader is often another core, so a
-/// slot holds only what every frictional model leaves (48 bytes); the constant-torque models'
-/// part is apart (CrossFriction).
+/// slot holds only the force and torque (48 bytes); the constant-torque models' part is apart
+/// (CrossFriction).
 struct CrossResult {
   Vec3 force_N = Vec3::Zero();
   Vec3 torque_Nm = Vec3::Zero();
