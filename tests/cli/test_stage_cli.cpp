@@ -34,6 +34,21 @@ TEST(StageCli, HelpListsEveryDeclaredParameterWithUnitAndDefault) {
   EXPECT_GE(checked, 10);
 }
 
+// `--KEY VALUE` is `--set KEY=VALUE` (issue 3 asks for `tidepile-params --material glass_beads`),
+// with the same checks, and --set given as well overrides it.
+TEST(StageCli, AParameterIsAlsoItsOwnOption) {
+  const auto as_flag = run_process(params_exe + " --material gravel --radius_min 0.01 --print-params");
+  const auto as_set = run_process(params_exe + " --set material=gravel --set radius_min=0.01 --print-params");
+  ASSERT_EQ(as_flag.exit_code, 0) << as_flag.output;
+  EXPECT_EQ(as_flag.output, as_set.output);
+  EXPECT_NE(as_flag.output.find("material: gravel"), std::string::npos) << as_flag.output;
+  const auto both = run_process(params_exe + " --material gravel --set material=smooth --print-params");
+  EXPECT_NE(both.output.find("material: smooth"), std::string::npos) << both.output;
+  const auto bad = run_process(params_exe + " --material sand");
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.output.find("one of gravel, glass_beads, smooth, custom"), std::string::npos) << bad.output;
+}
+
 TEST(StageCli, UnknownKeyExitsTwoWithSuggestion) {
   const auto r = run_process(params_exe + " --set desnity=2000");
   EXPECT_EQ(r.exit_code, 2);

@@ -22,6 +22,7 @@ namespace {
 struct CommandLine {
   std::string config;
   std::vector<std::string> sets;
+  std::vector<std::string> parameter_flags;  ///< KEY=VALUE from --KEY VALUE, applied before --set
   std::vector<std::string> ins;
   std::string out;
   int threads = 0;
@@ -40,7 +41,8 @@ std::string read_config(const std::string& path) {
 }
 
 std::string footer(const StageSpec& spec) {
-  std::string text = "\n" + spec.description + "\n\nParameters (set with --set KEY=VALUE or in --config FILE):\n" +
+  std::string text = "\n" + spec.description +
+                     "\n\nParameters (set with --set KEY=VALUE, --KEY VALUE or in --config FILE):\n" +
                      parameter_help(spec.params);
   if (!spec.inputs.empty()) {
     text += "\nInputs (--in NAME=PATH):\n";
@@ -75,6 +77,15 @@ void add_options(CLI::App& app, CommandLine& cl, const StageSpec& spec) {
           extra.flag, [&cl, flag = extra.flag] { cl.extra[flag] = {"true"}; }, extra.doc);
     else
       app.add_option(extra.flag, cl.extra[extra.flag], extra.doc)->type_name(extra.value_name);
+  }
+  // each parameter also as --KEY VALUE, the same as --set KEY=VALUE; not listed among the options
+  // (the footer lists the parameters); an option of the same name, declared above, keeps it
+  for (const auto& param : spec.params.specs()) {
+    const std::string flag = "--" + param.key;
+    if (app.get_option_no_throw(flag) != nullptr) continue;
+    app.add_option_function<std::string>(
+           flag, [&cl, key = param.key](const std::string& value) { cl.parameter_flags.push_back(key + "=" + value); })
+        ->group("");
   }
 }
 
@@ -133,6 +144,7 @@ int run_body(const StageSpec& spec, CommandLine& cl, const StageBody& body) {
   init_logging(cl.quiet ? "warn" : cl.log_level);
   Params params(spec.params);
   if (!cl.config.empty()) params.apply_yaml(read_config(cl.config), cl.config);
+  for (const auto& assignment : cl.parameter_flags) params.apply_assignment(assignment);
   for (const auto& assignment : cl.sets) params.apply_assignment(assignment);
   if (cl.print_params) {
     std::cout << params.to_yaml();
