@@ -122,7 +122,7 @@ class ContactPassFor final : public ContactPass {
   static void pairs(EngineState& s, const ForcePass& pass) {
     PairList& list = s.pairs;
     const int threads = pass_threads(s.particles.size(), omp_get_max_threads());
-    s.size_cross_slots();
+    s.size_cross_slots(Model::has_friction_torque);
     std::size_t touching = 0;
     const RowKernel rows = row_kernel(s);
     // each thread its ThreadShare: the blocks' rows, then the cross slots of the blocks' moving

@@ -218,10 +218,11 @@ struct EngineState {
     wrap_separation(dx);
     return dx;
   }
-  /// The cross slots of the current list (new ones zero).
-  void size_cross_slots() {
+  /// The cross slots of the current list (new ones zero); their friction part only for a model
+  /// that has one.
+  void size_cross_slots(bool with_friction_torque) {
     cross_results.resize(pairs.cross_slot_count);
-    cross_friction.resize(pairs.cross_slot_count);
+    if (with_friction_torque) cross_friction.resize(pairs.cross_slot_count);
   }
   void wrap_separation(Vec3& dx) const {
     const Box& b = config.box;

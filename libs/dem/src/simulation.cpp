@@ -374,7 +374,7 @@ template <bool external, bool limited, bool second, bool first>
 double forces_then_kicks(EngineState& s, const detail::ContactPass& pass, double v_c) {
   const detail::ForcePass mode{s.config.dt_s, true};
   const int threads = detail::pass_threads(s.particles.size(), omp_get_max_threads());
-  s.size_cross_slots();
+  s.size_cross_slots(pass.has_friction_torque());
   prepare_hand_off(s, threads);
   const std::int64_t token = ++s.merged_passes;
   const bool counts = !s.contacts_now.empty();
