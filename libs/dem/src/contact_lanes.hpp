@@ -18,6 +18,7 @@
 #include <immintrin.h>
 
 #include <bit>
+#include <cstring>
 #include <cstdint>
 #include <type_traits>
 

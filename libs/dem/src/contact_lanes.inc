@@ -268,13 +268,35 @@ TIDEPILE_LANE Forces respond(Contacts& c, double dt_s, double spring_dt_s) {
   return out;
 }
 
-/// Touching frictional pairs waiting for a full set of lanes, in row order.
-struct Pending {
-  std::size_t p[width], q[width], k[width];
-  Vec3 dx[width];
-  double distance2[width];
+/// The touching frictional pairs of a run of rows, in row order, waiting for their lanes: an array
+/// of each input, so that a set of lanes reads its separations with one vector load each. The scan
+/// that fills it and the lanes' arithmetic that empties it are two loops in two functions: in one
+/// loop the arithmetic's many live vectors pushed the scan's own values out of registers, to the
+/// stack and back for every listed pair (docs/BENCHMARKS.md, "The scan apart from the lanes").
+struct Touching {
+  static constexpr int capacity = 8 * width;  ///< pairs scanned before their sets are computed
+  // one set more: the unused lanes of a last, partial set repeat its first pair
+  static constexpr int room = capacity + width;
+  alignas(64) double dx_x[room];
+  alignas(64) double dx_y[room];
+  alignas(64) double dx_z[room];
+  alignas(64) double distance2[room];
+  std::size_t p[room], q[room], k[room];
   int count = 0;
+
+  /// Entry `to` made a copy of entry `from`.
+  TIDEPILE_LANE void copy(int from, int to) {
+    dx_x[to] = dx_x[from], dx_y[to] = dx_y[from], dx_z[to] = dx_z[from], distance2[to] = distance2[from];
+    p[to] = p[from], q[to] = q[from], k[to] = k[from];
+  }
 };
+
+/// `width` consecutive doubles as one vector.
+TIDEPILE_LANE D4 load(const double* values) {
+  D4 r;
+  std::memcpy(&r, values, sizeof r);
+  return r;
+}
 
 TIDEPILE_LANE Body gather_body(const EngineState& s, const std::size_t* index) {
   const Particles& parts = s.particles;
@@ -287,56 +309,54 @@ TIDEPILE_LANE Body gather_body(const EngineState& s, const std::size_t* index) {
   return b;
 }
 
-/// The lanes' inputs: what ContactPassFor::pair hands the scalar model for each pending pair.
+/// The lanes' inputs for the set of touching pairs from entry `first`: what ContactPassFor::pair
+/// hands the scalar model for each.
 template <class Model>
-TIDEPILE_LANE Contacts gather_contacts(const EngineState& s, const Pending& pending) {
+TIDEPILE_LANE Contacts gather_contacts(const EngineState& s, const Touching& t, int first) {
   const Particles& parts = s.particles;
   const PairList& list = s.pairs;
+  const std::size_t* p = t.p + first;
+  const std::size_t* q = t.q + first;
+  const std::size_t* k = t.k + first;
   Contacts c;
-  for (int l = 0; l < width; ++l) {
-    c.dx.x[l] = pending.dx[l].x(), c.dx.y[l] = pending.dx[l].y(), c.dx.z[l] = pending.dx[l].z();
-    c.distance2[l] = pending.distance2[l];
-  }
-  c.radius_p = gather(parts.radius_m.data(), pending.p);
-  c.radius_q = gather(parts.radius_m.data(), pending.q);
-  c.reduced_radius = gather(list.reduced_radius_m.data(), pending.k);
-  c.damping_n = gather(list.damping_n_kg_s.data(), pending.k);
-  c.damping_t = gather(list.damping_t_kg_s.data(), pending.k);
+  c.dx = {load(t.dx_x + first), load(t.dx_y + first), load(t.dx_z + first)};
+  c.distance2 = load(t.distance2 + first);
+  c.radius_p = gather(parts.radius_m.data(), p);
+  c.radius_q = gather(parts.radius_m.data(), q);
+  c.reduced_radius = gather(list.reduced_radius_m.data(), k);
+  c.damping_n = gather(list.damping_n_kg_s.data(), k);
+  c.damping_t = gather(list.damping_t_kg_s.data(), k);
   if (s.material_count == 1) {  // one material: the same parameters in every lane
     const PairMaterial& m = s.pair_materials[0];
     c.k_n = splat(m.k_n_kg_s2), c.k_t = splat(m.k_t_kg_s2), c.mu_s = splat(m.mu_s);
     c.mu_r = splat(m.mu_r), c.mu_t = splat(m.mu_t);
   } else {
     for (int l = 0; l < width; ++l) {
-      const PairMaterial& m = s.material(parts.material[pending.p[l]], parts.material[pending.q[l]]);
+      const PairMaterial& m = s.material(parts.material[p[l]], parts.material[q[l]]);
       c.k_n[l] = m.k_n_kg_s2, c.k_t[l] = m.k_t_kg_s2, c.mu_s[l] = m.mu_s, c.mu_r[l] = m.mu_r, c.mu_t[l] = m.mu_t;
     }
   }
-  c.p = gather_body(s, pending.p);
-  c.q = gather_body(s, pending.q);
-  c.spring_m = gather(list.spring_m.data(), pending.k);
+  c.p = gather_body(s, p);
+  c.q = gather_body(s, q);
+  c.spring_m = gather(list.spring_m.data(), k);
   if constexpr (Model::has_rolling_history) {
-    c.rolling_rad = gather(list.rolling_rad.data(), pending.k);
+    c.rolling_rad = gather(list.rolling_rad.data(), k);
   } else {
     c.rolling_rad = zero3();  // never read, but copied with the rest
   }
   return c;
 }
 
-/// Computes the pending pairs (unused lanes repeat the first), stores their histories and adds
-/// their results in order through Pass::add_pair_result.
+/// Computes the set of `count` touching pairs from entry `first` (its lanes beyond `count` are
+/// copies, their results dropped), stores their histories and adds their results in order through
+/// Pass::add_pair_result.
 template <class Model, class Pass>
-TIDEPILE_LANE void flush(EngineState& s, const ForcePass& pass, Pending& pending) {
-  if (pending.count == 0) return;
-  for (int l = pending.count; l < width; ++l) {
-    pending.p[l] = pending.p[0], pending.q[l] = pending.q[0], pending.k[l] = pending.k[0];
-    pending.dx[l] = pending.dx[0], pending.distance2[l] = pending.distance2[0];
-  }
-  Contacts c = gather_contacts<Model>(s, pending);
+TIDEPILE_LANE void compute_set(EngineState& s, const ForcePass& pass, const Touching& t, int first, int count) {
+  Contacts c = gather_contacts<Model>(s, t, first);
   const Forces f = respond<Model>(c, s.config.dt_s, pass.spring_dt_s);
   PairList& list = s.pairs;
-  for (int l = 0; l < pending.count; ++l) {
-    const std::size_t k = pending.k[l];
+  for (int l = 0; l < count; ++l) {
+    const std::size_t k = t.k[first + l];
     list.spring_m[k] = lane(c.spring_m, l);
     if constexpr (Model::has_rolling_history) list.rolling_rad[k] = lane(c.rolling_rad, l);
     ContactForces out;
@@ -345,9 +365,21 @@ TIDEPILE_LANE void flush(EngineState& s, const ForcePass& pass, Pending& pending
     out.torque_q_Nm = lane(f.torque_q, l);
     out.friction_torque_p_Nm = lane(f.friction_torque_p, l);
     out.dissipated_J = pass.record_dissipation ? f.dissipated[l] : 0.0;
-    Pass::add_pair_result(s, pending.p[l], k, out);
+    Pass::add_pair_result(s, t.p[first + l], k, out);
   }
-  pending.count = 0;
+}
+
+/// Computes every waiting pair, `width` at a time in row order, and empties the buffer. Not
+/// inlined into the scan, on purpose (Touching).
+template <class Model, class Pass>
+[[gnu::noinline]] void flush(EngineState& s, const ForcePass& pass, Touching& t) {
+  const int full = t.count - t.count % width;
+  for (int first = 0; first < full; first += width) compute_set<Model, Pass>(s, pass, t, first, width);
+  if (full < t.count) {
+    for (int i = t.count; i < full + width; ++i) t.copy(full, i);
+    compute_set<Model, Pass>(s, pass, t, full, t.count - full);
+  }
+  t.count = 0;
 }
 
 /// A history kept where the pair touches and cleared to +0 where it does not, without a branch.
@@ -358,9 +390,9 @@ TIDEPILE_LANE void keep_if(Vec3& history, std::uint64_t keep_mask) {
 /// Pass::rows_of_block with the touching pairs computed `width` at a time, for a scene whose every
 /// pair is frictional (ContactPassFor::row_kernel); every result is added in row order, so the
 /// sums are those of the scalar rows. BranchFree (SimulationConfig::branch_free_scan_min_pairs):
-/// every pair is written to the next free pending entry, which only a touching pair then keeps,
-/// and the history of a pair that does not touch is cleared by a mask; otherwise a branch skips
-/// the pairs that do not touch, and q's kinematics are prefetched for the flush.
+/// every pair is written to the next free entry, which only a touching pair then keeps, and the
+/// history of a pair that does not touch is cleared by a mask; otherwise a branch skips the pairs
+/// that do not touch, and q's kinematics are prefetched for the flush.
 template <class Model, class Pass, bool BranchFree>
 std::size_t block_rows(EngineState& s, const ForcePass& pass, std::size_t block) {
   PairList& list = s.pairs;
@@ -371,7 +403,7 @@ std::size_t block_rows(EngineState& s, const ForcePass& pass, std::size_t block)
   Vec3* spring = list.spring_m.data();
   Vec3* rolling = list.rolling_rad.data();
   std::size_t touching = 0;
-  Pending pending;
+  Touching t;
   for (auto p = static_cast<std::size_t>(list.block_start[block]);
        p < static_cast<std::size_t>(list.block_start[block + 1]); ++p) {
     const Vec3 x_p = position[p];
@@ -393,23 +425,25 @@ std::size_t block_rows(EngineState& s, const ForcePass& pass, std::size_t block)
         if constexpr (Model::has_rolling_history) rolling[k].setZero();
         continue;
       }
-      const int l = pending.count;
-      pending.p[l] = p, pending.q[l] = q, pending.k[l] = k, pending.dx[l] = dx, pending.distance2[l] = distance2;
-      pending.count += static_cast<int>(touches);
+      const int i = t.count;
+      t.p[i] = p, t.q[i] = q, t.k[i] = k, t.distance2[i] = distance2;
+      t.dx_x[i] = dx.x(), t.dx_y[i] = dx.y(), t.dx_z[i] = dx.z();
+      t.count += static_cast<int>(touches);
       if constexpr (!BranchFree) {
-        // q's kinematics are first read at the flush, up to `width` pairs later: ask for them now
-        // (docs/BENCHMARKS.md: 0.984 of the time on bed20000, none on pile2000, which fits in L2)
+        // q's kinematics are first read at the flush, up to Touching::capacity pairs later: ask
+        // for them now (docs/BENCHMARKS.md: 0.984 of the time on bed20000, none on pile2000,
+        // which fits in L2)
         __builtin_prefetch(&parts.velocity_m_s[q]), __builtin_prefetch(&parts.spin_rad_s[q]);
         __builtin_prefetch(&s.velocity_pred[q]), __builtin_prefetch(&s.spin_pred[q]);
       }
-      if (pending.count == width) {
-        touching += width;
-        flush<Model, Pass>(s, pass, pending);
+      if (t.count == Touching::capacity) {
+        touching += static_cast<std::size_t>(t.count);
+        flush<Model, Pass>(s, pass, t);
       }
     }
   }
-  touching += static_cast<std::size_t>(pending.count);
-  flush<Model, Pass>(s, pass, pending);
+  touching += static_cast<std::size_t>(t.count);
+  flush<Model, Pass>(s, pass, t);
   return touching;
 }
 
