@@ -199,20 +199,24 @@ TEST(Determinism, TheVerletSkinChangesNoBit) {
 // with twisting for each rolling model (one material); glass beads on the gravel floor (two
 // materials gathered per lane, glass–glass pairs without a tangential dashpot: ε_t = 1); smooth
 // grains on it, whose frictionless pairs keep the scene on the scalar rows. The lanes scan the list
-// with a branch on the touching test and, forced here, without one.
+// with a branch on the touching test and, forced here, without one. The kicks of consecutive grains
+// run on the same lanes (kick_lanes.inc: the periodic wrap; the friction torque's work for the
+// constant-torque models; the critical-speed limiter in two of the beds).
 TEST(Determinism, LaneAndBaselineKernelsBitIdentical) {
   struct Case {
     RollingModel rolling;
     std::string moving_material;
     bool on_lanes;
+    std::optional<double> critical_speed_m_s;
   };
   for (const Case& c :
-       {Case{RollingModel::constant_torque, "", true}, Case{RollingModel::spring_dashpot_slider, "", true},
-        Case{RollingModel::constant_torque_held, "", true},
-        Case{RollingModel::constant_torque_held, "glass_beads", true},
-        Case{RollingModel::constant_torque, "smooth", false}}) {
+       {Case{RollingModel::constant_torque, "", true, std::nullopt},
+        Case{RollingModel::spring_dashpot_slider, "", true, std::nullopt},
+        Case{RollingModel::constant_torque_held, "", true, 1e-3}, Case{RollingModel::constant_torque, "", true, 1e-3},
+        Case{RollingModel::constant_torque_held, "glass_beads", true, std::nullopt},
+        Case{RollingModel::constant_torque, "smooth", false, std::nullopt}}) {
     SCOPED_TRACE("moving material '" + c.moving_material + "'");
-    auto baseline = busy_bed(c.rolling, BedOrder::built, KernelIsa::baseline, std::nullopt, c.moving_material);
+    auto baseline = busy_bed(c.rolling, BedOrder::built, KernelIsa::baseline, c.critical_speed_m_s, c.moving_material);
     const std::int64_t steps = c.moving_material.empty() ? 8000 : 20000;  // the bed has landed: most grains touch
     baseline->step(steps);
     EXPECT_EQ(baseline->kernel_isa(), "baseline");
@@ -222,7 +226,7 @@ TEST(Determinism, LaneAndBaselineKernelsBitIdentical) {
          {std::pair<std::string, std::size_t>{"avx2", 16384}, {"avx2", 0}, {"avx512", 16384}, {"avx512", 0}}) {
       SCOPED_TRACE("branch-free scan above " + std::to_string(branch_free_min_pairs) + " pairs");
       auto lanes = busy_bed(c.rolling, BedOrder::built, isa == "avx2" ? KernelIsa::avx2 : KernelIsa::avx512,
-                            std::nullopt, c.moving_material, branch_free_min_pairs);
+                            c.critical_speed_m_s, c.moving_material, branch_free_min_pairs);
       lanes->step(steps);
       const std::string expected = c.on_lanes ? isa + "-lanes" : "avx2-rows";
       if (lanes->kernel_isa() != expected) {

@@ -12,14 +12,15 @@
 // bit for bit (an untaken side may hold inf or NaN, never read).
 // Two copies: 4 lanes for AVX2, 8 for AVX-512 (contact_lanes.inc, compiled once for each), used
 // where every pair that can touch is frictional (ContactPassFor::row_copy).
+// kick_lanes.inc does the same for the kicks of consecutive grains (simulation.cpp, kick_grains).
 // GCC 12 or later (its `#pragma GCC target` regions, which clang ignores, and
 // __builtin_shufflevector); any other compiler builds the scalar rows alone.
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && __GNUC__ >= 12
 #include <immintrin.h>
 
 #include <bit>
-#include <cstring>
 #include <cstdint>
+#include <cstring>
 #include <type_traits>
 
 #include "engine_state.hpp"
@@ -48,6 +49,7 @@ inline constexpr bool transcribed =
 #define TIDEPILE_LANES_NS avx2
 #define TIDEPILE_LANES_WIDTH 4
 #include "contact_lanes.inc"
+#include "kick_lanes.inc"
 #undef TIDEPILE_LANES_NS
 #undef TIDEPILE_LANES_WIDTH
 #pragma GCC pop_options
@@ -57,9 +59,25 @@ inline constexpr bool transcribed =
 #define TIDEPILE_LANES_NS avx512
 #define TIDEPILE_LANES_WIDTH 8
 #include "contact_lanes.inc"
+#include "kick_lanes.inc"
 #undef TIDEPILE_LANES_NS
 #undef TIDEPILE_LANES_WIDTH
 #pragma GCC pop_options
 
 #undef TIDEPILE_LANE
+
+namespace tidepile::dem::detail::lanes {
+/// kick_set (kick_lanes.inc) of an instruction set's copy: `width` consecutive grains at once.
+struct KickSet {
+  double (*kick)(EngineState&, std::size_t, double, double, double) = nullptr;
+  std::size_t width = 1;
+};
+/// The copy of kick_set for `isa`, or none (width 1) for the baseline.
+template <bool external, bool limited, bool second, bool first>
+KickSet kick_set_for(KernelIsa isa) {
+  if (isa == KernelIsa::avx512) return {&avx512::kick_set<external, limited, second, first>, avx512::width};
+  if (isa == KernelIsa::avx2) return {&avx2::kick_set<external, limited, second, first>, avx2::width};
+  return {};
+}
+}  // namespace tidepile::dem::detail::lanes
 #endif

@@ -9,6 +9,7 @@
 #include <sstream>
 #include <unordered_map>
 
+#include "contact_lanes.hpp"
 #include "engine_state.hpp"
 #include "tidepile/core/error.hpp"
 #include "tidepile/dem/contact_params.hpp"
@@ -271,6 +272,33 @@ inline void prefetch_kick_writes(const EngineState& s, int j) {
   detail::prefetch_for_write(&s.spin_pred[i]);
 }
 
+/// The kicks of consecutive grains on SIMD lanes, for the instruction set of the pair rows
+/// (kick_lanes.inc; bit-identical to the grain-by-grain kicks below).
+#if TIDEPILE_DEM_HAS_LANES
+using detail::lanes::KickSet;
+template <bool external, bool limited, bool second, bool first>
+KickSet kick_set_for(const EngineState& s) {
+  return detail::lanes::kick_set_for<external, limited, second, first>(s.isa);
+}
+#else
+struct KickSet {
+  double (*kick)(EngineState&, std::size_t, double, double, double) = nullptr;
+  std::size_t width = 1;
+};
+template <bool, bool, bool, bool>
+KickSet kick_set_for(const EngineState&) {
+  return {};
+}
+#endif
+
+/// Whether grains[ii], ..., grains[ii + width − 1] exist and are consecutive indices.
+inline bool starts_consecutive(std::span<const int> grains, std::size_t ii, std::size_t width) {
+  if (width < 2 || ii + width > grains.size()) return false;
+  for (std::size_t l = 1; l < width; ++l)
+    if (grains[ii + l] != grains[ii] + static_cast<int>(l)) return false;
+  return true;
+}
+
 /// The kicks of `grains` (moving grain indices). `second` ends a step (second half-kick); `first`
 /// begins one (first half-kick and drift), and returns the largest squared displacement since the
 /// last list build. Both at once is the same arithmetic per grain as the two passes in turn, in one
@@ -279,15 +307,23 @@ template <bool external, bool limited, bool second, bool first>
 double kick_grains(EngineState& s, std::span<const int> grains, bool prefetch, [[maybe_unused]] double v_c) {
   const double half_dt = 0.5 * s.config.dt_s;
   [[maybe_unused]] const double dt = s.config.dt_s;
+  const KickSet lanes = kick_set_for<external, limited, second, first>(s);
   double max_displacement2 = 0;
   const std::size_t prefetch_end = prefetch ? grains.size() : 0;
-  for (std::size_t ii = 0; ii < grains.size(); ++ii) {
+  for (std::size_t ii = 0; ii < grains.size();) {
+    const std::size_t n = starts_consecutive(grains, ii, lanes.width) ? lanes.width : 1;
+    for (std::size_t jj = ii; jj < ii + n && jj + kick_prefetch_distance < prefetch_end; ++jj)
+      prefetch_kick_writes(s, grains[jj + kick_prefetch_distance]);
     const auto i = static_cast<std::size_t>(grains[ii]);
-    if (ii + kick_prefetch_distance < prefetch_end) prefetch_kick_writes(s, grains[ii + kick_prefetch_distance]);
-    const HalfKick h = half_kick_of<external>(s, i, half_dt);
-    if constexpr (second) kick_grain<external, limited>(s, i, h, half_dt, v_c);
-    if constexpr (first)
-      max_displacement2 = std::max(max_displacement2, kick_drift_grain<external>(s, i, h, half_dt, dt));
+    if (n > 1) {
+      max_displacement2 = std::max(max_displacement2, lanes.kick(s, i, half_dt, dt, v_c));
+    } else {
+      const HalfKick h = half_kick_of<external>(s, i, half_dt);
+      if constexpr (second) kick_grain<external, limited>(s, i, h, half_dt, v_c);
+      if constexpr (first)
+        max_displacement2 = std::max(max_displacement2, kick_drift_grain<external>(s, i, h, half_dt, dt));
+    }
+    ii += n;
   }
   return max_displacement2;
 }
