@@ -280,13 +280,28 @@ TEST(Determinism, MergedRegionEqualsSeparatePasses) {
   }
 }
 
+/// A per-grain force that changes every step (as the local stage's forcing does): a horizontal
+/// push m a sin(0.01 step), so a step evaluated at the wrong step number changes the bits.
+class SwayingPush final : public ForceTerm {
+ public:
+  [[nodiscard]] std::string name() const override { return "swaying_push"; }
+  void add_forces(const ForceContext& context, std::span<Vec3> force_N) const override {
+    const double a_m_s2 = 0.05 * std::sin(0.01 * static_cast<double>(context.step));
+    for (const int i : context.moving) force_N[static_cast<std::size_t>(i)].x() += context.mass_kg[i] * a_m_s2;
+  }
+  [[nodiscard]] bool per_grain() const override { return true; }
+};
+
 // Within one step(n) call the second half-kick of a step and the first of the next run as one
-// pass; step by step they run apart. Both must give the same bits, with and without the
-// critical-speed limiter (applied between the two), across guard steps and list rebuilds.
+// pass, and the steps between two guard steps share one parallel region (merged_steps); step by
+// step they run apart. Both must give the same bits, with and without the critical-speed limiter
+// (applied between the two), across guard steps and list rebuilds, with a force that changes every
+// step.
 TEST(Determinism, StepsInOneCallEqualStepsOneByOne) {
   constexpr std::int64_t steps = 3000;
   const auto state_after = [](std::optional<double> critical_speed, bool one_by_one) {
     auto sim = busy_bed(RollingModel::constant_torque, BedOrder::built, KernelIsa::best_available, critical_speed);
+    sim->add_force_term(std::make_unique<SwayingPush>());
     if (one_by_one) {
       for (std::int64_t k = 0; k < steps; ++k) sim->step(1);
     } else {

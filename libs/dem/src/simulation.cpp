@@ -7,6 +7,7 @@
 #include <cmath>
 #include <span>
 #include <sstream>
+#include <thread>
 #include <unordered_map>
 
 #include "contact_lanes.hpp"
@@ -337,10 +338,10 @@ void clear_fixed_of_share(EngineState& s, const detail::ThreadShare& share) {
   for (std::size_t k = first_fixed; k < end_fixed; ++k) clear_fixed_accumulators(s, static_cast<std::size_t>(fixed[k]));
 }
 
-/// After their first half-kick and drift: the per-grain terms of the next evaluation (step + 1) on
+/// After their first half-kick and drift: the per-grain terms of the next evaluation (next_step) on
 /// the grains just drifted, whose data this core holds.
-void add_grain_terms(EngineState& s, std::span<const int> grains) {
-  add_force_terms(s, s.step + 1, 0, s.grain_terms, grains);
+void add_grain_terms(EngineState& s, std::int64_t next_step, std::span<const int> grains) {
+  add_force_terms(s, next_step, 0, s.grain_terms, grains);
 }
 
 std::span<const int> moving_of_share(const EngineState& s, const detail::ThreadShare& share) {
@@ -354,7 +355,7 @@ double kick_share(EngineState& s, const detail::ThreadShare& share, double v_c) 
   // with one thread no other core holds the lines: the prefetch would only cost instructions
   const double max_displacement2 =
       kick_grains<external, limited, second, first>(s, moving_of_share(s, share), omp_get_num_threads() > 1, v_c);
-  if constexpr (first && external) add_grain_terms(s, moving_of_share(s, share));
+  if constexpr (first && external) add_grain_terms(s, s.step + 1, moving_of_share(s, share));
   return max_displacement2;
 }
 
@@ -371,11 +372,22 @@ double kick_pass(EngineState& s, double v_c) {
   return max_displacement2;
 }
 
-/// A short wait in a spin loop (x86's PAUSE: it frees the core's resources for its sibling).
-inline void spin_pause() {
+/// Spins of a wait before it starts yielding its core: a wait between two threads on cores of
+/// their own lasts a few microseconds (well below this); with more threads than cores the awaited
+/// thread may need this core to get on (without the yield, 4 threads on 2 cores took 35x the time
+/// of 2, docs/BENCHMARKS.md).
+inline constexpr int spins_before_yield = 2000;
+
+/// Waits until `done()`: a spin loop (x86's PAUSE frees the core's resources for its sibling),
+/// then yielding the core between checks.
+template <class Done>
+void wait_until(const Done& done) {
+  for (int spins = 0; !done(); ++spins) {
 #if defined(__x86_64__) && defined(__GNUC__)
-  __builtin_ia32_pause();
+    __builtin_ia32_pause();
 #endif
+    if (spins > spins_before_yield) std::this_thread::yield();
+  }
 }
 
 /// The merged region's kick order for this list build and team size.
@@ -395,60 +407,172 @@ void prepare_hand_off(EngineState& s, int threads) {
 /// Until every thread below `thread` has finished the rows of merged pass `token`.
 void wait_for_lower_rows(const EngineState& s, int thread, std::int64_t token) {
   for (int u = 0; u < thread; ++u)
-    while (s.rows_done[static_cast<std::size_t>(u)].passes.load(std::memory_order_acquire) < token) spin_pause();
+    wait_until(
+        [&] { return s.rows_done[static_cast<std::size_t>(u)].passes.load(std::memory_order_acquire) >= token; });
 }
 
-/// The pair pass, the wall contacts and the kicks after them in one parallel region
-/// (ContactPass::rows_of_share, then the cross slots, the walls and kick_grains). A thread's rows
-/// read only its own grains and, across its share's end, grains of higher threads, and a lower
-/// thread's rows fill some of its cross slots: so each thread, its rows done, raises its flag
-/// (RowsDone), finishes and kicks its grains that no lower thread reads (KickOrder), then waits for
-/// the lower threads' flags and does the rest. Thread 0 never waits; one join a step instead of a
-/// barrier of the team and a join. Each grain sums its rows, its cross slots and its walls (in
-/// their global order) as the separate passes do: the same operations in the same order.
+/// What one thread's part of a merged step found.
+struct MergedPart {
+  double max_displacement2 = 0;
+  std::size_t touching = 0, wall_touching = 0;
+};
+
+/// One thread's part of merged step `step`, its merged pass `token`: the pair pass, the wall
+/// contacts and the kicks after them (ContactPass::rows_of_share, then the cross slots, the walls
+/// and kick_grains). A thread's rows read only its own grains and, across its share's end, grains of
+/// higher threads, and a lower thread's rows fill some of its cross slots: so each thread, its rows
+/// done, raises its flag (RowsDone), finishes and kicks its grains that no lower thread reads
+/// (KickOrder), then waits for the lower threads' flags and does the rest. Thread 0 never waits.
+/// Each grain sums its rows, its cross slots and its walls (in their global order) as the separate
+/// passes do: the same operations in the same order.
+template <bool external, bool limited, bool second, bool first>
+MergedPart merged_part(EngineState& s, const detail::ContactPass& pass, double v_c, std::int64_t token,
+                       std::int64_t step) {
+  const detail::ForcePass mode{s.config.dt_s, true};
+  const int thread = omp_get_thread_num();
+  const detail::ThreadShare share = detail::thread_share(s.pairs, thread, omp_get_num_threads());
+  MergedPart part;
+  part.touching = pass.rows_of_share(s, mode, share);
+  s.rows_done[static_cast<std::size_t>(thread)].passes.store(token, std::memory_order_release);
+  const auto [independent, dependent] = s.kick_order.of_share(share, thread);
+  if constexpr (first) clear_fixed_of_share(s, share);
+  pass.add_cross_slots(s, independent.grains);
+  part.wall_touching += pass.add_wall_contacts(s, mode, independent.walls);
+  part.max_displacement2 = kick_grains<external, limited, second, first>(s, independent.grains, false, v_c);
+  if constexpr (first && external) add_grain_terms(s, step + 1, independent.grains);
+  wait_for_lower_rows(s, thread, token);
+  pass.add_cross_slots(s, dependent.grains);
+  part.wall_touching += pass.add_wall_contacts(s, mode, dependent.walls);
+  if (!s.contacts_now
+           .empty()) {  // the swap of ContactPass::run, share by share (no row reads them until the next step)
+    const auto first_particle = static_cast<std::ptrdiff_t>(s.pairs.block_start[share.first_block]);
+    const auto end_particle = static_cast<std::ptrdiff_t>(s.pairs.block_start[share.end_block]);
+    std::copy(s.contacts_now.begin() + first_particle, s.contacts_now.begin() + end_particle,
+              s.contacts_last.begin() + first_particle);
+  }
+  part.max_displacement2 = std::max(part.max_displacement2, kick_grains<external, limited, second, first>(
+                                                                s, dependent.grains, omp_get_num_threads() > 1, v_c));
+  if constexpr (first && external) add_grain_terms(s, step + 1, dependent.grains);
+  return part;
+}
+
+/// A team smaller than asked for needs the kick order of its own size (inside the region).
+void match_kick_order_to_team(EngineState& s) {
+  if (omp_get_num_threads() != s.kick_order.threads) {
+#pragma omp single
+    make_kick_order_for(s, omp_get_num_threads());
+  }
+}
+
+/// One merged step in a parallel region of its own: one join a step.
 template <bool external, bool limited, bool second, bool first>
 double forces_then_kicks(EngineState& s, const detail::ContactPass& pass, double v_c) {
-  const detail::ForcePass mode{s.config.dt_s, true};
   const int threads = detail::pass_threads(s.particles.size(), omp_get_max_threads());
   s.size_cross_slots(pass.has_friction_torque());
   prepare_hand_off(s, threads);
   const std::int64_t token = ++s.merged_passes;
-  const bool counts = !s.contacts_now.empty();
   double max_displacement2 = 0;
   std::size_t touching = 0, wall_touching = 0;
 #pragma omp parallel num_threads(threads) reduction(max : max_displacement2) reduction(+ : touching, wall_touching)
   {
-    if (omp_get_num_threads() != s.kick_order.threads) {  // a smaller team than asked for
-#pragma omp single
-      make_kick_order_for(s, omp_get_num_threads());
-    }
-    const int thread = omp_get_thread_num();
-    const detail::ThreadShare share = detail::thread_share(s.pairs, thread, omp_get_num_threads());
-    touching += pass.rows_of_share(s, mode, share);
-    s.rows_done[static_cast<std::size_t>(thread)].passes.store(token, std::memory_order_release);
-    const auto [independent, dependent] = s.kick_order.of_share(share, thread);
-    if constexpr (first) clear_fixed_of_share(s, share);
-    pass.add_cross_slots(s, independent.grains);
-    wall_touching += pass.add_wall_contacts(s, mode, independent.walls);
-    max_displacement2 = kick_grains<external, limited, second, first>(s, independent.grains, false, v_c);
-    if constexpr (first && external) add_grain_terms(s, independent.grains);
-    wait_for_lower_rows(s, thread, token);
-    pass.add_cross_slots(s, dependent.grains);
-    wall_touching += pass.add_wall_contacts(s, mode, dependent.walls);
-    if (counts) {  // the swap of ContactPass::run, share by share (no row reads them until the next step)
-      const auto first_particle = static_cast<std::ptrdiff_t>(s.pairs.block_start[share.first_block]);
-      const auto end_particle = static_cast<std::ptrdiff_t>(s.pairs.block_start[share.end_block]);
-      std::copy(s.contacts_now.begin() + first_particle, s.contacts_now.begin() + end_particle,
-                s.contacts_last.begin() + first_particle);
-    }
-    max_displacement2 = std::max(max_displacement2, kick_grains<external, limited, second, first>(
-                                                        s, dependent.grains, omp_get_num_threads() > 1, v_c));
-    if constexpr (first && external) add_grain_terms(s, dependent.grains);
+    match_kick_order_to_team(s);
+    const MergedPart part = merged_part<external, limited, second, first>(s, pass, v_c, token, s.step);
+    max_displacement2 = part.max_displacement2;
+    touching += part.touching;
+    wall_touching += part.wall_touching;
   }
   s.stats.pair_contacts = touching;
   s.stats.wall_contacts = wall_touching;
   s.forces_valid = true;
   return max_displacement2;
+}
+
+/// One thread's arrivals at the merged steps' barrier, and what its last two steps found (a step's
+/// results are read after the barrier that ends it, while a faster thread may already write the
+/// next step's: two slots, by the step's parity). A cache line of its own.
+struct alignas(64) StepsDone {
+  std::atomic<std::int64_t> arrivals{0};
+  MergedPart part[2];
+};
+
+/// The barrier of the merged steps' region: every thread of the team has arrived `count` times.
+/// A wait on the others' lines (the runtime's fork and join cost more cache-line transfers).
+void team_barrier(std::vector<StepsDone>& done, int team, std::size_t me, std::int64_t count) {
+  done[me].arrivals.store(count, std::memory_order_release);
+  for (std::size_t u = 0; u < static_cast<std::size_t>(team); ++u)
+    wait_until([&] { return done[u].arrivals.load(std::memory_order_acquire) >= count; });
+}
+
+/// Whether the list must be rebuilt before a step: a grain moved more than half the skin.
+bool list_outdated(const EngineState& s, double max_displacement2) {
+  return 4.0 * max_displacement2 > s.config.skin_m * s.config.skin_m;
+}
+
+/// `steps` merged steps (each Simulation::advance, then forces_then_kicks) in one parallel region,
+/// for a scene whose force terms are all per grain (advance then adds none): the same work per
+/// thread and step, with the region's own barrier between steps instead of a fork and a join. Every
+/// thread takes the same rebuild decision (the largest displacement, from every thread's slot);
+/// thread 0 rebuilds while the others wait. Returns the last step's largest squared displacement.
+template <bool external, bool limited>
+double merged_steps(EngineState& s, const detail::ContactPass& pass, double v_c, std::int64_t steps,
+                    double max_displacement2) {
+  const int threads = detail::pass_threads(s.particles.size(), omp_get_max_threads());
+  s.size_cross_slots(pass.has_friction_torque());
+  prepare_hand_off(s, threads);
+  const std::int64_t first_token = s.merged_passes, first_step = s.step;
+  std::vector<StepsDone> done(static_cast<std::size_t>(threads));
+  MergedPart last;
+#pragma omp parallel num_threads(threads)
+  {
+    match_kick_order_to_team(s);
+    const int team = omp_get_num_threads();
+    const auto me = static_cast<std::size_t>(omp_get_thread_num());
+    std::int64_t arrivals = 0;
+    double d2 = max_displacement2;
+    for (std::int64_t k = 0; k < steps; ++k) {
+      if (list_outdated(s, d2)) {  // every thread's step is done: the barrier that ended it
+        if (me == 0) {
+          detail::rebuild_lists(s);
+          s.size_cross_slots(pass.has_friction_torque());
+          make_kick_order_for(s, team);
+        }
+        team_barrier(done, team, me, ++arrivals);
+      }
+      const auto slot = static_cast<std::size_t>(k % 2);
+      done[me].part[slot] =
+          merged_part<external, limited, true, true>(s, pass, v_c, first_token + k + 1, first_step + k + 1);
+      team_barrier(done, team, me, ++arrivals);
+      d2 = 0;
+      for (std::size_t u = 0; u < static_cast<std::size_t>(team); ++u)
+        d2 = std::max(d2, done[u].part[slot].max_displacement2);
+    }
+    if (me == 0) {
+      const auto slot = static_cast<std::size_t>((steps - 1) % 2);
+      last.max_displacement2 = d2;
+      for (std::size_t u = 0; u < static_cast<std::size_t>(team); ++u) {
+        last.touching += done[u].part[slot].touching;
+        last.wall_touching += done[u].part[slot].wall_touching;
+      }
+    }
+  }
+  s.step = first_step + steps;
+  s.merged_passes = first_token + steps;
+  s.stats.pair_contacts = last.touching;
+  s.stats.wall_contacts = last.wall_touching;
+  s.forces_valid = true;
+  return last.max_displacement2;
+}
+
+/// merged_steps for this scene: with or without external forces and the limiter.
+double merged_steps_for(EngineState& s, const detail::ContactPass& pass,
+                        const std::optional<double>& critical_speed_m_s, std::int64_t steps, double max_displacement2) {
+  const bool external = !s.force_terms.empty();
+  if (critical_speed_m_s) {
+    return external ? merged_steps<true, true>(s, pass, *critical_speed_m_s, steps, max_displacement2)
+                    : merged_steps<false, true>(s, pass, *critical_speed_m_s, steps, max_displacement2);
+  }
+  return external ? merged_steps<true, false>(s, pass, 0.0, steps, max_displacement2)
+                  : merged_steps<false, false>(s, pass, 0.0, steps, max_displacement2);
 }
 
 /// Whether forces_then_kicks applies to this scene now.
@@ -611,9 +735,24 @@ void Simulation::start() {
 
 void Simulation::advance(double max_displacement2) {
   EngineState& s = *state_;
-  if (4.0 * max_displacement2 > config_.skin_m * config_.skin_m) detail::rebuild_lists(s);
+  if (list_outdated(s, max_displacement2)) detail::rebuild_lists(s);
   ++s.step;
   add_force_terms(s, s.step, s.grain_terms, s.force_terms.size(), s.moving);
+}
+
+/// How many of the next steps (of `remaining` in this call) run in one merged_steps region: those
+/// before the call's last step and before the next guard step, where the merged region applies
+/// and advance() adds no force term (every term is per grain); 0 where it does not apply.
+std::int64_t Simulation::merged_run(std::int64_t remaining) const {
+  const EngineState& s = *state_;
+  if (!merged_region_applies(s) || s.grain_terms != s.force_terms.size()) return 0;
+  std::int64_t run = remaining - 1;
+  if (config_.guard_interval_steps > 0) {
+    const std::int64_t interval = config_.guard_interval_steps;
+    const std::int64_t next_guard = (s.step / interval + 1) * interval;
+    run = std::min(run, next_guard - s.step - 1);
+  }
+  return run;
 }
 
 /// Between two steps that are neither the last nor a guard step, the second half-kick of the one
@@ -628,6 +767,12 @@ void Simulation::step(std::int64_t steps) {
   if (steps <= 0) return;
   double max_displacement2 = kick_pass_for<false, true>(s, config_.critical_speed_m_s);
   for (std::int64_t k = 0; k < steps; ++k) {
+    const std::int64_t run = merged_run(steps - k);
+    if (run > 1) {
+      max_displacement2 = merged_steps_for(s, *pass_, config_.critical_speed_m_s, run, max_displacement2);
+      k += run - 1;
+      continue;
+    }
     advance(max_displacement2);
     const bool last = k + 1 == steps;
     const bool guard_due = config_.guard_interval_steps > 0 && s.step % config_.guard_interval_steps == 0;

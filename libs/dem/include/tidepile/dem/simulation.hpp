@@ -165,6 +165,7 @@ class Simulation {
  private:
   void start();  ///< builds the engine state and picks the contact pass (first step or import)
   void advance(double max_displacement2);  ///< list check, t_{n+1}, forces at t_{n+1}
+  [[nodiscard]] std::int64_t merged_run(std::int64_t remaining) const;
   void require_not_started(const char* what) const;
   Particles particles_;
   std::vector<Material> materials_;
