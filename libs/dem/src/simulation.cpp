@@ -443,8 +443,8 @@ MergedPart merged_part(EngineState& s, const detail::ContactPass& pass, double v
   wait_for_lower_rows(s, thread, token);
   pass.add_cross_slots(s, dependent.grains);
   part.wall_touching += pass.add_wall_contacts(s, mode, dependent.walls);
-  if (!s.contacts_now
-           .empty()) {  // the swap of ContactPass::run, share by share (no row reads them until the next step)
+  // the swap of ContactPass::run, share by share (no row reads the counts until the next step)
+  if (!s.contacts_now.empty()) {
     const auto first_particle = static_cast<std::ptrdiff_t>(s.pairs.block_start[share.first_block]);
     const auto end_particle = static_cast<std::ptrdiff_t>(s.pairs.block_start[share.end_block]);
     std::copy(s.contacts_now.begin() + first_particle, s.contacts_now.begin() + end_particle,
