@@ -67,11 +67,6 @@ inline constexpr bool transcribed =
 #undef TIDEPILE_LANE
 
 namespace tidepile::dem::detail::lanes {
-/// kick_set (kick_lanes.inc) of an instruction set's copy: `width` consecutive grains at once.
-struct KickSet {
-  double (*kick)(EngineState&, std::size_t, double, double, double) = nullptr;
-  std::size_t width = 1;
-};
 /// The copy of kick_set for `isa`, or none (width 1) for the baseline.
 template <bool external, bool limited, bool second, bool first>
 KickSet kick_set_for(KernelIsa isa) {

@@ -155,6 +155,15 @@ TIDEPILE_DEM_KERNEL void prefetch_for_write(const void* address) {
 #endif
 }
 
+struct EngineState;
+
+/// The kicks of `width` consecutive grains at once (kick_set of kick_lanes.inc for one instruction
+/// set), or none (width 1: grain by grain).
+struct KickSet {
+  double (*kick)(EngineState&, std::size_t, double, double, double) = nullptr;
+  std::size_t width = 1;
+};
+
 /// Below this many particles the passes run on one thread (same results, no fork/join cost).
 inline constexpr std::size_t min_particles_per_thread = 128;
 

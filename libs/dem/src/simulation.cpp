@@ -276,16 +276,13 @@ inline void prefetch_kick_writes(const EngineState& s, int j) {
 /// The kicks of consecutive grains on SIMD lanes, for the instruction set of the pair rows
 /// (kick_lanes.inc; bit-identical to the grain-by-grain kicks below).
 #if TIDEPILE_DEM_HAS_LANES
-using detail::lanes::KickSet;
+using detail::KickSet;
 template <bool external, bool limited, bool second, bool first>
 KickSet kick_set_for(const EngineState& s) {
   return detail::lanes::kick_set_for<external, limited, second, first>(s.isa);
 }
 #else
-struct KickSet {
-  double (*kick)(EngineState&, std::size_t, double, double, double) = nullptr;
-  std::size_t width = 1;
-};
+using detail::KickSet;
 template <bool, bool, bool, bool>
 KickSet kick_set_for(const EngineState&) {
   return {};
@@ -382,11 +379,15 @@ inline constexpr int spins_before_yield = 2000;
 /// then yielding the core between checks.
 template <class Done>
 void wait_until(const Done& done) {
-  for (int spins = 0; !done(); ++spins) {
+  for (int spins = 0; !done();) {
+    if (spins == spins_before_yield) {
+      std::this_thread::yield();
+      continue;
+    }
+    ++spins;
 #if defined(__x86_64__) && defined(__GNUC__)
     __builtin_ia32_pause();
 #endif
-    if (spins > spins_before_yield) std::this_thread::yield();
   }
 }
 
@@ -464,12 +465,19 @@ void match_kick_order_to_team(EngineState& s) {
   }
 }
 
-/// One merged step in a parallel region of its own: one join a step.
-template <bool external, bool limited, bool second, bool first>
-double forces_then_kicks(EngineState& s, const detail::ContactPass& pass, double v_c) {
+/// Before a merged region: the cross slots and the hand-off for the current list; returns the
+/// threads to ask for.
+int prepare_merged_region(EngineState& s, const detail::ContactPass& pass) {
   const int threads = detail::pass_threads(s.particles.size(), omp_get_max_threads());
   s.size_cross_slots(pass.has_friction_torque());
   prepare_hand_off(s, threads);
+  return threads;
+}
+
+/// One merged step in a parallel region of its own: one join a step.
+template <bool external, bool limited, bool second, bool first>
+double forces_then_kicks(EngineState& s, const detail::ContactPass& pass, double v_c) {
+  const int threads = prepare_merged_region(s, pass);
   const std::int64_t token = ++s.merged_passes;
   double max_displacement2 = 0;
   std::size_t touching = 0, wall_touching = 0;
@@ -516,9 +524,7 @@ bool list_outdated(const EngineState& s, double max_displacement2) {
 template <bool external, bool limited>
 double merged_steps(EngineState& s, const detail::ContactPass& pass, double v_c, std::int64_t steps,
                     double max_displacement2) {
-  const int threads = detail::pass_threads(s.particles.size(), omp_get_max_threads());
-  s.size_cross_slots(pass.has_friction_torque());
-  prepare_hand_off(s, threads);
+  const int threads = prepare_merged_region(s, pass);
   const std::int64_t first_token = s.merged_passes, first_step = s.step;
   std::vector<StepsDone> done(static_cast<std::size_t>(threads));
   MergedPart last;
@@ -563,46 +569,47 @@ double merged_steps(EngineState& s, const detail::ContactPass& pass, double v_c,
   return last.max_displacement2;
 }
 
-/// merged_steps for this scene: with or without external forces and the limiter.
-double merged_steps_for(EngineState& s, const detail::ContactPass& pass,
-                        const std::optional<double>& critical_speed_m_s, std::int64_t steps, double max_displacement2) {
-  const bool external = !s.force_terms.empty();
-  if (critical_speed_m_s) {
-    return external ? merged_steps<true, true>(s, pass, *critical_speed_m_s, steps, max_displacement2)
-                    : merged_steps<false, true>(s, pass, *critical_speed_m_s, steps, max_displacement2);
-  }
-  return external ? merged_steps<true, false>(s, pass, 0.0, steps, max_displacement2)
-                  : merged_steps<false, false>(s, pass, 0.0, steps, max_displacement2);
-}
-
 /// Whether forces_then_kicks applies to this scene now.
 bool merged_region_applies(const EngineState& s) {
   return s.config.merged_region && detail::pass_threads(s.particles.size(), omp_get_max_threads()) ==
                                        detail::pass_threads(s.moving.size(), omp_get_max_threads());
 }
 
-/// forces_then_kicks for this scene: with or without external forces and the limiter.
+/// f.template operator()<external, limited>(v_c) for this scene: with or without external forces,
+/// with or without the limiter (v_c its speed, or 0). The kick passes' one runtime-to-template switch.
+template <class F>
+double with_kick_terms(const EngineState& s, const std::optional<double>& critical_speed_m_s, const F& f) {
+  const bool external = !s.force_terms.empty();
+  if (critical_speed_m_s) {
+    return external ? f.template operator()<true, true>(*critical_speed_m_s)
+                    : f.template operator()<false, true>(*critical_speed_m_s);
+  }
+  return external ? f.template operator()<true, false>(0.0) : f.template operator()<false, false>(0.0);
+}
+
+/// forces_then_kicks for this scene.
 template <bool second, bool first>
 double forces_then_kicks_for(EngineState& s, const detail::ContactPass& pass,
                              const std::optional<double>& critical_speed_m_s) {
-  const bool external = !s.force_terms.empty();
-  if (critical_speed_m_s) {
-    return external ? forces_then_kicks<true, true, second, first>(s, pass, *critical_speed_m_s)
-                    : forces_then_kicks<false, true, second, first>(s, pass, *critical_speed_m_s);
-  }
-  return external ? forces_then_kicks<true, false, second, first>(s, pass, 0.0)
-                  : forces_then_kicks<false, false, second, first>(s, pass, 0.0);
+  return with_kick_terms(s, critical_speed_m_s, [&]<bool external, bool limited>(double v_c) {
+    return forces_then_kicks<external, limited, second, first>(s, pass, v_c);
+  });
 }
 
-/// The kick pass for this scene: with or without external forces and the limiter.
+/// The kick pass for this scene.
 template <bool second, bool first>
 double kick_pass_for(EngineState& s, const std::optional<double>& critical_speed_m_s) {
-  const bool external = !s.force_terms.empty();
-  if (critical_speed_m_s) {
-    return external ? kick_pass<true, true, second, first>(s, *critical_speed_m_s)
-                    : kick_pass<false, true, second, first>(s, *critical_speed_m_s);
-  }
-  return external ? kick_pass<true, false, second, first>(s, 0.0) : kick_pass<false, false, second, first>(s, 0.0);
+  return with_kick_terms(s, critical_speed_m_s, [&]<bool external, bool limited>(double v_c) {
+    return kick_pass<external, limited, second, first>(s, v_c);
+  });
+}
+
+/// merged_steps for this scene.
+double merged_steps_for(EngineState& s, const detail::ContactPass& pass,
+                        const std::optional<double>& critical_speed_m_s, std::int64_t steps, double max_displacement2) {
+  return with_kick_terms(s, critical_speed_m_s, [&]<bool external, bool limited>(double v_c) {
+    return merged_steps<external, limited>(s, pass, v_c, steps, max_displacement2);
+  });
 }
 
 /// Why a contact went wrong: a time step beyond what resolves it, or (the step resolving it) grains
