@@ -1,4 +1,4 @@
-# The whole 2029 campaign (paper §3.4: "results weakly dependent on site and orientation"):
+# The whole 2029 campaign (paper §3.3: "results weakly dependent on site and orientation"):
 # 3 materials x 3 poles x 12 fiducial trajectories = 108 local runs, each with its reference run
 # (the forcing held at F_E(t_start) of its own trajectory, so the references differ too) and its
 # avalanche analysis. The graph merges identical instances: 1 body, 3 sandpiles, 12 flybys,

@@ -4,7 +4,7 @@
 # What the shorter window leaves out is measured in docs/numerics.md (start-distance study).
 #   build/bin/tidepile run workflows/apophis-2029-perigee.yaml -j 2
 version: 1
-description: Apophis 2029 near perigee - three materials at p_y of trajectory 2, window 6 R_E to 6 R_E
+description: Apophis 2029 near perigee - three materials at p_y of trajectory 6, window 6 R_E to 6 R_E
 matrix:
   material: [gravel, glass_beads, smooth]
 stages:
@@ -12,7 +12,7 @@ stages:
     run: rubblepile
   flyby:
     run: flyby
-    params: {trajectory: 2}
+    params: {trajectory: 6}
     inputs: {body: body}
   forcing:
     run: forcing
@@ -37,5 +37,5 @@ stages:
     inputs: {local: local, reference: reference}
   report:
     run: report
-    params: {title: "Apophis 2029 near perigee at p_y of trajectory 2"}
+    params: {title: "Apophis 2029 near perigee at p_y of trajectory 6"}
     inputs: {forcing: forcing, sandpile: {gather: pile}, local: {gather: local}, reference: {gather: reference}, avalanche: {gather: avalanche}}

@@ -1,6 +1,6 @@
 # The embedded default workflow (`tidepile run` with no argument): a quick end-to-end pass over
 # every stage of the method, a couple of minutes on 2 cores: the body model, the strongest
-# fiducial flyby (trajectory 2), the forcing at the poles, a small 200-grain glass-bead pile,
+# fiducial flyby (trajectory 6), the forcing at the poles, a small 200-grain glass-bead pile,
 # its local run through ±15 min of perigee at p_y (after 800 s of re-equilibration under the
 # forcing: a shorter hold leaves the pile relaxing into the window) with the avalanche analysis, the contact
 # constants of the three materials, and the report. The full-size runs are apophis-2029.yaml
@@ -14,7 +14,7 @@ stages:
     run: rubblepile
   flyby:
     run: flyby
-    params: {trajectory: 2}
+    params: {trajectory: 6}
     inputs: {body: body}
   forcing:
     run: forcing

@@ -1,12 +1,12 @@
-# Apophis 2029 at full size (paper §3.3-3.4, Figs. 12-14): the three default 1683-grain sandpiles
-# at pole p_y of the strongest fiducial trajectory (2, docs/fiducial-trajectories.md), driven
+# Apophis 2029 at full size (paper §3.3, Fig. 12): the three default 1683-grain sandpiles
+# at pole p_y of the strongest fiducial trajectory (6, docs/fiducial-trajectories.md), driven
 # from 18 R_E inbound to 18 R_E outbound, each with its reference run (forcing held at its
 # start value for the same duration) and the avalanche analysis of both.
 #   build/bin/tidepile run workflows/apophis-2029.yaml -j 2
 # Cost: six local runs of ~2.7e7 steps of 1683 free grains (docs/BENCHMARKS.md: hours each on
 # this 2-core machine); every stage is cached and a killed local run resumes from its checkpoint.
 version: 1
-description: Apophis 2029 - three materials at p_y of trajectory 2, full size, with reference runs and avalanche analysis
+description: Apophis 2029 - three materials at p_y of trajectory 6, full size, with reference runs and avalanche analysis
 matrix:
   material: [gravel, glass_beads, smooth]
 stages:
@@ -14,7 +14,7 @@ stages:
     run: rubblepile
   flyby:
     run: flyby
-    params: {trajectory: 2}
+    params: {trajectory: 6}
     inputs: {body: body}
   forcing:
     run: forcing
@@ -39,6 +39,6 @@ stages:
     inputs: {local: local, reference: reference}
   report:
     run: report
-    params: {title: "Apophis 2029 at p_y of trajectory 2"}
+    params: {title: "Apophis 2029 at p_y of trajectory 6"}
     inputs: {body: body, forcing: forcing, sandpile: {gather: pile}, local: {gather: local}, reference: {gather: reference},
              avalanche: {gather: avalanche}}

@@ -1,4 +1,4 @@
-# Closer approaches (paper §3.5, Figs. 15-16): the same encounter speed of 8.4 km/s at perigee
+# Closer approaches (paper §3.4, Figs. 13-14): the same encounter speed of 8.4 km/s at perigee
 # distances of 4.0 and 2.0 R_E, trajectory 1, pole p_x, the three default sandpiles. The paper:
 # small but visible shape changes at 4.0 R_E, massive avalanches at 2.0 R_E (SPEC §5).
 #   build/bin/tidepile run workflows/closer-approaches.yaml -j 2

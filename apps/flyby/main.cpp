@@ -43,8 +43,9 @@ cli::StageSpec make_spec() {
       .real_list("spin_axis", "1", {0.0, 0.0, 1.0}, "spin axis in BDY (default: short, maximum-moment axis)")
       .choice("spin_epoch", "perigee", {"perigee", "start"},
               "where the spin holds: at perigee, or at the start distance (perigee spin found by shooting)")
-      .choice("torque", "spheres", {"spheres", "gravity_gradient"},
-              "force and torque summed over the spheres (exact), or point-mass force + 2nd-order torque")
+      .choice("torque", "body", {"body", "spheres", "gravity_gradient"},
+              "force and torque summed over the spheres (exact for a sphere model), point-mass force + 2nd-order "
+              "torque, or the body's own: spheres for a sphere model, gravity_gradient for the ellipsoid")
       .real("tolerance", "1", body::FlybyConfig{}.rtol, "relative tolerance of the DOP853 step control", {1e-15, 1e-3})
       .real("cadence", "s", 0.0, "sample interval of the record; 0: automatic, largest 1/2/5 x 10^k s <= (r_p/v_p)/400",
             cli::non_negative());
@@ -66,6 +67,7 @@ cli::StageSpec make_spec() {
 struct BodyInput {
   MatN3 positions;
   VecX masses;
+  double mass_kg = 0;
   Mat3 inertia;
   Eigen::Matrix<std::int64_t, Eigen::Dynamic, 1> marker_index;
   MatN3 marker_position;
@@ -74,7 +76,7 @@ struct BodyInput {
 BodyInput read_body(const std::filesystem::path& path) {
   const artifact::Reader r(path, body::body_layout());
   return {r.matrix<double>("/spheres/position"), r.vector<double>("/spheres/mass"),
-          r.matrix<double>("/mass_properties/inertia_tensor"), r.vector<std::int64_t>("/markers/index"),
+          r.scalar("/mass_properties/mass"), r.matrix<double>("/mass_properties/inertia_tensor"), r.vector<std::int64_t>("/markers/index"),
           r.matrix<double>("/markers/position")};
 }
 
@@ -155,11 +157,25 @@ std::vector<artifact::ErrorEstimate> error_estimates(const body::FlybyErrors& e)
   };
 }
 
+/// The rigid body the torque model asks for; the ellipsoid model (no spheres) has only its moments.
+body::RigidBody rigid_body(const cli::StageContext& ctx, const BodyInput& in) {
+  const std::string& torque = ctx.params.text("torque");
+  const double gm = ctx.params.real("planet_gm");
+  if (in.positions.rows() == 0) {
+    if (torque == "spheres")
+      throw InputError(InputProblem{"parameters", "torque", torque,
+                                    "body or gravity_gradient: " + ctx.input("body").string() +
+                                        " is the homogeneous ellipsoid (no spheres)"});
+    return body::RigidBody(in.mass_kg, in.inertia, gm);
+  }
+  const auto model = torque == "gravity_gradient" ? body::TorqueModel::gravity_gradient : body::TorqueModel::spheres;
+  return body::RigidBody(in.positions, in.masses, in.inertia, gm, model);
+}
+
 void run(cli::StageContext& ctx) {
   const cli::Params& p = ctx.params;
   const BodyInput in = read_body(ctx.input("body"));
-  const auto torque = p.text("torque") == "spheres" ? body::TorqueModel::spheres : body::TorqueModel::gravity_gradient;
-  const body::RigidBody model(in.positions, in.masses, in.inertia, p.real("planet_gm"), torque);
+  const body::RigidBody model = rigid_body(ctx, in);
   const body::FlybyConfig config = config_from(p);
   const body::KeplerOrbit orbit(p.real("planet_gm"), config.perigee_distance_m, config.perigee_speed_m_s);
   const double span_s =
@@ -184,7 +200,8 @@ void run(cli::StageContext& ctx) {
   w.write_scalar("/orbit/eccentricity", orbit.eccentricity());
   w.write_scalar("/orbit/semi_major_axis", orbit.semi_major_axis_m());
   w.write_scalar("/orbit/v_infinity", orbit.v_infinity_m_s());
-  w.write_string("/orbit/torque_model", p.text("torque"));
+  w.write_string("/orbit/torque_model",
+                 model.torque_model() == body::TorqueModel::spheres ? "spheres" : "gravity_gradient");
   const int n = static_cast<int>(p.integer("trajectory"));
   const body::FiducialGeometry g =
       n > 0 ? body::fiducial_geometry(n)

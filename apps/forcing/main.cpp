@@ -22,8 +22,12 @@ cli::StageSpec make_spec() {
   cli::ParamTable t;
   t.text("sites", "p_x,p_y,p_z",
          "comma-separated sites: p_x, p_y, p_z, -p_x, -p_y, -p_z, lat:LAT:lon:LON (degrees), dir:X:Y:Z (BDY)")
-      .choice("self_gravity", "spheres", {"spheres", "ellipsoid"},
-              "F_A in F_E: summed over the model's spheres (exact for the model) or the homogeneous ellipsoid")
+      .choice("self_gravity", "body", {"body", "spheres", "ellipsoid"},
+              "F_A in F_E: the body model's own (its spheres, or the ellipsoid model's exact field), summed over "
+              "the model's spheres, or the homogeneous ellipsoid's closed form")
+      .real("level_tolerance", "deg", 0.5,
+            "warn when a site in 'sites' starts steeper than this (the paper's sites are level, section 3.3)",
+            cli::non_negative())
       .integer("map_longitudes", "1", 90, "surface-map cells in longitude", cli::at_least(4))
       .integer("map_latitudes", "1", 45, "surface-map cells in latitude", cli::at_least(2))
       .real("strong_fraction", "1", 0.9, "strong perturbation: |tidal| above this fraction of its peak",
@@ -100,6 +104,7 @@ void write_map(artifact::Writer& w, const SurfaceMap& map) {
   w.write("/map/delta_slope_perigee", map.delta_slope_perigee_rad);
   w.write("/map/max_abs_delta_slope", map.max_abs_delta_slope_rad);
   w.write("/map/time_of_max", map.time_of_max_s);
+  w.write("/map/start_slope", map.start_slope_rad);
   Eigen::Index j = 0, i = 0;
   const double largest = map.max_abs_delta_slope_rad.maxCoeff(&j, &i);
   w.write_scalar("/summary/max_abs_delta_slope", largest);
@@ -111,14 +116,30 @@ void write_map(artifact::Writer& w, const SurfaceMap& map) {
                map.time_of_max_s(j, i) / 60.0);
 }
 
+/// θ at the start of the record at the six poles, and a warning for each site that starts steeper
+/// than the tolerance: the paper chose its sites "since the effective gravity slope angle is near
+/// zero at these locations" (§3.3).
+void write_start_slopes(artifact::Writer& w, const std::vector<std::pair<std::string, double>>& site_slopes,
+                        const Eigen::Matrix<double, 6, 1>& poles, double tolerance_rad) {
+  w.write("/start_slope/poles", poles);
+  w.write_strings("/start_slope/names", {six_poles.begin(), six_poles.end()});
+  w.write_scalar("/start_slope/level_tolerance", tolerance_rad);
+  for (const auto& [name, slope] : site_slopes)
+    if (slope > tolerance_rad)
+      spdlog::warn("site {} starts on a slope of {:.3f} deg, steeper than level_tolerance = {:.3f} deg: the paper's "
+                   "test sites are level (section 3.3); the body model's gravity tilts it (docs/forcing.md)",
+                   name, slope * deg_per_rad, tolerance_rad * deg_per_rad);
+}
+
 void run(cli::StageContext& ctx) {
   const Inputs in = read_inputs(ctx);
   const auto& p = ctx.params;
-  const SelfGravityModel model =
-      p.text("self_gravity") == "spheres" ? SelfGravityModel::spheres : SelfGravityModel::ellipsoid;
-  const auto self_gravity = [&](const Site& s) {
-    return model == SelfGravityModel::spheres ? in.models.spheres_at(s) : in.models.ellipsoid_at(s);
-  };
+  const SelfGravityModel asked = self_gravity_model_from_name(p.text("self_gravity"));
+  if (asked == SelfGravityModel::spheres && !in.models.has_spheres())
+    throw InputError(InputProblem{ctx.input("body").string(), "self_gravity", "spheres",
+                                  "body or ellipsoid: this body model is the homogeneous ellipsoid (no spheres)"});
+  const SelfGravityModel model = in.models.resolved(asked);
+  const auto self_gravity = [&](const Site& s) { return in.models.at(s, model); };
   std::vector<Site> sites;
   try {
     sites = parse_sites(p.text("sites"), in.models.shape);
@@ -135,11 +156,13 @@ void run(cli::StageContext& ctx) {
   w.write_scalar("/gm", motion.gm_m3_s2);
   w.write_scalar("/perigee_time", motion.perigee_time_s);
   w.write_string("/site_list", p.text("sites"));
-  w.write_string("/self_gravity_model", p.text("self_gravity"));
+  w.write_string("/self_gravity_model", model == SelfGravityModel::spheres ? "spheres" : "ellipsoid");
   double gravity_difference = 0, interpolation_error = 0, slope_interpolation_error = 0;
+  std::vector<std::pair<std::string, double>> site_slopes;
   for (const Site& site : sites) {
     const SiteForcing f = site_forcing(motion, site, self_gravity(site), in.models, p.real("strong_fraction"));
     write_site(w, "/sites/" + site.key, site, f, motion);
+    site_slopes.emplace_back(site.name, f.slope(0));
     gravity_difference = std::max(gravity_difference, (f.self_gravity_spheres - f.self_gravity_ellipsoid).norm() /
                                                           f.self_gravity_ellipsoid.norm());
     const double miss = interpolation_error_estimate(motion.time_s, f.effective);
@@ -158,6 +181,10 @@ void run(cli::StageContext& ctx) {
                  std::abs(f.delta_slope(f.max_index)) * deg_per_rad,
                  (motion.time_s(f.max_index) - motion.perigee_time_s) / 60.0, f.strong_duration_s / 60.0);
   }
+  const Eigen::Matrix<double, 6, 1> pole_slopes = pole_slopes_rad(in.models.shape, [&](const Site& s) {
+    return forcing_at(motion.gm_m3_s2, motion.at(0), s.frame.origin_bdy, self_gravity(s)).total();
+  });
+  write_start_slopes(w, site_slopes, pole_slopes, p.real("level_tolerance") * rad_per_deg);
   write_map(w, surface_map(motion, in.models, model, static_cast<int>(p.integer("map_longitudes")),
                            static_cast<int>(p.integer("map_latitudes"))));
   w.commit(ctx.provenance(

@@ -13,7 +13,9 @@
 #include "tidepile/body/packing.hpp"
 #include "tidepile/cli/stage.hpp"
 #include "tidepile/core/default_scene.hpp"
+#include "tidepile/core/constants.hpp"
 #include "tidepile/core/error.hpp"
+#include "tidepile/frames/site_forcing.hpp"
 
 using namespace tidepile;
 
@@ -22,11 +24,16 @@ namespace {
 cli::StageSpec make_spec() {
   namespace scene = default_scene;
   cli::ParamTable t;
-  t.choice("model", "lattice", {"lattice", "bimodal"},
-           "equal spheres close packed (paper Fig. 4) or a random bimodal packing (paper Fig. 5)")
-      .choice("lattice", "hcp", {"hcp", "fcc"}, "close-packed lattice of the 'lattice' model")
+  t.choice("model", "lattice", {"lattice", "bimodal", "ellipsoid"},
+           "equal spheres close packed (paper Fig. 4), a random bimodal packing (paper Fig. 5), or the "
+           "homogeneous ellipsoid itself (no spheres: exact moments and field)")
+      .choice("lattice", "fcc", {"fcc", "hcp"}, "close-packed lattice of the 'lattice' model")
+      .choice("placement", "symmetric", {"symmetric", "searched"},
+              "'lattice': fcc mirror-symmetric about the principal planes (level poles, docs/flyby.md), or the "
+              "lattice offset searched for the count (the poles tilt by up to 4.4 deg)")
       .integer("sphere_count", "1", scene::lattice_sphere_count,
-               "target number of equal spheres ('lattice'); radius and offset are searched to reach it",
+               "target number of equal spheres ('lattice'); the radius (and, if searched, the offset) is searched "
+               "to reach it",
                cli::at_least(1))
       .real("big_radius", "m", scene::bimodal_big_radius_m, "radius of the big spheres ('bimodal')", cli::positive())
       .integer("big_count", "1", scene::bimodal_big_count, "number of big spheres ('bimodal')", cli::non_negative())
@@ -72,12 +79,17 @@ struct Packing {
 };
 
 Packing pack(const cli::Params& p, const body::Ellipsoid& shape) {
+  if (p.text("model") == "ellipsoid")
+    return {body::SphereSet{MatN3(0, 3), VecX(0)}, "homogeneous ellipsoid, no spheres", 0, 0.0};
   if (p.text("model") == "lattice") {
     const auto lattice = body::lattice_from_name(p.text("lattice"));
-    auto fill = body::lattice_fill_to_count(shape, lattice, p.integer("sphere_count"));
-    const std::string text =
-        fmt::format("{} lattice, sphere radius {:.6f} m, offset ({}, {}, {}) of the cell, centres inside the ellipsoid",
-                    body::to_string(lattice), fill.radius_m, fill.offset.x(), fill.offset.y(), fill.offset.z());
+    const auto placement = body::placement_from_name(p.text("placement"));
+    auto fill = body::lattice_fill_to_count(shape, lattice, p.integer("sphere_count"), placement);
+    const std::string text = fmt::format(
+        "{} lattice, {} placement, sphere radius {:.6f} m, offset ({}, {}, {}) of the cell, centres inside the "
+        "ellipsoid",
+        body::to_string(lattice), body::to_string(placement), fill.radius_m, fill.offset.x(), fill.offset.y(),
+        fill.offset.z());
     return {std::move(fill.spheres), text, p.integer("sphere_count"), 0.0};
   }
   const std::vector<body::SphereSpecies> species{{p.real("big_radius"), p.integer("big_count")},
@@ -93,27 +105,48 @@ Packing pack(const cli::Params& p, const body::Ellipsoid& shape) {
   return {std::move(spheres), text, species[0].count + species[1].count, report.smallest_gap_m};
 }
 
+/// θ of F_A alone at the six poles, for the model's own field and the homogeneous ellipsoid's.
+struct PoleSlopes {
+  Eigen::Matrix<double, 6, 1> own, ellipsoid;
+};
+
+PoleSlopes pole_slopes(const body::RigidModel& m, const body::Ellipsoid& shape) {
+  frames::SelfGravityModels g;
+  g.centres_m = m.spheres.centre_m;
+  g.radii_m = m.spheres.radius_m;
+  g.masses_kg = m.masses_kg;
+  const Vec3& axes = shape.semi_axes_m;
+  g.ellipsoid = {axes.x(), axes.y(), axes.z(), m.inertial.mass_kg / shape.volume_m3()};
+  g.shape = {axes, m.construction.centre_of_mass_m, m.construction.principal_axes};
+  const auto field = [&](frames::SelfGravityModel model) {
+    return frames::pole_slopes_rad(g.shape, [&](const frames::Site& s) { return g.at(s, model); });
+  };
+  return {field(frames::SelfGravityModel::body), field(frames::SelfGravityModel::ellipsoid)};
+}
+
 void run(cli::StageContext& ctx) {
   const cli::Params& p = ctx.params;
   const body::Ellipsoid shape = shape_from(p);
   Packing packing = pack(p, shape);
   const bool by_density = p.text("mass_source") == "density";
   const double mass_kg = by_density ? p.real("bulk_density") * shape.volume_m3() : p.real("mass");
-  const VecX masses = body::sphere_masses(packing.spheres, mass_kg);
-  const body::MassProperties construction = body::mass_properties(packing.spheres, masses);
-  const body::SphereSet spheres = body::to_body_frame(packing.spheres, construction);
-  const body::MassProperties inertial = body::mass_properties(spheres, masses);
-  const auto markers = body::choose_markers(spheres);
+  const body::RigidModel model = body::rigid_model(packing.spheres, shape, mass_kg);
+  const body::SphereSet& spheres = model.spheres;
+  const body::MassProperties& construction = model.construction;
+  const body::MassProperties& inertial = model.inertial;
   const double sigma = body::shape_factor(inertial.principal_moments_kg_m2);
   const Vec3 homogeneous = body::homogeneous_principal_moments(shape, mass_kg);
   const double sigma_h = body::shape_factor(homogeneous);
-  spdlog::info("{}: {} spheres ({}), sigma = {:.4f} (homogeneous ellipsoid {:.4f})", ctx.spec.executable(),
-               spheres.size(), packing.description, sigma, sigma_h);
+  const PoleSlopes slopes = pole_slopes(model, shape);
+  spdlog::info("{}: {} spheres ({}), sigma = {:.4f} (homogeneous ellipsoid {:.4f}); pole slopes of F_A {:.3f}, "
+               "{:.3f}, {:.3f} deg at p_x, p_y, p_z",
+               ctx.spec.executable(), spheres.size(), packing.description, sigma, sigma_h,
+               slopes.own(0) * deg_per_rad, slopes.own(1) * deg_per_rad, slopes.own(2) * deg_per_rad);
 
   artifact::Writer w(ctx.output, body::body_layout());
   w.write("/spheres/position", spheres.centre_m);
   w.write("/spheres/radius", spheres.radius_m);
-  w.write("/spheres/mass", masses);
+  w.write("/spheres/mass", model.masses_kg);
   w.write_string("/model/kind", p.text("model"));
   w.write_string("/model/description", packing.description);
   w.write_scalar("/model/target_count", static_cast<double>(packing.target));
@@ -130,27 +163,29 @@ void run(cli::StageContext& ctx) {
   w.write("/mass_properties/construction_principal_axes", construction.principal_axes);
   w.write("/homogeneous_ellipsoid/principal_moments", homogeneous);
   w.write_scalar("/homogeneous_ellipsoid/shape_factor", sigma_h);
-  Eigen::Matrix<std::int64_t, 3, 1> marker_index;
-  MatN3 marker_position(3, 3);
-  for (int k = 0; k < 3; ++k) {
-    marker_index(k) = markers[static_cast<std::size_t>(k)];
-    marker_position.row(k) = spheres.centre_m.row(markers[static_cast<std::size_t>(k)]);
-  }
-  w.write("/markers/index", marker_index);
-  w.write("/markers/position", marker_position);
+  w.write("/markers/index", Eigen::Matrix<std::int64_t, 3, 1>(model.marker_index.cast<std::int64_t>()));
+  w.write("/markers/position", model.marker_position_m);
+  w.write_strings("/poles/names", {frames::six_poles.begin(), frames::six_poles.end()});
+  w.write("/poles/slope", slopes.own);
+  w.write("/poles/slope_homogeneous_ellipsoid", slopes.ellipsoid);
 
   const Mat3& I = inertial.inertia_kg_m2;
   const double off_diagonal = (I - Mat3(I.diagonal().asDiagonal())).norm() / I.diagonal().norm();
-  const double count_miss = std::abs(static_cast<double>(spheres.size() - packing.target)) / packing.target;
+  const double count_miss =
+      packing.target > 0 ? std::abs(static_cast<double>(spheres.size() - packing.target)) / packing.target : 0.0;
   w.commit(ctx.provenance({
       {"count_miss_relative", count_miss, "1", "|count obtained - target| / target"},
       {"inertia_off_diagonal_relative", off_diagonal, "1",
        "off-diagonal part of the BDY inertia tensor / its diagonal (principal-axis rotation residual)"},
       {"shape_factor_vs_homogeneous", sigma - sigma_h, "1", "sigma of the model - sigma of the homogeneous ellipsoid"},
       {"smallest_gap", packing.smallest_gap_m, "m", "min |c_i - c_j| - r_i - r_j (bimodal; 0 for the lattice)"},
+      {"pole_slope_max", slopes.own.cwiseAbs().maxCoeff(), "rad",
+       "largest theta of the model's own gravity at the six poles (0 for a model symmetric about its principal "
+       "planes)"},
   }));
-  artifact::write_xdmf(std::filesystem::path(ctx.output).replace_extension(".xdmf"), ctx.output, spheres.size(),
-                       {{0.0, "/spheres/position", {{"radius", "/spheres/radius", 1, artifact::DType::f64}}}});
+  if (spheres.size() > 0)
+    artifact::write_xdmf(std::filesystem::path(ctx.output).replace_extension(".xdmf"), ctx.output, spheres.size(),
+                         {{0.0, "/spheres/position", {{"radius", "/spheres/radius", 1, artifact::DType::f64}}}});
 }
 
 }  // namespace

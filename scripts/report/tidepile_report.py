@@ -186,7 +186,7 @@ def displaced_grain_views(figs, runs, analyses):
     """Top and side views of each pile at the window's start, the grains its avalanche analysis
     found displaced coloured by event (grey circles: the rest; black: displaced over the encounter
     outside any event) and drawn again, hollow, where they are at the window's end, with the
-    outline before and after (paper Fig. 14)."""
+    outline before and after (paper Fig. 12: displaced grains highlighted; Figs. 13-14: outlines)."""
     by_tag = dict(runs)
     for tag, analysis_path in analyses:
         if tag not in by_tag:
@@ -238,11 +238,11 @@ def displaced_grain_views(figs, runs, analyses):
         name = "displaced-grains-" + "".join(c if c.isalnum() else "-" for c in tag).strip("-")
         figs.save(fig, name, f"{tag}: top and side views at the window's start, displaced grains coloured by event "
                   "(hollow: where they are at its end), outline (top) and height profile (side) before (solid) and "
-                  "after (dashed) (paper Fig. 14)")
+                  "after (dashed) (paper Fig. 12; outlines as in Figs. 13-14)")
 
 
 def avalanche_figures(figs, analyses):
-    """Height profile before and after, with the events and the classification (paper Fig. 14)."""
+    """Height profile before and after, with the events and the classification (paper Figs. 13-14)."""
     for tag, path in analyses:
         with h5py.File(path, "r") as f:
             r = dataset(f, "shape/profile_radius")
@@ -261,7 +261,7 @@ def avalanche_figures(figs, analyses):
         axes[1].set(xlabel="distance from the pile axis [cm]", ylabel="Δh [mm]")
         fig.tight_layout()
         name = "avalanche-profile-" + "".join(c if c.isalnum() else "-" for c in tag).strip("-")
-        figs.save(fig, name, f"{tag}: pile height profile before and after the encounter (paper Fig. 14)")
+        figs.save(fig, name, f"{tag}: pile height profile before and after the encounter (paper Figs. 13-14)")
 
 
 def reshape_figure(figs, runs):

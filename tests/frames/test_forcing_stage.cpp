@@ -128,3 +128,50 @@ TEST_F(ForcingStage, BadSiteIsNamedAndExitsTwo) {
   EXPECT_EQ(wrong_input.exit_code, 2);
   EXPECT_NE(wrong_input.output.find("expected 'tidepile.body'"), std::string::npos) << wrong_input.output;
 }
+
+// The paper's sites are level (§3.3): a site that starts steeper than level_tolerance is warned
+// of. The searched hcp lattice tilts p_x by 4.4° and p_z by 1.0°; the default body keeps all six
+// poles level. (The flyby is the default body's: the start slope is F_A's.)
+TEST_F(ForcingStage, ASiteStartingOnASlopeIsWarnedOfTheDefaultPolesAreLevel) {
+  const std::string d = dir_.string();
+  ASSERT_EQ(run_process(bin("tidepile-rubblepile") + " --quiet --set placement=searched --set lattice=hcp --out " + d +
+                        "/tilted.h5")
+                .exit_code,
+            0);
+  const auto tilted = run_process(bin("tidepile-forcing") + " --in body=" + d + "/tilted.h5 --in flyby=" + d +
+                                  "/flyby.h5 --out " + d +
+                                  "/tilted_forcing.h5 --set map_longitudes=4 --set map_latitudes=2 --set sites=p_x,p_z "
+                                  "--set level_tolerance=2");
+  ASSERT_EQ(tilted.exit_code, 0) << tilted.output;
+  EXPECT_NE(tilted.output.find("site p_x starts on a slope of 4.4"), std::string::npos) << tilted.output;
+  EXPECT_EQ(tilted.output.find("site p_z starts"), std::string::npos) << tilted.output;  // 1.0° < 2°
+  const auto level = forcing("--set sites=p_x,p_y,p_z", "level.h5");
+  ASSERT_EQ(level.exit_code, 0) << level.output;
+  EXPECT_EQ(level.output.find("starts on a slope"), std::string::npos) << level.output;
+  const tidepile::artifact::Reader f(dir_ / "level.h5", tidepile::frames::forcing_layout());
+  EXPECT_LT(f.vector("/start_slope/poles").maxCoeff() * 180 / M_PI, 0.2);
+}
+
+// The homogeneous ellipsoid as a body model: no spheres, so its own field and the gravity-gradient
+// torque are used by default, and asking for the spheres is a clear error.
+TEST_F(ForcingStage, TheEllipsoidBodyModelRunsOnItsOwnFieldAndRefusesTheSpheres) {
+  const std::string d = dir_.string();
+  ASSERT_EQ(run_process(bin("tidepile-rubblepile") + " --quiet --set model=ellipsoid --out " + d + "/ell.h5").exit_code,
+            0);
+  const std::string flyby = bin("tidepile-flyby") + " --quiet --set trajectory=5 --in body=" + d + "/ell.h5 --out " + d;
+  const auto refused = run_process(flyby + "/ell_flyby_bad.h5 --set torque=spheres");
+  EXPECT_EQ(refused.exit_code, 2);
+  EXPECT_NE(refused.output.find("homogeneous ellipsoid"), std::string::npos) << refused.output;
+  ASSERT_EQ(run_process(flyby + "/ell_flyby.h5").exit_code, 0);
+  const std::string forcing = bin("tidepile-forcing") + " --quiet --in body=" + d + "/ell.h5 --in flyby=" + d +
+                              "/ell_flyby.h5 --set map_longitudes=4 --set map_latitudes=2 --out " + d;
+  const auto no_spheres = run_process(forcing + "/ell_bad.h5 --set self_gravity=spheres");
+  EXPECT_EQ(no_spheres.exit_code, 2);
+  EXPECT_NE(no_spheres.output.find("'self_gravity'"), std::string::npos) << no_spheres.output;
+  const auto ok = run_process(forcing + "/ell_forcing.h5");
+  ASSERT_EQ(ok.exit_code, 0) << ok.output;
+  const tidepile::artifact::Reader f(dir_ / "ell_forcing.h5", tidepile::frames::forcing_layout());
+  EXPECT_EQ(f.string("/self_gravity_model"), "ellipsoid");
+  EXPECT_EQ(f.vector("/sites/p_y/self_gravity"), f.vector("/sites/p_y/self_gravity_ellipsoid"));
+  EXPECT_LT(f.vector("/start_slope/poles").maxCoeff() * 180 / M_PI, 0.2);
+}

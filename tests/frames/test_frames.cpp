@@ -40,6 +40,43 @@ TEST(EllipsoidGravity, OblateSpheroidClosedFormAndTraceIdentity) {
   EXPECT_LT(triaxial.y(), triaxial.z());
 }
 
+// Outside a homogeneous sphere the field is the point mass's (shell theorem), exactly.
+TEST(EllipsoidGravity, OutsideASphereIsThePointMass) {
+  const double r = 100.0, rho = 2000.0, gm = gravitational_constant_m3_kg_s2 * rho * 4.0 / 3.0 * pi * r * r * r;
+  const EllipsoidGravity sphere{r, r, r, rho};
+  for (const Vec3& p : {Vec3(150.0, 0, 0), Vec3(-70.0, 80.0, 90.0), Vec3(1e5, -2e5, 3e4)}) {
+    const Vec3 expected = -gm * p / std::pow(p.norm(), 3);
+    EXPECT_LT((sphere.at(p) - expected).norm(), 1e-13 * expected.norm()) << p.transpose();
+  }
+}
+
+// Outside the triaxial ellipsoid: continuous through the surface, and far away the point mass plus
+// MacCullagh's quadrupole (I of the homogeneous ellipsoid, m/5 (b²+c², …)), to the O((a/r)⁴)
+// of the next term.
+TEST(EllipsoidGravity, OutsideATriaxialEllipsoidIsContinuousAndTendsToTheQuadrupole) {
+  const double a = 219.1, b = 156.5, c = 125.2, rho = 2230.0;
+  const EllipsoidGravity e{a, b, c, rho};
+  const double mass = rho * 4.0 / 3.0 * pi * a * b * c, G = gravitational_constant_m3_kg_s2;
+  for (const Vec3& d : {Vec3(1, 0, 0), Vec3(0, 1, 0), Vec3(0, 0, 1), Vec3(1, -2, 3).normalized()}) {
+    const Vec3 surface = d / d.cwiseQuotient(Vec3(a, b, c)).norm();
+    const Vec3 in = e.at(surface * (1 - 1e-9)), out = e.at(surface * (1 + 1e-9));
+    EXPECT_LT((in - out).norm(), 1e-7 * in.norm()) << d.transpose();
+    EXPECT_EQ(e.confocal_parameter_m2(surface * (1 - 1e-9)), 0.0);
+  }
+  const Mat3 I = Vec3(b * b + c * c, a * a + c * c, a * a + b * b).asDiagonal() * (mass / 5.0);
+  for (const double scale : {10.0, 40.0}) {
+    const Vec3 p = scale * a * Vec3(0.6, -0.3, 0.74).normalized();
+    const double r = p.norm();
+    // −∇ of V = −GM/r − G (tr I r² − 3 pᵀ I p) / (2 r⁵)
+    const Vec3 mono = -G * mass * p / (r * r * r);
+    const Vec3 quad = 0.5 * G *
+                      ((2.0 * I.trace() * p - 6.0 * I * p) / std::pow(r, 5) -
+                       5.0 * (I.trace() * r * r - 3.0 * p.dot(I * p)) * p / std::pow(r, 7));
+    EXPECT_LT((e.at(p) - mono - quad).norm(), 3.0 * std::pow(a / r, 4) * mono.norm()) << scale;
+    EXPECT_GT((e.at(p) - mono).norm(), 0.5 * quad.norm()) << scale;  // the quadrupole is really there
+  }
+}
+
 TEST(SphereSumGravity, PointMassOutsideLinearInsideContinuousAtSurface) {
   MatN3 centre(1, 3);
   centre << 1.0, 2.0, 3.0;

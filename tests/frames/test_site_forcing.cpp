@@ -4,6 +4,8 @@
 #include <cmath>
 
 #include "tidepile/body/ellipsoid.hpp"
+#include "tidepile/body/flyby.hpp"
+#include "tidepile/body/mass_properties.hpp"
 #include "tidepile/body/packing.hpp"
 #include "tidepile/core/constants.hpp"
 #include "tidepile/core/error.hpp"
@@ -191,4 +193,78 @@ TEST(SurfaceMap, CellCentresCoverTheSphereAndMatchTheSiteSeries) {
   const SiteForcing f = site_forcing(motion, site, models.ellipsoid_at(site), models, 0.9);
   EXPECT_NEAR(map.max_abs_delta_slope_rad(1, 5), std::abs(f.delta_slope(f.max_index)), 1e-15);
   EXPECT_NEAR(map.delta_slope_perigee_rad(1, 5), f.delta_slope(30), 1e-15);  // t = 0 is sample 30
+}
+
+namespace {
+
+/// The default body model (SPEC §3): the symmetric fcc lattice of about 2855 spheres in the
+/// 1.4 : 1.0 : 0.8 ellipsoid of equivalent radius 162.5 m, 4e10 kg, in its principal-axis frame.
+struct DefaultBody {
+  body::RigidModel model;
+  SelfGravityModels gravity;
+};
+
+DefaultBody default_body(body::Placement placement = body::Placement::symmetric,
+                         body::Lattice lattice = body::Lattice::fcc) {
+  const body::Ellipsoid shape = body::Ellipsoid::from_ratios(Vec3(1.4, 1.0, 0.8), 162.5);
+  const double mass = 4e10;
+  DefaultBody b{body::rigid_model(body::lattice_fill_to_count(shape, lattice, 2855, placement).spheres, shape, mass),
+                ellipsoid_only(shape.semi_axes_m, mass / shape.volume_m3())};
+  b.gravity.centres_m = b.model.spheres.centre_m;
+  b.gravity.radii_m = b.model.spheres.radius_m;
+  b.gravity.masses_kg = b.model.masses_kg;
+  b.gravity.shape = {shape.semi_axes_m, b.model.construction.centre_of_mass_m, b.model.construction.principal_axes};
+  return b;
+}
+
+}  // namespace
+
+// The paper picks its test sites "since the effective gravity slope angle is near zero at these
+// locations" (§3.3). The symmetric lattice's own field is along the normal at the six poles by
+// mirror symmetry (to round-off); the old searched hcp lattice tilts them by degrees.
+TEST(LevelPoles, TheSymmetricLatticesOwnFieldIsLevelAtTheSixPolesTheSearchedOneIsNot) {
+  const DefaultBody symmetric = default_body();
+  const auto own = [](const DefaultBody& b) {
+    return pole_slopes_rad(b.gravity.shape, [&](const Site& s) { return b.gravity.spheres_at(s); });
+  };
+  EXPECT_LT(own(symmetric).maxCoeff(), 1e-13);
+  EXPECT_NEAR(static_cast<double>(symmetric.model.spheres.size()), 2855.0, 0.001 * 2855);
+  const DefaultBody searched = default_body(body::Placement::searched, body::Lattice::hcp);
+  EXPECT_GT(own(searched)(0) * deg_per_rad, 4.0);  // p_x: 4.41 deg (the issue's measurement)
+}
+
+// At the start of each of the 12 fiducial records (18 R_E), the tilt left at a pole is the
+// encounter's alone: the tangential parts of the tide, the LTIF and the centrifugal term of an ω
+// the backward run has tipped off the z axis, with nothing from F_A. Measured: at most 0.082°
+// (p_z, set C), below the 0.2° that SPEC §3 asks of a level site.
+TEST(LevelPoles, TheDefaultBodyStartsLevelAtTheSixPolesInAllTwelveFiducialOrientations) {
+  const DefaultBody b = default_body();
+  const body::RigidBody rigid(b.model.spheres.centre_m, b.model.masses_kg, b.model.inertial.inertia_kg_m2, gm_earth,
+                              body::TorqueModel::spheres);
+  for (int n = 1; n <= 12; ++n) {
+    body::FlybyConfig c;
+    c.perigee_distance_m = 5.6 * 6371e3;
+    c.perigee_speed_m_s = 8400.0;
+    c.start_distance_m = c.end_distance_m = 18.0 * 6371e3;
+    c.perigee_attitude = body::perigee_attitude(body::fiducial_geometry(n));
+    c.spin_omega_body_rad_s = Vec3(0, 0, 2 * pi / (30.4 * 3600));
+    c.cadence_s = 600.0;
+    const body::FlybyRecord rec = body::run_flyby(rigid, b.model.marker_position_m, c);
+    const BodyMotion motion = body_motion(gm_earth, rec.perigee_time_s, rec.time_s, rec.quaternion, rec.position_m,
+                                          rec.acceleration_m_s2, rec.planet_position_m, rec.omega_rad_s,
+                                          rec.omega_dot_rad_s2);
+    for (std::size_t k = 0; k < six_poles.size(); ++k) {
+      const Site s = parse_sites(six_poles[k], b.gravity.shape).front();
+      const ForcingTerms t = forcing_at(gm_earth, motion.at(0), s.frame.origin_bdy, b.gravity.spheres_at(s));
+      const Vec3 f = s.frame.to_loc(t.total());
+      const auto tangential = [&](const Vec3& bdy) { return s.frame.to_loc(bdy).head<2>().norm(); };
+      const double encounter = tangential(t.tidal) + tangential(t.ltif) + tangential(t.centrifugal);
+      const double theta = slope_angles(f).slope_rad;
+      // + 1e-12: F_A's tangential round-off (asserted below), seen where the encounter's is nil (p_z, set A)
+      EXPECT_LE(std::tan(theta), (1 + 1e-9) * encounter / std::abs(f.z()) + 1e-12)
+          << "trajectory " << n << " " << six_poles[k];
+      EXPECT_LT(tangential(t.self_gravity), 1e-13 * t.self_gravity.norm()) << six_poles[k];
+      EXPECT_LT(theta * deg_per_rad, 0.2) << "trajectory " << n << " " << six_poles[k];
+    }
+  }
 }

@@ -41,11 +41,50 @@ SphereSet to_body_frame(const SphereSet& spheres, const MassProperties& p) {
   return out;
 }
 
+MassProperties ellipsoid_mass_properties(const Ellipsoid& shape, double mass_kg) {
+  MassProperties mp;
+  mp.mass_kg = mass_kg;
+  mp.principal_moments_kg_m2 = homogeneous_principal_moments(shape, mass_kg);
+  mp.inertia_kg_m2 = mp.principal_moments_kg_m2.asDiagonal();
+  return mp;
+}
+
+RigidModel rigid_model(const SphereSet& spheres, const Ellipsoid& shape, double mass_kg) {
+  RigidModel m;
+  m.marker_position_m.resize(3, 3);
+  if (spheres.size() == 0) {
+    m.spheres = spheres;
+    m.masses_kg = VecX(0);
+    m.construction = m.inertial = ellipsoid_mass_properties(shape, mass_kg);
+    m.marker_index.setConstant(-1);
+    m.marker_position_m = shape.semi_axes_m.asDiagonal();
+    return m;
+  }
+  m.masses_kg = sphere_masses(spheres, mass_kg);
+  m.construction = mass_properties(spheres, m.masses_kg);
+  m.spheres = to_body_frame(spheres, m.construction);
+  m.inertial = mass_properties(m.spheres, m.masses_kg);
+  const auto markers = choose_markers(m.spheres);
+  for (int k = 0; k < 3; ++k) {
+    m.marker_index(k) = markers[static_cast<std::size_t>(k)];
+    m.marker_position_m.row(k) = m.spheres.centre_m.row(markers[static_cast<std::size_t>(k)]);
+  }
+  return m;
+}
+
 std::array<long long, 3> choose_markers(const SphereSet& spheres) {
   std::array<long long, 3> markers{};
   for (int axis = 0; axis < 3; ++axis) {
-    Eigen::Index best = 0;
-    spheres.centre_m.col(axis).maxCoeff(&best);
+    // Of the spheres tied for farthest (a symmetric lattice has several), the one nearest the axis.
+    const double farthest = spheres.centre_m.col(axis).maxCoeff();
+    const double tie = 1e-9 * std::abs(farthest);
+    Eigen::Index best = -1;
+    double best_off_axis = 0;
+    for (Eigen::Index i = 0; i < spheres.size(); ++i) {
+      if (spheres.centre_m(i, axis) < farthest - tie) continue;
+      const double off_axis = spheres.centre_m.row(i).squaredNorm() - std::pow(spheres.centre_m(i, axis), 2);
+      if (best < 0 || off_axis < best_off_axis) best = i, best_off_axis = off_axis;
+    }
     markers[static_cast<std::size_t>(axis)] = best;
   }
   Mat3 m;

@@ -20,6 +20,14 @@ Lattice lattice_from_name(const std::string& name) {
 
 std::string to_string(Lattice lattice) { return lattice == Lattice::hcp ? "hcp" : "fcc"; }
 
+Placement placement_from_name(const std::string& name) {
+  if (name == "symmetric") return Placement::symmetric;
+  if (name == "searched") return Placement::searched;
+  throw InputError(InputProblem{"parameters", "placement", name, "symmetric or searched"});
+}
+
+std::string to_string(Placement placement) { return placement == Placement::symmetric ? "symmetric" : "searched"; }
+
 SphereSet lattice_fill(const Ellipsoid& shape, Lattice lattice, double radius_m, const Vec3& offset) {
   // Close-packed layers of triangular lattices, stacked ABAB (hcp) or ABCABC (fcc); each
   // stacking step shifts the layer by (d/2, d/(2√3)) (e.g. Conway & Sloane, ch. 1).
@@ -49,20 +57,52 @@ SphereSet lattice_fill(const Ellipsoid& shape, Lattice lattice, double radius_m,
   return set;
 }
 
-LatticeFill lattice_fill_to_count(const Ellipsoid& shape, Lattice lattice, long long target_count) {
+SphereSet symmetric_fcc_fill(const Ellipsoid& shape, double radius_m, bool hole_at_centre) {
+  // fcc = the points of the cubic grid of spacing a/2 whose indices sum to an even number, with
+  // nearest neighbours a/√2 = 2·radius apart (e.g. Conway & Sloane, ch. 1, the D₃ lattice).
+  const double step = 2.0 * radius_m / std::sqrt(2.0);
+  const Eigen::Vector3i n = (shape.semi_axes_m / step).array().ceil().cast<int>();
+  const int parity = hole_at_centre ? 1 : 0;
+  std::vector<Vec3> kept;
+  for (int k = -n.z(); k <= n.z(); ++k)
+    for (int j = -n.y(); j <= n.y(); ++j)
+      for (int i = -n.x(); i <= n.x(); ++i) {
+        if (((i + j + k) % 2 + 2) % 2 != parity) continue;
+        const Vec3 q(step * i, step * j, step * k);  // exact mirror images: ±i give ±(step·i) to the bit
+        if (shape.contains(q)) kept.push_back(q);
+      }
+  SphereSet set{MatN3(static_cast<Eigen::Index>(kept.size()), 3),
+                VecX::Constant(static_cast<Eigen::Index>(kept.size()), radius_m)};
+  for (std::size_t m = 0; m < kept.size(); ++m) set.centre_m.row(static_cast<Eigen::Index>(m)) = kept[m].transpose();
+  return set;
+}
+
+LatticeFill lattice_fill_to_count(const Ellipsoid& shape, Lattice lattice, long long target_count,
+                                  Placement placement) {
   if (target_count < 1)
     throw InputError(InputProblem{"parameters", "sphere_count", std::to_string(target_count), "at least 1"});
+  if (placement == Placement::symmetric && lattice != Lattice::fcc)
+    throw InputError(InputProblem{"parameters", "lattice", to_string(lattice),
+                                  "fcc with placement=symmetric (hcp has no three perpendicular mirror planes; "
+                                  "use placement=searched for hcp)"});
   // Close packing fills π/√18 ≈ 74% of space.
   const double filling = M_PI / std::sqrt(18.0);
   const double radius0 = std::cbrt(filling * shape.volume_m3() / (4.0 / 3.0 * M_PI * target_count));
   LatticeFill best;
   long long best_miss = std::numeric_limits<long long>::max();
-  const int steps = 60;
+  // The symmetric fill has 2 placements to the searched one's 64, and its count moves in steps of
+  // up to 8 (mirror images): a finer radius scan for the same cost.
+  const int refine = placement == Placement::symmetric ? 10 : 1;
+  const int steps = 60 * refine;
   for (int s = steps; s >= -steps; --s) {  // larger radii first: ties keep the larger radius
-    const double radius = radius0 * (1.0 + 0.001 * s);
-    for (int o = 0; o < 64; ++o) {
-      const Vec3 offset(0.25 * (o & 3), 0.25 * ((o >> 2) & 3), 0.25 * ((o >> 4) & 3));
-      SphereSet fill = lattice_fill(shape, lattice, radius, offset);
+    const double radius = radius0 * (1.0 + 0.001 / refine * s);
+    const int offsets = placement == Placement::symmetric ? 2 : 64;
+    for (int o = 0; o < offsets; ++o) {
+      const Vec3 offset = placement == Placement::symmetric
+                              ? Vec3::Constant(0.5 * o)
+                              : Vec3(0.25 * (o & 3), 0.25 * ((o >> 2) & 3), 0.25 * ((o >> 4) & 3));
+      SphereSet fill = placement == Placement::symmetric ? symmetric_fcc_fill(shape, radius, o == 1)
+                                                          : lattice_fill(shape, lattice, radius, offset);
       const long long miss = std::llabs(fill.size() - target_count);
       if (miss < best_miss) {
         best_miss = miss;

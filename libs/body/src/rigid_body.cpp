@@ -31,6 +31,15 @@ RigidBody::RigidBody(MatN3 position_body_m, VecX mass_kg, Mat3 inertia_body_kg_m
       gm_(planet_gm_m3_s2),
       model_(torque_model) {}
 
+RigidBody::RigidBody(double mass_kg, Mat3 inertia_body_kg_m2, double planet_gm_m3_s2)
+    : position_(0, 3),
+      masses_(0),
+      inertia_(inertia_body_kg_m2),
+      inertia_inv_(inertia_body_kg_m2.inverse()),
+      mass_(mass_kg),
+      gm_(planet_gm_m3_s2),
+      model_(TorqueModel::gravity_gradient) {}
+
 namespace {
 
 /// 1/s³ − 1/r³ for s = |R + ρ|, r = |R|, without cancellation:

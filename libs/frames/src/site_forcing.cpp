@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "tidepile/core/constants.hpp"
+#include "tidepile/core/error.hpp"
 #include "tidepile/frames/interpolation.hpp"
 
 namespace tidepile::frames {
@@ -40,6 +41,22 @@ BodyMotion body_motion(double gm, double perigee_time_s, const VecX& time_s, con
   return m;
 }
 
+SelfGravityModel self_gravity_model_from_name(const std::string& name) {
+  if (name == "body") return SelfGravityModel::body;
+  if (name == "spheres") return SelfGravityModel::spheres;
+  if (name == "ellipsoid") return SelfGravityModel::ellipsoid;
+  throw InputError(InputProblem{"parameters", "self_gravity", name, "body, spheres or ellipsoid"});
+}
+
+SelfGravityModel SelfGravityModels::resolved(SelfGravityModel model) const {
+  if (model != SelfGravityModel::body) return model;
+  return has_spheres() ? SelfGravityModel::spheres : SelfGravityModel::ellipsoid;
+}
+
+Vec3 SelfGravityModels::at(const Site& site, SelfGravityModel model) const {
+  return resolved(model) == SelfGravityModel::spheres ? spheres_at(site) : ellipsoid_at(site);
+}
+
 Vec3 SelfGravityModels::spheres_at(const Site& site) const {
   return sphere_sum_gravity(centres_m, radii_m, masses_kg, site.frame.origin_bdy);
 }
@@ -55,7 +72,7 @@ Mat3 SelfGravityModels::ellipsoid_gradient_bdy() const {
   return shape.construction_axes.transpose() * construction * shape.construction_axes;
 }
 
-VecX delta_slope_history(const BodyMotion& motion, const Site& site, const Vec3& fa) {
+VecX delta_slope_history(const BodyMotion& motion, const Site& site, const Vec3& fa, double* start_slope_rad) {
   const Eigen::Index n = motion.samples();
   VecX dtheta(n);
   double theta0 = 0;
@@ -65,6 +82,7 @@ VecX delta_slope_history(const BodyMotion& motion, const Site& site, const Vec3&
     if (k == 0) theta0 = theta;
     dtheta(k) = theta - theta0;
   }
+  if (start_slope_rad != nullptr) *start_slope_rad = theta0;
   return dtheta;
 }
 

@@ -25,6 +25,7 @@ SurfaceMap surface_map(const BodyMotion& motion, const SelfGravityModels& models
   map.delta_slope_perigee_rad.resize(n_latitudes, n_longitudes);
   map.max_abs_delta_slope_rad.resize(n_latitudes, n_longitudes);
   map.time_of_max_s.resize(n_latitudes, n_longitudes);
+  map.start_slope_rad.resize(n_latitudes, n_longitudes);
   // Each cell is independent and written once: the result does not depend on the thread count.
 #pragma omp parallel for schedule(dynamic) collapse(2)
   for (int j = 0; j < n_latitudes; ++j) {
@@ -32,8 +33,7 @@ SurfaceMap surface_map(const BodyMotion& motion, const SelfGravityModels& models
       const double lat = map.latitude_rad(j), lon = map.longitude_rad(i);
       const Vec3 direction(std::cos(lat) * std::cos(lon), std::cos(lat) * std::sin(lon), std::sin(lat));
       const Site site = site_along("map", direction, models.shape);
-      const Vec3 fa = model == SelfGravityModel::spheres ? models.spheres_at(site) : models.ellipsoid_at(site);
-      const VecX dtheta = delta_slope_history(motion, site, fa);
+      const VecX dtheta = delta_slope_history(motion, site, models.at(site, model), &map.start_slope_rad(j, i));
       const Eigen::Index k = argmax_abs(dtheta);
       map.max_abs_delta_slope_rad(j, i) = std::abs(dtheta(k));
       map.time_of_max_s(j, i) = motion.time_s(k) - motion.perigee_time_s;

@@ -28,8 +28,28 @@ MassProperties mass_properties(const SphereSet& spheres, const VecX& mass_kg);
 /// axes (x: smallest moment, long axis; z: largest moment, short axis).
 SphereSet to_body_frame(const SphereSet& spheres, const MassProperties& properties);
 
+/// The homogeneous ellipsoid's own: centre of mass at its centre, inertia diagonal with the
+/// principal moments (m/5)(b²+c², …) (a ≥ b ≥ c: ascending along x, y, z), axes the identity.
+MassProperties ellipsoid_mass_properties(const Ellipsoid& shape, double mass_kg);
+
+/// A rigid body model in BDY: its spheres (none for the ellipsoid), their masses, its mass
+/// properties in the construction frame and in BDY, and three attitude markers.
+struct RigidModel {
+  SphereSet spheres;
+  VecX masses_kg;
+  MassProperties construction, inertial;
+  Eigen::Matrix<long long, 3, 1> marker_index;  ///< sphere indices; −1 where a marker is a surface point
+  MatN3 marker_position_m;                      ///< rows, BDY
+};
+
+/// `spheres` (in the construction frame, one material, total `mass_kg`) moved to their principal-
+/// axis frame with markers from choose_markers; with no spheres, the homogeneous ellipsoid with
+/// markers at its surface points on +x, +y, +z.
+RigidModel rigid_model(const SphereSet& spheres, const Ellipsoid& shape, double mass_kg);
+
 /// Three surface spheres as attitude markers: the ones farthest along +x, +y and +z of the body
-/// frame (so the three are non-coplanar with the centre). Indices into `spheres`.
+/// frame (so the three are non-coplanar with the centre), of tied ones the nearest the axis.
+/// Indices into `spheres`.
 std::array<long long, 3> choose_markers(const SphereSet& spheres);
 
 }  // namespace tidepile::body

@@ -32,11 +32,31 @@ struct LatticeFill {
   long long target_count = 0;
 };
 
-/// Searches sphere radius (±6% in steps of 0.1% around the value that fills 74% of the volume
-/// with `target_count` spheres, largest first) and lattice offset
-/// (each fraction 0, 1/4, 1/2 or 3/4) for the fill whose count is closest to `target_count`;
-/// ties go to the larger radius, then the first offset.
-LatticeFill lattice_fill_to_count(const Ellipsoid& shape, Lattice lattice, long long target_count);
+/// Where the lattice sits in the ellipsoid.
+/// - symmetric: fcc with its cube axes along x, y, z and a lattice point (or an octahedral hole) at
+///   the centre, so the model is mirror-symmetric about the three principal planes: a sphere centre
+///   lies on each axis under each pole, the centre of mass is at the origin by symmetry, and the
+///   field of the spheres at a pole is along the axis (the poles are level, as the paper's are, §3.3).
+///   hcp has no three perpendicular mirror planes through one point (its space group P6₃/mmc has
+///   no site of mmm symmetry), so it cannot be placed symmetrically.
+/// - searched: the stacking of `lattice` along z at one of 64 offsets, the one whose count is closest.
+enum class Placement { symmetric, searched };
+Placement placement_from_name(const std::string& name);  ///< "symmetric" or "searched"; InputError otherwise
+std::string to_string(Placement placement);
+
+/// Equal spheres of `radius_m` on the fcc lattice in its cubic orientation, nearest neighbours
+/// 2·radius apart, centres inside `shape`: the points (i, j, k)·d/√2 with i + j + k even (a lattice
+/// point at the centre, `hole_at_centre` false) or odd (an octahedral hole at the centre).
+SphereSet symmetric_fcc_fill(const Ellipsoid& shape, double radius_m, bool hole_at_centre);
+
+/// Searches sphere radius (±6% in steps of 0.1%, 0.01% for `symmetric`, around the value that
+/// fills 74% of the volume with `target_count` spheres, largest first) and, for `searched`, the lattice offset (each
+/// fraction 0, 1/4, 1/2 or 3/4) or, for `symmetric`, the two centres, for the fill whose count is
+/// closest to `target_count`; ties go to the larger radius, then the first offset.
+/// `symmetric` needs Lattice::fcc (InputError otherwise). The symmetric fill's `offset` is
+/// (0, 0, 0) for a lattice point at the centre and (½, ½, ½) for a hole.
+LatticeFill lattice_fill_to_count(const Ellipsoid& shape, Lattice lattice, long long target_count,
+                                  Placement placement = Placement::searched);
 
 /// One population of a polydisperse packing.
 struct SphereSpecies {

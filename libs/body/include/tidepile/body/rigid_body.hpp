@@ -35,6 +35,9 @@ class RigidBody {
  public:
   RigidBody(MatN3 position_body_m, VecX mass_kg, Mat3 inertia_body_kg_m2, double planet_gm_m3_s2,
             TorqueModel torque_model);
+  /// A body known only by its mass and inertia (the homogeneous ellipsoid): gravity_gradient
+  /// loads, which for an ellipsoid omit only the O((size/R)²)-smaller fourth-order torque.
+  RigidBody(double mass_kg, Mat3 inertia_body_kg_m2, double planet_gm_m3_s2);
 
   /// Sum over the spheres of the planet's point-mass attraction. The uniform part M g(R_C) is
   /// split off and the differences g(R_C+ρ)−g(R_C) are formed without cancellation, so the

@@ -12,9 +12,8 @@ struct SurfaceMap {
   Eigen::MatrixXd delta_slope_perigee_rad;  ///< Δθ at the perigee time (cubic interpolation in time)
   Eigen::MatrixXd max_abs_delta_slope_rad;  ///< max over the record of |Δθ|
   Eigen::MatrixXd time_of_max_s;            ///< its time from perigee
+  Eigen::MatrixXd start_slope_rad;          ///< θ at the start of the record: how level the ground is
 };
-
-enum class SelfGravityModel { spheres, ellipsoid };
 
 SurfaceMap surface_map(const BodyMotion& motion, const SelfGravityModels& models, SelfGravityModel model,
                        int n_longitudes, int n_latitudes);
