@@ -90,7 +90,10 @@ def forcing_figures(figs, path):
         lat = dataset(f, "map/latitude") * DEG
         for name, title, caption in [
                 ("delta_slope_perigee", "Δθ at perigee [°]", "Surface map of Δθ at perigee (paper Fig. 10)"),
-                ("max_abs_delta_slope", "max |Δθ| over the encounter [°]", "Surface map of the largest |Δθ|")]:
+                ("max_abs_delta_slope", "max |Δθ| over the encounter [°]", "Surface map of the largest |Δθ|"),
+                ("start_slope", "θ₀ at the start of the record [°]",
+                 "Surface map of the start slope θ₀: how level the ground is; for a sphere model, away from the "
+                 "poles most of it is the lattice's noise (docs/forcing.md)")]:
             grid = dataset(f, f"map/{name}") * DEG
             fig, ax = plt.subplots(figsize=(8, 4.2))
             lim = np.abs(grid).max() or 1.0
