@@ -39,4 +39,4 @@ stages:
     threads: 1
   avalanche:
     run: avalanche
-    inputs: {local: local, reference: reference}
+    inputs: {local: local, reference: reference, sandpile: pile}

@@ -37,7 +37,7 @@ stages:
     threads: 1
   avalanche:
     run: avalanche
-    inputs: {local: local, reference: reference}
+    inputs: {local: local, reference: reference, sandpile: pile}
   report:
     run: report
     params: {title: "The glass-bead pile near perigee on a gravel floor and on a glass-bead floor"}

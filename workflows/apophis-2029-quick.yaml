@@ -35,7 +35,7 @@ stages:
     threads: 1
   avalanche:
     run: avalanche
-    inputs: {local: local}
+    inputs: {local: local, sandpile: pile}
   report:
     run: report
     params: {title: "Apophis 2029 quick look"}

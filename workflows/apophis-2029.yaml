@@ -36,7 +36,7 @@ stages:
     threads: 1
   avalanche:
     run: avalanche
-    inputs: {local: local, reference: reference}
+    inputs: {local: local, reference: reference, sandpile: pile}
   report:
     run: report
     params: {title: "Apophis 2029 at p_y of trajectory 6"}

@@ -16,6 +16,7 @@
 #include "tidepile/cli/stage.hpp"
 #include "tidepile/core/constants.hpp"
 #include "tidepile/core/error.hpp"
+#include "tidepile/granular/layout.hpp"
 #include "tidepile/local/local_artifact.hpp"
 
 using namespace tidepile;
@@ -59,7 +60,10 @@ cli::StageSpec make_spec() {
           "(docs/avalanche.md). Writes avalanche.h5 and a one-row CSV of its summary next to it (<out stem>.csv).",
           std::move(t),
           {{"local", "tidepile.local", "the local run (tidepile-local)"},
-           {"reference", "tidepile.local", "a reference run of the same pile written with no_flyby", false}},
+           {"reference", "tidepile.local", "a reference run of the same pile written with no_flyby", false},
+           {"sandpile", "tidepile.sandpile",
+            "the pile the local run started from (its input of that name): its mu_s for the paper's Eq. 8 check",
+            false}},
           &avalanche::avalanche_layout(),
           "avalanche.h5",
           {}};
@@ -120,7 +124,8 @@ avalanche::LocalRun read_local(const fs::path& path, bool with_rotation) {
   VecX kinetic_J = read_series(r, "/series/kinetic_translational", n);
   if (with_rotation) kinetic_J += read_series(r, "/series/kinetic_rotational", n);
   run.series = {read_series(r, "/series/time", n), read_series(r, "/series/forcing_time", n), kinetic_J,
-                read_series(r, "/series/planet_distance", n)};
+                read_series(r, "/series/planet_distance", n),
+                r.has("/series/slope_angle") ? read_series(r, "/series/slope_angle", n) : VecX()};
   run.window_start_s = r.scalar("/window/hold") - 0.5 * r.scalar("/window/dt");
   run.snapshots = read_snapshots(r, run.grains.size());
   return run;
@@ -223,11 +228,25 @@ void write_csv(const fs::path& path, const std::string& text) {
   fs::rename(temp, path);
 }
 
+/// The pile's μ_s, after checking that `sandpile` is the very pile the local run read (its content
+/// hash is the one local.h5 records for its input 'sandpile').
+double pile_mu_s(const fs::path& sandpile, const fs::path& local_path) {
+  const auto recorded = artifact::Reader(local_path, local::local_layout()).provenance().input_hashes;
+  const auto it = recorded.find("sandpile");
+  const std::string hash = artifact::content_hash(sandpile);
+  if (it == recorded.end() || it->second != hash)
+    throw InputError(InputProblem{sandpile.string(), "content hash", hash.substr(0, 12),
+                                  "the hash " + local_path.string() + " records for its input 'sandpile' (" +
+                                      (it == recorded.end() ? std::string("none") : it->second.substr(0, 12)) + ")"});
+  return artifact::Reader(sandpile, granular::sandpile_layout()).scalar("/material/mu_s");
+}
+
 void run(cli::StageContext& ctx) {
   const avalanche::Settings settings = settings_from(ctx.params);
   const fs::path local_path = ctx.input("local");
   const bool with_rotation = ctx.params.text("kinetic_energy") == "total";
-  const avalanche::LocalRun run = read_local(local_path, with_rotation);
+  avalanche::LocalRun run = read_local(local_path, with_rotation);
+  if (ctx.inputs.count("sandpile")) run.pile_mu_s = pile_mu_s(ctx.input("sandpile"), local_path);
   std::optional<avalanche::Reference> reference;
   if (ctx.inputs.count("reference"))
     reference = read_reference(ctx.input("reference"), run, with_rotation, settings.reference_window_s);
@@ -246,6 +265,14 @@ void run(cli::StageContext& ctx) {
   for (const auto& f : avalanche::summary_fields()) w.write_scalar("/summary/" + f.name, f.value(a));
   w.commit(ctx.provenance(resolution(a, run)));
   write_csv(fs::path(ctx.output).replace_extension(".csv"), avalanche::summary_csv(a));
+  if (a.safety)
+    spdlog::info("paper Eq. 8: theta_C = atan({:.2f}) - {:.2f} deg = {:.2f} deg against the largest slope change "
+                 "{:.3f} deg at the site: {}",
+                 a.safety->mu_s, a.safety->resting_slope_rad * deg_per_rad, a.safety->critical_slope_rad * deg_per_rad,
+                 a.safety->max_slope_change_rad * deg_per_rad,
+                 a.safety->critical_slope_rad <= 0 ? "theta_C <= 0, Eq. 8 cannot call this pile safe"
+                 : a.safety->safe()               ? "safe by Eq. 8"
+                                                  : "beyond theta_C: Eq. 8 predicts failure");
   spdlog::info("{} events above {:.3e} J ({}); {} grains displaced beyond {} radius, largest {:.3f} radii{}: {}",
                a.events.size(), a.baseline_J, a.baseline_source, a.encounter.count(),
                ctx.params.real("displacement_threshold"), a.encounter.max_over_radius,

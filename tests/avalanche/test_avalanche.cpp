@@ -82,8 +82,8 @@ TEST(AvalancheEvents, TheReferenceLevelFollowsTheReferenceInTime) {
   const VecX t = VecX::LinSpaced(41, 0.0, 400.0);
   const VecX relaxation_J = (1e-8 * (-t.array() / 20.0).exp()).matrix() + bump(t, 60, 3e-9, 10);
   LocalRun flyby, reference;
-  flyby.series = {t, t, relaxation_J + noisy_baseline(41, noise_J, noise_spread, 5) + bump(t, 300, 4e-10, 20), t};
-  reference.series = {t, t, relaxation_J + noisy_baseline(41, noise_J, noise_spread, 6), t};
+  flyby.series = {t, t, relaxation_J + noisy_baseline(41, noise_J, noise_spread, 5) + bump(t, 300, 4e-10, 20), t, VecX()};
+  reference.series = {t, t, relaxation_J + noisy_baseline(41, noise_J, noise_spread, 6), t, VecX()};
   flyby.snapshots.time_s = reference.snapshots.time_s = Eigen::Vector2d(0.0, 400.0);
   const VecX level = reference_level_J(flyby, reference, 10.0, "reference.h5");
   ASSERT_EQ(level.size(), 41);
@@ -193,4 +193,22 @@ TEST(AvalancheClassification, BoundaryCases) {
   EXPECT_EQ(classify(2, 100, 0.0, {3, 0.05, 0.0}), Outcome::none);      // below slide_min_grains
   EXPECT_EQ(classify(3, 100, 0.0, {3, 0.05, 0.0}), Outcome::local_slides);
   EXPECT_EQ(classify(1, 100, 0.5, {1, 0.05, 0.0}), Outcome::local_slides);  // slope criterion off
+}
+
+// The paper's Eq. 8: θ_C = atan(μ_s) − θ_S. Glass beads (μ_s = 0.43, paper Table 1) on a 21.07°
+// pile: θ_C = 23.27° − 21.07° = 2.20°; a frictionless pile has θ_C = −θ_S < 0, so Eq. 8 can never
+// call it safe. The largest slope change counts either sign.
+TEST(SafetyCheck, CriticalSlopeOfEq8AndTheLargestChangeOfEitherSign) {
+  const double deg = M_PI / 180.0;
+  VecX slope(5);
+  slope << 0.01, 0.012, 0.004, 0.011, 0.01;  // rad: +0.002 then -0.006
+  EXPECT_DOUBLE_EQ(max_slope_change_rad(slope), 0.006);
+  const SafetyCheck glass = safety_check(0.43, 21.07 * deg, slope);
+  EXPECT_NEAR(glass.critical_slope_rad / deg, 23.2677 - 21.07, 1e-4);
+  EXPECT_NEAR(glass.margin_rad(), glass.critical_slope_rad - 0.006, 1e-15);
+  EXPECT_TRUE(glass.safe());
+  const SafetyCheck smooth = safety_check(0.0, 7.3 * deg, slope);
+  EXPECT_DOUBLE_EQ(smooth.critical_slope_rad, -7.3 * deg);
+  EXPECT_FALSE(smooth.safe());
+  EXPECT_FALSE(safety_check(0.43, 21.07 * deg, (slope.array() * 10.0).matrix()).safe());  // 3.4° > 2.2°
 }

@@ -1,5 +1,7 @@
 // tidepile-report: figures drawn from artifacts made in the test.
 #include <gtest/gtest.h>
+
+#include <cmath>
 #include <unistd.h>
 
 #include <filesystem>
@@ -48,8 +50,10 @@ class ReportStage : public ::testing::Test {
           0);
     }
   }
-  /// A 40-grain gravel pile through a short window at perigee, its reference and its analysis.
+  /// A 40-grain gravel pile through a short window at perigee, its reference and its analysis
+  /// (made once for the tests that use them).
   static void make_local_runs() {
+    if (fs::exists(dir_ / "aval.h5")) return;
     const std::string local = bin("tidepile-local") +
                               " --quiet --in sandpile=pile.h5 --in forcing=forcing1.h5 --set start_distance=5.605"
                               " --set end_distance=5.605 --set hold=5";
@@ -138,6 +142,31 @@ TEST_F(ReportStage, LocalRunsAndAvalancheAnalysesFromGatheredInputs) {
   const auto wrong = sh(bin("tidepile-report") + " --quiet --in 'avalanche[x=1]=local.h5' --out g/report.h5");
   EXPECT_EQ(wrong.exit_code, 2) << wrong.output;
   EXPECT_NE(wrong.output.find("local.h5"), std::string::npos) << wrong.output;
+}
+
+// The paper's Eq. 8 beside the run (issue 28): with the pile it started from, the analysis gives
+// θ_C = atan(μ_s) − θ_S (gravel: μ_s = 1.31, paper Table 1) and the margin to the largest slope
+// change the run's site met; a pile that is not the run's own is refused by its content hash.
+TEST_F(ReportStage, TheAvalancheSummaryCarriesThePapersEq8CheckOfItsOwnPile) {
+  make_local_runs();
+  const std::string avalanche = bin("tidepile-avalanche") + " --quiet --in local=local.h5 --in reference=reference.h5";
+  ASSERT_EQ(sh(avalanche + " --in sandpile=pile.h5 --out eq8.h5").exit_code, 0);
+  const tidepile::artifact::Reader a(dir_ / "eq8.h5");
+  const double theta_s = a.scalar("/summary/slope_angle_before_deg");
+  EXPECT_NEAR(a.scalar("/summary/critical_slope_deg"), std::atan(1.31) * 180 / M_PI - theta_s, 1e-12);
+  const double change = a.scalar("/summary/max_site_slope_change_deg");
+  EXPECT_GT(change, 0.0);
+  EXPECT_NEAR(a.scalar("/summary/eq8_margin_deg"), a.scalar("/summary/critical_slope_deg") - change, 1e-12);
+  EXPECT_TRUE(std::isnan(tidepile::artifact::Reader(dir_ / "aval.h5").scalar("/summary/critical_slope_deg")));
+  ASSERT_EQ(sh(bin("tidepile-sandpile") +
+               " --quiet --set free_grains=40 --set floor_radius=0.25 --set outlet_radius=0.08 --set top_radius=0.12"
+               " --set gravity=1e-3 --set outlet_height=0.1 --set cone_height=0.1 --set material=gravel --set seed=2"
+               " --out other-pile.h5")
+                .exit_code,
+            0);
+  const auto other = sh(avalanche + " --in sandpile=other-pile.h5 --out eq8-other.h5");
+  EXPECT_EQ(other.exit_code, 2) << other.output;
+  EXPECT_NE(other.output.find("records for its input 'sandpile'"), std::string::npos) << other.output;
 }
 
 // Fig. 6 from gathered reshape runs (no flyby fixture needed): a small pile at two densities and

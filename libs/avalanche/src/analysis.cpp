@@ -63,7 +63,8 @@ void add_shapes(const MatN3& before, const MatN3& after, const Grains& g, const 
 
 Series Series::from(double start_s) const {
   const Eigen::Index n = time_s.size() - first_at_or_after(time_s, start_s);
-  return {time_s.tail(n), forcing_time_s.tail(n), kinetic_J.tail(n), planet_distance_m.tail(n)};
+  const VecX slope = site_slope_rad.size() == time_s.size() ? VecX(site_slope_rad.tail(n)) : VecX();
+  return {time_s.tail(n), forcing_time_s.tail(n), kinetic_J.tail(n), planet_distance_m.tail(n), slope};
 }
 
 VecX reference_level_J(const LocalRun& run, const LocalRun& reference, double half_width_s,
@@ -110,6 +111,8 @@ Analysis analyse(const LocalRun& run, const Settings& s, const std::optional<Ref
   a.encounter = motion_between(before, after, run.grains, s.motion);
   a.free_grains = run.grains.free_count();
   add_shapes(before, after, run.grains, s, a);
+  a.max_site_slope_change_rad = max_slope_change_rad(window.site_slope_rad);
+  if (run.pile_mu_s) a.safety = safety_check(*run.pile_mu_s, a.before.slope_angle_rad, window.site_slope_rad);
   if (!reference) {
     a.outcome = classify(a.encounter.count(), a.free_grains, a.after.slope_angle_rad - a.before.slope_angle_rad,
                          s.classification);

@@ -21,6 +21,12 @@ double with_reference(const Analysis& a, F value) {
   return a.against_reference ? value(a) : std::numeric_limits<double>::quiet_NaN();
 }
 
+/// A value of the Eq. 8 check, known only with the pile's μ_s; NaN without it.
+template <class F>
+double with_safety(const Analysis& a, F value) {
+  return a.safety ? value(*a.safety) : std::numeric_limits<double>::quiet_NaN();
+}
+
 std::vector<artifact::DatasetSpec> summary_specs() {
   std::vector<artifact::DatasetSpec> specs;
   for (const auto& f : summary_fields()) specs.push_back({"/summary/" + f.name, DType::f64, {}, f.unit, f.doc});
@@ -58,6 +64,15 @@ const std::vector<SummaryField>& summary_fields() {
          return with_reference(
              a, [](A r) { return (r.after.slope_angle_rad - r.reference_after->slope_angle_rad) * deg_per_rad; });
        }},
+      {"max_site_slope_change_deg", "deg",
+       "largest |theta(t) - theta(window start)| of the effective gravity at the site over the window",
+       [](A a) { return a.max_site_slope_change_rad * deg_per_rad; }},
+      {"critical_slope_deg", "deg",
+       "paper Eq. 8: theta_C = atan(mu_s) - theta_S (theta_S at the window's start); NaN without the sandpile input",
+       [](A a) { return with_safety(a, [](const SafetyCheck& c) { return c.critical_slope_rad * deg_per_rad; }); }},
+      {"eq8_margin_deg", "deg",
+       "theta_C - the largest slope change: > 0 where Eq. 8 calls the pile safe; NaN without the sandpile input",
+       [](A a) { return with_safety(a, [](const SafetyCheck& c) { return c.margin_rad() * deg_per_rad; }); }},
       {"classification_code", "1", "0 none, 1 local slides, 2 avalanche (docs/avalanche.md)",
        [](A a) { return count(static_cast<std::int64_t>(a.outcome)); }},
       {"peak_kinetic_energy", "J", "largest total kinetic energy in the window", [](A a) { return a.peak_J; }},

@@ -8,6 +8,7 @@
 
 #include "tidepile/avalanche/events.hpp"
 #include "tidepile/avalanche/motion.hpp"
+#include "tidepile/avalanche/safety.hpp"
 #include "tidepile/avalanche/shape.hpp"
 
 namespace tidepile::avalanche {
@@ -15,6 +16,7 @@ namespace tidepile::avalanche {
 /// The energy samples of a local run (local.h5 /series), kinetic = translational + rotational.
 struct Series {
   VecX time_s, forcing_time_s, kinetic_J, planet_distance_m;
+  VecX site_slope_rad;  ///< θ of F_E at the site at each sample (local.h5 /series/slope_angle); may be empty
   /// The samples at simulation times at or after `start_s`.
   [[nodiscard]] Series from(double start_s) const;
 };
@@ -33,6 +35,7 @@ struct LocalRun {
   /// Simulation time the window starts: the hold's end less half a time step (local's hold-end
   /// snapshot lies at the nearest step, which may be just before it).
   double window_start_s = 0;
+  std::optional<double> pile_mu_s;  ///< the pile's static friction, when its sandpile.h5 is given
 };
 
 /// What a reference run of the same pile (local.h5 written with no_flyby) gives the analysis.
@@ -78,6 +81,8 @@ struct Analysis {
   RadialBins bins;
   VecX height_before_m, height_after_m;
   Outcome outcome = Outcome::none;
+  double max_site_slope_change_rad = 0;  ///< over the window, at the site (0 without the slope series)
+  std::optional<SafetyCheck> safety;     ///< the paper's Eq. 8, when the pile's μ_s is known
 };
 
 /// A reference run's level at each sample of `run`'s window: the reference's largest kinetic energy
