@@ -1,6 +1,6 @@
 #include "tidepile/avalanche/safety.hpp"
 
-#include <cmath>
+#include "tidepile/frames/forcing.hpp"
 
 namespace tidepile::avalanche {
 
@@ -10,8 +10,8 @@ double max_slope_change_rad(const VecX& slope_rad) {
 }
 
 SafetyCheck safety_check(double mu_s, double resting_slope_rad, const VecX& window_slope_rad) {
-  // Paper Eq. 8: θ_C = atan(μ_s) − θ_S.
-  return {mu_s, resting_slope_rad, std::atan(mu_s) - resting_slope_rad, max_slope_change_rad(window_slope_rad)};
+  return {mu_s, resting_slope_rad, frames::critical_slope_rad(mu_s, resting_slope_rad),
+          max_slope_change_rad(window_slope_rad)};
 }
 
 }  // namespace tidepile::avalanche
