@@ -37,7 +37,7 @@ const artifact::Layout& body_layout() {
            "kg m^2",
            "inertia tensor about the centre of mass in BDY (diagonal up to round-off)"},
           {"/mass_properties/principal_moments", DType::f64, {3}, "kg m^2", "I1 <= I2 <= I3"},
-          {"/mass_properties/shape_factor", DType::f64, {}, "1", "sigma = (I2 - I1)/(I3 - I1) (paper Eq. 4)"},
+          {"/mass_properties/shape_factor", DType::f64, {}, "1", "sigma = (I2 - I1)/(I3 - I1) (paper Eq. 6)"},
           {"/mass_properties/construction_centre_of_mass",
            DType::f64,
            {3},

@@ -19,7 +19,7 @@ artifact::DatasetSpec scalar(const std::string& path, const std::string& unit, c
 std::vector<artifact::DatasetSpec> series_group(const std::string& g, const std::string& time_doc) {
   return {series(g + "/time", 0, "s", time_doc),
           series(g + "/planet_distance", 0, "m", "planet - centre of mass (0 while isolated)"),
-          series(g + "/shape_factor", 0, "1", "sigma = (I2 - I1)/(I3 - I1) of the boulders (paper Eq. 4)"),
+          series(g + "/shape_factor", 0, "1", "sigma = (I2 - I1)/(I3 - I1) of the boulders (paper Eq. 6)"),
           series(g + "/principal_moments", 3, "kg m^2", "I1 <= I2 <= I3 about the centre of mass"),
           series(g + "/omega", 3, "rad/s", "I^-1 L, simulation axes"),
           series(g + "/angular_momentum", 3, "kg m^2/s", "about the centre of mass, simulation axes"),

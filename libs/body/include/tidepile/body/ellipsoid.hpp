@@ -25,7 +25,7 @@ struct Ellipsoid {
 /// (m/5)(b²+c², a²+c², a²+b²) (e.g. Landau & Lifshitz, Mechanics §32).
 Vec3 homogeneous_principal_moments(const Ellipsoid& shape, double mass_kg);
 
-/// Shape factor σ = (I₂ − I₁)/(I₃ − I₁) of sorted principal moments (paper Eq. 4, Hu et al. 2004).
+/// Shape factor σ = (I₂ − I₁)/(I₃ − I₁) of sorted principal moments (paper Eq. 6, Hu et al. 2004).
 double shape_factor(const Vec3& principal_moments);
 
 }  // namespace tidepile::body

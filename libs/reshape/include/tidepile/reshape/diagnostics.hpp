@@ -1,5 +1,5 @@
 #pragma once
-// Diagnostics of a rubble pile: inertia tensor and shape factor (paper Eq. 4), spin state, largest
+// Diagnostics of a rubble pile: inertia tensor and shape factor (paper Eq. 6), spin state, largest
 // overlap, rearrangement relative to neighbours.
 #include <vector>
 
@@ -13,7 +13,7 @@ struct PileState {
   Vec3 centre_m = Vec3::Zero();
   Vec3 principal_moments_kg_m2 = Vec3::Zero();   ///< I₁ ≤ I₂ ≤ I₃ (each sphere's own 2/5 m s² included)
   Mat3 principal_axes = Mat3::Identity();        ///< columns, simulation axes
-  double shape_factor = 0;                       ///< σ = (I₂ − I₁)/(I₃ − I₁) (paper Eq. 4, Hu et al. 2004)
+  double shape_factor = 0;                       ///< σ = (I₂ − I₁)/(I₃ − I₁) (paper Eq. 6, Hu et al. 2004)
   Vec3 angular_momentum_kg_m2_s = Vec3::Zero();  ///< about the centre of mass, orbital + sphere spins
   Vec3 omega_rad_s = Vec3::Zero();               ///< I⁻¹ L: the pile's mean angular velocity
   double kinetic_J = 0;                          ///< translational + rotational, all spheres
