@@ -26,7 +26,7 @@ cli::StageSpec make_spec() {
               "F_A in F_E: the body model's own (its spheres, or the ellipsoid model's exact field), summed over "
               "the model's spheres, or the homogeneous ellipsoid's closed form")
       .real("level_tolerance", "deg", 0.5,
-            "warn when a site in 'sites' starts steeper than this (the paper's sites are level, section 3.3)",
+            "warn when a site in 'sites' starts steeper than this (the paper's sites are level, section 3.2)",
             cli::non_negative())
       .integer("map_longitudes", "1", 90, "surface-map cells in longitude", cli::at_least(4))
       .integer("map_latitudes", "1", 45, "surface-map cells in latitude", cli::at_least(2))
@@ -118,7 +118,7 @@ void write_map(artifact::Writer& w, const SurfaceMap& map) {
 
 /// θ at the start of the record at the six poles, and a warning for each site that starts steeper
 /// than the tolerance: the paper chose its sites "since the effective gravity slope angle is near
-/// zero at these locations" (§3.3).
+/// zero at these locations" (§3.2).
 void write_start_slopes(artifact::Writer& w, const std::vector<std::pair<std::string, double>>& site_slopes,
                         const Eigen::Matrix<double, 6, 1>& poles, double tolerance_rad) {
   w.write("/start_slope/poles", poles);
@@ -127,7 +127,7 @@ void write_start_slopes(artifact::Writer& w, const std::vector<std::pair<std::st
   for (const auto& [name, slope] : site_slopes)
     if (slope > tolerance_rad)
       spdlog::warn("site {} starts on a slope of {:.3f} deg, steeper than level_tolerance = {:.3f} deg: the paper's "
-                   "test sites are level (section 3.3); the body model's gravity tilts it (docs/forcing.md)",
+                   "test sites are level (section 3.2); the body model's gravity tilts it (docs/forcing.md)",
                    name, slope * deg_per_rad, tolerance_rad * deg_per_rad);
 }
 

@@ -129,7 +129,7 @@ TEST_F(ForcingStage, BadSiteIsNamedAndExitsTwo) {
   EXPECT_NE(wrong_input.output.find("expected 'tidepile.body'"), std::string::npos) << wrong_input.output;
 }
 
-// The paper's sites are level (§3.3): a site that starts steeper than level_tolerance is warned
+// The paper's sites are level (§3.2): a site that starts steeper than level_tolerance is warned
 // of. The searched hcp lattice tilts p_x by 4.4° and p_z by 1.0°; the default body keeps all six
 // poles level. (The flyby is the default body's: the start slope is F_A's.)
 TEST_F(ForcingStage, ASiteStartingOnASlopeIsWarnedOfTheDefaultPolesAreLevel) {

@@ -220,7 +220,7 @@ DefaultBody default_body(body::Placement placement = body::Placement::symmetric,
 }  // namespace
 
 // The paper picks its test sites "since the effective gravity slope angle is near zero at these
-// locations" (§3.3). The symmetric lattice's own field is along the normal at the six poles by
+// locations" (§3.2). The symmetric lattice's own field is along the normal at the six poles by
 // mirror symmetry (to round-off); the old searched hcp lattice tilts them by degrees.
 TEST(LevelPoles, TheSymmetricLatticesOwnFieldIsLevelAtTheSixPolesTheSearchedOneIsNot) {
   const DefaultBody symmetric = default_body();

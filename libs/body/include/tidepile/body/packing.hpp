@@ -36,7 +36,7 @@ struct LatticeFill {
 /// - symmetric: fcc with its cube axes along x, y, z and a lattice point (or an octahedral hole) at
 ///   the centre, so the model is mirror-symmetric about the three principal planes: a sphere centre
 ///   lies on each axis under each pole, the centre of mass is at the origin by symmetry, and the
-///   field of the spheres at a pole is along the axis (the poles are level, as the paper's are, §3.3).
+///   field of the spheres at a pole is along the axis (the poles are level, as the paper's are, §3.2).
 ///   hcp has no three perpendicular mirror planes through one point (its space group P6₃/mmc has
 ///   no site of mmm symmetry), so it cannot be placed symmetrically.
 /// - searched: the stacking of `lattice` along z at one of 64 offsets, the one whose count is closest.
