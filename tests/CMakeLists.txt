@@ -9,8 +9,16 @@ function(tidepile_add_test name)
     TIDEPILE_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
   # Passive OpenMP waiting: ctest -j runs several multi-threaded stages on few cores, where
   # spinning threads would starve each other (results do not depend on it).
-  gtest_discover_tests(${name} PROPERTIES LABELS "${ARG_LABELS}" ENVIRONMENT "OMP_WAIT_POLICY=passive"
-    DISCOVERY_TIMEOUT 60)
+  gtest_discover_tests(${name} PROPERTIES ENVIRONMENT "OMP_WAIT_POLICY=passive" DISCOVERY_TIMEOUT 60
+    TEST_LIST ${name}_TESTS)
+  # The labels are set by a file CTest includes after the discovered tests: passed through
+  # gtest_discover_tests' PROPERTIES, a key-value list, a two-label list keeps only its first
+  # label (checked by the test labels.select-what-they-declare).
+  set(label_file ${CMAKE_CURRENT_BINARY_DIR}/${name}_labels.cmake)
+  file(WRITE ${label_file} "foreach(test IN LISTS ${name}_TESTS)\n"
+                           "  set_tests_properties(\"\${test}\" PROPERTIES LABELS \"${ARG_LABELS}\")\n"
+                           "endforeach()\n")
+  set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${label_file})
 endfunction()
 
 add_subdirectory(core)
@@ -28,6 +36,12 @@ if(Python3_FOUND)
     COMMAND ${Python3_EXECUTABLE} -c "import json,pathlib,sys; [json.loads(p.read_text()) for p in pathlib.Path(sys.argv[1]).rglob('*.json')]"
             ${CMAKE_SOURCE_DIR}/schemas)
   set_tests_properties(schemas.valid-json PROPERTIES LABELS unit)
+  # Every label a test executable declares selects all of its tests (ctest -N -L), and -LE slow
+  # leaves out exactly the executables declared slow.
+  add_test(NAME labels.select-what-they-declare
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_SOURCE_DIR}/tests/check_labels.py ${CMAKE_SOURCE_DIR}/tests
+            ${CMAKE_BINARY_DIR} ${CMAKE_CTEST_COMMAND})
+  set_tests_properties(labels.select-what-they-declare PROPERTIES LABELS unit)
 endif()
 add_subdirectory(granular)
 add_subdirectory(report)

@@ -1,0 +1,70 @@
+#!/usr/bin/env python3
+"""Checks that CTest's labels select what tests/*/CMakeLists.txt declares (issue 37): for every
+tidepile_add_test(NAME LABELS a b ...), each of NAME's GoogleTest tests is listed by
+`ctest -N -L ^a$` and `ctest -N -L ^b$`, and `ctest -N -LE slow` lists none of the slow ones.
+    check_labels.py TESTS_DIR BUILD_DIR CTEST"""
+import pathlib
+import re
+import subprocess
+import sys
+
+DECLARATION = re.compile(r"tidepile_add_test\(\s*(\w+)\s+LABELS\s+([\w\s]+?)\s+SOURCES", re.S)
+
+
+def declared(tests_dir):
+    out = {}
+    for cmake in pathlib.Path(tests_dir).rglob("CMakeLists.txt"):
+        for name, labels in DECLARATION.findall(cmake.read_text()):
+            out[name] = labels.split()
+    return out
+
+
+def gtest_names(build_dir, executable):
+    listing = subprocess.run([str(pathlib.Path(build_dir) / "bin" / executable), "--gtest_list_tests"],
+                             capture_output=True, text=True, check=True).stdout
+    names, suite = set(), ""
+    for line in listing.splitlines():
+        entry = line.split("#")[0].rstrip()
+        if not entry:
+            continue
+        if not entry.startswith(" "):
+            suite = entry.strip()
+        else:
+            names.add(suite + entry.strip())
+    return names
+
+
+def ctest_names(ctest, build_dir, *selection):
+    listing = subprocess.run([ctest, "--test-dir", build_dir, "-N", *selection], capture_output=True, text=True,
+                             check=True).stdout
+    return set(re.findall(r"Test\s+#\d+: (\S+)", listing))
+
+
+def main(tests_dir, build_dir, ctest):
+    declarations = declared(tests_dir)
+    if not declarations:
+        sys.exit(f"no tidepile_add_test declarations found under {tests_dir}")
+    problems = []
+    by_label = {}
+    for executable, labels in sorted(declarations.items()):
+        names = gtest_names(build_dir, executable)
+        for label in labels:
+            selected = by_label.setdefault(label, ctest_names(ctest, build_dir, "-L", f"^{label}$"))
+            missing = names - selected
+            if missing:
+                problems.append(f"{executable} declares '{label}' but ctest -L {label} misses {len(missing)} of its "
+                                f"{len(names)} tests, e.g. {sorted(missing)[0]}")
+    not_slow = ctest_names(ctest, build_dir, "-LE", "^slow$")
+    for executable, labels in sorted(declarations.items()):
+        if "slow" in labels:
+            kept = gtest_names(build_dir, executable) & not_slow
+            if kept:
+                problems.append(f"{executable} is declared slow but ctest -LE slow keeps {sorted(kept)[0]}")
+    for p in problems:
+        print(p)
+    print(f"{len(declarations)} test executables, labels {sorted(by_label)}: {len(problems)} problems")
+    return 1 if problems else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(*sys.argv[1:4]))
