@@ -19,18 +19,14 @@ def declared(tests_dir):
     return out
 
 
-def gtest_names(build_dir, executable):
-    listing = subprocess.run([str(pathlib.Path(build_dir) / "bin" / executable), "--gtest_list_tests"],
-                             capture_output=True, text=True, check=True).stdout
-    names, suite = set(), ""
-    for line in listing.splitlines():
-        entry = line.split("#")[0].rstrip()
-        if not entry:
-            continue
-        if not entry.startswith(" "):
-            suite = entry.strip()
-        else:
-            names.add(suite + entry.strip())
+def discovered_names(build_dir, executable):
+    """The CTest names gtest_discover_tests gave an executable's tests (its <exe>[1]_tests.cmake)."""
+    names = set()
+    for script in pathlib.Path(build_dir, "tests").rglob(f"{executable}[[]*[]]_tests.cmake"):
+        names |= set(re.findall(r"add_test\(\[(=*)\[(.*?)\]\1\]", script.read_text()))
+    names = {name for _, name in names}
+    if not names:
+        sys.exit(f"no discovered tests for {executable} under {build_dir}/tests (is it built?)")
     return names
 
 
@@ -47,7 +43,7 @@ def main(tests_dir, build_dir, ctest):
     problems = []
     by_label = {}
     for executable, labels in sorted(declarations.items()):
-        names = gtest_names(build_dir, executable)
+        names = discovered_names(build_dir, executable)
         for label in labels:
             selected = by_label.setdefault(label, ctest_names(ctest, build_dir, "-L", f"^{label}$"))
             missing = names - selected
@@ -57,7 +53,7 @@ def main(tests_dir, build_dir, ctest):
     not_slow = ctest_names(ctest, build_dir, "-LE", "^slow$")
     for executable, labels in sorted(declarations.items()):
         if "slow" in labels:
-            kept = gtest_names(build_dir, executable) & not_slow
+            kept = discovered_names(build_dir, executable) & not_slow
             if kept:
                 problems.append(f"{executable} is declared slow but ctest -LE slow keeps {sorted(kept)[0]}")
     for p in problems:

@@ -4,7 +4,9 @@
 # its local run through ±15 min of perigee at p_y (after 800 s of re-equilibration under the
 # forcing: a shorter hold leaves the pile relaxing into the window) with the avalanche analysis, the contact
 # constants of the three materials, and the report. The full-size runs are apophis-2029.yaml
-# (18 R_E to 18 R_E) and apophis-2029-perigee.yaml (6 R_E).
+# (18 R_E to 18 R_E) and apophis-2029-perigee.yaml (6 R_E). The small pile's funnel and disk suit
+# all three materials: change `material` alone (test SmallScene: every grain stands on the disk;
+# a 0.08 m outlet stalls gravel, a 0.3 m disk loses smooth grains over its edge).
 version: 1
 description: Apophis 2029, quick look - body, the strongest fiducial flyby, forcing at the poles, a small pile through perigee, avalanche analysis, report
 matrix:
@@ -25,7 +27,7 @@ stages:
     params: {material: "${material}"}
   pile:
     run: sandpile
-    params: {material: glass_beads, free_grains: 200, floor_radius: 0.3, outlet_radius: 0.08, top_radius: 0.15,
+    params: {material: glass_beads, free_grains: 200, floor_radius: 0.4, outlet_radius: 0.1, top_radius: 0.15,
              outlet_height: 0.1, cone_height: 0.1}
     threads: 1
   local:
