@@ -47,11 +47,13 @@ cli::StageSpec make_spec() {
       "Figures and an index page drawn from a run's artifacts",
       "Draws, for each input given: the body model in three projections with its markers (paper Figs. 4-5); "
       "for a forcing: the slope change at the poles against time with the planet distance (Fig. 11), the "
-      "surface maps of the slope change at perigee (Fig. 10) and of its largest value, and F, theta, alpha "
+      "surface maps of the slope change at perigee (Fig. 10), of its largest value and of the start slope, and F, "
+      "theta, alpha "
       "against time at each site (Fig. 7); for sandpiles: the side view (Fig. 1); for local runs (and their "
       "references): the kinetic energy against time "
-      "from perigee with the planet distance (Figs. 12-13); for avalanche analyses: the height profile of each pile "
-      "before and after the encounter with its events and classification (Fig. 14); for flexible rubble-pile runs: "
+      "from perigee with the planet distance (Figs. 12-14); for avalanche analyses: the height profile of each pile "
+      "before and after the encounter with its events and classification (Figs. 13-14) and the displaced grains "
+      "(Fig. 12); for flexible rubble-pile runs: "
       "the largest shape change against bulk density with the Roche limits (Fig. 6); for a study's campaign table: "
       "each varying stage's error estimates against its run time. Writes PNG files and index.html "
       "beside the output artifact, which "
@@ -135,4 +137,9 @@ void run(cli::StageContext& ctx) {
 
 }  // namespace
 
-int main(int argc, char** argv) { return cli::run_stage(argc, argv, make_spec(), run); }
+int main(int argc, char** argv) {
+  cli::StageSpec spec = make_spec();
+  // The figures are the script's: its bytes are part of this stage's code identity.
+  spec.code_files = [] { return std::vector<fs::path>{configured("TIDEPILE_REPORT_SCRIPT", TIDEPILE_REPORT_SCRIPT)}; };
+  return cli::run_stage(argc, argv, spec, run);
+}

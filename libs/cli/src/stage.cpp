@@ -240,7 +240,10 @@ int run_stage(int argc, char** argv, const StageSpec& spec, const StageBody& bod
   add_options(app, cl, spec);
   if (const auto code = parse_or_exit(app, argc, argv, spec.executable())) return *code;
   if (cl.version) {
-    std::cout << spec.executable() << " " << version() << "\n";
+    // Line 1: the label people read; line 2: the code identity the runner keys its cache on.
+    std::cout << spec.executable() << " " << version() << "\n"
+              << "code " << code_identity(spec.code_files ? spec.code_files() : std::vector<std::filesystem::path>{})
+              << "\n";
     return 0;
   }
   if (cl.emit_schema == "params") {

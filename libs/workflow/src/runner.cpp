@@ -40,6 +40,17 @@ std::string last_lines(const std::string& text, std::size_t count) {
   return out;
 }
 
+std::string first_line(const std::string& text) { return text.substr(0, text.find('\n')); }
+
+/// A stage's code identity from its `--version` ("code <identity>" on its own line); a stage
+/// without that line (an older build) is known by its label alone.
+std::string code_line(const std::string& version_output) {
+  std::istringstream in(version_output);
+  for (std::string line; std::getline(in, line);)
+    if (line.rfind("code ", 0) == 0) return line.substr(5);
+  return "label " + first_line(version_output);
+}
+
 /// Content hash of an input file: the artifact content hash for HDF5, the byte hash otherwise.
 std::string file_hash(const fs::path& file) {
   try {
@@ -141,7 +152,7 @@ const StageTool& Runner::tool(const std::string& run) {
     if (::access(exe.c_str(), X_OK) != 0) continue;
     const Captured version = run_and_capture({exe.string(), "--version"});
     if (version.exit_code != 0) continue;
-    StageTool t{exe, last_lines(version.out, 1), true};
+    StageTool t{exe, first_line(version.out), code_line(version.out), true};
     t.writes_artifact = run_and_capture({exe.string(), "--emit-schema", "artifact"}).exit_code == 0;
     t.resumable = run_and_capture({exe.string(), "--resume", "--version"}).exit_code == 0;
     return tools_[run] = t;
@@ -207,6 +218,7 @@ EntryMeta Runner::ingredients(std::size_t i, const std::map<std::string, std::st
   EntryMeta m;
   m.executable = "tidepile-" + inst.run;
   m.version = tool(inst.run).version;
+  m.code = tool(inst.run).code;
   m.params_yaml = canonical_params(i);
   m.input_hashes = hashes;
   m.label = inst.label();
@@ -220,7 +232,9 @@ std::string Runner::reason_for(std::size_t i, const EntryMeta& now) const {
   const auto it = previous_.find(inst.label());
   if (it == previous_.end()) return "new";
   const EntryMeta& before = it->second;
-  if (before.version != now.version) return "code changed (" + before.version + " -> " + now.version + ")";
+  if (before.code != now.code)
+    return "code changed (" + before.version + " -> " + now.version +
+           (before.version == now.version ? ", same label, other code" : "") + ")";
   if (before.params_yaml != now.params_yaml) return "parameters changed";
   for (const auto& [name, hash] : now.input_hashes)
     if (!before.input_hashes.count(name) || before.input_hashes.at(name) != hash) return "input changed (" + name + ")";

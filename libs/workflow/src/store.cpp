@@ -21,8 +21,8 @@ namespace fs = std::filesystem;
 
 std::string cache_key(const EntryMeta& m) {
   Sha256 h;
-  h.update("tidepile cache key v1\n");
-  h.update("executable=" + m.executable + "\nversion=" + m.version + "\nparams=\n" + m.params_yaml + "\n");
+  h.update("tidepile cache key v2\n");
+  h.update("executable=" + m.executable + "\ncode=" + m.code + "\nparams=\n" + m.params_yaml + "\n");
   for (const auto& [name, hash] : m.input_hashes) h.update("input " + name + "=" + hash + "\n");
   return h.hex();
 }
@@ -33,6 +33,7 @@ std::string meta_to_yaml(const EntryMeta& m) {
   out << YAML::Key << "key" << YAML::Value << m.key;
   out << YAML::Key << "executable" << YAML::Value << m.executable;
   out << YAML::Key << "version" << YAML::Value << m.version;
+  out << YAML::Key << "code" << YAML::Value << m.code;
   out << YAML::Key << "label" << YAML::Value << m.label;
   out << YAML::Key << "wall_time_s" << YAML::Value << m.wall_time_s;
   out << YAML::Key << "output_hash" << YAML::Value << m.output_hash;
@@ -50,6 +51,7 @@ EntryMeta meta_from_yaml(const std::string& text) {
   m.key = n["key"].as<std::string>();
   m.executable = n["executable"].as<std::string>();
   m.version = n["version"].as<std::string>();
+  m.code = n["code"].as<std::string>("label " + m.version);
   m.label = n["label"].as<std::string>("");
   m.wall_time_s = n["wall_time_s"].as<double>(0.0);
   m.output_hash = n["output_hash"].as<std::string>("");

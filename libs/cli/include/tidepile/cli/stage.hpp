@@ -44,6 +44,9 @@ struct StageSpec {
   const artifact::Layout* output = nullptr;  ///< nullptr: the stage writes a report, no artifact
   std::string default_output;                ///< e.g. "sandpile.h5"
   std::vector<ExtraOption> extra_options;
+  /// Files the stage's results depend on that are not compiled into it (the report's script):
+  /// part of its code identity (`--version`'s second line, what the runner keys the cache on).
+  std::function<std::vector<std::filesystem::path>()> code_files = {};
   [[nodiscard]] std::string executable() const { return "tidepile-" + name; }
 };
 

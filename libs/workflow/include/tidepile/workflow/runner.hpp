@@ -37,7 +37,8 @@ struct Outcome {
 /// An executable a workflow stage runs, as the runner learnt it from the executable itself.
 struct StageTool {
   std::filesystem::path exe;
-  std::string version;
+  std::string version;  ///< the label (`--version`'s first line)
+  std::string code;     ///< the code identity (its "code" line; the label for stages without one)
   bool writes_artifact = true;
   bool resumable = false;  ///< accepts --resume: continues from the checkpoint in its work directory
 };

@@ -11,7 +11,8 @@ namespace tidepile::workflow {
 struct EntryMeta {
   std::string key;
   std::string executable;
-  std::string version;
+  std::string version;  ///< the stage's label, for people
+  std::string code;     ///< its code identity: what the key holds (StageTool::code)
   std::string params_yaml;                          ///< canonical, from the executable itself
   std::map<std::string, std::string> input_hashes;  ///< input name -> content hash
   std::string output_hash;                          ///< content hash of the output ("" if none)
@@ -19,8 +20,9 @@ struct EntryMeta {
   std::string label;  ///< the instance that produced it first, for humans
 };
 
-/// Cache key of a stage run: SHA-256 over the executable, its version, its canonical
-/// parameters and the content hash of each input (DVC's run-cache, Bazel's action key).
+/// Cache key of a stage run: SHA-256 over the executable's name, its code identity (not its
+/// version label: a commit to the docs keeps every entry), its canonical parameters and the
+/// content hash of each input (DVC's run-cache, Bazel's action key).
 std::string cache_key(const EntryMeta& ingredients);
 
 /// Content-addressed store of stage outputs: <root>/objects/<k0k1>/<key>/ holds output.h5 (and
