@@ -5,6 +5,9 @@ target_compile_options(tidepile_flags INTERFACE -Wall -Wextra -Wpedantic -Wshado
 if(TIDEPILE_WERROR)
   target_compile_options(tidepile_flags INTERFACE -Werror)
 endif()
+# No build-id note: it is a digest of the whole file, version text included, so every commit would
+# change every executable's bytes and with them its code identity (core/version.hpp), the cache key.
+target_link_options(tidepile_flags INTERFACE -Wl,--build-id=none)
 if(TIDEPILE_NATIVE)
   target_compile_options(tidepile_flags INTERFACE -march=native)
 endif()

@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <fstream>
 #include <iterator>
 
@@ -15,14 +16,21 @@ std::string read_bytes(const std::filesystem::path& path) {
   return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
 }
 
-/// The executable's bytes with its one version block zeroed (all of them as they are when the
-/// marker is absent or not unique: then the version text counts as code, which is only stricter).
+/// The executable's bytes with its one version block zeroed: the marker followed by text (the
+/// marker's own literal, used to read the block, is followed by its NUL). All bytes as they are
+/// when there is no such block or more than one: the version text then counts as code, which is
+/// only stricter.
 std::string blank_version_block(std::string bytes) {
   const std::string_view marker = version_block_marker;
-  const auto at = bytes.find(marker);
-  if (at == std::string::npos || bytes.find(marker, at + 1) != std::string::npos) return bytes;
-  bytes.replace(at, std::min(version_block_size, bytes.size() - at), std::string(version_block_size, '\0'), 0,
-                std::min(version_block_size, bytes.size() - at));
+  std::size_t block = std::string::npos;
+  for (auto at = bytes.find(marker); at != std::string::npos; at = bytes.find(marker, at + 1)) {
+    if (at + marker.size() >= bytes.size() || bytes[at + marker.size()] == '\0') continue;
+    if (block != std::string::npos) return bytes;
+    block = at;
+  }
+  if (block == std::string::npos) return bytes;
+  const std::size_t size = std::min(version_block_size, bytes.size() - block);
+  std::fill_n(bytes.begin() + static_cast<std::ptrdiff_t>(block), size, '\0');
   return bytes;
 }
 
