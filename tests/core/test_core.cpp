@@ -1,6 +1,8 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <fstream>
+#include <iterator>
 #include <cmath>
 #include <thread>
 
@@ -9,6 +11,7 @@
 #include "tidepile/core/json.hpp"
 #include "tidepile/core/progress.hpp"
 #include "tidepile/core/rng.hpp"
+#include "tidepile/core/version.hpp"
 
 using namespace tidepile;
 
@@ -76,4 +79,30 @@ TEST(Progress, DurationText) {
   EXPECT_EQ(format_duration(5.4), "5s");
   EXPECT_EQ(format_duration(125), "2m05s");
   EXPECT_EQ(format_duration(3723), "1h02m03s");
+}
+
+// The code identity (issue 29): an executable's bytes with its version block blanked. Builds that
+// differ only in the version text (another commit, of any length) are the same code; a change
+// anywhere else, or a second block, is not. The marker's own literal (followed by NUL) is ignored.
+TEST(CodeIdentity, OnlyTheVersionBlockIsLeftOut) {
+  const std::string marker = tidepile::version_block_marker;
+  const auto executable = [&](const std::string& code, const std::string& version) {
+    std::string block = marker + version;
+    block.resize(tidepile::version_block_size, '\0');
+    return code + marker + std::string(1, '\0') + "more code" + block + "tail";
+  };
+  const std::string a = tidepile::code_identity_of_bytes(executable("machine code", "0.1.0+abc1234-dirty"));
+  EXPECT_EQ(a, tidepile::code_identity_of_bytes(executable("machine code", "0.1.0+def5678")));
+  EXPECT_NE(a, tidepile::code_identity_of_bytes(executable("machine c0de", "0.1.0+abc1234-dirty")));
+  EXPECT_EQ(a.rfind("sha256:", 0), 0u);
+  EXPECT_EQ(a.size(), 7u + 64u);
+  const std::string twice = executable("x", "1") + executable("y", "2");
+  EXPECT_NE(tidepile::code_identity_of_bytes(twice), tidepile::code_identity_of_bytes(executable("x", "3") +
+                                                                                       executable("y", "2")));
+  // The running test executable has its block: its identity is its bytes with the text blanked.
+  EXPECT_EQ(tidepile::code_identity(), tidepile::code_identity_of_bytes([] {
+              std::ifstream in("/proc/self/exe", std::ios::binary);
+              return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+            }()));
+  EXPECT_FALSE(tidepile::version().empty());
 }

@@ -349,6 +349,25 @@ TEST(Runner, ForceAndCodeChangeRerunWithTheirReasons) {
   EXPECT_NE(changed.output.find("code changed (tidepile-versioned 1.0 -> tidepile-versioned 1.1)"), std::string::npos)
       << changed.output;
   EXPECT_EQ(box.tidepile("run wf.yaml --force nosuch").exit_code, 2);
+  // With a code line the key follows the code, not the label: a new label on the same code (a
+  // commit to the docs) keeps the entry; other code under the same label (an edit of a "-dirty"
+  // tree) reruns it.
+  box.write("version.txt", "tidepile-versioned 1.1\ncode sha256:aaaa\n");
+  ASSERT_EQ(box.tidepile("run" + args).exit_code, 0);
+  box.write("version.txt", "tidepile-versioned 1.2\ncode sha256:aaaa\n");
+  const auto relabelled = box.tidepile("run" + args);
+  EXPECT_EQ(count(relabelled.output, "ran"), 0) << relabelled.output;
+  box.write("version.txt", "tidepile-versioned 1.2\ncode sha256:bbbb\n");
+  const auto recoded = box.tidepile("run" + args);
+  EXPECT_EQ(count(recoded.output, "ran"), 1) << recoded.output;  // a (its output is the same: b stays cached)
+  EXPECT_NE(recoded.output.find("code changed (tidepile-versioned 1.1 -> tidepile-versioned 1.2)"), std::string::npos)
+      << recoded.output;  // the entry a had was built under the label 1.1
+  box.write("version.txt", "tidepile-versioned 1.2\ncode sha256:cccc\n");
+  const auto same_label = box.tidepile("run" + args + " -n");
+  EXPECT_NE(same_label.output.find("code changed (tidepile-versioned 1.2 -> tidepile-versioned 1.2, same label, other "
+                                   "code)"),
+            std::string::npos)
+      << same_label.output;
 }
 
 // {gather: p} passes every instance of p to one stage: the sum sees 1 + 2 + 3.
