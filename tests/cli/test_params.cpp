@@ -79,6 +79,13 @@ TEST(Params, WrongTypeRangeAndNonFiniteNameKeyValueAndExpectation) {
   EXPECT_EQ(p.real("gravity"), 1.0e-4) << "a rejected value must not be applied";
 }
 
+// A key given twice in a parameter block is an error naming both lines, not "the last wins".
+TEST(Params, ARepeatedKeyIsAnError) {
+  Params p(demo_table());
+  const std::string msg = error_of([&] { p.apply_yaml("grains: 10\ngravity: 1e-4\ngrains: 20\n", "run.yaml"); });
+  EXPECT_NE(msg.find("run.yaml:3: 'grains': found a second time (first on line 1)"), std::string::npos) << msg;
+}
+
 TEST(Params, YamlRoundTripsExactly) {
   const ParamTable t = demo_table();
   Params p(t);

@@ -98,6 +98,11 @@ TEST(Graph, ValidationErrorsNameFileLineAndKey) {
   expect("version: 1\nstages: {a: {run: x, threads: 0}}\n", "'stages.a.threads': found '0'");
   expect("version: 1\nstages: [a, b]\n", "'stages': found a list");
   expect("version: 1\nstages: {a: {run: x}\n", "invalid YAML");
+  // A repeated key is an error, at any depth (yaml-cpp keeps both; the second stage was dropped).
+  expect("version: 1\nstages:\n  a: {run: x}\n  a: {run: y}\n",
+         "wf.yaml:4: 'stages.a': found a second time (first on line 3), expected each key once");
+  expect("version: 1\nstages:\n  a: {run: x, params: {v: 1, v: 2}}\n", "'stages.a.params.v': found a second time");
+  expect("version: 1\n? [a, b]\n: 1\nstages: {a: {run: x}}\n", "found a key that is a list or a map");
 }
 
 TEST(Graph, SubstitutionAndPlaceholders) {

@@ -3,6 +3,8 @@
 #include <fmt/format.h>
 #include <yaml-cpp/yaml.h>
 
+#include "tidepile/artifact/yaml_keys.hpp"
+
 #include <algorithm>
 #include <cerrno>
 #include <cmath>
@@ -259,6 +261,7 @@ void Params::apply_yaml(const std::string& yaml_text, const std::string& source)
   if (!root.IsMap())
     throw InputError(InputProblem{source, "", "a YAML " + std::string(root.IsSequence() ? "list" : "scalar"),
                                   "a map of parameter: value"});
+  artifact::reject_repeated_keys(root, source);
   for (const auto& entry : root) {
     const std::string key = entry.first.as<std::string>();
     const std::string where = fmt::format("{}:{}", source, entry.first.Mark().line + 1);

@@ -3,6 +3,8 @@
 #include <fmt/format.h>
 #include <yaml-cpp/yaml.h>
 
+#include "tidepile/artifact/yaml_keys.hpp"
+
 #include <fstream>
 #include <regex>
 #include <set>
@@ -196,6 +198,7 @@ Workflow parse_workflow(const std::string& yaml_text, const std::string& source,
                                   "a workflow (schemas/workflow.schema.json)"});
   }
   if (!root.IsMap()) ctx.fail(root, "", describe(root), "a workflow map with version and stages");
+  artifact::reject_repeated_keys(root, source);
   check_keys(ctx, root, "", {"version", "description", "store", "matrix", "stages"});
   if (!root["version"] || !root["version"].IsScalar() || root["version"].Scalar() != "1")
     ctx.fail(root["version"] ? root["version"] : root, "version",
