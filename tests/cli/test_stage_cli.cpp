@@ -1,6 +1,9 @@
 // The stage conventions end to end, through a real executable (tidepile-params).
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
+#include <filesystem>
 #include <regex>
 #include <sstream>
 
@@ -94,6 +97,29 @@ TEST(StageCli, VersionAndSchema) {
   const auto s = run_process(params_exe + " --emit-schema params");
   EXPECT_EQ(s.exit_code, 0);
   EXPECT_NE(s.output.find("\"title\": \"tidepile-params parameters\""), std::string::npos);
+}
+
+// Issue 29: an output path that would overwrite its own sidecar or an input, a directory as the
+// output, and an input given twice are refused before any work (exit 2, naming what).
+TEST(StageCli, OutputsThatWouldOverwriteAndRepeatedInputsAreRefused) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / ("tidepile-stage-cli-" + std::to_string(::getpid()));
+  fs::create_directories(dir / "a_directory.h5");
+  const std::string body = bin("tidepile-rubblepile") + " --quiet --set sphere_count=50";
+  const std::string flyby = bin("tidepile-flyby") + " --quiet";
+  ASSERT_EQ(run_process(body + " --out " + (dir / "b.h5").string()).exit_code, 0);
+  const auto refused = [&](const std::string& command, const std::string& what) {
+    const auto r = run_process(command);
+    EXPECT_EQ(r.exit_code, 2) << command << "\n" << r.output;
+    EXPECT_NE(r.output.find(what), std::string::npos) << r.output;
+  };
+  refused(body + " --out " + (dir / "b.xdmf").string(), "expected a path ending in .h5");
+  refused(body + " --out " + (dir / "a_directory.h5").string(), "a directory");
+  const std::string in = " --in body=" + (dir / "b.h5").string();
+  refused(flyby + in + " --out " + (dir / "b.h5").string(), "not the input 'body'");
+  refused(flyby + in + in + " --out " + (dir / "f.h5").string(), "'--in body': found twice");
+  EXPECT_TRUE(fs::exists(dir / "b.h5"));
+  fs::remove_all(dir);
 }
 
 TEST(StageCli, ParamsCheckRejectsACoarseStepAndAcceptsTheRecommendedOne) {

@@ -125,6 +125,10 @@ std::map<std::string, std::filesystem::path> resolve_inputs(const StageSpec& spe
                                    [&](const auto& kv) { return kv.first.rfind(s->name + "[", 0) == 0; });
       key += "[" + std::to_string(n + 1) + "]";
     }
+    if (inputs.count(key))
+      throw InputError(InputProblem{"command line", "--in " + key, "twice ('" + inputs[key].string() + "', '" +
+                                                                        path + "')",
+                                    "each input once"});
     inputs[key] = path;
     if (!std::filesystem::exists(inputs[key]))
       throw InputError(InputProblem{path, "--in " + key, "no such file", "an existing artifact"});
@@ -140,6 +144,28 @@ std::map<std::string, std::filesystem::path> resolve_inputs(const StageSpec& spe
   return inputs;
 }
 
+bool same_file(const std::filesystem::path& a, const std::filesystem::path& b) {
+  std::error_code ec;
+  if (std::filesystem::exists(a) && std::filesystem::exists(b)) return std::filesystem::equivalent(a, b, ec);
+  return std::filesystem::absolute(a).lexically_normal() == std::filesystem::absolute(b).lexically_normal();
+}
+
+/// The output must be a new .h5 path: the stages write sidecars beside it under other extensions
+/// (.xdmf, .csv), which must overwrite neither the artifact nor an input, nor may the artifact.
+void check_output(const std::filesystem::path& out, const std::map<std::string, std::filesystem::path>& inputs) {
+  if (out.extension() != ".h5")
+    throw InputError(InputProblem{"command line", "--out", "'" + out.string() + "'",
+                                  "a path ending in .h5 (sidecars are written beside it as .xdmf and .csv)"});
+  if (std::filesystem::is_directory(out))
+    throw InputError(InputProblem{"command line", "--out", "'" + out.string() + "', a directory", "a file path"});
+  for (const auto& [name, in] : inputs)
+    for (const char* extension : {".h5", ".xdmf", ".csv"})
+      if (same_file(std::filesystem::path(out).replace_extension(extension), in))
+        throw InputError(InputProblem{"command line", "--out", "'" + out.string() + "'",
+                                      "a path whose artifact and sidecars are not the input '" + name + "' (" +
+                                          in.string() + ")"});
+}
+
 int run_body(const StageSpec& spec, CommandLine& cl, const StageBody& body) {
   init_logging(cl.quiet ? "warn" : cl.log_level);
   Params params(spec.params);
@@ -153,6 +179,7 @@ int run_body(const StageSpec& spec, CommandLine& cl, const StageBody& body) {
   StageContext ctx(spec, std::move(params));
   ctx.inputs = resolve_inputs(spec, cl.ins);
   ctx.output = cl.out.empty() ? std::filesystem::path(spec.default_output) : std::filesystem::path(cl.out);
+  if (spec.output != nullptr) check_output(ctx.output, ctx.inputs);
   ctx.threads = cl.threads > 0 ? cl.threads : omp_get_max_threads();
   omp_set_num_threads(ctx.threads);
   ctx.extra = cl.extra;
