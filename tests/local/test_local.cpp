@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 
 #include "run_process.hpp"
 #include "tidepile/artifact/reader.hpp"
@@ -273,4 +274,34 @@ TEST_F(LocalStage, AResumeWithOtherParametersIsRefused) {
   const auto r = sh(args + " --set hold=6 --out other.h5 --resume");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.output.find("a checkpoint of another run"), std::string::npos) << r.output;
+}
+
+// Issue 29, items 6, 7 and 14: a pile whose per-grain datasets disagree in length, that has no
+// free grain, or whose values are not finite is refused with exit 2, naming the file and the
+// dataset (it crashed or read past an array's end). The copies are edited with h5py.
+TEST_F(LocalStage, ATamperedPileIsRefusedNamingTheDataset) {
+  const auto tamper = [&](const std::string& name, const std::string& edit) {
+    const std::string script = "import h5py, shutil\n"
+                               "shutil.copy('pile.h5', '" + name + "')\n"
+                               "f = h5py.File('" + name + "', 'r+')\n"
+                               "def replace(path, data):\n"
+                               "    attrs = dict(f[path].attrs); del f[path]; f[path] = data\n"
+                               "    for k, v in attrs.items(): f[path].attrs[k] = v\n" +
+                               edit + "\nf.close()\n";
+    std::ofstream(dir_ / (name + ".py")) << script;
+    ASSERT_EQ(sh("/usr/bin/python3 " + name + ".py").exit_code, 0) << script;
+  };
+  tamper("short.h5", "replace('grains/mass', f['grains/mass'][:-1])");
+  tamper("floor_only.h5", "replace('grains/fixed', f['grains/fixed'][:] * 0 + 1)");
+  tamper("nan.h5", "p = f['grains/position'][:]; p[3, 1] = float('nan'); replace('grains/position', p)");
+  const std::string local = bin("tidepile-local") + " --quiet --in forcing=forcing.h5 --set start_distance=5.605"
+                                                    " --set end_distance=5.605 --set hold=5";
+  for (const auto& [file, expected] :
+       std::vector<std::pair<std::string, std::string>>{{"short.h5", "'/grains/mass': found "},
+                                                        {"floor_only.h5", "'/grains/fixed': found no free grain"},
+                                                        {"nan.h5", "'/grains/position': found nan in row 3"}}) {
+    const auto r = sh(local + " --in sandpile=" + file + " --out from-" + file);
+    EXPECT_EQ(r.exit_code, 2) << file << "\n" << r.output;
+    EXPECT_NE(r.output.find(file + ": " + expected), std::string::npos) << r.output;
+  }
 }
