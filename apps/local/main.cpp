@@ -309,6 +309,10 @@ void run(cli::StageContext& ctx) {
   if (resuming) {
     local::Checkpoint c = local::read_checkpoint(checkpoint_file);
     earlier_wall_s = ctx.resume(c.stamp, checkpoint_file);
+    // The stamp proves the parameters and inputs; the step must also lie within this run.
+    if (c.state.step < 0 || c.state.step > schedule.total_steps)
+      throw InputError(InputProblem{checkpoint_file.string(), "/state/step", std::to_string(c.state.step),
+                                    fmt::format("a step of this run, 0 to {}", schedule.total_steps)});
     sim.import_state(c.state);
     record = std::move(c.record);
     spdlog::info("resuming at step {} of {}", c.state.step, schedule.total_steps);

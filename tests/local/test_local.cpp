@@ -231,6 +231,26 @@ TEST_F(LocalStage, ResumeAfterAKillIsBitIdentical) {
   EXPECT_TRUE(fs::exists(dir_ / "reference.xdmf"));
 }
 
+// Issue 29, item 12: a checkpoint whose step lies beyond the run's end (its stamp matches: the
+// parameters and inputs are the run's) is refused, not resumed into a truncated output.
+TEST_F(LocalStage, ACheckpointPastTheRunsEndIsRefused) {
+  const std::string args = bin("tidepile-local") +
+                           " --quiet --in sandpile=pile.h5 --in forcing=forcing.h5 --set start_distance=5.605"
+                           " --set end_distance=5.605 --set hold=5 --set checkpoint_interval=0.3";
+  kill_at_first_checkpoint(args, "beyond.h5");
+  ASSERT_TRUE(fs::exists(dir_ / "beyond.h5.checkpoint.h5"));
+  ASSERT_EQ(sh("/usr/bin/python3 -c \"import h5py; f = h5py.File('beyond.h5.checkpoint.h5', 'r+'); "
+               "f['state/step'][0] = 10**12; f.close()\"")
+                .exit_code,
+            0);
+  const auto r = sh(args + " --out beyond.h5 --resume");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("beyond.h5.checkpoint.h5: '/state/step': found 1000000000000, expected a step of this run"),
+            std::string::npos)
+      << r.output;
+  EXPECT_FALSE(fs::exists(dir_ / "beyond.h5"));
+}
+
 // The pile starts with the springs its build left (sandpile.h5 /contacts), not unloaded ones.
 TEST_F(LocalStage, ContactsStartWithTheBuildsSprings) {
   const std::string args = bin("tidepile-local") +
