@@ -97,6 +97,15 @@ Quat explicit_attitude(const cli::Params& p) {
 
 body::FlybyConfig config_from(const cli::Params& p) {
   const double R = p.real("planet_radius");
+  // Checked before any work: a perigee inside the planet is a collision, not a flyby.
+  if (!(p.real("perigee_distance") > 1.0))
+    throw InputError(InputProblem{"parameters", "perigee_distance", cli::value_text(p.real("perigee_distance")),
+                                  "more than 1 planet radius (the perigee must lie outside the planet)"});
+  for (const char* end : {"start_distance", "end_distance"})
+    if (!(p.real(end) > p.real("perigee_distance")))
+      throw InputError(InputProblem{"parameters", end, cli::value_text(p.real(end)),
+                                    "more than perigee_distance (" + cli::value_text(p.real("perigee_distance")) +
+                                        ")"});
   body::FlybyConfig c;
   c.perigee_distance_m = p.real("perigee_distance") * R;
   c.perigee_speed_m_s = p.real("perigee_speed");

@@ -297,6 +297,10 @@ void run(cli::StageContext& ctx) {
                p.real("radius_mean"));
   const dem::ContactReport report = choose_time_step(c, p);
 
+  // Checked before the build, not after it.
+  const auto& band = p.real_list("slope_fit_band");
+  if (band.size() != 2 || band[0] >= band[1])
+    throw InputError(InputProblem{"parameters", "slope_fit_band", cli::value_text(band), "[low, high], low < high"});
   Progress progress("sandpile build (ETA against max_time)", c.settle.max_time_s);
   std::string last_phase;
   const auto report_progress = [&](double t, const char* phase, double kinetic_per_grain_J) {
@@ -320,9 +324,6 @@ void run(cli::StageContext& ctx) {
   }
   const granular::Sandpile pile = granular::build_sandpile(c, report_progress, checkpoints);
   progress.finish(pile.settled_time_s);
-  const auto& band = p.real_list("slope_fit_band");
-  if (band.size() != 2 || band[0] >= band[1])
-    throw InputError(InputProblem{"parameters", "slope_fit_band", cli::value_text(band), "[low, high], low < high"});
   const granular::PileMetrics m = granular::measure_pile(pile.particles, pile.floor.mean_top_m(), {band[0], band[1]});
   spdlog::info(
       "pile: height {:.4f} m, base radius {:.4f} m, theta_S {:.2f} +- {:.2f} deg, coordination {:.2f}, "

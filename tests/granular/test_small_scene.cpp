@@ -55,6 +55,22 @@ TEST_P(SmallScene, TheQuickWorkflowsPileStandsOnItsFloorForEveryMaterial) {
   fs::remove_all(dir);
 }
 
+// Issue 29, item 15: what can be checked is checked before the build: a slope-fit band upside down
+// (refused only after the whole build before), and a grain count no machine holds (std::bad_alloc,
+// exit 1 before) are input errors, at once.
+TEST(SandpileStage, ImpossibleSettingsAreRefusedBeforeTheBuild) {
+  const std::string stage = bin("tidepile-sandpile") + " --quiet --out /tmp/never-written.h5";
+  const auto band = run_process(stage + " --set slope_fit_band=[0.8,0.2]");
+  EXPECT_EQ(band.exit_code, 2);
+  EXPECT_NE(band.output.find("'slope_fit_band': found [0.8, 0.2], expected [low, high], low < high"),
+            std::string::npos)
+      << band.output;
+  const auto huge = run_process(stage + " --set free_grains=1000000000000");
+  EXPECT_EQ(huge.exit_code, 2);
+  EXPECT_NE(huge.output.find("out of memory: the parameters ask for more"), std::string::npos) << huge.output;
+  EXPECT_FALSE(fs::exists("/tmp/never-written.h5"));
+}
+
 INSTANTIATE_TEST_SUITE_P(Materials, SmallScene, ::testing::Values("gravel", "glass_beads", "smooth"));
 
 }  // namespace

@@ -251,6 +251,16 @@ TEST_F(LocalStage, ACheckpointPastTheRunsEndIsRefused) {
   EXPECT_FALSE(fs::exists(dir_ / "beyond.h5"));
 }
 
+// Issue 29, item 15: a hold of 1e15 s grew the schedule until the machine ran out of memory; it is
+// refused at once with the run's size.
+TEST_F(LocalStage, ARunTooLongToRecordIsRefusedAtOnce) {
+  const auto r = sh(bin("tidepile-local") + " --quiet --in sandpile=pile.h5 --in forcing=forcing.h5 --set hold=1e15"
+                                            " --out endless.h5");
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("'hold, start_distance, end_distance': found a run of 1e+15 s"), std::string::npos)
+      << r.output;
+}
+
 // The pile starts with the springs its build left (sandpile.h5 /contacts), not unloaded ones.
 TEST_F(LocalStage, ContactsStartWithTheBuildsSprings) {
   const std::string args = bin("tidepile-local") +

@@ -77,6 +77,18 @@ Window window_from_distances(const VecX& t, const VecX& d, double start_m, doubl
 Schedule make_schedule(double dt_s, double duration_s, double energy_interval_s, double interval_s,
                        double dense_interval_s, double dense_centre_s, double dense_half_width_s,
                        const frames::ForcingClock& clock) {
+  // Sizes checked before anything is allocated: a hold or window of 1e15 s used to grow the
+  // schedule until the machine ran out of memory.
+  const double snapshots = duration_s / interval_s + 2 * dense_half_width_s / dense_interval_s + 3;
+  const double samples = duration_s / std::max(energy_interval_s, dt_s);
+  if (!(duration_s / dt_s <= max_steps) || !(snapshots <= max_snapshots) || !(samples <= max_energy_samples))
+    throw InputError(InputProblem{
+        "parameters", "hold, start_distance, end_distance",
+        fmt::format("a run of {:.3g} s: {:.3g} steps, {:.3g} snapshots, {:.3g} energy samples", duration_s,
+                    duration_s / dt_s, snapshots, samples),
+        fmt::format("at most {:.0e} steps, {:.0e} snapshots and {:.0e} samples (or longer snapshot and energy "
+                    "intervals)",
+                    max_steps, max_snapshots, max_energy_samples)});
   Schedule s;
   s.dt_s = dt_s;
   s.total_steps = steps_for(duration_s, dt_s);

@@ -32,6 +32,11 @@ struct Schedule {
 
 /// Snapshots at start and end, every `interval_s` of simulated time, and every `dense_interval_s`
 /// within ±dense_half_width_s of the forcing time `dense_centre_s` (perigee).
+/// Sanity bounds of one run: 1e12 steps (years at today's rates), 1e6 snapshots, 1e8 energy
+/// samples (memory: a snapshot holds every grain's position and velocity).
+inline constexpr double max_steps = 1e12, max_snapshots = 1e6, max_energy_samples = 1e8;
+
+/// InputError (before allocating anything) when the run exceeds those bounds.
 Schedule make_schedule(double dt_s, double duration_s, double energy_interval_s, double interval_s,
                        double dense_interval_s, double dense_centre_s, double dense_half_width_s,
                        const frames::ForcingClock& clock);
