@@ -1,6 +1,7 @@
 // tidepile-report: figures drawn from artifacts made in the test.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <unistd.h>
 
@@ -85,7 +86,8 @@ TEST_F(ReportStage, EveryFigureKindRendersAtTheExpectedSize) {
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const tidepile::artifact::Reader index(dir_ / "a/report.h5");
   const auto figures = index.strings("/figures");
-  EXPECT_EQ(figures.size(), 7u);  // body, poles, two maps, three sites
+  EXPECT_EQ(figures.size(), 8u);  // body, poles, three maps (Δθ at perigee, largest |Δθ|, start slope), three sites
+  EXPECT_NE(std::find(figures.begin(), figures.end(), "forcing-map-start-slope.png"), figures.end());
   for (const auto& f : figures) {
     EXPECT_GT(fs::file_size(dir_ / "a" / f), 5000u) << f;
     EXPECT_NE(png_size(dir_ / "a" / f).first, 0) << f;

@@ -98,6 +98,11 @@ TEST(Graph, ValidationErrorsNameFileLineAndKey) {
   expect("version: 1\nstages: {a: {run: x, threads: 0}}\n", "'stages.a.threads': found '0'");
   expect("version: 1\nstages: [a, b]\n", "'stages': found a list");
   expect("version: 1\nstages: {a: {run: x}\n", "invalid YAML");
+  // Matrix values name files: '../' or a '/' would make links outside the store (issue 29, item 9).
+  expect("version: 1\nmatrix: {x: [a, ../up]}\nstages: {a: {run: x}}\n",
+         "wf.yaml:2: 'matrix.x': found '../up', expected a value of letters, digits");
+  expect("version: 1\nmatrix: {x: [a/b]}\nstages: {a: {run: x}}\n", "'matrix.x': found 'a/b'");
+  expect("version: 1\nmatrix: {x: [.hidden]}\nstages: {a: {run: x}}\n", "'matrix.x': found '.hidden'");
   // A repeated key is an error, at any depth (yaml-cpp keeps both; the second stage was dropped).
   expect("version: 1\nstages:\n  a: {run: x}\n  a: {run: y}\n",
          "wf.yaml:4: 'stages.a': found a second time (first on line 3), expected each key once");

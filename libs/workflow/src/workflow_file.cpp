@@ -75,8 +75,14 @@ std::vector<Axis> parse_matrix(const Context& ctx, const YAML::Node& node) {
       ctx.fail(entry.first, "matrix." + axis.name, "'" + axis.name + "'", "an axis name of [a-z0-9_]");
     if (!entry.second.IsSequence() || entry.second.size() == 0)
       ctx.fail(entry.second, "matrix." + axis.name, describe(entry.second), "a non-empty list of values");
+    // A value becomes part of file names (outputs/<stage>/<axis=value>.h5, labels): no '/', no
+    // leading '.', nothing a shell or a path would read otherwise.
+    static const std::regex safe_value(R"([A-Za-z0-9_+-][A-Za-z0-9_.+-]*)");
     for (const auto& v : entry.second) {
       if (!v.IsScalar()) ctx.fail(v, "matrix." + axis.name, describe(v), "scalar values");
+      if (!std::regex_match(v.Scalar(), safe_value))
+        ctx.fail(v, "matrix." + axis.name, "'" + v.Scalar() + "'",
+                 "a value of letters, digits and _ . + - (not starting with '.'): it names files");
       axis.values.push_back(v.Scalar());
     }
     axes.push_back(std::move(axis));
