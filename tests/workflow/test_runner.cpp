@@ -74,6 +74,27 @@ TEST(Runner, RunsTheGraphThenCachesEverything) {
   EXPECT_EQ(count(second.output, "cached"), 4) << second.output;
 }
 
+// Issue 29, item 3: a cached entry is used only while its output is what was published. A
+// truncated output and a deleted one are found, reported and rebuilt (they stayed "cached"); what
+// the rebuilt stage gives again leaves its dependents cached.
+TEST(Runner, ABrokenCachedEntryIsRebuilt) {
+  Sandbox box("broken");
+  box.write("wf.yaml", chain);
+  ASSERT_EQ(box.tidepile("run wf.yaml").exit_code, 0);
+  const fs::path outputs = box.dir / ".tidepile/runs/wf/outputs";
+  const fs::path b = fs::canonical(outputs / "b/b.h5"), d = fs::canonical(outputs / "d/d.h5");
+  fs::resize_file(b, fs::file_size(b) / 2);
+  fs::remove(d);
+  const auto again = box.tidepile("run wf.yaml");
+  ASSERT_EQ(again.exit_code, 0) << again.output;
+  EXPECT_NE(again.output.find("store entry of b is broken: its output cannot be read"), std::string::npos)
+      << again.output;
+  EXPECT_NE(again.output.find("store entry of d is broken: its output.h5 is missing"), std::string::npos) << again.output;
+  EXPECT_EQ(count(again.output, "ran"), 2) << again.output;  // b and d; c's input is b's same content
+  EXPECT_DOUBLE_EQ(box.value("c/c.h5"), 111.0);
+  EXPECT_EQ(count(box.tidepile("run wf.yaml").output, "cached"), 4);
+}
+
 TEST(Runner, OneChangedParameterRerunsExactlyItsDownstream) {
   Sandbox box("param");
   box.write("wf.yaml", chain);

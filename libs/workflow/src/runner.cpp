@@ -226,6 +226,18 @@ EntryMeta Runner::ingredients(std::size_t i, const std::map<std::string, std::st
   return m;
 }
 
+bool Runner::usable(const std::string& key, const std::string& label) {
+  if (verified_.count(key)) return true;
+  if (!store_.has(key)) return false;
+  if (const std::string why = store_.broken(key); !why.empty()) {
+    spdlog::warn("store entry of {} is broken: {}; it is rebuilt", label, why);
+    store_.remove(key);
+    return false;
+  }
+  verified_.insert(key);
+  return true;
+}
+
 std::string Runner::reason_for(std::size_t i, const EntryMeta& now) const {
   const Instance& inst = graph_.instances[i];
   if (options_.force.count(inst.stage)) return "forced (--force " + inst.stage + ")";
@@ -253,7 +265,7 @@ std::vector<Outcome> Runner::plan() {
     }
     const EntryMeta m = ingredients(i, *hashes);
     outcomes[i].key = m.key;
-    if (store_.has(m.key) && !options_.force.count(graph_.instances[i].stage)) {
+    if (usable(m.key, graph_.instances[i].label()) && !options_.force.count(graph_.instances[i].stage)) {
       outcomes[i] = {
           Status::cached, "cached", m.key, store_.meta(m.key)->wall_time_s, store_.entry(m.key) / "output.h5", ""};
     } else {
@@ -293,6 +305,7 @@ void Runner::finish(std::size_t i, const Completion& done, std::vector<Outcome>&
   const fs::path produced = workdir / (artifact ? "output.h5" : "stdout.txt");
   if (done.exit_code == 0 && fs::exists(produced)) {
     meta.output_hash = artifact ? artifact::content_hash(produced) : sha256_file(produced);
+    meta.output_file = produced.filename().string();
     // the stage's own account: a resumed stage's counts its earlier segments, and a batch job's
     // done.wall_s would include its time in the queue
     const double own_s = artifact ? artifact::Reader(produced).provenance().wall_time_s : 0.0;
@@ -364,7 +377,7 @@ std::vector<Outcome> Runner::run(Executor& executor) {
       }
       EntryMeta m = ingredients(i, *hashes);
       const bool forced = options_.force.count(graph_.instances[i].stage) > 0;
-      if (store_.has(m.key) && !forced) {
+      if (!forced && usable(m.key, graph_.instances[i].label())) {
         outcomes[i] = {
             Status::cached, "cached", m.key, store_.meta(m.key)->wall_time_s, store_.entry(m.key) / "output.h5", ""};
         if (!tool(graph_.instances[i].run).writes_artifact) outcomes[i].output = store_.entry(m.key) / "stdout.txt";

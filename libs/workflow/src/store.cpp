@@ -12,6 +12,7 @@
 #include <sstream>
 #include <utility>
 
+#include "tidepile/artifact/reader.hpp"
 #include "tidepile/core/error.hpp"
 #include "tidepile/core/hash.hpp"
 
@@ -37,6 +38,7 @@ std::string meta_to_yaml(const EntryMeta& m) {
   out << YAML::Key << "label" << YAML::Value << m.label;
   out << YAML::Key << "wall_time_s" << YAML::Value << m.wall_time_s;
   out << YAML::Key << "output_hash" << YAML::Value << m.output_hash;
+  out << YAML::Key << "output_file" << YAML::Value << m.output_file;
   out << YAML::Key << "input_hashes" << YAML::Value << YAML::BeginMap;
   for (const auto& [name, hash] : m.input_hashes) out << YAML::Key << name << YAML::Value << hash;
   out << YAML::EndMap;
@@ -55,6 +57,7 @@ EntryMeta meta_from_yaml(const std::string& text) {
   m.label = n["label"].as<std::string>("");
   m.wall_time_s = n["wall_time_s"].as<double>(0.0);
   m.output_hash = n["output_hash"].as<std::string>("");
+  m.output_file = n["output_file"].as<std::string>("");  // "": an older entry, told by Store::meta
   for (const auto& e : n["input_hashes"]) m.input_hashes[e.first.as<std::string>()] = e.second.as<std::string>();
   m.params_yaml = n["params_yaml"].as<std::string>("");
   return m;
@@ -73,7 +76,30 @@ std::optional<EntryMeta> Store::meta(const std::string& key) const {
   if (!in) return std::nullopt;
   std::stringstream text;
   text << in.rdbuf();
-  return meta_from_yaml(text.str());
+  EntryMeta m = meta_from_yaml(text.str());
+  if (m.output_file.empty()) m.output_file = fs::exists(entry(key) / "output.h5") ? "output.h5" : "stdout.txt";
+  return m;
+}
+
+std::string Store::broken(const std::string& key) const {
+  std::optional<EntryMeta> m;
+  try {
+    m = meta(key);
+  } catch (const std::exception& e) {
+    return std::string("its meta.yaml is unreadable (") + e.what() + ")";
+  }
+  if (!m) return "its meta.yaml is missing";
+  const fs::path output = entry(key) / m->output_file;
+  if (!fs::exists(output)) return "its " + m->output_file + " is missing";
+  try {
+    const std::string now = m->output_file == "output.h5" ? artifact::content_hash(output) : sha256_file(output);
+    if (now != m->output_hash)
+      return "its output's content hash " + now.substr(0, 12) + " is not the " + m->output_hash.substr(0, 12) +
+             " it was published with";
+  } catch (const std::exception& e) {
+    return std::string("its output cannot be read (") + e.what() + ")";
+  }
+  return "";
 }
 
 fs::path Store::make_workdir(const std::string& key) const {

@@ -63,6 +63,9 @@ class Runner {
  private:
   const StageTool& tool(const std::string& run);
   const std::string& canonical_params(std::size_t instance);
+  /// The entry exists and its output is still what was published (checked once per run per key);
+  /// a broken entry is removed, with a warning naming the instance, so that it is rebuilt.
+  bool usable(const std::string& key, const std::string& label);
   std::optional<std::map<std::string, std::string>> input_hashes(std::size_t instance,
                                                                  const std::vector<Outcome>& outcomes,
                                                                  std::string& pending_input);
@@ -82,6 +85,7 @@ class Runner {
   Store store_;
   std::map<std::string, StageTool> tools_;
   std::map<std::size_t, std::string> params_;
+  std::set<std::string> verified_;
   std::map<std::size_t, std::filesystem::path> workdirs_;
   std::map<std::size_t, EntryMeta> building_;
   std::map<std::size_t, Store::Lock> locks_;

@@ -16,6 +16,7 @@ struct EntryMeta {
   std::string params_yaml;                          ///< canonical, from the executable itself
   std::map<std::string, std::string> input_hashes;  ///< input name -> content hash
   std::string output_hash;                          ///< content hash of the output ("" if none)
+  std::string output_file = "output.h5";            ///< what was hashed: output.h5, or stdout.txt (no artifact)
   double wall_time_s = 0;
   std::string label;  ///< the instance that produced it first, for humans
 };
@@ -36,6 +37,10 @@ class Store {
   [[nodiscard]] std::filesystem::path entry(const std::string& key) const;
   [[nodiscard]] bool has(const std::string& key) const;
   [[nodiscard]] std::optional<EntryMeta> meta(const std::string& key) const;
+  /// Why the entry cannot be used as it is, "" when it can: its meta.yaml unreadable, its output
+  /// (output.h5, or stdout.txt for a stage without an artifact) missing, or its content no longer
+  /// the hash recorded when it was published (an edited or truncated file).
+  [[nodiscard]] std::string broken(const std::string& key) const;
   /// A fresh private directory to run a stage in.
   [[nodiscard]] std::filesystem::path make_workdir(const std::string& key) const;
   /// The one directory a resumable stage runs its key in: kept when the run is interrupted or the
