@@ -1,9 +1,14 @@
 #include <gtest/gtest.h>
 
+#include <sys/resource.h>
+#include <unistd.h>
+
 #include <chrono>
+#include <cmath>
+#include <csignal>
+#include <filesystem>
 #include <fstream>
 #include <iterator>
-#include <cmath>
 #include <thread>
 
 #include "tidepile/core/error.hpp"
@@ -11,6 +16,7 @@
 #include "tidepile/core/json.hpp"
 #include "tidepile/core/progress.hpp"
 #include "tidepile/core/rng.hpp"
+#include "tidepile/core/text_file.hpp"
 #include "tidepile/core/version.hpp"
 
 using namespace tidepile;
@@ -105,4 +111,36 @@ TEST(CodeIdentity, OnlyTheVersionBlockIsLeftOut) {
               return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
             }()));
   EXPECT_FALSE(tidepile::version().empty());
+}
+
+// Issue 29, item 2: a write that cannot complete (here the file-size limit, as a full disk would)
+// leaves neither a short file under the name nor a temporary, and says why.
+TEST(TextFile, AWriteThatCannotCompleteLeavesNothingAndSaysWhy) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / ("tidepile-text-file-" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  tidepile::write_text_file(dir / "ok.yaml", "key: value\n");
+  EXPECT_EQ(tidepile::read_text_file(dir / "ok.yaml").value_or(""), "key: value\n");
+  struct rlimit old {};
+  ::getrlimit(RLIMIT_FSIZE, &old);
+  const auto previous = std::signal(SIGXFSZ, SIG_IGN);
+  struct rlimit small = old;
+  small.rlim_cur = 64;
+  ::setrlimit(RLIMIT_FSIZE, &small);
+  std::string message;
+  try {
+    tidepile::write_text_file(dir / "big.yaml", std::string(4096, 'x'));
+  } catch (const tidepile::Error& e) {
+    message = e.what();
+  }
+  ::setrlimit(RLIMIT_FSIZE, &old);
+  std::signal(SIGXFSZ, previous);
+  EXPECT_NE(message.find("cannot write " + (dir / "big.yaml").string() + " (write failed: File too large)"),
+            std::string::npos)
+      << message;
+  EXPECT_FALSE(fs::exists(dir / "big.yaml"));
+  std::size_t left = 0;
+  for ([[maybe_unused]] const auto& e : fs::directory_iterator(dir)) ++left;
+  EXPECT_EQ(left, 1u);  // ok.yaml only: no temporary left behind
+  fs::remove_all(dir);
 }

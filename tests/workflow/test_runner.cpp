@@ -74,9 +74,10 @@ TEST(Runner, RunsTheGraphThenCachesEverything) {
   EXPECT_EQ(count(second.output, "cached"), 4) << second.output;
 }
 
-// Issue 29, item 3: a cached entry is used only while its output is what was published. A
-// truncated output and a deleted one are found, reported and rebuilt (they stayed "cached"); what
-// the rebuilt stage gives again leaves its dependents cached.
+// Issue 29, items 2 and 3: a cached entry is used only while its meta.yaml reads and its output is
+// what was published. An emptied meta.yaml, a truncated output and a deleted one are found,
+// reported and rebuilt (they stayed "cached", or broke every later run); what the rebuilt stage
+// gives again leaves its dependents cached.
 TEST(Runner, ABrokenCachedEntryIsRebuilt) {
   Sandbox box("broken");
   box.write("wf.yaml", chain);
@@ -85,12 +86,15 @@ TEST(Runner, ABrokenCachedEntryIsRebuilt) {
   const fs::path b = fs::canonical(outputs / "b/b.h5"), d = fs::canonical(outputs / "d/d.h5");
   fs::resize_file(b, fs::file_size(b) / 2);
   fs::remove(d);
+  fs::resize_file(fs::canonical(outputs / "a/a.h5").parent_path() / "meta.yaml", 0);  // as a full disk left it
   const auto again = box.tidepile("run wf.yaml");
   ASSERT_EQ(again.exit_code, 0) << again.output;
   EXPECT_NE(again.output.find("store entry of b is broken: its output cannot be read"), std::string::npos)
       << again.output;
   EXPECT_NE(again.output.find("store entry of d is broken: its output.h5 is missing"), std::string::npos) << again.output;
-  EXPECT_EQ(count(again.output, "ran"), 2) << again.output;  // b and d; c's input is b's same content
+  EXPECT_NE(again.output.find("store entry of a is broken: its meta.yaml is unreadable"), std::string::npos)
+      << again.output;
+  EXPECT_EQ(count(again.output, "ran"), 3) << again.output;  // a, b and d; c's input is b's same content
   EXPECT_DOUBLE_EQ(box.value("c/c.h5"), 111.0);
   EXPECT_EQ(count(box.tidepile("run wf.yaml").output, "cached"), 4);
 }

@@ -169,7 +169,7 @@ const std::string& Runner::canonical_params(std::size_t i) {
   if (const auto it = params_.find(i); it != params_.end()) return it->second;
   const Instance& inst = graph_.instances[i];
   const fs::path block = store_.root() / "tmp" / fmt::format("params-{}-{}.yaml", ::getpid(), i);
-  std::ofstream(block) << block_yaml(inst.params);
+  write_text_file(block, block_yaml(inst.params));
   const Captured c = run_and_capture({tool(inst.run).exe.string(), "--print-params", "--config", block.string()});
   fs::remove(block);
   if (c.exit_code != 0) {
@@ -278,7 +278,7 @@ std::vector<Outcome> Runner::plan() {
 Job Runner::make_job(std::size_t i, const fs::path& workdir, const std::vector<Outcome>& outcomes) {
   const Instance& inst = graph_.instances[i];
   const StageTool& t = tool(inst.run);
-  std::ofstream(workdir / "params.yaml") << block_yaml(inst.params);
+  write_text_file(workdir / "params.yaml", block_yaml(inst.params));
   const int total = options_.threads > 0 ? options_.threads : static_cast<int>(std::thread::hardware_concurrency());
   Job job;
   job.instance = i;
@@ -303,7 +303,10 @@ void Runner::finish(std::size_t i, const Completion& done, std::vector<Outcome>&
   o.wall_s = done.wall_s;
   const bool artifact = tool(inst.run).writes_artifact;
   const fs::path produced = workdir / (artifact ? "output.h5" : "stdout.txt");
-  if (done.exit_code == 0 && fs::exists(produced)) {
+  // A stage without an artifact prints its result: an empty stdout.txt is a lost one (a full disk).
+  const bool produced_something = fs::exists(produced) && (artifact || fs::file_size(produced) > 0);
+  std::string publish_error;
+  if (done.exit_code == 0 && produced_something) {
     meta.output_hash = artifact ? artifact::content_hash(produced) : sha256_file(produced);
     meta.output_file = produced.filename().string();
     // the stage's own account: a resumed stage's counts its earlier segments, and a batch job's
@@ -311,13 +314,20 @@ void Runner::finish(std::size_t i, const Completion& done, std::vector<Outcome>&
     const double own_s = artifact ? artifact::Reader(produced).provenance().wall_time_s : 0.0;
     meta.wall_time_s = own_s > 0 ? own_s : done.wall_s;
     o.wall_s = meta.wall_time_s;  // as a cached instance reports it (the campaign table's run time)
-    store_.publish(workdir, meta);
+    try {
+      store_.publish(workdir, meta);
+    } catch (const Error& e) {
+      publish_error = e.what();
+    }
+  }
+  if (done.exit_code == 0 && produced_something && publish_error.empty()) {
     o.status = Status::ran;
     o.output = store_.entry(meta.key) / (artifact ? "output.h5" : "stdout.txt");
   } else {
     o.status = Status::failed;
-    o.message = done.exit_code == 0 ? "exited 0 without writing its output"
-                                    : last_lines(read_text_file(workdir / "log.txt").value_or(""), 4);
+    o.message = !publish_error.empty() ? "its result could not be stored: " + publish_error
+                : done.exit_code == 0  ? "exited 0 without writing its output (or wrote an empty one)"
+                                       : last_lines(read_text_file(workdir / "log.txt").value_or(""), 4);
     fs::create_directories(run_dir() / "logs");
     fs::copy_file(workdir / "log.txt", run_dir() / "logs" / (inst.label() + ".log"),
                   fs::copy_options::overwrite_existing);
@@ -463,9 +473,7 @@ void Runner::write_records(const std::vector<Outcome>& outcomes) const {
     out << YAML::Key << "output" << YAML::Value << o.output.string() << YAML::EndMap;
   }
   out << YAML::EndSeq << YAML::EndMap;
-  const fs::path temp = dir / fmt::format("manifest.yaml.tmp-{}", ::getpid());
-  std::ofstream(temp) << out.c_str() << "\n";
-  fs::rename(temp, dir / "manifest.yaml");
+  write_text_file(dir / "manifest.yaml", std::string(out.c_str()) + "\n");
   // Human-readable view: outputs/<stage>/<axis=value,...>.h5 -> the store entry's artifact ...
   fs::remove_all(dir / "outputs");
   for (std::size_t i = 0; i < outcomes.size(); ++i) {
@@ -575,9 +583,7 @@ void Runner::write_campaign_table(const std::vector<Outcome>& outcomes) const {
     }
     csv.back() = '\n';
   }
-  const fs::path temp = run_dir() / fmt::format("campaign.csv.tmp-{}", ::getpid());
-  std::ofstream(temp) << csv;
-  fs::rename(temp, run_dir() / "campaign.csv");
+  write_text_file(run_dir() / "campaign.csv", csv);
   artifact::Writer h5(run_dir() / "campaign.h5", campaign_layout());
   for (const auto& [axis, column] : table.axes) h5.write_strings("/axes/" + axis, column);
   for (const auto& sc : table.stages) {

@@ -15,6 +15,7 @@
 #include "tidepile/artifact/reader.hpp"
 #include "tidepile/core/error.hpp"
 #include "tidepile/core/hash.hpp"
+#include "tidepile/core/text_file.hpp"
 
 namespace tidepile::workflow {
 
@@ -76,19 +77,19 @@ std::optional<EntryMeta> Store::meta(const std::string& key) const {
   if (!in) return std::nullopt;
   std::stringstream text;
   text << in.rdbuf();
-  EntryMeta m = meta_from_yaml(text.str());
+  EntryMeta m;
+  try {
+    m = meta_from_yaml(text.str());
+  } catch (const YAML::Exception&) {
+    return std::nullopt;  // an emptied or cut meta.yaml: the entry is broken (broken() says so)
+  }
   if (m.output_file.empty()) m.output_file = fs::exists(entry(key) / "output.h5") ? "output.h5" : "stdout.txt";
   return m;
 }
 
 std::string Store::broken(const std::string& key) const {
-  std::optional<EntryMeta> m;
-  try {
-    m = meta(key);
-  } catch (const std::exception& e) {
-    return std::string("its meta.yaml is unreadable (") + e.what() + ")";
-  }
-  if (!m) return "its meta.yaml is missing";
+  const std::optional<EntryMeta> m = meta(key);
+  if (!m) return has(key) ? "its meta.yaml is unreadable" : "its meta.yaml is missing";
   const fs::path output = entry(key) / m->output_file;
   if (!fs::exists(output)) return "its " + m->output_file + " is missing";
   try {
@@ -158,10 +159,7 @@ std::vector<std::string> Store::resume_keys() const {
 }
 
 void Store::publish(const fs::path& workdir, const EntryMeta& meta) const {
-  {
-    std::ofstream out(workdir / "meta.yaml");
-    out << meta_to_yaml(meta);
-  }
+  write_text_file(workdir / "meta.yaml", meta_to_yaml(meta));
   const fs::path target = entry(meta.key);
   fs::create_directories(target.parent_path());
   if (fs::exists(target)) {  // --force: move the old entry aside first, then drop it

@@ -2,8 +2,14 @@
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <string_view>
 
 namespace tidepile {
 /// The whole content of a text file; nullopt when it cannot be read (the caller says why it needed it).
 std::optional<std::string> read_text_file(const std::filesystem::path& path);
+
+/// Writes `text` to `path` whole or not at all: to `path`.tmp-PID, every write checked, flushed to
+/// disk, then renamed. Error (naming the path, the call that failed and why: "No space left on
+/// device") otherwise, with the temporary removed.
+void write_text_file(const std::filesystem::path& path, std::string_view text);
 }  // namespace tidepile

@@ -36,6 +36,7 @@ class Store {
   [[nodiscard]] const std::filesystem::path& root() const { return root_; }
   [[nodiscard]] std::filesystem::path entry(const std::string& key) const;
   [[nodiscard]] bool has(const std::string& key) const;
+  /// nullopt when the entry has no meta.yaml or one that does not parse.
   [[nodiscard]] std::optional<EntryMeta> meta(const std::string& key) const;
   /// Why the entry cannot be used as it is, "" when it can: its meta.yaml unreadable, its output
   /// (output.h5, or stdout.txt for a stage without an artifact) missing, or its content no longer
