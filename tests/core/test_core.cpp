@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <sys/resource.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -142,5 +143,25 @@ TEST(TextFile, AWriteThatCannotCompleteLeavesNothingAndSaysWhy) {
   std::size_t left = 0;
   for ([[maybe_unused]] const auto& e : fs::directory_iterator(dir)) ++left;
   EXPECT_EQ(left, 1u);  // ok.yaml only: no temporary left behind
+  fs::remove_all(dir);
+}
+
+// Issue 29, item 16: the NAME.tmp-PID a killed writer leaves is removed by the next writer of
+// NAME; one of a live process (another writer at work) is kept.
+TEST(TextFile, AKilledWritersTemporaryIsRemovedByTheNextWriter) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / ("tidepile-stale-" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const pid_t child = ::fork();
+  if (child == 0) ::_exit(0);
+  ::waitpid(child, nullptr, 0);  // its pid is now nobody's
+  const fs::path dead = dir / ("out.yaml.tmp-" + std::to_string(child));
+  const fs::path live = dir / "out.yaml.tmp-1";  // init: always alive
+  const fs::path other = dir / ("other.yaml.tmp-" + std::to_string(child));
+  for (const auto& p : {dead, live, other}) std::ofstream(p) << "half";
+  tidepile::write_text_file(dir / "out.yaml", "done\n");
+  EXPECT_FALSE(fs::exists(dead));
+  EXPECT_TRUE(fs::exists(live));
+  EXPECT_TRUE(fs::exists(other));  // another output's
   fs::remove_all(dir);
 }

@@ -8,6 +8,7 @@
 
 #include "h5.hpp"
 #include "tidepile/core/error.hpp"
+#include "tidepile/core/text_file.hpp"
 #include "tidepile/core/version.hpp"
 
 namespace tidepile::artifact {
@@ -192,6 +193,7 @@ Writer::Writer(std::filesystem::path final_path, const Layout& layout)
     : impl_(std::make_unique<Impl>(std::move(final_path), layout)) {
   h5::silence_errors();
   if (impl_->final_path.has_parent_path()) std::filesystem::create_directories(impl_->final_path.parent_path());
+  remove_stale_temporaries(impl_->final_path);  // what a killed run of this output left
   const h5::Handle fcpl = untimed(H5P_FILE_CREATE);
   impl_->file = h5::Handle(H5Fcreate(impl_->temp_path.c_str(), H5F_ACC_TRUNC, fcpl.get(), H5P_DEFAULT), H5Fclose);
   if (!impl_->file.valid())

@@ -12,4 +12,8 @@ std::optional<std::string> read_text_file(const std::filesystem::path& path);
 /// disk, then renamed. Error (naming the path, the call that failed and why: "No space left on
 /// device") otherwise, with the temporary removed.
 void write_text_file(const std::filesystem::path& path, std::string_view text);
+
+/// Removes the `path`.tmp-PID files a killed writer of `path` left behind (PID no longer alive);
+/// those of a live process are kept. Every writer calls it before it starts.
+void remove_stale_temporaries(const std::filesystem::path& path);
 }  // namespace tidepile
