@@ -6,6 +6,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <filesystem>
 #include <iostream>
 #include <memory>
@@ -135,20 +136,32 @@ int cmd_gc(const Options& o) {
     for (const auto& entry : YAML::LoadFile(manifest.string())["instances"])
       referenced.insert(entry["key"].as<std::string>(""));
   }
-  int removed = 0;
-  for (const auto& key : store.keys())
-    if (!referenced.count(key)) {
-      if (!o.dry_run) store.remove(key);
-      ++removed;
+  // A live run has written no manifest yet: keep whatever was published or used since the oldest
+  // live run began, and whatever a runner is building (its key's lock is held).
+  const auto starts = store.live_run_starts();
+  const double oldest_live = starts.empty() ? 1e300 : *std::min_element(starts.begin(), starts.end());
+  int removed = 0, kept_for_runs = 0;
+  for (const auto& key : store.keys()) {
+    if (referenced.count(key)) continue;
+    if (store.last_used(key) >= oldest_live - 1.0) {
+      ++kept_for_runs;
+      continue;
     }
+    if (const Store::Lock lock = store.try_lock(key); !lock.held()) continue;
+    if (!o.dry_run) store.remove(key);
+    ++removed;
+  }
   int checkpoints = 0;  // of interrupted stages no recorded run will continue, nor a runner now
   for (const auto& key : store.resume_keys())
     if (const Store::Lock lock = store.try_lock(key); !referenced.count(key) && lock.held()) {
       if (!o.dry_run) fs::remove_all(store.resume_dir(key));
       ++checkpoints;
     }
-  std::cout << fmt::format("{} {} unreferenced entries and {} interrupted stages' work directories of {}\n",
-                           o.dry_run ? "would remove" : "removed", removed, checkpoints, store.root().string());
+  std::cout << fmt::format("{} {} unreferenced entries and {} interrupted stages' work directories of {}{}\n",
+                           o.dry_run ? "would remove" : "removed", removed, checkpoints, store.root().string(),
+                           starts.empty() ? ""
+                                          : fmt::format("; kept {} entries of the {} runs in progress", kept_for_runs,
+                                                        starts.size()));
   return 0;
 }
 

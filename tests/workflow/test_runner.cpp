@@ -339,6 +339,26 @@ TEST(Runner, ShowStatusDagAndGc) {
   EXPECT_EQ(box.entries(), 1u);
 }
 
+// Issue 29, item 1: gc during a run keeps what the run has published or used (it has written no
+// manifest yet): here a, published before gc, is still there when c needs it.
+TEST(Runner, GcDuringARunKeepsItsEntries) {
+  Sandbox box("gc-live");
+  box.write("wf.yaml",
+            "version: 1\nstages:\n  a: {run: teststage, params: {value: 1}}\n"
+            "  b: {run: teststage, params: {sleep_s: 3}, inputs: {a: a}}\n"
+            "  c: {run: teststage, inputs: {a: a, b: b}}\n");
+  const auto r = run_process("cd " + box.dir.string() + " && { " + bin("tidepile") +
+                             " run wf.yaml > run.log 2>&1 & pid=$!; sleep 1.5; " + bin("tidepile") +
+                             " gc wf.yaml; wait $pid; echo \"run exit $?\"; cat run.log; }");
+  EXPECT_NE(r.output.find("removed 0 unreferenced entries"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("kept 1 entries of the 1 runs in progress"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("run exit 0"), std::string::npos) << r.output;
+  EXPECT_DOUBLE_EQ(box.value("c/c.h5"), 1.0 + (1.0 + 1.0) + 1.0);  // c = a + b + 1, b = a + 1
+  const auto after = box.tidepile("gc wf.yaml");  // the run is over: its manifest keeps all three
+  EXPECT_NE(after.output.find("removed 0 unreferenced entries"), std::string::npos) << after.output;
+  EXPECT_EQ(box.entries(), 3u);
+}
+
 TEST(Runner, EmbeddedDefaultWorkflowRunsThenIsCached) {
   Sandbox box("default");
   const auto first = box.tidepile("run -j 2");

@@ -132,7 +132,11 @@ std::string to_string(Status status) {
 }
 
 Runner::Runner(const Workflow& workflow, const Graph& graph, RunOptions options)
-    : workflow_(workflow), graph_(graph), options_(std::move(options)), store_(workflow.store) {
+    : workflow_(workflow),
+      graph_(graph),
+      options_(std::move(options)),
+      store_(workflow.store),
+      lease_(store_.take_run_lease()) {
   const fs::path manifest = run_dir() / "manifest.yaml";
   if (!fs::exists(manifest)) return;
   for (const auto& entry : YAML::LoadFile(manifest.string())["instances"]) {
@@ -235,6 +239,7 @@ bool Runner::usable(const std::string& key, const std::string& label) {
     return false;
   }
   verified_.insert(key);
+  store_.touch(key);  // used by a live run: gc keeps it
   return true;
 }
 

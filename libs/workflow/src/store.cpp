@@ -7,6 +7,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
+#include <chrono>
 #include <atomic>
 #include <fstream>
 #include <sstream>
@@ -202,6 +203,54 @@ Store::Lock Store::try_lock(const std::string& key) const {
     return Lock();
   }
   return Lock(fd);
+}
+
+namespace {
+double seconds_since_epoch(fs::file_time_type t) {
+  const auto sys = std::chrono::file_clock::to_sys(t);
+  return std::chrono::duration<double>(sys.time_since_epoch()).count();
+}
+}  // namespace
+
+Store::Lock Store::take_run_lease() const {
+  static std::atomic<int> runs{0};
+  const fs::path file = root_ / "locks" / fmt::format("run-{}-{}.lease", ::getpid(), runs++);
+  const int fd = ::open(file.c_str(), O_CREAT | O_RDWR | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0 || ::flock(fd, LOCK_EX | LOCK_NB) != 0) {
+    if (fd >= 0) ::close(fd);
+    throw Error(ExitCode::internal, "cannot take the run lease " + file.string());
+  }
+  return Lock(fd);  // its mtime is the run's start
+}
+
+std::vector<double> Store::live_run_starts() const {
+  std::vector<double> starts;
+  for (const auto& e : fs::directory_iterator(root_ / "locks")) {
+    if (e.path().extension() != ".lease") continue;
+    const int fd = ::open(e.path().c_str(), O_RDWR | O_CLOEXEC);
+    if (fd < 0) continue;
+    if (::flock(fd, LOCK_EX | LOCK_NB) == 0) {  // nobody holds it: the run is over
+      std::error_code ignored;
+      fs::remove(e.path(), ignored);
+    } else {
+      std::error_code ec;
+      const auto t = fs::last_write_time(e.path(), ec);
+      if (!ec) starts.push_back(seconds_since_epoch(t));
+    }
+    ::close(fd);
+  }
+  return starts;
+}
+
+void Store::touch(const std::string& key) const {
+  std::error_code ignored;
+  fs::last_write_time(entry(key) / "meta.yaml", fs::file_time_type::clock::now(), ignored);
+}
+
+double Store::last_used(const std::string& key) const {
+  std::error_code ec;
+  const auto t = fs::last_write_time(entry(key) / "meta.yaml", ec);
+  return ec ? 0.0 : seconds_since_epoch(t);
 }
 
 }  // namespace tidepile::workflow

@@ -83,6 +83,7 @@ class Runner {
   const Graph& graph_;
   RunOptions options_;
   Store store_;
+  Store::Lock lease_;  ///< held while this runner lives: gc keeps what it publishes and uses
   std::map<std::string, StageTool> tools_;
   std::map<std::size_t, std::string> params_;
   std::set<std::string> verified_;

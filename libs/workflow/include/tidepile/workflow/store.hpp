@@ -78,6 +78,17 @@ class Store {
   /// Non-blocking: an unheld Lock when another process holds the key.
   [[nodiscard]] Lock try_lock(const std::string& key) const;
 
+  /// What a runner holds for as long as it runs: locks/run-PID.lease, flock'ed, holding its start
+  /// time. gc keeps every entry a live run may use (published or used since the oldest live start).
+  [[nodiscard]] Lock take_run_lease() const;
+  /// The start times (seconds since the epoch) of the runs that hold a lease now; stale leases of
+  /// dead runs are removed.
+  [[nodiscard]] std::vector<double> live_run_starts() const;
+  /// Marks an entry used now (its meta.yaml's time), so that gc sees a live run's use of it.
+  void touch(const std::string& key) const;
+  /// When the entry was published or last touched (seconds since the epoch; 0 if unknown).
+  [[nodiscard]] double last_used(const std::string& key) const;
+
  private:
   std::filesystem::path root_;
 };
