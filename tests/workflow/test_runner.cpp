@@ -359,6 +359,29 @@ TEST(Runner, GcDuringARunKeepsItsEntries) {
   EXPECT_EQ(box.entries(), 3u);
 }
 
+// Issue 29, item 11: two runners that finish together both succeed (outputs/ was removed and
+// rebuilt in place, and one of them failed in 7 of 30 trials); the tree is switched whole and its
+// links are relative, so a copy of the store (cp -a) still resolves them.
+TEST(Runner, TwoRunnersFinishingTogetherAndACopiedStore) {
+  Sandbox box("together");
+  box.write("wf.yaml", chain);
+  ASSERT_EQ(box.tidepile("run wf.yaml").exit_code, 0);
+  const std::string run = bin("tidepile") + " run wf.yaml > /dev/null 2>&1";
+  for (int trial = 0; trial < 15; ++trial) {
+    const auto r = run_process("cd " + box.dir.string() + " && { " + run + " & p=$!; " + run +
+                               "; b=$?; wait $p; a=$?; echo \"exits $a $b\"; }");
+    ASSERT_NE(r.output.find("exits 0 0"), std::string::npos) << "trial " << trial << ": " << r.output;
+  }
+  EXPECT_DOUBLE_EQ(box.value("c/c.h5"), 111.0);
+  const fs::path copy = box.dir.parent_path() / (box.dir.filename().string() + "-copy");
+  ASSERT_EQ(run_process("cp -a " + box.dir.string() + " " + copy.string()).exit_code, 0);
+  fs::remove_all(box.dir / ".tidepile");  // the original is gone: the copy's links must not point into it
+  EXPECT_DOUBLE_EQ(
+      tidepile::artifact::Reader(copy / ".tidepile/runs/wf/outputs/c/c.h5").scalar("/value"), 111.0);
+  EXPECT_TRUE(fs::exists(copy / ".tidepile/runs/wf/outputs/c/c.d/log.txt"));
+  fs::remove_all(copy);
+}
+
 TEST(Runner, EmbeddedDefaultWorkflowRunsThenIsCached) {
   Sandbox box("default");
   const auto first = box.tidepile("run -j 2");

@@ -479,19 +479,56 @@ void Runner::write_records(const std::vector<Outcome>& outcomes) const {
   }
   out << YAML::EndSeq << YAML::EndMap;
   write_text_file(dir / "manifest.yaml", std::string(out.c_str()) + "\n");
-  // Human-readable view: outputs/<stage>/<axis=value,...>.h5 -> the store entry's artifact ...
-  fs::remove_all(dir / "outputs");
+  publish_link_tree(outcomes);
+  if (!graph_.matrix_points.empty() && !workflow_.matrix.empty()) write_campaign_table(outcomes);
+}
+
+namespace {
+
+/// The pid in a name "<prefix>PID-N" (0 when it has none).
+long pid_in(const std::string& name, const std::string& prefix) {
+  if (name.rfind(prefix, 0) != 0) return 0;
+  return std::strtol(name.c_str() + prefix.size(), nullptr, 10);
+}
+
+}  // namespace
+
+void Runner::publish_link_tree(const std::vector<Outcome>& outcomes) const {
+  // Human-readable view: outputs/<stage>/<axis=value,...>.h5 -> the store entry's artifact, and
+  // <name>.d/ -> the whole entry (logs, sidecars, a report's figures and index.html). Built whole
+  // in outputs.d-PID-N, then `outputs`, a symlink, is switched to it by one rename, so two runners
+  // finishing together never see a half tree; links are relative, so a copied store still resolves.
+  static std::atomic<int> trees{0};
+  const fs::path dir = run_dir();
+  const std::string prefix = "outputs.d-";
+  const std::string tree = fmt::format("{}{}-{}", prefix, ::getpid(), trees++);
+  const fs::path final_root = dir / "outputs";
   for (std::size_t i = 0; i < outcomes.size(); ++i) {
     if (outcomes[i].output.empty()) continue;
     const Instance& inst = graph_.instances[i];
-    const fs::path link = dir / "outputs" / inst.stage / (output_name(inst) + outcomes[i].output.extension().string());
+    const fs::path where = fs::path(inst.stage) / output_name(inst);
+    const fs::path link = dir / tree / (where.string() + outcomes[i].output.extension().string());
     fs::create_directories(link.parent_path());
-    fs::create_symlink(outcomes[i].output, link);
-    // ... and <name>.d/ -> the whole entry (logs, sidecars, a report's figures and index.html).
-    fs::create_directory_symlink(outcomes[i].output.parent_path(),
-                                 dir / "outputs" / inst.stage / (output_name(inst) + ".d"));
+    const fs::path seen_from = (final_root / where).parent_path();
+    fs::create_symlink(fs::relative(outcomes[i].output, seen_from), link);
+    fs::create_directory_symlink(fs::relative(outcomes[i].output.parent_path(), seen_from),
+                                 dir / tree / (where.string() + ".d"));
   }
-  if (!graph_.matrix_points.empty() && !workflow_.matrix.empty()) write_campaign_table(outcomes);
+  fs::create_directories(dir / tree);
+  if (fs::is_directory(final_root) && !fs::is_symlink(final_root)) fs::remove_all(final_root);  // an older store's
+  const fs::path swap = dir / fmt::format("outputs.lnk-{}-{}", ::getpid(), trees++);
+  fs::create_directory_symlink(tree, swap);
+  fs::rename(swap, final_root);
+  // Trees no link points to: this runner's earlier ones and those of runners no longer alive.
+  for (const auto& e : fs::directory_iterator(dir)) {
+    const std::string name = e.path().filename().string();
+    const long pid = pid_in(name, prefix);
+    if (pid == 0 || name == tree) continue;
+    if (pid == ::getpid() || (::kill(static_cast<pid_t>(pid), 0) != 0 && errno == ESRCH)) {
+      std::error_code ignored;
+      fs::remove_all(e.path(), ignored);
+    }
+  }
 }
 
 namespace {

@@ -66,6 +66,8 @@ class Runner {
   /// The entry exists and its output is still what was published (checked once per run per key);
   /// a broken entry is removed, with a warning naming the instance, so that it is rebuilt.
   bool usable(const std::string& key, const std::string& label);
+  /// outputs/ of the run directory, switched whole to a new tree of relative links.
+  void publish_link_tree(const std::vector<Outcome>& outcomes) const;
   std::optional<std::map<std::string, std::string>> input_hashes(std::size_t instance,
                                                                  const std::vector<Outcome>& outcomes,
                                                                  std::string& pending_input);
