@@ -1,6 +1,7 @@
 // tidepile-params: the soft-sphere parameter helper (paper §2: "a separate code is provided to
 // assist the user with configuring these parameters"). Prints a YAML report; writes no artifact.
 #include <fmt/format.h>
+#include <spdlog/spdlog.h>
 
 #include <iostream>
 
@@ -52,6 +53,7 @@ cli::StageSpec make_spec() {
 }
 
 dem::Material material_from(const cli::Params& p) {
+  p.require_selected({"mu_s", "mu_r", "mu_t", "eps_n", "eps_t", "k_n", "k_t"}, "material", "custom");
   dem::Material m = p.text("material") == "custom"
                         ? dem::Material{"custom",        p.real("mu_s"),  p.real("mu_r"), p.real("mu_t"),
                                         p.real("eps_n"), p.real("eps_t"), p.real("k_n"),  p.real("k_t")}
@@ -110,6 +112,9 @@ void run(cli::StageContext& ctx) {
   const dem::GrainScale scale = scale_from(ctx.params);
   const dem::ContactReport report = dem::analyse_contacts(scale);
   std::cout << report_yaml(scale, report);
+  // The recommended step itself is judged too: constants no time step can serve are said at once.
+  for (const auto& problem : dem::check_timestep(report, report.dt_recommended_s, ctx.params.real("overlap_tolerance")))
+    spdlog::warn("with the recommended dt: {}", problem);
   for (const auto& assignment : ctx.extra["--check"]) {
     const double dt = parse_dt(assignment);
     const auto problems = dem::check_timestep(report, dt, ctx.params.real("overlap_tolerance"));

@@ -122,6 +122,21 @@ TEST(StageCli, OutputsThatWouldOverwriteAndRepeatedInputsAreRefused) {
   fs::remove_all(dir);
 }
 
+// Issue 29, item 15: a custom material's constant given with a named material was silently
+// ignored; constants that no time step can serve (k_n = 1e-300) are warned of at once.
+TEST(StageCli, MaterialConstantsAreUsedOrRefusedAndImpossibleOnesWarned) {
+  const auto ignored = run_process(params_exe + " --set k_n=1e-300");
+  EXPECT_EQ(ignored.exit_code, 2);
+  EXPECT_NE(ignored.output.find("'k_n': found 1.0e-300 with material=glass_beads, expected material=custom"),
+            std::string::npos)
+      << ignored.output;
+  const auto soft = run_process(params_exe + " --set material=custom --set k_n=1e-300");
+  EXPECT_EQ(soft.exit_code, 0) << soft.output;
+  EXPECT_NE(soft.output.find("[warning] with the recommended dt: dt = "), std::string::npos) << soft.output;
+  EXPECT_NE(soft.output.find("the pile's weight overlaps grains"), std::string::npos) << soft.output;
+  EXPECT_EQ(run_process(params_exe).output.find("[warning]"), std::string::npos);
+}
+
 TEST(StageCli, ParamsCheckRejectsACoarseStepAndAcceptsTheRecommendedOne) {
   const auto ok = run_process(params_exe + " --check dt=1.0e-3");
   EXPECT_EQ(ok.exit_code, 0) << ok.output;

@@ -306,6 +306,16 @@ const std::vector<double>& Params::real_list(const std::string& key) const {
 }
 bool Params::is_default(const std::string& key) const { return !overridden_.count(key); }
 
+void Params::require_selected(const std::vector<std::string>& keys, const std::string& selector,
+                              const std::string& value) const {
+  if (text(selector) == value) return;
+  for (const auto& key : keys)
+    if (!is_default(key))
+      throw InputError(InputProblem{"parameters", key, value_text(values_.at(key)) + " with " + selector + "=" +
+                                                           text(selector),
+                                    selector + "=" + value + " to use it (it is ignored otherwise), or leave it out"});
+}
+
 std::string value_text(const Value& value) {
   struct Visitor {
     std::string operator()(bool b) const { return b ? "true" : "false"; }

@@ -77,6 +77,10 @@ class Params {
   [[nodiscard]] const std::string& text(const std::string& key) const;  ///< text and choice
   [[nodiscard]] const std::vector<double>& real_list(const std::string& key) const;
   [[nodiscard]] bool is_default(const std::string& key) const;
+  /// InputError when one of `keys` was given although it is read only when `selector` is
+  /// `value` (a custom material's constants with a named material: silently ignored before).
+  void require_selected(const std::vector<std::string>& keys, const std::string& selector,
+                        const std::string& value) const;
 
   /// The resolved values as YAML, in declaration order, each with its unit and doc as a comment.
   [[nodiscard]] std::string to_yaml() const;
