@@ -1,6 +1,7 @@
 // The stage conventions end to end, through a real executable (tidepile-params).
 #include <gtest/gtest.h>
 
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <filesystem>
@@ -118,6 +119,11 @@ TEST(StageCli, OutputsThatWouldOverwriteAndRepeatedInputsAreRefused) {
   const std::string in = " --in body=" + (dir / "b.h5").string();
   refused(flyby + in + " --out " + (dir / "b.h5").string(), "not the input 'body'");
   refused(flyby + in + in + " --out " + (dir / "f.h5").string(), "'--in body': found twice");
+  // A FIFO as an input blocked the reader for ever; a directory as --config was read as empty.
+  ASSERT_EQ(::mkfifo((dir / "fifo.h5").c_str(), 0600), 0);
+  refused(flyby + " --in body=" + (dir / "fifo.h5").string() + " --out " + (dir / "f.h5").string(),
+          "'--in body': found not a regular file");
+  refused(params_exe + " --config " + dir.string(), "'--config': found a directory");
   EXPECT_TRUE(fs::exists(dir / "b.h5"));
   fs::remove_all(dir);
 }

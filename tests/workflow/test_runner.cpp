@@ -241,7 +241,8 @@ TEST(Runner, InterruptedRunPublishesWhatFinished) {
             "version: 1\nmatrix: {x: [1, 2]}\nstages:\n"
             "  a: {run: teststage, params: {value: \"${x}\"}}\n"
             "  b: {run: teststage, params: {value: \"${x}\", sleep_s: 5}, inputs: {a: a}}\n");
-  const auto stopped = box.tidepile("run wf.yaml & pid=$!; sleep 2; kill -TERM $pid; wait $pid; true");
+  const auto stopped = box.tidepile("run wf.yaml & pid=$!; sleep 2; kill -TERM $pid; wait $pid; echo \"exit $?\"");
+  EXPECT_NE(stopped.output.find("exit 130"), std::string::npos) << stopped.output;  // 128 + SIGINT, not 1
   const fs::path run = box.dir / ".tidepile/runs/wf";
   EXPECT_TRUE(fs::exists(run / "outputs/a/x=1.h5")) << stopped.output;
   EXPECT_TRUE(fs::exists(run / "outputs/a/x=2.h5")) << stopped.output;

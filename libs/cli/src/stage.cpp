@@ -35,6 +35,9 @@ struct CommandLine {
 };
 
 std::string read_config(const std::string& path) {
+  if (!std::filesystem::is_regular_file(path))
+    throw InputError(InputProblem{path, "--config", std::filesystem::is_directory(path) ? "a directory" : "no file",
+                                  "a YAML parameter file"});
   const auto text = read_text_file(path);
   if (!text) throw InputError(InputProblem{path, "--config", "no readable file", "a YAML parameter file"});
   return *text;
@@ -132,6 +135,9 @@ std::map<std::string, std::filesystem::path> resolve_inputs(const StageSpec& spe
     inputs[key] = path;
     if (!std::filesystem::exists(inputs[key]))
       throw InputError(InputProblem{path, "--in " + key, "no such file", "an existing artifact"});
+    // A FIFO or a device would block the reader for ever; a directory is no artifact.
+    if (!std::filesystem::is_regular_file(inputs[key]))
+      throw InputError(InputProblem{path, "--in " + key, "not a regular file", "an artifact file"});
   }
   for (const auto& s : spec.inputs) {
     const bool given = std::any_of(inputs.begin(), inputs.end(), [&](const auto& kv) {

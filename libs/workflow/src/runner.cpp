@@ -453,7 +453,7 @@ std::vector<Outcome> Runner::run(Executor& executor) {
     // what finished is published (manifest, outputs/, campaign table: the rest as "will run"),
     // so a campaign stopped part-way can be read and plotted
     write_records(outcomes);
-    throw Error(ExitCode::internal,
+    throw Error(ExitCode::interrupted,
                 "interrupted: finished stages are kept in the store and listed in " + run_dir().string() +
                     " (manifest.yaml, outputs/, campaign table); run again to resume (a stage that checkpoints"
                     " continues from its last checkpoint)");

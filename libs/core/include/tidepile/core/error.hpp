@@ -5,7 +5,8 @@
 namespace tidepile {
 
 /// Process exit codes shared by every executable.
-enum class ExitCode : int { ok = 0, internal = 1, bad_input = 2 };
+/// interrupted: 128 + SIGINT, what a shell reports for a process a signal stopped.
+enum class ExitCode : int { ok = 0, internal = 1, bad_input = 2, interrupted = 130 };
 
 /// The one error type: a message the user must read and the exit code it maps to.
 class Error : public std::runtime_error {
