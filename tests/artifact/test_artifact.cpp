@@ -129,6 +129,21 @@ TEST(Artifact, WrongSchemaOrVersionNamesFileAndExpectation) {
   EXPECT_NE(wrong_version.find("version 4"), std::string::npos) << wrong_version;
 }
 
+// Issue 29, item 16: why a file cannot be opened is said (it was all "not an HDF5 file"): a
+// directory is not a regular file, a text file is not HDF5. (An unreadable file says "cannot be
+// read (Permission denied)"; as root, as CI runs, every file is readable.)
+TEST(Artifact, WhyAFileCannotBeOpenedIsSaid) {
+  TempDir dir;
+  fs::create_directories(dir.path / "folder.h5");
+  std::ofstream(dir.path / "text.h5") << "not hdf5\n";
+  EXPECT_NE(message_of([&] { Reader(dir.path / "folder.h5", demo_layout()); }).find("found not a regular file"),
+            std::string::npos);
+  EXPECT_NE(message_of([&] { Reader(dir.path / "text.h5", demo_layout()); }).find("found not an HDF5 file"),
+            std::string::npos);
+  EXPECT_NE(message_of([&] { (void)content_hash(dir.path / "text.h5"); }).find("found not an HDF5 file"),
+            std::string::npos);
+}
+
 TEST(Artifact, MissingOrMisshapenDatasetIsNamed) {
   TempDir dir;
   const fs::path file = dir.path / "demo.h5";

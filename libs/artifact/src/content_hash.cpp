@@ -88,7 +88,7 @@ herr_t visit(hid_t, const char* name, const H5O_info_t* info, void* data) {
 std::string content_hash(const std::filesystem::path& path) {
   h5::silence_errors();
   const h5::Handle file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
-  if (!file.valid()) throw InputError(InputProblem{path.string(), "", "not a readable HDF5 file", "an artifact"});
+  if (!file.valid()) throw InputError(InputProblem{path.string(), "", h5::why_unopenable(path), "an artifact"});
   Walk walk{file.get(), {}};
   H5Ovisit2(file.get(), H5_INDEX_NAME, H5_ITER_INC, visit, &walk, H5O_INFO_BASIC);
   return walk.hash.hex();

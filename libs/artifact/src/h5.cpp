@@ -1,5 +1,10 @@
 #include "h5.hpp"
 
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+
 namespace tidepile::artifact::h5 {
 
 hid_t file_type(DType type) {
@@ -77,5 +82,11 @@ bool dtype_of(hid_t type, DType& out) {
 }
 
 void silence_errors() { H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr); }
+
+std::string why_unopenable(const std::filesystem::path& path) {
+  if (!std::filesystem::is_regular_file(path)) return "not a regular file";
+  if (::access(path.c_str(), R_OK) != 0) return std::string("cannot be read (") + std::strerror(errno) + ")";
+  return "not an HDF5 file";
+}
 
 }  // namespace tidepile::artifact::h5

@@ -1,4 +1,6 @@
 #pragma once
+#include <filesystem>
+#include <string>
 // Internal: RAII over HDF5 identifiers and the type mapping; the only file that knows the C API's shapes.
 #include <hdf5.h>
 
@@ -50,5 +52,9 @@ bool dtype_of(hid_t type, DType& out);
 
 /// Silences HDF5's own stderr error stack; tidepile reports errors itself.
 void silence_errors();
+
+/// Why HDF5 could not open `path`: "not a regular file", "cannot be read (<reason>)" or, when the
+/// file is readable, "not an HDF5 file" (it was all reported as the last).
+std::string why_unopenable(const std::filesystem::path& path);
 
 }  // namespace tidepile::artifact::h5

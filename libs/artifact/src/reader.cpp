@@ -147,7 +147,8 @@ void Reader::open(const std::string& expected_kind) {
   if (!std::filesystem::exists(impl_->path))
     mismatch(impl_->path, "", "no such file", fmt::format("a {} artifact", expected_kind));
   impl_->file = h5::Handle(H5Fopen(impl_->path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
-  if (!impl_->file.valid()) mismatch(impl_->path, "", "not an HDF5 file", fmt::format("a {} artifact", expected_kind));
+  if (!impl_->file.valid())
+    mismatch(impl_->path, "", h5::why_unopenable(impl_->path), fmt::format("a {} artifact", expected_kind));
 }
 
 Reader::~Reader() = default;
