@@ -383,6 +383,23 @@ TEST(Runner, TwoRunnersFinishingTogetherAndACopiedStore) {
   fs::remove_all(copy);
 }
 
+// Issue 29, item 10: parameter values reach the stage as the YAML the workflow meant. A text that
+// starts with '[' stays text (it was pasted raw and refused); a value with a line break cannot add
+// keys to the stage's block (one such value injected `value: 7` below).
+TEST(Runner, ParameterValuesCannotInjectKeys) {
+  Sandbox box("inject");
+  box.write("wf.yaml",
+            "version: 1\nstages:\n"
+            "  a: {run: teststage, params: {tag: \"[draft] first try\"}}\n"
+            "  b: {run: teststage, params: {tag: \"[1, 2]\\nvalue: 7\"}}\n");
+  const auto r = box.tidepile("run wf.yaml");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_DOUBLE_EQ(box.value("a/a.h5"), 1.0);
+  EXPECT_DOUBLE_EQ(box.value("b/b.h5"), 1.0);  // not 7: the line break stayed inside the tag
+  const auto tag = tidepile::artifact::Reader(box.dir / ".tidepile/runs/wf/outputs/b/b.h5").provenance().parameters_yaml;
+  EXPECT_NE(tag.find("value: 1"), std::string::npos) << tag;
+}
+
 TEST(Runner, EmbeddedDefaultWorkflowRunsThenIsCached) {
   Sandbox box("default");
   const auto first = box.tidepile("run -j 2");

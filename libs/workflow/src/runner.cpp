@@ -60,16 +60,14 @@ std::string file_hash(const fs::path& file) {
   }
 }
 
+/// The stage's parameter block: each value is already one YAML flow node written by the emitter
+/// (workflow_file.cpp's value_text, ${axis} filled with safe matrix values), the key emitted here.
 std::string block_yaml(const std::vector<std::pair<std::string, std::string>>& params) {
   std::string out;
   for (const auto& [key, text] : params) {
-    if (!text.empty() && text.front() == '[') {
-      out += key + ": " + text + "\n";
-      continue;
-    }
-    YAML::Emitter e;
-    e << YAML::BeginMap << YAML::Key << key << YAML::Value << text << YAML::EndMap;
-    out += std::string(e.c_str()) + "\n";
+    YAML::Emitter k;
+    k << key;
+    out += std::string(k.c_str()) + ": " + text + "\n";
   }
   return out;
 }

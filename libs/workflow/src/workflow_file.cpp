@@ -52,13 +52,22 @@ void check_keys(const Context& ctx, const YAML::Node& map, const std::string& wh
   }
 }
 
+/// A parameter's value as the YAML text of one flow node, written by yaml-cpp's emitter (never by
+/// concatenation): a scalar "[draft] x" stays a scalar, and a value with a line break cannot add
+/// keys to the stage's parameter block (issue 29, item 10).
 std::string value_text(const Context& ctx, const YAML::Node& node, const std::string& key) {
-  if (node.IsScalar()) return node.Scalar();
+  const auto scalar = [](const std::string& text) {
+    YAML::Emitter e;
+    if (text.find_first_of("\n\r\t") != std::string::npos) e << YAML::DoubleQuoted;  // one line, escaped
+    e << text;
+    return std::string(e.c_str());
+  };
+  if (node.IsScalar()) return scalar(node.Scalar());
   if (node.IsSequence()) {
     std::string text = "[";
     for (std::size_t i = 0; i < node.size(); ++i) {
       if (!node[i].IsScalar()) ctx.fail(node[i], key, describe(node[i]), "a list of scalars");
-      text += (i ? ", " : "") + node[i].Scalar();
+      text += (i ? ", " : "") + scalar(node[i].Scalar());
     }
     return text + "]";
   }
