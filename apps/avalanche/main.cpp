@@ -51,22 +51,22 @@ cli::StageSpec make_spec() {
             {0.0, 1.0, true, false})
       .real("avalanche_slope_change", "deg", 2.0, "... or the mean slope angle changed by at least this (0: off)",
             cli::non_negative());
-  return {"avalanche",
-          "Avalanche analysis of a local run: events, displaced grains, shape change",
-          "Finds the events of a local run as peaks of its kinetic energy above the noise floor (robust, or "
-          "the level of a no_flyby reference run), the grains each event displaced between the snapshots that "
-          "bracket it (surface or interior), the grains the whole window displaced, the pile's height profile, "
-          "slope and outline before and after, and classifies the outcome as none, local slides or avalanche "
-          "(docs/avalanche.md). Writes avalanche.h5 and a one-row CSV of its summary next to it (<out stem>.csv).",
-          std::move(t),
-          {{"local", "tidepile.local", "the local run (tidepile-local)"},
-           {"reference", "tidepile.local", "a reference run of the same pile written with no_flyby", false},
-           {"sandpile", "tidepile.sandpile",
-            "the pile the local run started from (its input of that name): its mu_s for the paper's Eq. 8 check",
-            false}},
-          &avalanche::avalanche_layout(),
-          "avalanche.h5",
-          {}};
+  return {
+      "avalanche",
+      "Avalanche analysis of a local run: events, displaced grains, shape change",
+      "Finds the events of a local run as peaks of its kinetic energy above the noise floor (robust, or "
+      "the level of a no_flyby reference run), the grains each event displaced between the snapshots that "
+      "bracket it (surface or interior), the grains the whole window displaced, the pile's height profile, "
+      "slope and outline before and after, and classifies the outcome as none, local slides or avalanche "
+      "(docs/avalanche.md). Writes avalanche.h5 and a one-row CSV of its summary next to it (<out stem>.csv).",
+      std::move(t),
+      {{"local", "tidepile.local", "the local run (tidepile-local)"},
+       {"reference", "tidepile.local", "a reference run of the same pile written with no_flyby", false},
+       {"sandpile", "tidepile.sandpile",
+        "the pile the local run started from (its input of that name): its mu_s for the paper's Eq. 8 check", false}},
+      &avalanche::avalanche_layout(),
+      "avalanche.h5",
+      {}};
 }
 
 avalanche::Settings settings_from(const cli::Params& p) {
@@ -266,13 +266,14 @@ void run(cli::StageContext& ctx) {
   w.commit(ctx.provenance(resolution(a, run)));
   write_csv(fs::path(ctx.output).replace_extension(".csv"), avalanche::summary_csv(a));
   if (a.safety)
-    spdlog::info("paper Eq. 8: theta_C = atan({:.2f}) - {:.2f} deg = {:.2f} deg against the largest slope change "
-                 "{:.3f} deg at the site: {}",
-                 a.safety->mu_s, a.safety->resting_slope_rad * deg_per_rad, a.safety->critical_slope_rad * deg_per_rad,
-                 a.safety->max_slope_change_rad * deg_per_rad,
-                 a.safety->critical_slope_rad <= 0 ? "theta_C <= 0, Eq. 8 cannot call this pile safe"
-                 : a.safety->safe()               ? "safe by Eq. 8"
-                                                  : "beyond theta_C: Eq. 8 predicts failure");
+    spdlog::info(
+        "paper Eq. 8: theta_C = atan({:.2f}) - {:.2f} deg = {:.2f} deg against the largest slope change "
+        "{:.3f} deg at the site: {}",
+        a.safety->mu_s, a.safety->resting_slope_rad * deg_per_rad, a.safety->critical_slope_rad * deg_per_rad,
+        a.safety->max_slope_change_rad * deg_per_rad,
+        a.safety->critical_slope_rad <= 0 ? "theta_C <= 0, Eq. 8 cannot call this pile safe"
+        : a.safety->safe()                ? "safe by Eq. 8"
+                                          : "beyond theta_C: Eq. 8 predicts failure");
   spdlog::info("{} events above {:.3e} J ({}); {} grains displaced beyond {} radius, largest {:.3f} radii{}: {}",
                a.events.size(), a.baseline_J, a.baseline_source, a.encounter.count(),
                ctx.params.real("displacement_threshold"), a.encounter.max_over_radius,

@@ -75,9 +75,9 @@ struct BodyInput {
 
 BodyInput read_body(const std::filesystem::path& path) {
   const artifact::Reader r(path, body::body_layout());
-  return {r.matrix<double>("/spheres/position"), r.vector<double>("/spheres/mass"),
-          r.scalar("/mass_properties/mass"), r.matrix<double>("/mass_properties/inertia_tensor"), r.vector<std::int64_t>("/markers/index"),
-          r.matrix<double>("/markers/position")};
+  return {r.matrix<double>("/spheres/position"),    r.vector<double>("/spheres/mass"),
+          r.scalar("/mass_properties/mass"),        r.matrix<double>("/mass_properties/inertia_tensor"),
+          r.vector<std::int64_t>("/markers/index"), r.matrix<double>("/markers/position")};
 }
 
 Vec3 unit_vector(const cli::Params& p, const std::string& key) {
@@ -103,9 +103,9 @@ body::FlybyConfig config_from(const cli::Params& p) {
                                   "more than 1 planet radius (the perigee must lie outside the planet)"});
   for (const char* end : {"start_distance", "end_distance"})
     if (!(p.real(end) > p.real("perigee_distance")))
-      throw InputError(InputProblem{"parameters", end, cli::value_text(p.real(end)),
-                                    "more than perigee_distance (" + cli::value_text(p.real("perigee_distance")) +
-                                        ")"});
+      throw InputError(
+          InputProblem{"parameters", end, cli::value_text(p.real(end)),
+                       "more than perigee_distance (" + cli::value_text(p.real("perigee_distance")) + ")"});
   body::FlybyConfig c;
   c.perigee_distance_m = p.real("perigee_distance") * R;
   c.perigee_speed_m_s = p.real("perigee_speed");
@@ -172,9 +172,9 @@ body::RigidBody rigid_body(const cli::StageContext& ctx, const BodyInput& in) {
   const double gm = ctx.params.real("planet_gm");
   if (in.positions.rows() == 0) {
     if (torque == "spheres")
-      throw InputError(InputProblem{"parameters", "torque", torque,
-                                    "body or gravity_gradient: " + ctx.input("body").string() +
-                                        " is the homogeneous ellipsoid (no spheres)"});
+      throw InputError(InputProblem{
+          "parameters", "torque", torque,
+          "body or gravity_gradient: " + ctx.input("body").string() + " is the homogeneous ellipsoid (no spheres)"});
     return body::RigidBody(in.mass_kg, in.inertia, gm);
   }
   const auto model = torque == "gravity_gradient" ? body::TorqueModel::gravity_gradient : body::TorqueModel::spheres;

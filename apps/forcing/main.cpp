@@ -126,9 +126,10 @@ void write_start_slopes(artifact::Writer& w, const std::vector<std::pair<std::st
   w.write_scalar("/start_slope/level_tolerance", tolerance_rad);
   for (const auto& [name, slope] : site_slopes)
     if (slope > tolerance_rad)
-      spdlog::warn("site {} starts on a slope of {:.3f} deg, steeper than level_tolerance = {:.3f} deg: the paper's "
-                   "test sites are level (section 3.2); the body model's gravity tilts it (docs/forcing.md)",
-                   name, slope * deg_per_rad, tolerance_rad * deg_per_rad);
+      spdlog::warn(
+          "site {} starts on a slope of {:.3f} deg, steeper than level_tolerance = {:.3f} deg: the paper's "
+          "test sites are level (section 3.2); the body model's gravity tilts it (docs/forcing.md)",
+          name, slope * deg_per_rad, tolerance_rad * deg_per_rad);
 }
 
 void run(cli::StageContext& ctx) {

@@ -4,7 +4,6 @@
 #include <spdlog/spdlog.h>
 
 #include <cmath>
-
 #include <filesystem>
 
 #include "tidepile/artifact/reader.hpp"

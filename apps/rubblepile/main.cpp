@@ -12,8 +12,8 @@
 #include "tidepile/body/mass_properties.hpp"
 #include "tidepile/body/packing.hpp"
 #include "tidepile/cli/stage.hpp"
-#include "tidepile/core/default_scene.hpp"
 #include "tidepile/core/constants.hpp"
+#include "tidepile/core/default_scene.hpp"
 #include "tidepile/core/error.hpp"
 #include "tidepile/frames/site_forcing.hpp"
 
@@ -138,10 +138,11 @@ void run(cli::StageContext& ctx) {
   const Vec3 homogeneous = body::homogeneous_principal_moments(shape, mass_kg);
   const double sigma_h = body::shape_factor(homogeneous);
   const PoleSlopes slopes = pole_slopes(model, shape);
-  spdlog::info("{}: {} spheres ({}), sigma = {:.4f} (homogeneous ellipsoid {:.4f}); pole slopes of F_A {:.3f}, "
-               "{:.3f}, {:.3f} deg at p_x, p_y, p_z",
-               ctx.spec.executable(), spheres.size(), packing.description, sigma, sigma_h,
-               slopes.own(0) * deg_per_rad, slopes.own(1) * deg_per_rad, slopes.own(2) * deg_per_rad);
+  spdlog::info(
+      "{}: {} spheres ({}), sigma = {:.4f} (homogeneous ellipsoid {:.4f}); pole slopes of F_A {:.3f}, "
+      "{:.3f}, {:.3f} deg at p_x, p_y, p_z",
+      ctx.spec.executable(), spheres.size(), packing.description, sigma, sigma_h, slopes.own(0) * deg_per_rad,
+      slopes.own(1) * deg_per_rad, slopes.own(2) * deg_per_rad);
 
   artifact::Writer w(ctx.output, body::body_layout());
   w.write("/spheres/position", spheres.centre_m);

@@ -114,9 +114,9 @@ cli::StageSpec make_spec() {
 }
 
 dem::Material material_from(const cli::Params& p) {
-  p.require_selected({"custom_mu_s", "custom_mu_r", "custom_mu_t", "custom_eps_n", "custom_eps_t", "custom_k_n",
-                      "custom_k_t"},
-                     "material", "custom");
+  p.require_selected(
+      {"custom_mu_s", "custom_mu_r", "custom_mu_t", "custom_eps_n", "custom_eps_t", "custom_k_n", "custom_k_t"},
+      "material", "custom");
   if (p.text("material") != "custom") return dem::material_by_name(p.text("material"));
   return {"custom",
           p.real("custom_mu_s"),

@@ -157,11 +157,10 @@ int cmd_gc(const Options& o) {
       if (!o.dry_run) fs::remove_all(store.resume_dir(key));
       ++checkpoints;
     }
-  std::cout << fmt::format("{} {} unreferenced entries and {} interrupted stages' work directories of {}{}\n",
-                           o.dry_run ? "would remove" : "removed", removed, checkpoints, store.root().string(),
-                           starts.empty() ? ""
-                                          : fmt::format("; kept {} entries of the {} runs in progress", kept_for_runs,
-                                                        starts.size()));
+  std::cout << fmt::format(
+      "{} {} unreferenced entries and {} interrupted stages' work directories of {}{}\n",
+      o.dry_run ? "would remove" : "removed", removed, checkpoints, store.root().string(),
+      starts.empty() ? "" : fmt::format("; kept {} entries of the {} runs in progress", kept_for_runs, starts.size()));
   return 0;
 }
 

@@ -82,7 +82,8 @@ TEST(AvalancheEvents, TheReferenceLevelFollowsTheReferenceInTime) {
   const VecX t = VecX::LinSpaced(41, 0.0, 400.0);
   const VecX relaxation_J = (1e-8 * (-t.array() / 20.0).exp()).matrix() + bump(t, 60, 3e-9, 10);
   LocalRun flyby, reference;
-  flyby.series = {t, t, relaxation_J + noisy_baseline(41, noise_J, noise_spread, 5) + bump(t, 300, 4e-10, 20), t, VecX()};
+  flyby.series = {t, t, relaxation_J + noisy_baseline(41, noise_J, noise_spread, 5) + bump(t, 300, 4e-10, 20), t,
+                  VecX()};
   reference.series = {t, t, relaxation_J + noisy_baseline(41, noise_J, noise_spread, 6), t, VecX()};
   flyby.snapshots.time_s = reference.snapshots.time_s = Eigen::Vector2d(0.0, 400.0);
   const VecX level = reference_level_J(flyby, reference, 10.0, "reference.h5");

@@ -52,7 +52,8 @@ TEST(Packing, ClosePackedLatticeReachesTheCountAndTheEllipsoidsMassProperties) {
 // its inertia tensor diagonal, and a sphere centre lies on each axis under each pole.
 TEST(Packing, SymmetricFccIsMirrorSymmetricWithItsCentreOfMassAtTheOrigin) {
   const Ellipsoid shape = default_ellipsoid();
-  const LatticeFill fill = lattice_fill_to_count(shape, Lattice::fcc, scene::lattice_sphere_count, Placement::symmetric);
+  const LatticeFill fill =
+      lattice_fill_to_count(shape, Lattice::fcc, scene::lattice_sphere_count, Placement::symmetric);
   const SphereSet& s = fill.spheres;
   EXPECT_NEAR(static_cast<double>(s.size()), scene::lattice_sphere_count, 0.001 * scene::lattice_sphere_count);
   EXPECT_NEAR(smallest_gap_m(s), 0.0, 1e-9 * fill.radius_m);  // close packed: touching, never overlapping

@@ -78,8 +78,9 @@ TEST_F(Stages, BadParametersExitWithCodeTwoAndNameTheKey) {
   EXPECT_EQ(inside.exit_code, 2);
   EXPECT_NE(inside.output.find("'perigee_distance': found 0.5, expected more than 1 planet radius"), std::string::npos)
       << inside.output;
-  const auto short_record = run_process(bin("tidepile-flyby") + " --set start_distance=3 --in body=" +
-                                        body_h5.string() + " --out " + (dir_ / "f.h5").string());
+  const auto short_record =
+      run_process(bin("tidepile-flyby") + " --set start_distance=3 --in body=" + body_h5.string() + " --out " +
+                  (dir_ / "f.h5").string());
   EXPECT_EQ(short_record.exit_code, 2);
   EXPECT_NE(short_record.output.find("'start_distance': found 3.0, expected more than perigee_distance"),
             std::string::npos)

@@ -1,6 +1,5 @@
 // The stage conventions end to end, through a real executable (tidepile-params).
 #include <gtest/gtest.h>
-
 #include <sys/stat.h>
 #include <unistd.h>
 

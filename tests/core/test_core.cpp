@@ -1,5 +1,4 @@
 #include <gtest/gtest.h>
-
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -104,8 +103,8 @@ TEST(CodeIdentity, OnlyTheVersionBlockIsLeftOut) {
   EXPECT_EQ(a.rfind("sha256:", 0), 0u);
   EXPECT_EQ(a.size(), 7u + 64u);
   const std::string twice = executable("x", "1") + executable("y", "2");
-  EXPECT_NE(tidepile::code_identity_of_bytes(twice), tidepile::code_identity_of_bytes(executable("x", "3") +
-                                                                                       executable("y", "2")));
+  EXPECT_NE(tidepile::code_identity_of_bytes(twice),
+            tidepile::code_identity_of_bytes(executable("x", "3") + executable("y", "2")));
   // The running test executable has its block: its identity is its bytes with the text blanked.
   EXPECT_EQ(tidepile::code_identity(), tidepile::code_identity_of_bytes([] {
               std::ifstream in("/proc/self/exe", std::ios::binary);

@@ -138,10 +138,10 @@ TEST_F(ForcingStage, ASiteStartingOnASlopeIsWarnedOfTheDefaultPolesAreLevel) {
                         "/tilted.h5")
                 .exit_code,
             0);
-  const auto tilted = run_process(bin("tidepile-forcing") + " --in body=" + d + "/tilted.h5 --in flyby=" + d +
-                                  "/flyby.h5 --out " + d +
-                                  "/tilted_forcing.h5 --set map_longitudes=4 --set map_latitudes=2 --set sites=p_x,p_z "
-                                  "--set level_tolerance=2");
+  const auto tilted =
+      run_process(bin("tidepile-forcing") + " --in body=" + d + "/tilted.h5 --in flyby=" + d + "/flyby.h5 --out " + d +
+                  "/tilted_forcing.h5 --set map_longitudes=4 --set map_latitudes=2 --set sites=p_x,p_z "
+                  "--set level_tolerance=2");
   ASSERT_EQ(tilted.exit_code, 0) << tilted.output;
   EXPECT_NE(tilted.output.find("site p_x starts on a slope of 4.4"), std::string::npos) << tilted.output;
   EXPECT_EQ(tilted.output.find("site p_z starts"), std::string::npos) << tilted.output;  // 1.0° < 2°

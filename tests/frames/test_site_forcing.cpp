@@ -250,9 +250,9 @@ TEST(LevelPoles, TheDefaultBodyStartsLevelAtTheSixPolesInAllTwelveFiducialOrient
     c.spin_omega_body_rad_s = Vec3(0, 0, 2 * pi / (30.4 * 3600));
     c.cadence_s = 600.0;
     const body::FlybyRecord rec = body::run_flyby(rigid, b.model.marker_position_m, c);
-    const BodyMotion motion = body_motion(gm_earth, rec.perigee_time_s, rec.time_s, rec.quaternion, rec.position_m,
-                                          rec.acceleration_m_s2, rec.planet_position_m, rec.omega_rad_s,
-                                          rec.omega_dot_rad_s2);
+    const BodyMotion motion =
+        body_motion(gm_earth, rec.perigee_time_s, rec.time_s, rec.quaternion, rec.position_m, rec.acceleration_m_s2,
+                    rec.planet_position_m, rec.omega_rad_s, rec.omega_dot_rad_s2);
     for (std::size_t k = 0; k < six_poles.size(); ++k) {
       const Site s = parse_sites(six_poles[k], b.gravity.shape).front();
       const ForcingTerms t = forcing_at(gm_earth, motion.at(0), s.frame.origin_bdy, b.gravity.spheres_at(s));

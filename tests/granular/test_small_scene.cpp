@@ -42,8 +42,9 @@ TEST_P(SmallScene, TheQuickWorkflowsPileStandsOnItsFloorForEveryMaterial) {
   const auto fixed = pile.vector<std::uint8_t>("/grains/fixed");
   double disk_m = 0, floor_top_m = -1e9;
   for (Eigen::Index i = 0; i < position.rows(); ++i)
-    if (fixed(i)) disk_m = std::max(disk_m, std::hypot(position(i, 0), position(i, 1))),
-                  floor_top_m = std::max(floor_top_m, position(i, 2));
+    if (fixed(i))
+      disk_m = std::max(disk_m, std::hypot(position(i, 0), position(i, 1))),
+      floor_top_m = std::max(floor_top_m, position(i, 2));
   int off_disk = 0, free_grains = 0;
   for (Eigen::Index i = 0; i < position.rows(); ++i) {
     if (fixed(i)) continue;
@@ -62,8 +63,7 @@ TEST(SandpileStage, ImpossibleSettingsAreRefusedBeforeTheBuild) {
   const std::string stage = bin("tidepile-sandpile") + " --quiet --out /tmp/never-written.h5";
   const auto band = run_process(stage + " --set slope_fit_band=[0.8,0.2]");
   EXPECT_EQ(band.exit_code, 2);
-  EXPECT_NE(band.output.find("'slope_fit_band': found [0.8, 0.2], expected [low, high], low < high"),
-            std::string::npos)
+  EXPECT_NE(band.output.find("'slope_fit_band': found [0.8, 0.2], expected [low, high], low < high"), std::string::npos)
       << band.output;
   const auto huge = run_process(stage + " --set free_grains=1000000000000");
   EXPECT_EQ(huge.exit_code, 2);

@@ -254,8 +254,9 @@ TEST_F(LocalStage, ACheckpointPastTheRunsEndIsRefused) {
 // Issue 29, item 15: a hold of 1e15 s grew the schedule until the machine ran out of memory; it is
 // refused at once with the run's size.
 TEST_F(LocalStage, ARunTooLongToRecordIsRefusedAtOnce) {
-  const auto r = sh(bin("tidepile-local") + " --quiet --in sandpile=pile.h5 --in forcing=forcing.h5 --set hold=1e15"
-                                            " --out endless.h5");
+  const auto r = sh(bin("tidepile-local") +
+                    " --quiet --in sandpile=pile.h5 --in forcing=forcing.h5 --set hold=1e15"
+                    " --out endless.h5");
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_NE(r.output.find("'hold, start_distance, end_distance': found a run of 1e+15 s"), std::string::npos)
       << r.output;
@@ -311,21 +312,27 @@ TEST_F(LocalStage, AResumeWithOtherParametersIsRefused) {
 // dataset (it crashed or read past an array's end). The copies are edited with h5py.
 TEST_F(LocalStage, ATamperedPileIsRefusedNamingTheDataset) {
   const auto tamper = [&](const std::string& name, const std::string& edit) {
-    const std::string script = "import h5py, shutil\n"
-                               "shutil.copy('pile.h5', '" + name + "')\n"
-                               "f = h5py.File('" + name + "', 'r+')\n"
-                               "def replace(path, data):\n"
-                               "    attrs = dict(f[path].attrs); del f[path]; f[path] = data\n"
-                               "    for k, v in attrs.items(): f[path].attrs[k] = v\n" +
-                               edit + "\nf.close()\n";
+    const std::string script =
+        "import h5py, shutil\n"
+        "shutil.copy('pile.h5', '" +
+        name +
+        "')\n"
+        "f = h5py.File('" +
+        name +
+        "', 'r+')\n"
+        "def replace(path, data):\n"
+        "    attrs = dict(f[path].attrs); del f[path]; f[path] = data\n"
+        "    for k, v in attrs.items(): f[path].attrs[k] = v\n" +
+        edit + "\nf.close()\n";
     std::ofstream(dir_ / (name + ".py")) << script;
     ASSERT_EQ(sh("/usr/bin/python3 " + name + ".py").exit_code, 0) << script;
   };
   tamper("short.h5", "replace('grains/mass', f['grains/mass'][:-1])");
   tamper("floor_only.h5", "replace('grains/fixed', f['grains/fixed'][:] * 0 + 1)");
   tamper("nan.h5", "p = f['grains/position'][:]; p[3, 1] = float('nan'); replace('grains/position', p)");
-  const std::string local = bin("tidepile-local") + " --quiet --in forcing=forcing.h5 --set start_distance=5.605"
-                                                    " --set end_distance=5.605 --set hold=5";
+  const std::string local = bin("tidepile-local") +
+                            " --quiet --in forcing=forcing.h5 --set start_distance=5.605"
+                            " --set end_distance=5.605 --set hold=5";
   for (const auto& [file, expected] :
        std::vector<std::pair<std::string, std::string>>{{"short.h5", "'/grains/mass': found "},
                                                         {"floor_only.h5", "'/grains/fixed': found no free grain"},

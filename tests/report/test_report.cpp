@@ -1,10 +1,9 @@
 // tidepile-report: figures drawn from artifacts made in the test.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
-#include <unistd.h>
-
 #include <filesystem>
 #include <fstream>
 

@@ -91,7 +91,8 @@ TEST(Runner, ABrokenCachedEntryIsRebuilt) {
   ASSERT_EQ(again.exit_code, 0) << again.output;
   EXPECT_NE(again.output.find("store entry of b is broken: its output cannot be read"), std::string::npos)
       << again.output;
-  EXPECT_NE(again.output.find("store entry of d is broken: its output.h5 is missing"), std::string::npos) << again.output;
+  EXPECT_NE(again.output.find("store entry of d is broken: its output.h5 is missing"), std::string::npos)
+      << again.output;
   EXPECT_NE(again.output.find("store entry of a is broken: its meta.yaml is unreadable"), std::string::npos)
       << again.output;
   EXPECT_EQ(count(again.output, "ran"), 3) << again.output;  // a, b and d; c's input is b's same content
@@ -355,7 +356,7 @@ TEST(Runner, GcDuringARunKeepsItsEntries) {
   EXPECT_NE(r.output.find("kept 1 entries of the 1 runs in progress"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("run exit 0"), std::string::npos) << r.output;
   EXPECT_DOUBLE_EQ(box.value("c/c.h5"), 1.0 + (1.0 + 1.0) + 1.0);  // c = a + b + 1, b = a + 1
-  const auto after = box.tidepile("gc wf.yaml");  // the run is over: its manifest keeps all three
+  const auto after = box.tidepile("gc wf.yaml");                   // the run is over: its manifest keeps all three
   EXPECT_NE(after.output.find("removed 0 unreferenced entries"), std::string::npos) << after.output;
   EXPECT_EQ(box.entries(), 3u);
 }
@@ -377,8 +378,7 @@ TEST(Runner, TwoRunnersFinishingTogetherAndACopiedStore) {
   const fs::path copy = box.dir.parent_path() / (box.dir.filename().string() + "-copy");
   ASSERT_EQ(run_process("cp -a " + box.dir.string() + " " + copy.string()).exit_code, 0);
   fs::remove_all(box.dir / ".tidepile");  // the original is gone: the copy's links must not point into it
-  EXPECT_DOUBLE_EQ(
-      tidepile::artifact::Reader(copy / ".tidepile/runs/wf/outputs/c/c.h5").scalar("/value"), 111.0);
+  EXPECT_DOUBLE_EQ(tidepile::artifact::Reader(copy / ".tidepile/runs/wf/outputs/c/c.h5").scalar("/value"), 111.0);
   EXPECT_TRUE(fs::exists(copy / ".tidepile/runs/wf/outputs/c/c.d/log.txt"));
   fs::remove_all(copy);
 }
@@ -396,7 +396,8 @@ TEST(Runner, ParameterValuesCannotInjectKeys) {
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_DOUBLE_EQ(box.value("a/a.h5"), 1.0);
   EXPECT_DOUBLE_EQ(box.value("b/b.h5"), 1.0);  // not 7: the line break stayed inside the tag
-  const auto tag = tidepile::artifact::Reader(box.dir / ".tidepile/runs/wf/outputs/b/b.h5").provenance().parameters_yaml;
+  const auto tag =
+      tidepile::artifact::Reader(box.dir / ".tidepile/runs/wf/outputs/b/b.h5").provenance().parameters_yaml;
   EXPECT_NE(tag.find("value: 1"), std::string::npos) << tag;
 }
 

@@ -102,7 +102,7 @@ LatticeFill lattice_fill_to_count(const Ellipsoid& shape, Lattice lattice, long 
                               ? Vec3::Constant(0.5 * o)
                               : Vec3(0.25 * (o & 3), 0.25 * ((o >> 2) & 3), 0.25 * ((o >> 4) & 3));
       SphereSet fill = placement == Placement::symmetric ? symmetric_fcc_fill(shape, radius, o == 1)
-                                                          : lattice_fill(shape, lattice, radius, offset);
+                                                         : lattice_fill(shape, lattice, radius, offset);
       const long long miss = std::llabs(fill.size() - target_count);
       if (miss < best_miss) {
         best_miss = miss;

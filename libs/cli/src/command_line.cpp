@@ -32,8 +32,9 @@ int run_guarded(const std::function<int()>& body) {
   } catch (const std::bad_alloc&) {
     // Only the parameters can ask for more memory than there is (a scene of 1e12 grains, a window
     // of 1e15 s of samples): a bad input, told as such.
-    spdlog::error("out of memory: the parameters ask for more than this machine has (the grain count, or a hold "
-                  "or window that needs that many samples or snapshots); reduce them");
+    spdlog::error(
+        "out of memory: the parameters ask for more than this machine has (the grain count, or a hold "
+        "or window that needs that many samples or snapshots); reduce them");
     return static_cast<int>(ExitCode::bad_input);
   } catch (const std::exception& e) {
     spdlog::error("internal error: {}", e.what());

@@ -3,13 +3,12 @@
 #include <fmt/format.h>
 #include <yaml-cpp/yaml.h>
 
-#include "tidepile/artifact/yaml_keys.hpp"
-
 #include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
 
+#include "tidepile/artifact/yaml_keys.hpp"
 #include "tidepile/core/error.hpp"
 #include "tidepile/core/json.hpp"
 
@@ -311,8 +310,8 @@ void Params::require_selected(const std::vector<std::string>& keys, const std::s
   if (text(selector) == value) return;
   for (const auto& key : keys)
     if (!is_default(key))
-      throw InputError(InputProblem{"parameters", key, value_text(values_.at(key)) + " with " + selector + "=" +
-                                                           text(selector),
+      throw InputError(InputProblem{"parameters", key,
+                                    value_text(values_.at(key)) + " with " + selector + "=" + text(selector),
                                     selector + "=" + value + " to use it (it is ignored otherwise), or leave it out"});
 }
 

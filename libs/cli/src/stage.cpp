@@ -129,9 +129,8 @@ std::map<std::string, std::filesystem::path> resolve_inputs(const StageSpec& spe
       key += "[" + std::to_string(n + 1) + "]";
     }
     if (inputs.count(key))
-      throw InputError(InputProblem{"command line", "--in " + key, "twice ('" + inputs[key].string() + "', '" +
-                                                                        path + "')",
-                                    "each input once"});
+      throw InputError(InputProblem{"command line", "--in " + key,
+                                    "twice ('" + inputs[key].string() + "', '" + path + "')", "each input once"});
     inputs[key] = path;
     if (!std::filesystem::exists(inputs[key]))
       throw InputError(InputProblem{path, "--in " + key, "no such file", "an existing artifact"});
@@ -167,9 +166,9 @@ void check_output(const std::filesystem::path& out, const std::map<std::string, 
   for (const auto& [name, in] : inputs)
     for (const char* extension : {".h5", ".xdmf", ".csv"})
       if (same_file(std::filesystem::path(out).replace_extension(extension), in))
-        throw InputError(InputProblem{"command line", "--out", "'" + out.string() + "'",
-                                      "a path whose artifact and sidecars are not the input '" + name + "' (" +
-                                          in.string() + ")"});
+        throw InputError(
+            InputProblem{"command line", "--out", "'" + out.string() + "'",
+                         "a path whose artifact and sidecars are not the input '" + name + "' (" + in.string() + ")"});
 }
 
 int run_body(const StageSpec& spec, CommandLine& cl, const StageBody& body) {

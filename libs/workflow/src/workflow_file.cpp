@@ -3,13 +3,12 @@
 #include <fmt/format.h>
 #include <yaml-cpp/yaml.h>
 
-#include "tidepile/artifact/yaml_keys.hpp"
-
 #include <fstream>
 #include <regex>
 #include <set>
 #include <sstream>
 
+#include "tidepile/artifact/yaml_keys.hpp"
 #include "tidepile/core/error.hpp"
 #include "tidepile/core/text_file.hpp"
 

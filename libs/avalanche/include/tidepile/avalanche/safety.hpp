@@ -8,9 +8,9 @@ namespace tidepile::avalanche {
 
 struct SafetyCheck {
   double mu_s = 0;
-  double resting_slope_rad = 0;      ///< θ_S of the pile at the window's start (cone fit)
-  double critical_slope_rad = 0;     ///< θ_C = atan(μ_s) − θ_S; < 0: Eq. 8 cannot call the pile safe
-  double max_slope_change_rad = 0;   ///< max over the window of |θ(t) − θ(window start)| at the site
+  double resting_slope_rad = 0;     ///< θ_S of the pile at the window's start (cone fit)
+  double critical_slope_rad = 0;    ///< θ_C = atan(μ_s) − θ_S; < 0: Eq. 8 cannot call the pile safe
+  double max_slope_change_rad = 0;  ///< max over the window of |θ(t) − θ(window start)| at the site
   [[nodiscard]] double margin_rad() const { return critical_slope_rad - max_slope_change_rad; }
   [[nodiscard]] bool safe() const { return margin_rad() > 0; }  ///< what Eq. 8 predicts: no avalanche
 };

@@ -11,8 +11,8 @@ namespace tidepile::workflow {
 struct EntryMeta {
   std::string key;
   std::string executable;
-  std::string version;  ///< the stage's label, for people
-  std::string code;     ///< its code identity: what the key holds (StageTool::code)
+  std::string version;                              ///< the stage's label, for people
+  std::string code;                                 ///< its code identity: what the key holds (StageTool::code)
   std::string params_yaml;                          ///< canonical, from the executable itself
   std::map<std::string, std::string> input_hashes;  ///< input name -> content hash
   std::string output_hash;                          ///< content hash of the output ("" if none)
