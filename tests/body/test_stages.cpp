@@ -73,18 +73,12 @@ TEST_F(Stages, BadParametersExitWithCodeTwoAndNameTheKey) {
   EXPECT_EQ(unbound.exit_code, 2);
   EXPECT_NE(unbound.output.find("start_distance"), std::string::npos) << unbound.output;
   // Issue 29, item 15: a perigee inside the planet, or a record that starts inside the perigee.
-  const auto inside = run_process(bin("tidepile-flyby") + " --set perigee_distance=0.5 --in body=" + body_h5.string() +
-                                  " --out " + (dir_ / "f.h5").string());
-  EXPECT_EQ(inside.exit_code, 2);
-  EXPECT_NE(inside.output.find("'perigee_distance': found 0.5, expected more than 1 planet radius"), std::string::npos)
-      << inside.output;
-  const auto short_record =
-      run_process(bin("tidepile-flyby") + " --set start_distance=3 --in body=" + body_h5.string() + " --out " +
-                  (dir_ / "f.h5").string());
-  EXPECT_EQ(short_record.exit_code, 2);
-  EXPECT_NE(short_record.output.find("'start_distance': found 3.0, expected more than perigee_distance"),
-            std::string::npos)
-      << short_record.output;
+  const std::string flyby =
+      bin("tidepile-flyby") + " --in body=" + body_h5.string() + " --out " + (dir_ / "f.h5").string();
+  tidepile::testing::expect_refused(flyby + " --set perigee_distance=0.5",
+                                    "'perigee_distance': found 0.5, expected more than 1 planet radius");
+  tidepile::testing::expect_refused(flyby + " --set start_distance=3",
+                                    "'start_distance': found 3.0, expected more than perigee_distance");
 }
 
 }  // namespace

@@ -10,6 +10,7 @@
 #include "run_process.hpp"
 
 using tidepile::testing::bin;
+using tidepile::testing::expect_refused;
 using tidepile::testing::run_process;
 
 namespace {
@@ -108,21 +109,16 @@ TEST(StageCli, OutputsThatWouldOverwriteAndRepeatedInputsAreRefused) {
   const std::string body = bin("tidepile-rubblepile") + " --quiet --set sphere_count=50";
   const std::string flyby = bin("tidepile-flyby") + " --quiet";
   ASSERT_EQ(run_process(body + " --out " + (dir / "b.h5").string()).exit_code, 0);
-  const auto refused = [&](const std::string& command, const std::string& what) {
-    const auto r = run_process(command);
-    EXPECT_EQ(r.exit_code, 2) << command << "\n" << r.output;
-    EXPECT_NE(r.output.find(what), std::string::npos) << r.output;
-  };
-  refused(body + " --out " + (dir / "b.xdmf").string(), "expected a path ending in .h5");
-  refused(body + " --out " + (dir / "a_directory.h5").string(), "a directory");
+  expect_refused(body + " --out " + (dir / "b.xdmf").string(), "expected a path ending in .h5");
+  expect_refused(body + " --out " + (dir / "a_directory.h5").string(), "a directory");
   const std::string in = " --in body=" + (dir / "b.h5").string();
-  refused(flyby + in + " --out " + (dir / "b.h5").string(), "not the input 'body'");
-  refused(flyby + in + in + " --out " + (dir / "f.h5").string(), "'--in body': found twice");
+  expect_refused(flyby + in + " --out " + (dir / "b.h5").string(), "not the input 'body'");
+  expect_refused(flyby + in + in + " --out " + (dir / "f.h5").string(), "'--in body': found twice");
   // A FIFO as an input blocked the reader for ever; a directory as --config was read as empty.
   ASSERT_EQ(::mkfifo((dir / "fifo.h5").c_str(), 0600), 0);
-  refused(flyby + " --in body=" + (dir / "fifo.h5").string() + " --out " + (dir / "f.h5").string(),
-          "'--in body': found not a regular file");
-  refused(params_exe + " --config " + dir.string(), "'--config': found a directory");
+  expect_refused(flyby + " --in body=" + (dir / "fifo.h5").string() + " --out " + (dir / "f.h5").string(),
+                 "'--in body': found not a regular file");
+  expect_refused(params_exe + " --config " + dir.string(), "'--config': found a directory");
   EXPECT_TRUE(fs::exists(dir / "b.h5"));
   fs::remove_all(dir);
 }
@@ -130,11 +126,8 @@ TEST(StageCli, OutputsThatWouldOverwriteAndRepeatedInputsAreRefused) {
 // Issue 29, item 15: a custom material's constant given with a named material was silently
 // ignored; constants that no time step can serve (k_n = 1e-300) are warned of at once.
 TEST(StageCli, MaterialConstantsAreUsedOrRefusedAndImpossibleOnesWarned) {
-  const auto ignored = run_process(params_exe + " --set k_n=1e-300");
-  EXPECT_EQ(ignored.exit_code, 2);
-  EXPECT_NE(ignored.output.find("'k_n': found 1.0e-300 with material=glass_beads, expected material=custom"),
-            std::string::npos)
-      << ignored.output;
+  expect_refused(params_exe + " --set k_n=1e-300",
+                 "'k_n': found 1.0e-300 with material=glass_beads, expected material=custom");
   const auto soft = run_process(params_exe + " --set material=custom --set k_n=1e-300");
   EXPECT_EQ(soft.exit_code, 0) << soft.output;
   EXPECT_NE(soft.output.find("[warning] with the recommended dt: dt = "), std::string::npos) << soft.output;

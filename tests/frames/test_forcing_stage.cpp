@@ -159,15 +159,12 @@ TEST_F(ForcingStage, TheEllipsoidBodyModelRunsOnItsOwnFieldAndRefusesTheSpheres)
   ASSERT_EQ(run_process(bin("tidepile-rubblepile") + " --quiet --set model=ellipsoid --out " + d + "/ell.h5").exit_code,
             0);
   const std::string flyby = bin("tidepile-flyby") + " --quiet --set trajectory=5 --in body=" + d + "/ell.h5 --out " + d;
-  const auto refused = run_process(flyby + "/ell_flyby_bad.h5 --set torque=spheres");
-  EXPECT_EQ(refused.exit_code, 2);
-  EXPECT_NE(refused.output.find("homogeneous ellipsoid"), std::string::npos) << refused.output;
+  tidepile::testing::expect_refused(flyby + "/ell_flyby_bad.h5 --set torque=spheres", "homogeneous ellipsoid");
   ASSERT_EQ(run_process(flyby + "/ell_flyby.h5").exit_code, 0);
   const std::string forcing = bin("tidepile-forcing") + " --quiet --in body=" + d + "/ell.h5 --in flyby=" + d +
                               "/ell_flyby.h5 --set map_longitudes=4 --set map_latitudes=2 --out " + d;
-  const auto no_spheres = run_process(forcing + "/ell_bad.h5 --set self_gravity=spheres");
-  EXPECT_EQ(no_spheres.exit_code, 2);
-  EXPECT_NE(no_spheres.output.find("'self_gravity'"), std::string::npos) << no_spheres.output;
+  tidepile::testing::expect_refused(forcing + "/ell_bad.h5 --set self_gravity=spheres",
+                                    "'self_gravity': found spheres, expected body or ellipsoid");
   const auto ok = run_process(forcing + "/ell_forcing.h5");
   ASSERT_EQ(ok.exit_code, 0) << ok.output;
   const tidepile::artifact::Reader f(dir_ / "ell_forcing.h5", tidepile::frames::forcing_layout());

@@ -15,6 +15,7 @@
 namespace {
 namespace fs = std::filesystem;
 using tidepile::testing::bin;
+using tidepile::testing::expect_refused;
 using tidepile::testing::run_process;
 
 /// The pile stage's parameters of the quick workflow as --set arguments, the material left out.
@@ -61,13 +62,9 @@ TEST_P(SmallScene, TheQuickWorkflowsPileStandsOnItsFloorForEveryMaterial) {
 // exit 1 before) are input errors, at once.
 TEST(SandpileStage, ImpossibleSettingsAreRefusedBeforeTheBuild) {
   const std::string stage = bin("tidepile-sandpile") + " --quiet --out /tmp/never-written.h5";
-  const auto band = run_process(stage + " --set slope_fit_band=[0.8,0.2]");
-  EXPECT_EQ(band.exit_code, 2);
-  EXPECT_NE(band.output.find("'slope_fit_band': found [0.8, 0.2], expected [low, high], low < high"), std::string::npos)
-      << band.output;
-  const auto huge = run_process(stage + " --set free_grains=1000000000000");
-  EXPECT_EQ(huge.exit_code, 2);
-  EXPECT_NE(huge.output.find("out of memory: the parameters ask for more"), std::string::npos) << huge.output;
+  expect_refused(stage + " --set slope_fit_band=[0.8,0.2]",
+                 "'slope_fit_band': found [0.8, 0.2], expected [low, high], low < high");
+  expect_refused(stage + " --set free_grains=1000000000000", "out of memory: the parameters ask for more");
   EXPECT_FALSE(fs::exists("/tmp/never-written.h5"));
 }
 

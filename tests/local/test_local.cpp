@@ -243,23 +243,19 @@ TEST_F(LocalStage, ACheckpointPastTheRunsEndIsRefused) {
                "f['state/step'][0] = 10**12; f.close()\"")
                 .exit_code,
             0);
-  const auto r = sh(args + " --out beyond.h5 --resume");
-  EXPECT_EQ(r.exit_code, 2) << r.output;
-  EXPECT_NE(r.output.find("beyond.h5.checkpoint.h5: '/state/step': found 1000000000000, expected a step of this run"),
-            std::string::npos)
-      << r.output;
+  tidepile::testing::expect_refused(
+      "cd " + dir_.string() + " && " + args + " --out beyond.h5 --resume",
+      "beyond.h5.checkpoint.h5: '/state/step': found 1000000000000, expected a step of this run");
   EXPECT_FALSE(fs::exists(dir_ / "beyond.h5"));
 }
 
 // Issue 29, item 15: a hold of 1e15 s grew the schedule until the machine ran out of memory; it is
 // refused at once with the run's size.
 TEST_F(LocalStage, ARunTooLongToRecordIsRefusedAtOnce) {
-  const auto r = sh(bin("tidepile-local") +
-                    " --quiet --in sandpile=pile.h5 --in forcing=forcing.h5 --set hold=1e15"
-                    " --out endless.h5");
-  EXPECT_EQ(r.exit_code, 2) << r.output;
-  EXPECT_NE(r.output.find("'hold, start_distance, end_distance': found a run of 1e+15 s"), std::string::npos)
-      << r.output;
+  tidepile::testing::expect_refused("cd " + dir_.string() + " && " + bin("tidepile-local") +
+                                        " --quiet --in sandpile=pile.h5 --in forcing=forcing.h5 --set hold=1e15"
+                                        " --out endless.h5",
+                                    "'hold, start_distance, end_distance': found a run of 1e+15 s");
 }
 
 // The pile starts with the springs its build left (sandpile.h5 /contacts), not unloaded ones.
@@ -337,8 +333,8 @@ TEST_F(LocalStage, ATamperedPileIsRefusedNamingTheDataset) {
        std::vector<std::pair<std::string, std::string>>{{"short.h5", "'/grains/mass': found "},
                                                         {"floor_only.h5", "'/grains/fixed': found no free grain"},
                                                         {"nan.h5", "'/grains/position': found nan in row 3"}}) {
-    const auto r = sh(local + " --in sandpile=" + file + " --out from-" + file);
-    EXPECT_EQ(r.exit_code, 2) << file << "\n" << r.output;
-    EXPECT_NE(r.output.find(file + ": " + expected), std::string::npos) << r.output;
+    tidepile::testing::expect_refused(
+        "cd " + dir_.string() + " && " + local + " --in sandpile=" + file + " --out from-" + file,
+        file + ": " + expected);
   }
 }

@@ -165,9 +165,9 @@ TEST_F(ReportStage, TheAvalancheSummaryCarriesThePapersEq8CheckOfItsOwnPile) {
                " --out other-pile.h5")
                 .exit_code,
             0);
-  const auto other = sh(avalanche + " --in sandpile=other-pile.h5 --out eq8-other.h5");
-  EXPECT_EQ(other.exit_code, 2) << other.output;
-  EXPECT_NE(other.output.find("records for its input 'sandpile'"), std::string::npos) << other.output;
+  tidepile::testing::expect_refused(
+      "cd " + dir_.string() + " && " + avalanche + " --in sandpile=other-pile.h5 --out eq8-other.h5",
+      "records for its input 'sandpile'");
 }
 
 // Fig. 6 from gathered reshape runs (no flyby fixture needed): a small pile at two densities and

@@ -1,5 +1,6 @@
 #pragma once
 // Test helper: runs a command through the shell and returns its exit code and combined output.
+#include <gtest/gtest.h>
 #include <sys/wait.h>
 
 #include <array>
@@ -23,6 +24,13 @@ inline ProcessResult run_process(const std::string& command) {
   const int status = ::pclose(pipe);
   result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   return result;
+}
+
+/// Runs `command` and expects it refused as bad input: exit code 2 and `message` in its output.
+inline void expect_refused(const std::string& command, const std::string& message) {
+  const ProcessResult r = run_process(command);
+  EXPECT_EQ(r.exit_code, 2) << command << "\n" << r.output;
+  EXPECT_NE(r.output.find(message), std::string::npos) << command << "\n" << r.output;
 }
 
 inline std::string bin(const std::string& executable) { return std::string(TIDEPILE_BIN_DIR) + "/" + executable; }
