@@ -6,8 +6,6 @@
 # campaign.csv gets one row per matrix point with the avalanche summary beside run times.
 #   build/bin/tidepile run workflows/apophis-2029-campaign.yaml --dry-run   (what would run)
 #   build/bin/tidepile run workflows/apophis-2029-campaign.yaml -j 2        (a workstation: days)
-# hold 1500 s: the piles re-settle under F_E before the window (the default gravel pile relaxes
-# for ~1000 s after a 300 s hold and its slide would be counted; docs/local.md, "On level ground").
 version: 1
 description: Apophis 2029 campaign - 3 materials x 3 poles x 12 trajectories
 matrix:
@@ -31,12 +29,12 @@ stages:
     threads: 1
   local:
     run: local
-    params: {site: "${site}", hold: 1500}
+    params: {site: "${site}"}
     inputs: {sandpile: pile, forcing: forcing}
     threads: 1
   reference:
     run: local
-    params: {site: "${site}", hold: 1500, no_flyby: true}
+    params: {site: "${site}", no_flyby: true}
     inputs: {sandpile: pile, forcing: forcing}
     threads: 1
   avalanche:

@@ -3,8 +3,6 @@
 # perigee"), so the three materials and their reference runs fit in about an hour on 2 cores.
 # What the shorter window leaves out is measured in docs/numerics.md (start-distance study).
 #   build/bin/tidepile run workflows/apophis-2029-perigee.yaml -j 2
-# hold 1500 s: the piles re-settle under F_E before the window (the default gravel pile relaxes
-# for ~1000 s after a 300 s hold and its slide would be counted; docs/local.md, "On level ground").
 version: 1
 description: Apophis 2029 near perigee - three materials at p_y of trajectory 6, window 6 R_E to 6 R_E
 matrix:
@@ -26,12 +24,12 @@ stages:
     threads: 1
   local:
     run: local
-    params: {site: p_y, start_distance: 6.0, end_distance: 6.0, hold: 1500}
+    params: {site: p_y, start_distance: 6.0, end_distance: 6.0}
     inputs: {sandpile: pile, forcing: forcing}
     threads: 1
   reference:
     run: local
-    params: {site: p_y, start_distance: 6.0, end_distance: 6.0, hold: 1500, no_flyby: true}
+    params: {site: p_y, start_distance: 6.0, end_distance: 6.0, no_flyby: true}
     inputs: {sandpile: pile, forcing: forcing}
     threads: 1
   avalanche:

@@ -5,8 +5,6 @@
 #   build/bin/tidepile run workflows/apophis-2029.yaml -j 2
 # Cost: six local runs of ~2.7e7 steps of 1683 free grains (docs/BENCHMARKS.md: hours each on
 # this 2-core machine); every stage is cached and a killed local run resumes from its checkpoint.
-# hold 1500 s: the piles re-settle under F_E before the window (the default gravel pile relaxes
-# for ~1000 s after a 300 s hold and its slide would be counted; docs/local.md, "On level ground").
 version: 1
 description: Apophis 2029 - three materials at p_y of trajectory 6, full size, with reference runs and avalanche analysis
 matrix:
@@ -28,12 +26,12 @@ stages:
     threads: 1
   local:
     run: local
-    params: {site: p_y, hold: 1500}
+    params: {site: p_y}
     inputs: {sandpile: pile, forcing: forcing}
     threads: 1
   reference:
     run: local
-    params: {site: p_y, hold: 1500, no_flyby: true}
+    params: {site: p_y, no_flyby: true}
     inputs: {sandpile: pile, forcing: forcing}
     threads: 1
   avalanche:

@@ -25,6 +25,6 @@ stages:
     threads: 1
   local:
     run: local
-    params: {site: p_y}
+    params: {site: p_y, hold: 300}  # the hold of the recorded benchmark rows (the stage's default is 1500 s)
     inputs: {sandpile: pile, forcing: forcing}
     threads: 2

@@ -2,8 +2,6 @@
 # distances of 4.0 and 2.0 R_E, trajectory 1, pole p_x, the three default sandpiles. The paper:
 # small but visible shape changes at 4.0 R_E, massive avalanches at 2.0 R_E (SPEC §5).
 #   build/bin/tidepile run workflows/closer-approaches.yaml -j 2
-# hold 1500 s: the piles re-settle under F_E before the window (the default gravel pile relaxes
-# for ~1000 s after a 300 s hold and its slide would be counted; docs/local.md, "On level ground").
 version: 1
 description: Closer approaches - 4.0 and 2.0 R_E, trajectory 1, p_x, three materials
 matrix:
@@ -26,12 +24,12 @@ stages:
     threads: 1
   local:
     run: local
-    params: {site: p_x, hold: 1500}
+    params: {site: p_x}
     inputs: {sandpile: pile, forcing: forcing}
     threads: 1
   reference:
     run: local
-    params: {site: p_x, hold: 1500, no_flyby: true}
+    params: {site: p_x, no_flyby: true}
     inputs: {sandpile: pile, forcing: forcing}
     threads: 1
   avalanche:

@@ -41,7 +41,9 @@ cli::StageSpec make_spec() {
       .real("start_distance", "planet_radius", 18.0, "window start: planet distance inbound", cli::positive())
       .real("end_distance", "planet_radius", 18.0, "window end: planet distance outbound", cli::positive())
       .real("planet_radius", "m", default_scene::planet_radius_m, "unit of the distances above", cli::positive())
-      .real("hold", "s", 300.0, "re-equilibration under the forcing at the window start, before the window",
+      .real("hold", "s", 1500.0,
+            "re-equilibration under the forcing at the window start, before the window (the default gravel pile "
+            "relaxes for ~1000 s: docs/local.md)",
             cli::non_negative())
       .flag("no_flyby", false, "reference run: the forcing held at its start value for the same duration")
       .flag("loaded_contacts", true,

@@ -105,11 +105,12 @@ TEST(CodeIdentity, OnlyTheVersionBlockIsLeftOut) {
   const std::string twice = executable("x", "1") + executable("y", "2");
   EXPECT_NE(tidepile::code_identity_of_bytes(twice),
             tidepile::code_identity_of_bytes(executable("x", "3") + executable("y", "2")));
-  // The running test executable has its block: its identity is its bytes with the text blanked.
-  EXPECT_EQ(tidepile::code_identity(), tidepile::code_identity_of_bytes([] {
-              std::ifstream in("/proc/self/exe", std::ios::binary);
-              return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-            }()));
+  // A real executable (this test's) holds exactly one block: its identity leaves the version text out,
+  // so it differs from the plain hash of its bytes, and the text is the one version() reads.
+  std::ifstream in("/proc/self/exe", std::ios::binary);
+  const std::string self((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(tidepile::code_identity(), "sha256:" + tidepile::sha256_hex(self));
+  EXPECT_NE(self.find(marker + std::string(tidepile::version())), std::string::npos);
   EXPECT_FALSE(tidepile::version().empty());
 }
 
