@@ -16,6 +16,7 @@
 #include "tidepile/cli/stage.hpp"
 #include "tidepile/core/constants.hpp"
 #include "tidepile/core/error.hpp"
+#include "tidepile/core/text_file.hpp"
 #include "tidepile/granular/layout.hpp"
 #include "tidepile/local/local_artifact.hpp"
 
@@ -221,13 +222,6 @@ std::vector<artifact::ErrorEstimate> resolution(const avalanche::Analysis& a, co
        "longest interval between the snapshots that bracket an event: when its grains moved is known to this"}};
 }
 
-/// The CSV sidecar, written like an artifact: to a temporary name, then renamed.
-void write_csv(const fs::path& path, const std::string& text) {
-  const fs::path temp = fs::path(path).concat(fmt::format(".tmp-{}", ::getpid()));
-  std::ofstream(temp) << text;
-  fs::rename(temp, path);
-}
-
 /// The pile's μ_s, after checking that `sandpile` is the very pile the local run read (its content
 /// hash is the one local.h5 records for its input 'sandpile').
 double pile_mu_s(const fs::path& sandpile, const fs::path& local_path) {
@@ -264,7 +258,7 @@ void run(cli::StageContext& ctx) {
   write_shape(w, a);
   for (const auto& f : avalanche::summary_fields()) w.write_scalar("/summary/" + f.name, f.value(a));
   w.commit(ctx.provenance(resolution(a, run)));
-  write_csv(fs::path(ctx.output).replace_extension(".csv"), avalanche::summary_csv(a));
+  write_text_file(fs::path(ctx.output).replace_extension(".csv"), avalanche::summary_csv(a));
   if (a.safety)
     spdlog::info(
         "paper Eq. 8: theta_C = atan({:.2f}) - {:.2f} deg = {:.2f} deg against the largest slope change "

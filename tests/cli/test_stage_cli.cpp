@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <filesystem>
+#include <fstream>
 #include <regex>
 #include <sstream>
 
@@ -120,6 +121,27 @@ TEST(StageCli, OutputsThatWouldOverwriteAndRepeatedInputsAreRefused) {
                  "'--in body': found not a regular file");
   expect_refused(params_exe + " --config " + dir.string(), "'--config': found a directory");
   EXPECT_TRUE(fs::exists(dir / "b.h5"));
+  fs::remove_all(dir);
+}
+
+// Issue 29, item 8: a full disk while the artifact is written (here the file-size limit, with
+// SIGXFSZ ignored, as a full disk fails a write) crashed inside HDF5 at exit (rc 139). Now: exit 2
+// with the reason, and nothing left. An output or an input that cannot be used is said at once.
+TEST(StageCli, AFullDiskOrAnUnusablePathExitsTwoAndLeavesNothing) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / ("tidepile-full-disk-" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const std::string body = bin("tidepile-rubblepile") + " --quiet --set sphere_count=50 --out ";
+  expect_refused("ulimit -f 4; trap '' XFSZ; " + body + (dir / "b.h5").string(),
+                 "cannot write " + (dir / "b.h5").string() + " (write failed: File too large)");
+  EXPECT_TRUE(fs::is_empty(dir)) << "neither the artifact, its sidecar nor a temporary is left";
+  std::ofstream(dir / "a_file") << "x";
+  expect_refused(body + (dir / "a_file/b.h5").string(), "cannot make its directory " + (dir / "a_file").string());
+  fs::create_symlink("loop_b", dir / "loop_a");
+  fs::create_symlink("loop_a", dir / "loop_b");
+  expect_refused(bin("tidepile-flyby") + " --in body=" + (dir / "loop_a").string() + " --out " +
+                     (dir / "f.h5").string(),
+                 "'--in body': found Too many levels of symbolic links");
   fs::remove_all(dir);
 }
 

@@ -129,11 +129,14 @@ TEST(TextFile, AWriteThatCannotCompleteLeavesNothingAndSaysWhy) {
   small.rlim_cur = 64;
   ::setrlimit(RLIMIT_FSIZE, &small);
   std::string message;
+  tidepile::ExitCode code = tidepile::ExitCode::ok;
   try {
     tidepile::write_text_file(dir / "big.yaml", std::string(4096, 'x'));
   } catch (const tidepile::Error& e) {
     message = e.what();
+    code = e.code();
   }
+  EXPECT_EQ(code, tidepile::ExitCode::bad_input);  // the disk is the user's to mend: exit 2
   ::setrlimit(RLIMIT_FSIZE, &old);
   std::signal(SIGXFSZ, previous);
   EXPECT_NE(message.find("cannot write " + (dir / "big.yaml").string() + " (write failed: File too large)"),

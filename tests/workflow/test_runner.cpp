@@ -341,6 +341,16 @@ TEST(Runner, ShowStatusDagAndGc) {
   EXPECT_EQ(box.entries(), 1u);
 }
 
+// Issue 29, item 16: a store that cannot be made (a file in its place) or written is exit 2,
+// named, before any stage runs; it was exit 1 from an uncaught filesystem error.
+TEST(Runner, AStoreThatCannotBeWrittenIsRefused) {
+  Sandbox box("unwritable");
+  box.write("wf.yaml", chain);
+  box.write("a_file", "not a store");
+  tidepile::testing::expect_refused("cd " + box.dir.string() + " && " + bin("tidepile") + " run wf.yaml --store a_file",
+                                    "'--store': found '" + (box.dir / "a_file/objects").string() + "': Not a directory");
+}
+
 // Issue 29, item 1: gc during a run keeps what the run has published or used (it has written no
 // manifest yet): here a, published before gc, is still there when c needs it.
 TEST(Runner, GcDuringARunKeepsItsEntries) {

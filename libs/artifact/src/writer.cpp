@@ -85,16 +85,11 @@ bool shape_fits(const std::vector<long long>& expected, const std::vector<long l
 
 struct Writer::Impl {
   std::filesystem::path final_path;
-  std::filesystem::path temp_path;
   const Layout& layout;
   h5::Handle file;
   std::vector<std::string> written;
-  bool committed = false;
 
-  Impl(std::filesystem::path final, const Layout& lay) : final_path(std::move(final)), layout(lay) {
-    temp_path = final_path;
-    temp_path += fmt::format(".tmp-{}", ::getpid());
-  }
+  Impl(std::filesystem::path final, const Layout& lay) : final_path(std::move(final)), layout(lay) {}
 
   void ensure_parent_groups(const std::string& path) {
     const auto parts = split_path(path);
@@ -193,19 +188,18 @@ Writer::Writer(std::filesystem::path final_path, const Layout& layout)
     : impl_(std::make_unique<Impl>(std::move(final_path), layout)) {
   h5::silence_errors();
   if (impl_->final_path.has_parent_path()) std::filesystem::create_directories(impl_->final_path.parent_path());
-  remove_stale_temporaries(impl_->final_path);  // what a killed run of this output left
   const h5::Handle fcpl = untimed(H5P_FILE_CREATE);
-  impl_->file = h5::Handle(H5Fcreate(impl_->temp_path.c_str(), H5F_ACC_TRUNC, fcpl.get(), H5P_DEFAULT), H5Fclose);
+  // Built in memory and written by write_binary_file at commit: HDF5 never touches the disk, so a
+  // full disk is one checked write (exit 2, nothing published) and never a file HDF5 cannot close,
+  // which crashed it at exit (H5F__close_cb from H5_term_library).
+  const h5::Handle fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
+  H5Pset_fapl_core(fapl.get(), 1 << 20, /*backing_store=*/0);
+  impl_->file = h5::Handle(H5Fcreate(impl_->final_path.c_str(), H5F_ACC_TRUNC, fcpl.get(), fapl.get()), H5Fclose);
   if (!impl_->file.valid())
-    throw InputError(InputProblem{impl_->temp_path.string(), "", "", "a writable location for the output"});
+    throw InputError(InputProblem{impl_->final_path.string(), "", "", "memory for the output's image"});
 }
 
-Writer::~Writer() {
-  if (impl_->committed) return;
-  impl_->file.reset();
-  std::error_code ignored;
-  std::filesystem::remove(impl_->temp_path, ignored);
-}
+Writer::~Writer() = default;
 
 const std::filesystem::path& Writer::final_path() const { return impl_->final_path; }
 
@@ -264,10 +258,14 @@ void Writer::write_attribute(const std::string& object_path, const std::string& 
 void Writer::commit(const Provenance& provenance) {
   impl_->check_complete();
   impl_->write_provenance(provenance);
-  require(H5Fflush(impl_->file.get(), H5F_SCOPE_GLOBAL) >= 0, "cannot flush " + impl_->temp_path.string());
+  require(H5Fflush(impl_->file.get(), H5F_SCOPE_GLOBAL) >= 0, "cannot flush " + impl_->final_path.string());
+  const ssize_t bytes = H5Fget_file_image(impl_->file.get(), nullptr, 0);
+  require(bytes > 0, "cannot size the image of " + impl_->final_path.string());
+  std::string image(static_cast<std::size_t>(bytes), '\0');
+  require(H5Fget_file_image(impl_->file.get(), image.data(), image.size()) == bytes,
+          "cannot take the image of " + impl_->final_path.string());
   impl_->file.reset();
-  std::filesystem::rename(impl_->temp_path, impl_->final_path);
-  impl_->committed = true;
+  write_binary_file(impl_->final_path, image);
 }
 
 }  // namespace tidepile::artifact

@@ -3,9 +3,8 @@
 #include <fmt/format.h>
 #include <unistd.h>
 
-#include <fstream>
-
 #include "tidepile/core/error.hpp"
+#include "tidepile/core/text_file.hpp"
 
 namespace tidepile::artifact {
 
@@ -39,14 +38,7 @@ void write_xdmf(const std::filesystem::path& xdmf_path, const std::filesystem::p
     xml += "   </Grid>\n";
   }
   xml += "  </Grid>\n </Domain>\n</Xdmf>\n";
-  std::filesystem::path temp = xdmf_path;
-  temp += fmt::format(".tmp-{}", ::getpid());
-  {
-    std::ofstream out(temp);
-    out << xml;
-    if (!out) throw InputError(InputProblem{xdmf_path.string(), "", "", "a writable location for the XDMF sidecar"});
-  }
-  std::filesystem::rename(temp, xdmf_path);
+  write_text_file(xdmf_path, xml);
 }
 
 }  // namespace tidepile::artifact

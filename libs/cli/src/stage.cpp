@@ -132,10 +132,12 @@ std::map<std::string, std::filesystem::path> resolve_inputs(const StageSpec& spe
       throw InputError(InputProblem{"command line", "--in " + key,
                                     "twice ('" + inputs[key].string() + "', '" + path + "')", "each input once"});
     inputs[key] = path;
-    if (!std::filesystem::exists(inputs[key]))
-      throw InputError(InputProblem{path, "--in " + key, "no such file", "an existing artifact"});
+    std::error_code ec;
+    const auto status = std::filesystem::status(path, ec);  // a symlink loop is ec, not a throw
+    if (!std::filesystem::exists(status))
+      throw InputError(InputProblem{path, "--in " + key, ec ? ec.message() : "no such file", "an existing artifact"});
     // A FIFO or a device would block the reader for ever; a directory is no artifact.
-    if (!std::filesystem::is_regular_file(inputs[key]))
+    if (!std::filesystem::is_regular_file(status))
       throw InputError(InputProblem{path, "--in " + key, "not a regular file", "an artifact file"});
   }
   for (const auto& s : spec.inputs) {
@@ -169,6 +171,7 @@ void check_output(const std::filesystem::path& out, const std::map<std::string, 
         throw InputError(
             InputProblem{"command line", "--out", "'" + out.string() + "'",
                          "a path whose artifact and sidecars are not the input '" + name + "' (" + in.string() + ")"});
+  probe_writable(out);  // a read-only tree fails now, not after the run
 }
 
 int run_body(const StageSpec& spec, CommandLine& cl, const StageBody& body) {

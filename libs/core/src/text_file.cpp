@@ -38,14 +38,34 @@ void remove_stale_temporaries(const std::filesystem::path& path) {
   }
 }
 
-void write_text_file(const std::filesystem::path& path, std::string_view text) {
+namespace {
+std::filesystem::path temporary_for(const std::filesystem::path& path) {
+  return std::filesystem::path(path).concat(fmt::format(".tmp-{}", ::getpid()));
+}
+}  // namespace
+
+void probe_writable(const std::filesystem::path& path) {
+  const auto refuse = [&](const std::string& why) {
+    throw Error(ExitCode::bad_input, fmt::format("cannot write {} ({})", path.string(), why));
+  };
+  std::error_code ec;
+  if (path.has_parent_path()) std::filesystem::create_directories(path.parent_path(), ec);
+  if (ec) refuse("cannot make its directory " + path.parent_path().string() + ": " + ec.message());
+  const std::filesystem::path probe = temporary_for(path);
+  const int fd = ::open(probe.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) refuse(std::strerror(errno));
+  ::close(fd);
+  std::filesystem::remove(probe, ec);
+}
+
+void write_binary_file(const std::filesystem::path& path, std::string_view text) {
   remove_stale_temporaries(path);
-  const std::filesystem::path temp = std::filesystem::path(path).concat(fmt::format(".tmp-{}", ::getpid()));
+  const std::filesystem::path temp = temporary_for(path);
   const auto fail = [&](const char* what) {
     const std::string why = std::strerror(errno);
     std::error_code ignored;
     std::filesystem::remove(temp, ignored);
-    throw Error(ExitCode::internal, fmt::format("cannot write {} ({} failed: {})", path.string(), what, why));
+    throw Error(ExitCode::bad_input, fmt::format("cannot write {} ({} failed: {})", path.string(), what, why));
   };
   const int fd = ::open(temp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd < 0) fail("open");

@@ -362,6 +362,7 @@ void Runner::clean_stale_workdirs() const {
 }
 
 std::vector<Outcome> Runner::run(Executor& executor) {
+  probe_writable(store_.root() / "tmp" / "probe");  // a read-only store fails now, not after a stage
   install_interrupt_handlers();
   clean_stale_workdirs();
   const std::size_t n = graph_.instances.size();

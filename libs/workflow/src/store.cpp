@@ -66,7 +66,13 @@ EntryMeta meta_from_yaml(const std::string& text) {
 }
 
 Store::Store(fs::path root) : root_(std::move(root)) {
-  for (const char* sub : {"objects", "tmp", "locks", "runs"}) fs::create_directories(root_ / sub);
+  for (const char* sub : {"objects", "tmp", "locks", "runs"}) {
+    std::error_code ec;
+    fs::create_directories(root_ / sub, ec);
+    if (ec)
+      throw InputError(InputProblem{root_.string(), "--store", "'" + (root_ / sub).string() + "': " + ec.message(),
+                                    "a directory the store can be made and written in"});
+  }
 }
 
 fs::path Store::entry(const std::string& key) const { return root_ / "objects" / key.substr(0, 2) / key; }
