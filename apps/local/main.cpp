@@ -91,31 +91,12 @@ struct Pile {
   double radius_min_m = 0, radius_max_m = 0, density_kg_m3 = 0;
 };
 
-/// The per-grain datasets agree in length, and there is a free grain: InputError naming the file and
-/// the dataset otherwise (a reader must check shapes against each other, not only the layout's).
-void check_grain_rows(const fs::path& path, const std::vector<std::pair<std::string, Eigen::Index>>& rows,
-                      Eigen::Index free_grains) {
-  const Eigen::Index n = rows.front().second;
-  for (const auto& [name, count] : rows)
-    if (count != n)
-      throw InputError(InputProblem{path.string(), name, fmt::format("{} rows", count),
-                                    fmt::format("one per grain, as {} has ({})", rows.front().first, n)});
-  if (free_grains == 0)
-    throw InputError(InputProblem{path.string(), "/grains/fixed", fmt::format("no free grain of {}", n),
-                                  "a pile with at least one free grain"});
-}
-
-/// Every value of `values` is finite (and, with `positive`, > 0): InputError naming the dataset.
-template <class Derived>
-void check_finite(const fs::path& path, const std::string& name, const Eigen::DenseBase<Derived>& values,
-                  bool positive = false) {
-  for (Eigen::Index i = 0; i < values.rows(); ++i)
-    for (Eigen::Index j = 0; j < values.cols(); ++j) {
-      const double v = values(i, j);
-      if (!std::isfinite(v) || (positive && !(v > 0)))
-        throw InputError(InputProblem{path.string(), name, fmt::format("{} in row {}", v, i),
-                                      positive ? "finite values > 0" : "finite values"});
-    }
+/// Every value of `values` is > 0: InputError naming the dataset. (The reader has checked that the
+/// per-grain datasets agree in length and hold finite values: the layout's `rows`.)
+void check_positive(const fs::path& path, const std::string& name, const Eigen::VectorXd& values) {
+  for (Eigen::Index i = 0; i < values.size(); ++i)
+    if (!(values(i) > 0))
+      throw InputError(InputProblem{path.string(), name, fmt::format("{} in row {}", values(i), i), "values > 0"});
 }
 
 Pile read_pile(const fs::path& path, bool at_rest) {
@@ -132,20 +113,11 @@ Pile read_pile(const fs::path& path, bool at_rest) {
   const auto mass = r.vector("/grains/mass");
   const auto fixed = r.vector<std::uint8_t>("/grains/fixed");
   const auto id = r.vector<std::int64_t>("/grains/id");
-  check_grain_rows(path,
-                   {{"/grains/position", position.rows()},
-                    {"/grains/velocity", velocity.rows()},
-                    {"/grains/spin", spin.rows()},
-                    {"/grains/radius", radius.size()},
-                    {"/grains/mass", mass.size()},
-                    {"/grains/fixed", fixed.size()},
-                    {"/grains/id", id.size()}},
-                   (fixed.array() == 0).count());
-  check_finite(path, "/grains/position", position);
-  check_finite(path, "/grains/velocity", velocity);
-  check_finite(path, "/grains/spin", spin);
-  check_finite(path, "/grains/radius", radius, true);
-  check_finite(path, "/grains/mass", mass, true);
+  if ((fixed.array() == 0).count() == 0)
+    throw InputError(InputProblem{path.string(), "/grains/fixed", fmt::format("no free grain of {}", fixed.size()),
+                                  "a pile with at least one free grain"});
+  check_positive(path, "/grains/radius", radius);
+  check_positive(path, "/grains/mass", mass);
   Pile pile;
   pile.material = {r.string("/material/name"), r.scalar("/material/mu_s"),  r.scalar("/material/mu_r"),
                    r.scalar("/material/mu_t"), r.scalar("/material/eps_n"), r.scalar("/material/eps_t"),

@@ -81,14 +81,14 @@ std::string configured(const char* env, const char* fallback) {
 void check_inputs(const cli::StageContext& ctx) {
   if (ctx.inputs.empty())
     throw InputError(InputProblem{"command line", "--in", "no inputs", "--in body=..., forcing=..., local=..."});
-  if (ctx.inputs.count("body")) (void)artifact::Reader(ctx.input("body"), body::body_layout());
-  if (ctx.inputs.count("forcing")) (void)artifact::Reader(ctx.input("forcing"), frames::forcing_layout());
+  if (ctx.inputs.count("body")) artifact::Reader(ctx.input("body"), body::body_layout()).check_values();
+  if (ctx.inputs.count("forcing")) artifact::Reader(ctx.input("forcing"), frames::forcing_layout()).check_values();
   for (const std::string name : {"local", "reference"})
-    for (const auto& [tag, path] : ctx.gathered(name)) (void)artifact::Reader(path, local::local_layout());
-  for (const auto& [tag, path] : ctx.gathered("avalanche")) (void)artifact::Reader(path, avalanche::avalanche_layout());
-  for (const auto& [tag, path] : ctx.gathered("sandpile")) (void)artifact::Reader(path, granular::sandpile_layout());
-  for (const auto& [tag, path] : ctx.gathered("reshape")) (void)artifact::Reader(path, reshape::reshape_layout());
-  for (const auto& [tag, path] : ctx.gathered("campaign")) (void)artifact::Reader(path, workflow::campaign_layout());
+    for (const auto& [tag, path] : ctx.gathered(name)) artifact::Reader(path, local::local_layout()).check_values();
+  for (const auto& [tag, path] : ctx.gathered("avalanche")) artifact::Reader(path, avalanche::avalanche_layout()).check_values();
+  for (const auto& [tag, path] : ctx.gathered("sandpile")) artifact::Reader(path, granular::sandpile_layout()).check_values();
+  for (const auto& [tag, path] : ctx.gathered("reshape")) artifact::Reader(path, reshape::reshape_layout()).check_values();
+  for (const auto& [tag, path] : ctx.gathered("campaign")) artifact::Reader(path, workflow::campaign_layout()).check_values();
 }
 
 /// --NAME PATH for a single input, --NAME TAG PATH for each of a gathered one.

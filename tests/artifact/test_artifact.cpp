@@ -4,6 +4,8 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <limits>
+#include <cmath>
 
 #include "tidepile/artifact/reader.hpp"
 #include "tidepile/artifact/writer.hpp"
@@ -163,6 +165,53 @@ TEST(Artifact, MissingOrMisshapenDatasetIsNamed) {
   EXPECT_NE(type.find("found int32"), std::string::npos) << type;
   const std::string absent = message_of([&] { Reader(dir.path / "nope.h5", demo_layout()); });
   EXPECT_NE(absent.find("no such file"), std::string::npos) << absent;
+}
+
+// Issue 29, items 7 and 14: per-particle datasets of unequal length (read past their end before)
+// and NaN or inf where values must be finite are refused by the reader, naming file and dataset;
+// NaN where the layout says it means "not known" is read.
+TEST(Artifact, RowsMustAgreeAndValuesBeFinite) {
+  TempDir dir;
+  const Layout layout = with_rows(
+      Layout{"tidepile.test",
+             1,
+             "rows and finiteness",
+             {{"/particles/position", DType::f64, {-1, 3}, "m", "centres"},
+              {"/particles/id", DType::i32, {-1}, "1", "ids"},
+              {"/series/time", DType::f64, {-1}, "s", "not a particle row"},
+              {"/summary/known", DType::f64, {}, "1", "must be finite"},
+              {"/summary/maybe", DType::f64, {}, "1", "NaN: not known", true, false, {}, true}}},
+      {{"/particles/", "particles"}});
+  EXPECT_EQ(layout.find("/particles/id")->rows, "particles");
+  EXPECT_EQ(layout.find("/series/time")->rows, "");
+  const auto write = [&](const fs::path& file, Eigen::Index ids, double position, double known, double maybe) {
+    Writer w(file, layout);
+    w.write("/particles/position", MatN3::Constant(4, 3, position).eval());
+    w.write("/particles/id", Eigen::VectorXi::Zero(ids).eval());
+    w.write("/series/time", Eigen::VectorXd::Zero(7).eval());
+    w.write_scalar("/summary/known", known);
+    w.write_scalar("/summary/maybe", maybe);
+    w.commit(demo_provenance());
+  };
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const double inf = std::numeric_limits<double>::infinity();
+  write(dir.path / "good.h5", 4, 1.0, 2.0, nan);
+  const Reader good(dir.path / "good.h5", layout);
+  EXPECT_TRUE(std::isnan(good.scalar("/summary/maybe")));
+  EXPECT_EQ(good.matrix("/particles/position").rows(), 4);
+  write(dir.path / "short.h5", 3, 1.0, 2.0, 0.0);
+  EXPECT_NE(message_of([&] { Reader(dir.path / "short.h5", layout); })
+                .find("'/particles/id': found 3 rows, expected the 4 rows of /particles/position"),
+            std::string::npos);
+  write(dir.path / "nan.h5", 4, nan, inf, inf);
+  const Reader bad(dir.path / "nan.h5", layout);  // opens: values are checked as they are read
+  EXPECT_NE(message_of([&] { (void)bad.matrix("/particles/position"); })
+                .find((dir.path / "nan.h5").string() + ": '/particles/position': found nan at element 0"),
+            std::string::npos);
+  EXPECT_NE(message_of([&] { (void)bad.scalar("/summary/known"); }).find("found inf at element 0, expected finite"),
+            std::string::npos);
+  EXPECT_NE(message_of([&] { (void)bad.scalar("/summary/maybe"); }).find("expected a finite value or NaN"),
+            std::string::npos);
 }
 
 TEST(Artifact, WriterThatThrowsLeavesNothingAtFinalPath) {

@@ -120,6 +120,21 @@ TEST_F(ReportStage, AMissingDatasetIsNamed) {
   EXPECT_FALSE(fs::exists(dir_ / "e/report.h5"));
 }
 
+// Issue 29, item 14: a local run holding NaN was drawn with rc 0; now it is refused before drawing,
+// naming the file and the dataset.
+TEST_F(ReportStage, ANonFiniteValueIsRefusedBeforeDrawing) {
+  make_local_runs();
+  fs::copy_file(dir_ / "local.h5", dir_ / "nan.h5", fs::copy_options::overwrite_existing);
+  ASSERT_EQ(sh("/usr/bin/python3 -c \"import h5py; f = h5py.File('nan.h5', 'a'); "
+               "f['series/kinetic_translational'][2] = float('nan')\"")
+                .exit_code,
+            0);
+  tidepile::testing::expect_refused(
+      "cd " + dir_.string() + " && " + bin("tidepile-report") + " --quiet --in 'local[x=1]=nan.h5' --out n/report.h5",
+      "nan.h5: '/series/kinetic_translational': found nan at element 2, expected finite values");
+  EXPECT_FALSE(fs::exists(dir_ / "n/report.h5"));
+}
+
 // Gathered inputs (a workflow's {gather: local}): the pile's side view, the kinetic-energy curves of
 // the local runs with their references, and each analysis's profile before and after.
 TEST_F(ReportStage, LocalRunsAndAvalancheAnalysesFromGatheredInputs) {

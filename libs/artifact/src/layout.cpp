@@ -2,6 +2,8 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
+
 #include "tidepile/core/json.hpp"
 
 namespace tidepile::artifact {
@@ -56,6 +58,27 @@ bool path_matches(const std::string& pattern, const std::string& path) {
   return p == pattern.size() && q == path.size();
 }
 
+namespace {
+/// Whether `path` starts with `prefix`, a "*" in the prefix standing for one segment.
+bool starts_with_pattern(const std::string& path, const std::string& prefix) {
+  const bool group = !prefix.empty() && prefix.back() == '/';
+  const std::string pattern = group ? prefix.substr(0, prefix.size() - 1) : prefix;
+  const auto depth = static_cast<std::size_t>(std::count(pattern.begin(), pattern.end(), '/'));
+  std::size_t cut = 0;
+  for (std::size_t seen = 0; cut < path.size(); ++cut)
+    if (path[cut] == '/' && ++seen > depth) break;
+  if (group && cut == path.size()) return false;  // the group itself, or a shallower path
+  return path_matches(pattern, path.substr(0, cut));
+}
+}  // namespace
+
+Layout with_rows(Layout layout, const std::vector<std::pair<std::string, std::string>>& prefix_and_rows) {
+  for (auto& spec : layout.datasets)
+    for (const auto& [prefix, rows] : prefix_and_rows)
+      if (!spec.shape.empty() && spec.shape[0] < 0 && starts_with_pattern(spec.path, prefix)) spec.rows = rows;
+  return layout;
+}
+
 const DatasetSpec* Layout::find(const std::string& path) const {
   for (const auto& spec : datasets)
     if (path_matches(spec.path, path)) return &spec;
@@ -80,9 +103,11 @@ std::string layout_to_json(const Layout& layout) {
     shape += "]";
     out += fmt::format(
         "{}\n    {{\"path\": {}, \"dtype\": {}, \"shape\": {}, \"unit\": {}, \"required\": {}, \"compressed\": {}, "
-        "\"description\": {}}}",
+        "{}{}\"description\": {}}}",
         i ? "," : "", json_quote(d.path), json_quote(to_string(d.dtype)), shape, json_quote(d.unit),
-        d.required ? "true" : "false", d.compressed ? "true" : "false", json_quote(d.doc));
+        d.required ? "true" : "false", d.compressed ? "true" : "false",
+        d.rows.empty() ? "" : "\"rows\": " + json_quote(d.rows) + ", ",
+        d.nan_means_unknown ? "\"nan_means_unknown\": true, " : "", json_quote(d.doc));
   }
   return out + "\n  ]\n}\n";
 }

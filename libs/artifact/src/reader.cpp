@@ -3,7 +3,9 @@
 #include <fmt/format.h>
 #include <yaml-cpp/yaml.h>
 
+#include <cmath>
 #include <cstring>
+#include <map>
 
 #include "h5.hpp"
 #include "tidepile/core/error.hpp"
@@ -107,7 +109,10 @@ struct Reader::Impl {
     return prefixes;
   }
 
-  void check_dataset(const DatasetSpec& spec, const std::string& where) const {
+  /// The first extent each rows name was first seen with, and where.
+  using RowsSeen = std::map<std::string, std::pair<long long, std::string>>;
+
+  void check_dataset(const DatasetSpec& spec, const std::string& where, RowsSeen& rows) const {
     if (spec.dtype == DType::str) {
       (void)open_dataset(where, DType::str, spec.shape.size());
       return;
@@ -117,16 +122,37 @@ struct Reader::Impl {
     for (std::size_t i = 0; i < dims.size(); ++i)
       if (spec.shape[i] >= 0 && spec.shape[i] != dims[i])
         mismatch(path, where, "shape " + shape_text(dims), "shape " + shape_text(spec.shape));
+    if (spec.rows.empty()) return;
+    const auto [seen, first] = rows.try_emplace(spec.rows, dims[0], where);
+    if (!first && seen->second.first != dims[0])
+      mismatch(path, where, fmt::format("{} rows", dims[0]),
+               fmt::format("the {} rows of {} (both are '{}' rows)", seen->second.first, seen->second.second, spec.rows));
   }
 
   void check_layout() const {
+    RowsSeen rows;
     for (const auto& spec : layout->datasets) {
       const bool wildcard = spec.path.find('*') != std::string::npos;
       for (const auto& where : expand(spec.path)) {
         const bool present = H5Lexists(file.get(), where.c_str(), H5P_DEFAULT) > 0;
         if (!present && (wildcard || !spec.required)) continue;
-        check_dataset(spec, where);
+        check_dataset(spec, where, rows);
       }
+    }
+  }
+
+  /// A float dataset must be finite unless its layout says NaN means "not known".
+  template <class T>
+  void check_finite(const std::string& where, const std::vector<unsigned char>& bytes) const {
+    const DatasetSpec* spec = layout == nullptr ? nullptr : layout->find(where);
+    if (spec == nullptr) return;
+    const std::size_t n = bytes.size() / sizeof(T);
+    for (std::size_t i = 0; i < n; ++i) {
+      T value;
+      std::memcpy(&value, bytes.data() + i * sizeof(T), sizeof(T));
+      if (std::isfinite(value) || (spec->nan_means_unknown && std::isnan(value))) continue;
+      mismatch(path, where, fmt::format("{} at element {}", value, i),
+               spec->nan_means_unknown ? "a finite value or NaN (not known)" : "finite values");
     }
   }
 };
@@ -153,6 +179,17 @@ void Reader::open(const std::string& expected_kind) {
 
 Reader::~Reader() = default;
 
+void Reader::check_values() const {
+  if (impl_->layout == nullptr) return;
+  std::vector<long long> dims;
+  std::vector<unsigned char> bytes;
+  for (const auto& spec : impl_->layout->datasets) {
+    if (spec.dtype != DType::f64 && spec.dtype != DType::f32) continue;
+    for (const auto& where : impl_->expand(spec.path))
+      if (has(where)) read_raw(where, spec.dtype, spec.shape.size(), dims, bytes);
+  }
+}
+
 const std::filesystem::path& Reader::path() const { return impl_->path; }
 
 bool Reader::has(const std::string& where) const {
@@ -173,6 +210,8 @@ void Reader::read_raw(const std::string& where, DType type, std::size_t rank, st
   bytes.resize(count * element_bytes(type));
   if (count > 0 && H5Dread(dset.get(), h5::memory_type(type), H5S_ALL, H5S_ALL, H5P_DEFAULT, bytes.data()) < 0)
     mismatch(impl_->path, where, "unreadable data", "a readable dataset");
+  if (type == DType::f64) impl_->check_finite<double>(where, bytes);
+  if (type == DType::f32) impl_->check_finite<float>(where, bytes);
 }
 
 template <class T>

@@ -29,7 +29,10 @@ double with_safety(const Analysis& a, F value) {
 
 std::vector<artifact::DatasetSpec> summary_specs() {
   std::vector<artifact::DatasetSpec> specs;
-  for (const auto& f : summary_fields()) specs.push_back({"/summary/" + f.name, DType::f64, {}, f.unit, f.doc});
+  for (const auto& f : summary_fields()) {
+    specs.push_back({"/summary/" + f.name, DType::f64, {}, f.unit, f.doc});
+    specs.back().nan_means_unknown = true;  // values that need a reference run or the pile's mu_s
+  }
   return specs;
 }
 
@@ -141,11 +144,16 @@ const artifact::Layout& avalanche_layout() {
       d.push_back({group + "/at_surface", DType::u8, {-1}, "1", "1: at the surface (depth below surface_depth)"});
     }
     for (auto& s : summary_specs()) d.push_back(std::move(s));
-    return artifact::Layout{"tidepile.avalanche", 1,
+    return artifact::with_rows(artifact::Layout{"tidepile.avalanche", 1,
                             "Avalanche analysis of a local run (paper §3.3-3.4, docs/avalanche.md): kinetic-energy "
                             "events, the grains each displaced, the whole encounter's displacements and the pile's "
                             "shape before and after. Times are those of local.h5.",
-                            std::move(d)};
+                            std::move(d)},
+                               {{"/detection/", "detection_samples"},
+                                {"/events/", "events"},
+                                {"/event_grains/", "event_grains"},
+                                {"/encounter/", "encounter_grains"},
+                                {"/shape/", "profile_bins"}});
   }();
   return layout;
 }

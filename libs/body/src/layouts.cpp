@@ -5,7 +5,7 @@ namespace tidepile::body {
 using artifact::DType;
 
 const artifact::Layout& body_layout() {
-  static const artifact::Layout layout{
+  static const artifact::Layout layout = artifact::with_rows(artifact::Layout{
       "tidepile.body",
       1,
       "Rigid rubble-pile model of the asteroid: spheres in the body frame BDY (origin at the centre of mass, axes "
@@ -71,12 +71,13 @@ const artifact::Layout& body_layout() {
            {6},
            "rad",
            "the same for the homogeneous ellipsoid's field (0 by symmetry, to round-off)"},
-      }};
+      }},
+      {{"/spheres/", "spheres"}});
   return layout;
 }
 
 const artifact::Layout& flyby_layout() {
-  static const artifact::Layout layout{
+  static const artifact::Layout layout = artifact::with_rows(artifact::Layout{
       "tidepile.flyby",
       1,
       "Rigid-body flyby: the asteroid's motion through the encounter, one forward-in-time record with t = 0 at the "
@@ -135,7 +136,8 @@ const artifact::Layout& flyby_layout() {
           {"/integrator/rejected_steps", DType::f64, {}, "1", "both passes"},
           {"/integrator/evaluations", DType::f64, {}, "1", "right-hand-side evaluations, both passes"},
           {"/integrator/cadence", DType::f64, {}, "s", "sample interval"},
-      }};
+      }},
+      {{"/time", "samples"}, {"/centre/", "samples"}, {"/attitude/", "samples"}, {"/planet/", "samples"}, {"/markers/position", "samples"}});
   return layout;
 }
 

@@ -5,7 +5,7 @@ namespace tidepile::frames {
 using artifact::DType;
 
 const artifact::Layout& forcing_layout() {
-  static const artifact::Layout layout{
+  static const artifact::Layout layout = artifact::with_rows(artifact::Layout{
       "tidepile.forcing",
       1,
       "Local-frame forcing at surface sites through a flyby (paper Eq. 5-8). Vectors in each site's LOC frame "
@@ -70,7 +70,8 @@ const artifact::Layout& forcing_layout() {
           {"/summary/latitude_of_max", DType::f64, {}, "rad", "where"},
           {"/summary/longitude_of_max", DType::f64, {}, "rad", "where"},
           {"/summary/time_of_max", DType::f64, {}, "s", "when, from perigee"},
-      }};
+      }},
+      {{"/time", "samples"}, {"/time_from_perigee", "samples"}, {"/planet_distance", "samples"}, {"/sites/*/", "samples"}, {"/poles/*/", "samples"}, {"/map/latitude", "latitudes"}, {"/map/delta_slope_perigee", "latitudes"}, {"/map/max_abs_delta_slope", "latitudes"}, {"/map/time_of_max", "latitudes"}, {"/map/start_slope", "latitudes"}});
   return layout;
 }
 

@@ -9,7 +9,7 @@ namespace tidepile::granular {
 using artifact::DType;
 
 const artifact::Layout& sandpile_layout() {
-  static const artifact::Layout layout{
+  static const artifact::Layout layout = artifact::with_rows(artifact::Layout{
       "tidepile.sandpile",
       1,
       "Settled sandpile on a rigid rough floor (paper §2.1, Fig. 1), in the local frame: floor plane z = 0, "
@@ -142,7 +142,8 @@ const artifact::Layout& sandpile_layout() {
            "J",
            "translational kinetic energy per free grain at the end"},
           {"/summary/settled_time", DType::f64, {}, "s", "simulated time of the whole build"},
-      }};
+      }},
+      {{"/grains/", "grains"}, {"/contacts/", "contacts"}, {"/build/", "build_samples"}});
   return layout;
 }
 

@@ -43,7 +43,7 @@ const artifact::Layout& checkpoint_layout() {
                        {"/record/snapshot_time", DType::f64, {-1, 2}, "s", "simulation and forcing time"},
                        {"/snapshots/*/position", DType::f64, {-1, 3}, "m", "", false},
                        {"/snapshots/*/velocity", DType::f64, {-1, 3}, "m/s", "", false}});
-    return l;
+    return artifact::with_rows(l, {{"/record/snapshot_step", "snapshots"}, {"/record/snapshot_time", "snapshots"}});
   }();
   return layout;
 }

@@ -5,7 +5,7 @@ namespace tidepile::local {
 using artifact::DType;
 
 const artifact::Layout& local_layout() {
-  static const artifact::Layout layout{
+  static const artifact::Layout layout = artifact::with_rows(artifact::Layout{
       "tidepile.local",
       1,
       "A sandpile driven through the encounter in the LOC frame of a site (paper §3.3). Positions in LOC with the "
@@ -55,7 +55,8 @@ const artifact::Layout& local_layout() {
           {"/summary/max_displacement", DType::f64, {}, "m", "largest free-grain displacement over the window"},
           {"/summary/max_displacement_over_radius", DType::f64, {}, "1", "the same in grain radii"},
           {"/summary/displaced_grains", DType::f64, {}, "1", "free grains displaced by more than 0.1 radius"},
-      }};
+      }},
+      {{"/series/", "series_samples"}, {"/grains/", "grains"}, {"/final/", "grains"}, {"/snapshots/*/", "grains"}});
   return layout;
 }
 

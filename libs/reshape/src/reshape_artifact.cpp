@@ -13,7 +13,10 @@ artifact::DatasetSpec series(const std::string& path, long long columns, const s
 }
 
 artifact::DatasetSpec scalar(const std::string& path, const std::string& unit, const std::string& doc) {
-  return {path, DType::f64, {}, unit, doc};
+  artifact::DatasetSpec spec{path, DType::f64, {}, unit, doc};
+  // a summary value a run cannot know (the rigid-body comparison of a reference run) is NaN
+  spec.nan_means_unknown = path.rfind("/summary/", 0) == 0;
+  return spec;
 }
 
 std::vector<artifact::DatasetSpec> series_group(const std::string& g, const std::string& time_doc) {
@@ -95,13 +98,15 @@ const artifact::Layout& reshape_layout() {
     };
     for (auto& s : series_group("/settle", "simulation time since the spin-up")) d.push_back(s);
     for (auto& s : series_group("/encounter", "orbit time, 0 at perigee")) d.push_back(s);
-    return artifact::Layout{
+    return artifact::with_rows(artifact::Layout{
         "tidepile.reshape", 1,
         "The flexible rubble pile through the encounter (paper §3.1, Tables 2-3): the boulders of body.h5 with "
         "self-gravity and soft-sphere contacts, spun up and settled in isolation, then flown past the planet along "
         "the flyby's Kepler orbit in the centre-of-mass frame (axes fixed in inertial space) with the tidal term. "
         "Shape factor, spin state and energy/angular-momentum ledgers over time (docs/reshape.md).",
-        d};
+        d},
+        {{"/boulders/", "boulders"}, {"/encounter_start/", "boulders"}, {"/final/", "boulders"},
+         {"/settle/", "settle_samples"}, {"/encounter/", "encounter_samples"}});
   }();
   return layout;
 }

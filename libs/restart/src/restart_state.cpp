@@ -5,7 +5,7 @@ namespace tidepile::restart {
 using artifact::DType;
 
 std::vector<artifact::DatasetSpec> state_datasets(const std::string& g) {
-  return {
+  std::vector<artifact::DatasetSpec> specs{
       {g + "/step", DType::i64, {1}, "1", "engine step"},
       {g + "/id", DType::i64, {-1}, "1", "particle ids in engine order"},
       {g + "/position", DType::f64, {-1, 3}, "m", ""},
@@ -26,6 +26,13 @@ std::vector<artifact::DatasetSpec> state_datasets(const std::string& g) {
       {g + "/wall_tangential_spring", DType::f64, {-1, 3}, "m", ""},
       {g + "/wall_rolling_spring", DType::f64, {-1, 3}, "rad", ""},
   };
+  // One row per particle, per pair contact or per wall contact: the reader checks they agree.
+  for (auto& spec : specs) {
+    const std::string name = spec.path.substr(g.size() + 1);
+    if (spec.shape[0] >= 0 || name == "friction_torque") continue;  // empty in a scene without rolling friction
+    spec.rows = name.rfind("pair_", 0) == 0 ? "pairs" : name.rfind("wall_", 0) == 0 ? "wall_contacts" : "particles";
+  }
+  return specs;
 }
 
 void write_state(artifact::Writer& w, const std::string& g, const dem::RestartState& s) {

@@ -559,7 +559,8 @@ std::string dataset_name(const std::string& column) {
 
 const artifact::Layout& campaign_layout() {
   using artifact::DType;
-  static const artifact::Layout layout{
+  static const artifact::Layout layout = [] {
+    artifact::Layout l = artifact::with_rows(artifact::Layout{
       "tidepile.campaign",
       1,
       "A campaign's table: one row per matrix point (the runner's campaign.csv as HDF5)",
@@ -570,7 +571,11 @@ const artifact::Layout& campaign_layout() {
         DType::f64,
         {-1},
         "see attribute column_unit",
-        "an error estimate or a /summary scalar of the stage's artifact; attributes name and column_unit"}}};
+        "an error estimate or a /summary scalar of the stage's artifact; attributes name and column_unit"}}},
+        {{"/axes/*", "points"}, {"/stages/*/", "points"}});
+    for (auto& spec : l.datasets) spec.nan_means_unknown = spec.dtype == DType::f64;  // a stage that did not run
+    return l;
+  }();
   return layout;
 }
 

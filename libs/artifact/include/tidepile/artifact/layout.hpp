@@ -3,6 +3,7 @@
 #include <cstdint>
 #include <string>
 #include <type_traits>
+#include <utility>
 #include <vector>
 
 namespace tidepile::artifact {
@@ -22,7 +23,15 @@ struct DatasetSpec {
   std::string doc;
   bool required = true;
   bool compressed = false;  ///< chunked + shuffle + deflate (long time series, snapshots)
+  /// Datasets with the same name here have the same first extent (one row per grain, per sample):
+  /// the reader checks that they agree, so no reader indexes one array by another's length.
+  std::string rows{};
+  /// NaN stands for "not known" (a summary value that needs a reference run); every other float
+  /// dataset must be finite, and the reader refuses one that is not, naming the file and dataset.
+  bool nan_means_unknown = false;
 };
+
+
 
 /// The layout of one artifact kind: the single description its writer, its reader,
 /// the schema file in schemas/ and the tests all use.
@@ -35,6 +44,10 @@ struct Layout {
   /// The spec whose path (with wildcards) matches `path`, if any.
   [[nodiscard]] const DatasetSpec* find(const std::string& path) const;
 };
+
+/// `layout` with `rows` set on every dataset whose path starts with a prefix given (a group
+/// "/grains/", or a dataset "/time"; "*" as in paths) and whose first axis is free.
+Layout with_rows(Layout layout, const std::vector<std::pair<std::string, std::string>>& prefix_and_rows);
 
 /// True when `path` matches `pattern` segment by segment ("*" matches one segment).
 bool path_matches(const std::string& pattern, const std::string& path);

@@ -38,6 +38,10 @@ class Reader {
   [[nodiscard]] double attribute_double(const std::string& object_path, const std::string& name) const;
   [[nodiscard]] std::string attribute_string(const std::string& object_path, const std::string& name) const;
 
+  /// Reads every float dataset of the layout and checks it is finite (or NaN where the layout says
+  /// NaN means "not known"): for a reader that passes the file on whole (the report's script).
+  void check_values() const;
+
   [[nodiscard]] bool has(const std::string& path) const;
   /// Names of the members of a group, in name order (e.g. the snapshots).
   [[nodiscard]] std::vector<std::string> members(const std::string& group_path) const;
