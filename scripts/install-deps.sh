@@ -4,7 +4,7 @@
 set -eu
 packages="build-essential cmake git pkg-config
   libeigen3-dev libhdf5-dev libyaml-cpp-dev libspdlog-dev libcli11-dev libgtest-dev libssl-dev
-  hdf5-tools python3 python3-matplotlib python3-h5py python3-numpy"
+  hdf5-tools python3 python3-matplotlib python3-h5py python3-numpy python3-yaml"
 missing=""
 for p in $packages; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing="$missing $p"

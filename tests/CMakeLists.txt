@@ -21,6 +21,10 @@ function(tidepile_add_test name)
   set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${label_file})
 endfunction()
 
+# The fuzz batch and the store torture test run under Debian's own interpreter: python3-h5py,
+# -numpy and -yaml are Debian packages (scripts/install-deps.sh), which another python3 on PATH lacks.
+set(TIDEPILE_SYSTEM_PYTHON /usr/bin/python3)
+
 add_subdirectory(core)
 add_subdirectory(artifact)
 add_subdirectory(cli)
@@ -49,3 +53,4 @@ add_subdirectory(local)
 add_subdirectory(avalanche)
 add_subdirectory(numerics)
 add_subdirectory(reshape)
+add_subdirectory(fuzz)
