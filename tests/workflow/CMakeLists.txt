@@ -3,7 +3,23 @@ target_link_libraries(tidepile-teststage PRIVATE tidepile::cli tidepile::artifac
 
 tidepile_add_test(test_workflow_graph LABELS unit workflow SOURCES test_graph.cpp DEPS tidepile::workflow)
 tidepile_add_test(test_workflow_runner LABELS workflow SOURCES test_runner.cpp DEPS tidepile::workflow tidepile::artifact)
-add_dependencies(test_workflow_runner tidepile tidepile-teststage tidepile-params)
+add_dependencies(test_workflow_runner tidepile tidepile-teststage tidepile-params tidepile-codestage)
+
+# Issue 29, item 4: tidepile-codestage is the test stage linked with one more library, whose source
+# lives in the build tree, so that Runner.ALibraryEditRerunsExactlyTheStagesBuiltFromIt can edit it
+# and rebuild (no other test uses either).
+set(codelib_source ${CMAKE_CURRENT_BINARY_DIR}/codelib.cpp)
+if(NOT EXISTS ${codelib_source})
+  file(WRITE ${codelib_source} "double codelib_offset() { return 0.0; }\n")
+endif()
+add_library(tidepile_codelib STATIC ${codelib_source})
+target_link_libraries(tidepile_codelib PRIVATE tidepile_flags)
+add_executable(tidepile-codestage teststage.cpp)
+target_compile_definitions(tidepile-codestage PRIVATE TIDEPILE_TESTSTAGE_CODELIB)
+target_link_libraries(tidepile-codestage PRIVATE tidepile::cli tidepile::artifact tidepile::restart tidepile_codelib
+                                                 tidepile_flags)
+target_compile_definitions(test_workflow_runner PRIVATE TIDEPILE_CODELIB_SOURCE="${codelib_source}"
+  TIDEPILE_CMAKE_COMMAND="${CMAKE_COMMAND}" TIDEPILE_BUILD_DIR="${CMAKE_BINARY_DIR}")
 
 # Issue 29: kill -9 the runner and its stages at 50 random points of a small campaign, with gc and
 # a second runner interleaved; the store must come out valid and give the undisturbed hashes.

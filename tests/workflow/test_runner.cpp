@@ -467,6 +467,39 @@ TEST(Runner, ForceAndCodeChangeRerunWithTheirReasons) {
       << same_label.output;
 }
 
+// Issue 29, item 4: the cache key follows each stage's own code. An edit to a library source,
+// rebuilt, reruns the stage built from it (and what its changed output feeds), not the stages that
+// do not link it; undone and rebuilt, the bytes are the first build's and its entries serve again.
+TEST(Runner, ALibraryEditRerunsExactlyTheStagesBuiltFromIt) {
+  Sandbox box("code-edit");
+  const auto rebuild = [](const std::string& offset) {
+    tidepile::write_text_file(TIDEPILE_CODELIB_SOURCE, "double codelib_offset() { return " + offset + "; }\n");
+    return run_process(std::string(TIDEPILE_CMAKE_COMMAND) + " --build " + TIDEPILE_BUILD_DIR +
+                       " --target tidepile-codestage");
+  };
+  ASSERT_EQ(rebuild("0.0").exit_code, 0);
+  box.write("wf.yaml",
+            "version: 1\nstages:\n  edited: {run: codestage, params: {value: 1}}\n"
+            "  downstream: {run: teststage, params: {value: 10}, inputs: {a: edited}}\n"
+            "  other: {run: teststage, params: {value: 100}}\n");
+  const auto first = box.tidepile("run wf.yaml");
+  ASSERT_EQ(first.exit_code, 0) << first.output;
+  EXPECT_EQ(count(first.output, "ran"), 3) << first.output;
+  const auto built = rebuild("0.5");
+  ASSERT_EQ(built.exit_code, 0) << built.output;
+  const auto edited = box.tidepile("run wf.yaml");
+  ASSERT_EQ(edited.exit_code, 0) << edited.output;
+  EXPECT_EQ(count(edited.output, "ran"), 2) << edited.output;     // edited, and downstream for its input
+  EXPECT_EQ(count(edited.output, "cached"), 1) << edited.output;  // other: built without the library
+  EXPECT_DOUBLE_EQ(box.value("edited/edited.h5"), 1.5);
+  EXPECT_DOUBLE_EQ(box.value("downstream/downstream.h5"), 11.5);
+  ASSERT_EQ(rebuild("0.0").exit_code, 0);
+  const auto undone = box.tidepile("run wf.yaml");
+  ASSERT_EQ(undone.exit_code, 0) << undone.output;
+  EXPECT_EQ(count(undone.output, "ran"), 0) << undone.output;
+  EXPECT_DOUBLE_EQ(box.value("edited/edited.h5"), 1.0);
+}
+
 // {gather: p} passes every instance of p to one stage: the sum sees 1 + 2 + 3.
 TEST(Runner, GatherPassesEveryInstanceOnce) {
   Sandbox box("gather");

@@ -20,6 +20,11 @@
 
 using namespace tidepile;
 
+#ifdef TIDEPILE_TESTSTAGE_CODELIB
+// tidepile-codestage only: a library whose source the code-identity test edits and rebuilds.
+double codelib_offset();
+#endif
+
 namespace {
 
 const artifact::Layout& layout() {
@@ -61,6 +66,9 @@ void run(cli::StageContext& ctx) {
   std::this_thread::sleep_for(std::chrono::duration<double>(ctx.params.real("sleep_s")));
   work_in_steps(ctx);
   double value = ctx.params.real("value");
+#ifdef TIDEPILE_TESTSTAGE_CODELIB
+  value += codelib_offset();
+#endif
   for (const auto& [name, path] : ctx.inputs) value += artifact::Reader(path, layout()).scalar("/value");
   if (!ctx.gathered("g").empty()) spdlog::info("gathered: {}", ctx.gathered("g").size());
   artifact::Writer w(ctx.output, layout());
@@ -81,8 +89,13 @@ int main(int argc, char** argv) {
       .real("step_s", "s", 0.1, "wall time of one step", cli::non_negative())
       .flag("fail", false, "exit 2 instead of writing")
       .text("tag", "", "free text, only to make instances differ");
+#ifdef TIDEPILE_TESTSTAGE_CODELIB
+  const char* name = "codestage";
+#else
+  const char* name = "teststage";
+#endif
   const cli::StageSpec spec{
-      "teststage",
+      name,
       "Stand-in stage for tests",
       "Adds its value to its inputs' values.",
       t,
