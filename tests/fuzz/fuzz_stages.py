@@ -121,7 +121,7 @@ def targets(bin_dir, source_dir):
     ]
     tidepile = str(pathlib.Path(bin_dir, "tidepile"))
     for wf in workflows:
-        t.append(("workflow:" + wf.stem, str(wf), 0.5, [tidepile, "run", "--dry-run", "--store", "store", "{case}"]))
+        t.append(("workflow:" + wf.stem, str(wf), 0.25, [tidepile, "run", "--dry-run", "--store", "store", "{case}"]))
     return [target if len(target) == 5 else (*target, None) for target in t]
 
 
@@ -223,7 +223,7 @@ def mutate_h5(path, rng):
 
 def mutate_yaml(text, rng):
     lines = text.splitlines()
-    kind = rng.choice(["duplicate", "delete", "value", "insert", "bytes", "indent", "complex", "flow"])
+    kind = rng.choice(["duplicate", "delete", "value", "retype", "insert", "bytes", "indent", "complex", "flow"])
     i = rng.randrange(max(1, len(lines)))
     if kind == "duplicate" and lines:
         lines.insert(rng.randrange(len(lines) + 1), lines[i])
@@ -232,6 +232,9 @@ def mutate_yaml(text, rng):
     elif kind == "value" and lines and ":" in lines[i]:
         key, _, _ = lines[i].partition(":")
         lines[i] = key + ": " + rng.choice(HOSTILE_SCALARS)
+    elif kind == "retype" and lines and ":" in lines[i]:  # a value of another YAML type
+        key, _, _ = lines[i].partition(":")
+        lines[i] = key + ": " + rng.choice(["[a, b]", "{x: 1}", "[]", "{}", "[[1]]", "~", "[{a: 1}]", "''"])
     elif kind == "insert":
         lines.insert(i, rng.choice(HOSTILE_SCALARS) + rng.choice(["", ":", ": x", ": [", ": {"]))
     elif kind == "indent" and lines:

@@ -108,6 +108,10 @@ TEST(Graph, ValidationErrorsNameFileLineAndKey) {
          "wf.yaml:4: 'stages.a': found a second time (first on line 3), expected each key once");
   expect("version: 1\nstages:\n  a: {run: x, params: {v: 1, v: 2}}\n", "'stages.a.params.v': found a second time");
   expect("version: 1\n? [a, b]\n: 1\nstages: {a: {run: x}}\n", "found a key that is a list or a map");
+  // A list or a map where a text belongs was exit 1 from yaml-cpp ("bad conversion"; item 16).
+  expect("version: 1\ndescription: [a, b]\nstages: {a: {run: x}}\n", "wf.yaml:2: 'description': found a list");
+  expect("version: 1\nstore: {a: 1}\nstages: {a: {run: x}}\n", "'store': found a map, expected a directory path");
+  expect("version: 1\nmatrix: {x: [1]}\nstages: {a: {run: x, over: [[x]]}}\n", "'stages.a.over': found a list");
 }
 
 TEST(Graph, SubstitutionAndPlaceholders) {

@@ -40,6 +40,13 @@ std::string describe(const YAML::Node& node) {
   return "nothing";
 }
 
+/// The text of a node that must be a scalar (a list or a map there was exit 1 from yaml-cpp).
+std::string scalar_text(const Context& ctx, const YAML::Node& node, const std::string& key,
+                        const std::string& expected) {
+  if (!node.IsScalar()) ctx.fail(node, key, describe(node), expected);
+  return node.Scalar();
+}
+
 void check_keys(const Context& ctx, const YAML::Node& map, const std::string& where,
                 const std::set<std::string>& allowed) {
   for (const auto& entry : map) {
@@ -145,7 +152,7 @@ StageDecl parse_stage(const Context& ctx, const std::string& name, const YAML::N
   }
   if (const auto over = node["over"]) {
     if (!over.IsSequence()) ctx.fail(over, where + "over", describe(over), "a list of matrix axes");
-    for (const auto& axis : over) s.over.push_back(axis.as<std::string>());
+    for (const auto& axis : over) s.over.push_back(scalar_text(ctx, axis, where + "over", "a matrix axis name"));
   }
   if (const auto threads = node["threads"]) {
     int n = 0;
@@ -220,8 +227,8 @@ Workflow parse_workflow(const std::string& yaml_text, const std::string& source,
   Workflow wf;
   wf.source = source;
   wf.name = name;
-  wf.description = root["description"] ? root["description"].as<std::string>() : "";
-  wf.store = base_dir / (root["store"] ? root["store"].as<std::string>() : ".tidepile");
+  wf.description = root["description"] ? scalar_text(ctx, root["description"], "description", "a text") : "";
+  wf.store = base_dir / (root["store"] ? scalar_text(ctx, root["store"], "store", "a directory path") : ".tidepile");
   wf.matrix = parse_matrix(ctx, root["matrix"]);
   const YAML::Node stages = root["stages"];
   if (!stages || !stages.IsMap() || stages.size() == 0)

@@ -1,0 +1,17 @@
+#!/bin/sh
+# AddressSanitizer + UndefinedBehaviorSanitizer over tidepile (issue 29): builds every library,
+# stage and test with -fsanitize=address,undefined in build-asan/ and runs the test suite there.
+# A sanitizer report fails the test it happens in (halt_on_error; UBSan does not recover).
+# usage: scripts/sanitize.sh [ctest arguments]    e.g. scripts/sanitize.sh -L unit
+#        with no arguments: the whole suite
+set -eu
+cd "$(dirname "$0")/.."
+scripts/install-deps.sh
+cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DTIDEPILE_SANITIZE=ON -DTIDEPILE_BUILD_BENCHMARKS=OFF \
+  >/dev/null
+cmake --build build-asan -j"$(nproc)"
+# detect_leaks=0: the stages exit through std::exit with objects alive by design (spdlog's
+# registry, HDF5's library state); a leak there is not a fault of a run.
+export ASAN_OPTIONS="halt_on_error=1:abort_on_error=1:detect_leaks=0:${ASAN_OPTIONS:-}"
+export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:${UBSAN_OPTIONS:-}"
+ctest --test-dir build-asan --output-on-failure --no-tests=error -j"$(nproc)" "$@"
