@@ -3,7 +3,7 @@ target_link_libraries(tidepile-teststage PRIVATE tidepile::cli tidepile::artifac
 
 tidepile_add_test(test_workflow_graph LABELS unit workflow SOURCES test_graph.cpp DEPS tidepile::workflow)
 tidepile_add_test(test_workflow_runner LABELS workflow SOURCES test_runner.cpp DEPS tidepile::workflow tidepile::artifact)
-add_dependencies(test_workflow_runner tidepile tidepile-teststage tidepile-params tidepile-codestage)
+add_dependencies(test_workflow_runner tidepile tidepile-teststage tidepile-params tidepile-codestage tidepile-avalanche)
 
 # Issue 29, item 4: tidepile-codestage is the test stage linked with one more library, whose source
 # lives in the build tree, so that Runner.ALibraryEditRerunsExactlyTheStagesBuiltFromIt can edit it

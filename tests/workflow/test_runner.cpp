@@ -341,6 +341,29 @@ TEST(Runner, ShowStatusDagAndGc) {
   EXPECT_EQ(box.entries(), 1u);
 }
 
+// Issue 30, item 5: an input name the stage does not take (a typo), a gather into a single input,
+// or a required input left out is refused when the run is planned, naming file:line, and nothing
+// runs: it was found only when the stage started, after its upstream had run.
+TEST(Runner, AMisspeltOrMissingInputIsRefusedAtPlanTime) {
+  Sandbox box("inputs");
+  const auto refused = [&](const std::string& workflow, const std::string& message) {
+    box.write("wf.yaml", "version: 1\nstages:\n  up: {run: teststage}\n" + workflow);
+    for (const std::string command : {"run -n wf.yaml", "run wf.yaml"}) {
+      const auto r = box.tidepile(command);
+      EXPECT_EQ(r.exit_code, 2) << r.output;
+      EXPECT_NE(r.output.find(message), std::string::npos) << r.output;
+    }
+    EXPECT_FALSE(fs::exists(box.dir / ".tidepile/objects") && box.entries() > 0) << "something ran";
+  };
+  refused("  down: {run: teststage, inputs: {aa: up}}\n",
+          "wf.yaml:4: 'stages.down.inputs.aa': found an input tidepile-teststage does not take, expected one of its "
+          "inputs (did you mean 'a'?)");
+  refused("  down: {run: teststage, inputs: {a: {gather: up}}}\n",
+          "'stages.down.inputs.a': found {gather: up}, expected a single input: 'a' does not gather");
+  refused("  down: {run: avalanche, inputs: {reference: up}}\n",
+          "'stages.down.inputs': found no input 'local', expected the inputs tidepile-avalanche requires");
+}
+
 // Issue 29, item 16: a store that cannot be made (a file in its place) or written is exit 2,
 // named, before any stage runs; it was exit 1 from an uncaught filesystem error.
 TEST(Runner, AStoreThatCannotBeWrittenIsRefused) {

@@ -9,27 +9,13 @@
 #include <cstdlib>
 
 #include "tidepile/artifact/yaml_keys.hpp"
+#include "tidepile/core/closest.hpp"
 #include "tidepile/core/error.hpp"
 #include "tidepile/core/json.hpp"
 
 namespace tidepile::cli {
 
 namespace {
-
-std::size_t edit_distance(const std::string& a, const std::string& b) {
-  std::vector<std::size_t> row(b.size() + 1);
-  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
-  for (std::size_t i = 1; i <= a.size(); ++i) {
-    std::size_t diagonal = row[0];
-    row[0] = i;
-    for (std::size_t j = 1; j <= b.size(); ++j) {
-      const std::size_t above = row[j];
-      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] == b[j - 1] ? 0 : 1)});
-      diagonal = above;
-    }
-  }
-  return row[b.size()];
-}
 
 std::string trim(const std::string& s) {
   const auto first = s.find_first_not_of(" \t");
@@ -220,16 +206,9 @@ const ParamSpec* ParamTable::find(const std::string& key) const {
 }
 
 std::optional<std::string> ParamTable::closest(const std::string& key) const {
-  std::optional<std::string> best;
-  std::size_t best_distance = std::max<std::size_t>(2, key.size() / 3) + 1;
-  for (const auto& spec : specs_) {
-    const std::size_t d = edit_distance(key, spec.key);
-    if (d < best_distance) {
-      best_distance = d;
-      best = spec.key;
-    }
-  }
-  return best;
+  std::vector<std::string> keys;
+  for (const auto& spec : specs_) keys.push_back(spec.key);
+  return closest_name(key, keys);
 }
 
 Params::Params(const ParamTable& table) : table_(table) {

@@ -11,6 +11,7 @@
 #include "tidepile/artifact/reader.hpp"
 #include "tidepile/cli/command_line.hpp"
 #include "tidepile/core/error.hpp"
+#include "tidepile/core/json.hpp"
 #include "tidepile/core/log.hpp"
 #include "tidepile/core/text_file.hpp"
 #include "tidepile/core/version.hpp"
@@ -72,8 +73,9 @@ void add_options(CLI::App& app, CommandLine& cl, const StageSpec& spec) {
   app.add_flag("--quiet", cl.quiet, "Only warnings and errors (same as --log-level warn)");
   app.add_flag("--version", cl.version, "Print the version and exit");
   app.add_flag("--print-params", cl.print_params, "Print the resolved parameters as YAML, with units, and exit");
-  app.add_option("--emit-schema", cl.emit_schema, "Print a JSON schema and exit: 'params' or 'artifact'")
-      ->check(CLI::IsMember({"params", "artifact"}));
+  app.add_option("--emit-schema", cl.emit_schema,
+                 "Print a JSON schema and exit: 'params', 'artifact' or 'inputs' (the --in names it takes)")
+      ->check(CLI::IsMember({"params", "artifact", "inputs"}));
   for (const auto& extra : spec.extra_options) {
     if (extra.is_flag)
       app.add_flag_callback(
@@ -267,6 +269,17 @@ artifact::Provenance StageContext::provenance(std::vector<artifact::ErrorEstimat
   return p;
 }
 
+std::string inputs_json(const StageSpec& spec) {
+  std::string out = "{\"stage\": " + json_quote(spec.executable()) + ", \"inputs\": [";
+  for (std::size_t i = 0; i < spec.inputs.size(); ++i) {
+    const InputSpec& in = spec.inputs[i];
+    out += fmt::format("{}\n  {{\"name\": {}, \"schema\": {}, \"required\": {}, \"gathered\": {}, \"description\": {}}}",
+                       i ? "," : "", json_quote(in.name), json_quote(in.schema), in.required ? "true" : "false",
+                       in.many ? "true" : "false", json_quote(in.doc));
+  }
+  return out + "\n]}\n";
+}
+
 int run_stage(int argc, char** argv, const StageSpec& spec, const StageBody& body) {
   CLI::App app{spec.summary, spec.executable()};
   app.footer(footer(spec));
@@ -283,6 +296,10 @@ int run_stage(int argc, char** argv, const StageSpec& spec, const StageBody& bod
   }
   if (cl.emit_schema == "params") {
     std::cout << params_json_schema(spec.executable() + " parameters", spec.params);
+    return 0;
+  }
+  if (cl.emit_schema == "inputs") {
+    std::cout << inputs_json(spec);
     return 0;
   }
   if (cl.emit_schema == "artifact") {

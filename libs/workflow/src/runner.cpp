@@ -18,6 +18,7 @@
 #include "tidepile/core/hash.hpp"
 #include "tidepile/core/process.hpp"
 #include "tidepile/core/progress.hpp"
+#include "tidepile/core/closest.hpp"
 #include "tidepile/core/text_file.hpp"
 
 namespace tidepile::workflow {
@@ -146,6 +147,54 @@ Runner::Runner(const Workflow& workflow, const Graph& graph, RunOptions options)
 
 fs::path Runner::run_dir() const { return store_.root() / "runs" / workflow_.name; }
 
+namespace {
+
+/// What `exe --emit-schema inputs` declares; nullopt for a stage that cannot say.
+std::optional<std::vector<StageTool::Input>> declared_inputs(const fs::path& exe) {
+  const Captured c = run_and_capture({exe.string(), "--emit-schema", "inputs"});
+  if (c.exit_code != 0) return std::nullopt;
+  std::vector<StageTool::Input> inputs;
+  try {
+    for (const auto& in : YAML::Load(c.out)["inputs"])  // JSON is YAML
+      inputs.push_back({in["name"].as<std::string>(), in["required"].as<bool>(), in["gathered"].as<bool>()});
+  } catch (const YAML::Exception&) {
+    return std::nullopt;
+  }
+  return inputs;
+}
+
+}  // namespace
+
+void Runner::check_inputs() {
+  for (const auto& decl : workflow_.stages) {
+    const StageTool& t = tool(decl.run);
+    if (!t.inputs) continue;
+    const auto refuse = [&](const std::string& key, const std::string& found, const std::string& expected) {
+      throw InputError(InputProblem{fmt::format("{}:{}", workflow_.source, decl.line), "stages." + decl.name + key,
+                                    found, expected});
+    };
+    std::vector<std::string> names;
+    std::string listed;
+    for (const auto& in : *t.inputs) {
+      names.push_back(in.name);
+      listed += (listed.empty() ? "" : ", ") + in.name;
+    }
+    for (const auto& [name, ref] : decl.inputs) {
+      const auto it = std::find_if(t.inputs->begin(), t.inputs->end(), [&](const auto& in) { return in.name == name; });
+      if (it == t.inputs->end()) {
+        const auto near = closest_name(name, names);
+        refuse(".inputs." + name, "an input tidepile-" + decl.run + " does not take",
+               near ? "one of its inputs (did you mean '" + *near + "'?)" : "one of its inputs: " + listed);
+      }
+      if (ref.gather && !it->gathered)
+        refuse(".inputs." + name, "{gather: " + ref.stage + "}", "a single input: '" + name + "' does not gather");
+    }
+    for (const auto& in : *t.inputs)
+      if (in.required && !decl.inputs.count(in.name))
+        refuse(".inputs", "no input '" + in.name + "'", "the inputs tidepile-" + decl.run + " requires");
+  }
+}
+
 const StageTool& Runner::tool(const std::string& run) {
   if (const auto it = tools_.find(run); it != tools_.end()) return it->second;
   const std::string name = "tidepile-" + run;
@@ -157,6 +206,7 @@ const StageTool& Runner::tool(const std::string& run) {
     StageTool t{exe, first_line(version.out), code_line(version.out), true};
     t.writes_artifact = run_and_capture({exe.string(), "--emit-schema", "artifact"}).exit_code == 0;
     t.resumable = run_and_capture({exe.string(), "--resume", "--version"}).exit_code == 0;
+    t.inputs = declared_inputs(exe);
     return tools_[run] = t;
   }
   const StageDecl* decl = nullptr;
@@ -257,6 +307,7 @@ std::string Runner::reason_for(std::size_t i, const EntryMeta& now) const {
 }
 
 std::vector<Outcome> Runner::plan() {
+  check_inputs();
   std::vector<Outcome> outcomes(graph_.instances.size());
   for (std::size_t i = 0; i < outcomes.size(); ++i) {
     std::string pending;
@@ -363,6 +414,7 @@ void Runner::clean_stale_workdirs() const {
 
 std::vector<Outcome> Runner::run(Executor& executor) {
   probe_writable(store_.root() / "tmp" / "probe");  // a read-only store fails now, not after a stage
+  check_inputs();  // a misspelt input fails now, not when its stage starts after its upstream
   install_interrupt_handlers();
   clean_stale_workdirs();
   const std::size_t n = graph_.instances.size();

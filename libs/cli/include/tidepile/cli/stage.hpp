@@ -87,6 +87,10 @@ class StageContext {
 
 using StageBody = std::function<void(StageContext&)>;
 
+/// The stage's inputs as JSON (--emit-schema inputs): name, artifact schema, required, gathered;
+/// what the runner checks a workflow's `inputs:` against before anything runs.
+std::string inputs_json(const StageSpec& spec);
+
 /// The stage conventions, in one place: --config, --set, --in, --out, --threads, --log-level,
 /// --quiet, --version, --print-params, --emit-schema, --help listing every parameter with its
 /// unit and default. Runs `body` and maps errors to exit codes (0 ok, 2 bad input, 1 internal).

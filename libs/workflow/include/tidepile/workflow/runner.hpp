@@ -41,6 +41,13 @@ struct StageTool {
   std::string code;     ///< the code identity (its "code" line; the label for stages without one)
   bool writes_artifact = true;
   bool resumable = false;  ///< accepts --resume: continues from the checkpoint in its work directory
+  /// The --in names it takes (`--emit-schema inputs`); not known for a stage that cannot say.
+  struct Input {
+    std::string name;
+    bool required = false;
+    bool gathered = false;
+  };
+  std::optional<std::vector<Input>> inputs{};
 };
 
 /// Plans and runs one expanded workflow against its store.
@@ -62,6 +69,9 @@ class Runner {
 
  private:
   const StageTool& tool(const std::string& run);
+  /// Every stage's `inputs:` against what its executable takes (unknown names, a gather into a
+  /// single input, a required input missing): an InputError naming file:line before anything runs.
+  void check_inputs();
   const std::string& canonical_params(std::size_t instance);
   /// The entry exists and its output is still what was published (checked once per run per key);
   /// a broken entry is removed, with a warning naming the instance, so that it is rebuilt.
