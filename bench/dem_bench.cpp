@@ -74,6 +74,7 @@ struct Options {
   std::string scene = "pile2000", material = "glass_beads", order = "file", isa = "best", csv;
   std::vector<int> threads{1, 2};
   bool walls = true;
+  bool governor = false;  // off: the thread counts asked for are what is timed
   double dt_s = 1.5e-3;        // bench/README; a tiny dt freezes the bed to compare variants on one configuration
   double gravity_m_s2 = 1e-4;  // along −z; 0 leaves the force-term pass out
   double seconds = 20;
@@ -93,6 +94,9 @@ std::string usage() {
   u << "]\n"
     << "  --material NAME               gravel, glass_beads or smooth (SPEC §3) [" << d.material << "]\n"
     << "  --walls on|off                the floor plane under the frozen layer [" << (d.walls ? "on" : "off") << "]\n"
+    << "  --governor on|off             the stages' choice of team per chunk of steps (dem::ThreadGovernor):\n"
+    << "                                each thread count is then the largest team [" << (d.governor ? "on" : "off")
+    << "]\n"
     << "  --order file|morton|engine|shuffled  grain order before the scene is built (engine: dem::engine_order,\n"
     << "                                moving grains by bisection into the pair blocks) [" << d.order << "]\n"
     << "  --dt S                        time step in s; a tiny one (1e-12) freezes the bed [" << d.dt_s << "]\n"
@@ -129,6 +133,8 @@ Options parse(int argc, char** argv) {
       o.material = value;
     } else if (key == "--walls") {
       o.walls = value == "on";
+    } else if (key == "--governor") {
+      o.governor = value == "on";
     } else if (key == "--order") {
       if (value != "file" && value != "morton" && value != "engine" && value != "shuffled")
         throw InputError(InputProblem{"command line", key, value, "file, morton, engine or shuffled"});
@@ -192,6 +198,7 @@ std::unique_ptr<Simulation> make_scene(const std::vector<Grain>& grains, const O
   SimulationConfig config;
   config.dt_s = o.dt_s;
   config.skin_m = 3e-3;
+  config.adaptive_threads = o.governor;
   config.kernel_isa = o.isa == "baseline" ? KernelIsa::baseline
                       : o.isa == "avx2"   ? KernelIsa::avx2
                       : o.isa == "avx512" ? KernelIsa::avx512

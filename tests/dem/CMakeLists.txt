@@ -11,3 +11,4 @@ target_include_directories(test_dem_thread_share PRIVATE ${CMAKE_SOURCE_DIR}/lib
 tidepile_add_test(test_dem_contact_lanes LABELS unit physics SOURCES test_contact_lanes.cpp DEPS tidepile::dem)
 target_include_directories(test_dem_contact_lanes PRIVATE ${CMAKE_SOURCE_DIR}/libs/dem/src)
 target_compile_options(test_dem_contact_lanes PRIVATE -ffp-contract=off -fno-math-errno)
+tidepile_add_test(test_dem_thread_governor LABELS unit SOURCES test_thread_governor.cpp DEPS tidepile::dem)

@@ -4,6 +4,7 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <span>
 #include <sstream>
@@ -765,6 +766,21 @@ std::int64_t Simulation::merged_run(std::int64_t remaining) const {
 /// Between two steps that are neither the last nor a guard step, the second half-kick of the one
 /// and the first half-kick and drift of the next run as one pass (the same operations per grain).
 void Simulation::step(std::int64_t steps) {
+  const int full_team = omp_get_max_threads();
+  if (!config_.adaptive_threads || full_team <= 1 || steps <= 1) return run_steps(steps);
+  if (!governor_) governor_.emplace(full_team);
+  for (std::int64_t done = 0; done < steps;) {
+    const ThreadGovernor::Chunk chunk = governor_->next(steps - done);
+    omp_set_num_threads(chunk.team);
+    const auto started = std::chrono::steady_clock::now();
+    run_steps(chunk.steps);
+    governor_->record(chunk, std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count());
+    done += chunk.steps;
+  }
+  omp_set_num_threads(full_team);
+}
+
+void Simulation::run_steps(std::int64_t steps) {
   start();
   EngineState& s = *state_;
   if (!s.forces_valid) {

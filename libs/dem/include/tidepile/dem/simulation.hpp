@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "tidepile/core/vec.hpp"
+#include "tidepile/dem/thread_governor.hpp"
 #include "tidepile/dem/force_terms.hpp"
 #include "tidepile/dem/material.hpp"
 #include "tidepile/dem/particles.hpp"
@@ -71,6 +72,10 @@ struct SimulationConfig {
   /// (docs/BENCHMARKS.md: 0.96 of the local stage's time on 2 threads). Bit-identical either way;
   /// false only to compare the two.
   bool merged_region = true;
+  /// The team for each chunk of steps is chosen from the chunks' wall times: the full team where
+  /// it is faster, one thread where the cores are shared and waits for a descheduled team mate
+  /// make it slower (ThreadGovernor). Bit-identical either way; false for a fixed team (benchmarks).
+  bool adaptive_threads = true;
 };
 
 /// Energy bookkeeping (J). balance() = kinetic + potential + dissipated − external_work is
@@ -167,6 +172,7 @@ class Simulation {
   void advance(double max_displacement2);  ///< list check, t_{n+1}, forces at t_{n+1}
   [[nodiscard]] std::int64_t merged_run(std::int64_t remaining) const;
   void require_not_started(const char* what) const;
+  void run_steps(std::int64_t steps);  ///< step() on the current team
   Particles particles_;
   std::vector<Material> materials_;
   SimulationConfig config_;
@@ -174,6 +180,7 @@ class Simulation {
   std::vector<std::unique_ptr<ForceTerm>> force_terms_;
   std::unique_ptr<detail::EngineState> state_;
   std::unique_ptr<detail::ContactPass> pass_;
+  std::optional<ThreadGovernor> governor_;
 };
 
 /// Leapfrog stability limit of a linear spring of stiffness k on reduced mass μ: dt < 2 sqrt(μ/k).
