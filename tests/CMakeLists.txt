@@ -46,6 +46,10 @@ if(Python3_FOUND)
     COMMAND ${Python3_EXECUTABLE} ${CMAKE_SOURCE_DIR}/tests/check_labels.py ${CMAKE_SOURCE_DIR}/tests
             ${CMAKE_BINARY_DIR} ${CMAKE_CTEST_COMMAND})
   set_tests_properties(labels.select-what-they-declare PROPERTIES LABELS unit)
+  # docs/architecture.md names every library, stage and test directory, and only paths that exist.
+  add_test(NAME architecture.map-is-true-to-the-tree
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_SOURCE_DIR}/tests/check_architecture.py ${CMAKE_SOURCE_DIR})
+  set_tests_properties(architecture.map-is-true-to-the-tree PROPERTIES LABELS unit)
 endif()
 add_subdirectory(granular)
 add_subdirectory(report)
