@@ -44,7 +44,7 @@ def hashes(store):
     manifest = yaml.safe_load(runs[-1].read_text())
     out = {}
     for instance in manifest["instances"]:
-        meta = yaml.safe_load((pathlib.Path(instance["output"]).parent / "meta.yaml").read_text())
+        meta = yaml.safe_load((runs[-1].parent / instance["output"]).parent.joinpath("meta.yaml").read_text())
         out[instance["label"]] = meta["output_hash"]
     return out
 
@@ -126,7 +126,7 @@ def check(bin_dir, work, expected):
             problems.append(f"{entry}: its output {recorded['output_file']} is missing")
     for manifest in store.glob("runs/*/manifest.yaml"):
         for instance in yaml.safe_load(manifest.read_text())["instances"]:
-            if instance.get("output") and not pathlib.Path(instance["output"]).exists():
+            if instance.get("output") and not (manifest.parent / instance["output"]).exists():
                 problems.append(f"{manifest}: {instance['label']} -> {instance['output']} does not resolve")
     for link in store.glob("runs/*/outputs/*/*"):
         if not link.exists():

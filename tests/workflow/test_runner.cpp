@@ -413,6 +413,18 @@ TEST(Runner, TwoRunnersFinishingTogetherAndACopiedStore) {
   fs::remove_all(box.dir / ".tidepile");  // the original is gone: the copy's links must not point into it
   EXPECT_DOUBLE_EQ(tidepile::artifact::Reader(copy / ".tidepile/runs/wf/outputs/c/c.h5").scalar("/value"), 111.0);
   EXPECT_TRUE(fs::exists(copy / ".tidepile/runs/wf/outputs/c/c.d/log.txt"));
+  // the manifest's paths are relative to it (issue 30, item 2): each resolves in the copy
+  const fs::path run_dir = copy / ".tidepile/runs/wf";
+  std::ifstream manifest(run_dir / "manifest.yaml");
+  int outputs = 0;
+  for (std::string line; std::getline(manifest, line);)
+    if (const auto at = line.find("output: "); at != std::string::npos) {
+      const fs::path output = line.substr(at + 8);
+      EXPECT_TRUE(output.is_relative()) << output;
+      EXPECT_TRUE(fs::exists(run_dir / output)) << output;
+      ++outputs;
+    }
+  EXPECT_EQ(outputs, 4);
   fs::remove_all(copy);
 }
 

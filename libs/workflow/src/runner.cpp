@@ -526,7 +526,9 @@ void Runner::write_records(const std::vector<Outcome>& outcomes) const {
     out << YAML::Key << "status" << YAML::Value << to_string(o.status);
     out << YAML::Key << "key" << YAML::Value << o.key;
     out << YAML::Key << "wall_s" << YAML::Value << o.wall_s;
-    out << YAML::Key << "output" << YAML::Value << o.output.string() << YAML::EndMap;
+    // relative to the manifest, so that a store copied or seen through another mount resolves
+    const std::string output = o.output.empty() ? std::string() : fs::relative(o.output, dir).string();
+    out << YAML::Key << "output" << YAML::Value << output << YAML::EndMap;
   }
   out << YAML::EndSeq << YAML::EndMap;
   write_text_file(dir / "manifest.yaml", std::string(out.c_str()) + "\n");
