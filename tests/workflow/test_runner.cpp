@@ -47,8 +47,9 @@ struct Sandbox {
 /// Shell: waits (30 s at most) until the store holds `entries` published entries; a test that
 /// signals the runner "after a finished" must not guess how long that takes (a sanitizer build
 /// starts each process several times slower).
-std::string wait_for_entries(int entries) {
-  return "i=0; until [ \"$(find .tidepile/objects -name meta.yaml 2>/dev/null | wc -l)\" -ge " +
+std::string wait_for_entries(const fs::path& dir, int entries) {
+  return "i=0; until [ \"$(find " + (dir / ".tidepile/objects").string() +
+         " -name meta.yaml 2>/dev/null | wc -l)\" -ge " +
          std::to_string(entries) + " ] || [ $i -ge 600 ]; do sleep 0.05; i=$((i+1)); done; ";
 }
 
@@ -181,7 +182,7 @@ TEST(Runner, KilledRunLeavesNoHalfEntryAndResumesToTheSameResult) {
       "version: 1\nstages:\n  a: {run: teststage, params: {value: 1}}\n"
       "  b: {run: teststage, params: {value: 2, sleep_s: 2}, inputs: {a: a}}\n";
   box.write("wf.yaml", slow);
-  const auto killed = box.tidepile("run wf.yaml & pid=$!; " + wait_for_entries(1) + "kill -9 $pid; wait $pid; true");
+  const auto killed = box.tidepile("run wf.yaml & pid=$!; " + wait_for_entries(box.dir, 1) + "kill -9 $pid; wait $pid; true");
   EXPECT_EQ(box.entries(), 1u) << killed.output;  // a finished, b was interrupted: no entry for b
   const auto resumed = box.tidepile("run wf.yaml");
   ASSERT_EQ(resumed.exit_code, 0) << resumed.output;
@@ -251,7 +252,7 @@ TEST(Runner, InterruptedRunPublishesWhatFinished) {
             "  a: {run: teststage, params: {value: \"${x}\"}}\n"
             "  b: {run: teststage, params: {value: \"${x}\", sleep_s: 5}, inputs: {a: a}}\n");
   const auto stopped =
-      box.tidepile("run wf.yaml & pid=$!; " + wait_for_entries(2) + "kill -TERM $pid; wait $pid; echo \"exit $?\"");
+      box.tidepile("run wf.yaml & pid=$!; " + wait_for_entries(box.dir, 2) + "kill -TERM $pid; wait $pid; echo \"exit $?\"");
   EXPECT_NE(stopped.output.find("exit 130"), std::string::npos) << stopped.output;  // 128 + SIGINT, not 1
   const fs::path run = box.dir / ".tidepile/runs/wf";
   EXPECT_TRUE(fs::exists(run / "outputs/a/x=1.h5")) << stopped.output;
@@ -392,7 +393,7 @@ TEST(Runner, GcDuringARunKeepsItsEntries) {
             "  b: {run: teststage, params: {sleep_s: 3}, inputs: {a: a}}\n"
             "  c: {run: teststage, inputs: {a: a, b: b}}\n");
   const auto r = run_process("cd " + box.dir.string() + " && { " + bin("tidepile") +
-                             " run wf.yaml > run.log 2>&1 & pid=$!; " + wait_for_entries(1) + bin("tidepile") +
+                             " run wf.yaml > run.log 2>&1 & pid=$!; " + wait_for_entries(box.dir, 1) + bin("tidepile") +
                              " gc wf.yaml; wait $pid; echo \"run exit $?\"; cat run.log; }");
   EXPECT_NE(r.output.find("removed 0 unreferenced entries"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("kept 1 entries of the 1 runs in progress"), std::string::npos) << r.output;
