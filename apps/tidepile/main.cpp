@@ -16,6 +16,7 @@
 #include "tidepile/artifact/reader.hpp"
 #include "tidepile/cli/command_line.hpp"
 #include "tidepile/core/error.hpp"
+#include "tidepile/core/text_file.hpp"
 #include "tidepile/core/log.hpp"
 #include "tidepile/core/version.hpp"
 #include "tidepile/workflow/graph.hpp"
@@ -175,7 +176,12 @@ int cmd_show(const Options& o) {
     std::cout << fmt::format("{}: {}\n", g.instances[i].label(), to_string(outcomes[i].status));
     if (outcomes[i].status != Status::cached) continue;
     std::cout << fmt::format("  artifact: {}\n  key: {}\n", outcomes[i].output.string(), outcomes[i].key);
-    if (outcomes[i].output.extension() != ".h5") continue;
+    if (outcomes[i].output.extension() != ".h5") {  // a stage without an artifact: what it printed
+      const std::string text = read_text_file(outcomes[i].output).value_or("");
+      std::istringstream lines(text);
+      for (std::string line; std::getline(lines, line);) std::cout << "    " << line << "\n";
+      continue;
+    }
     const auto p = artifact::Reader(outcomes[i].output).provenance();
     std::cout << fmt::format("  producer: {} {}\n  wall time: {:.3f} s, threads {}\n", p.producer, p.producer_version,
                              p.wall_time_s, p.threads);
@@ -209,7 +215,9 @@ int main(int argc, char** argv) {
   run->add_option("-j,--jobs", o.jobs, "Stages run at once")->default_str("1")->check(CLI::PositiveNumber);
   run->add_option("--threads", o.threads, "Threads shared by running stages (0: all cores)")->default_str("0");
   run->add_flag("-n,--dry-run", o.dry_run, "Show what would run and why; run nothing");
-  run->add_option("--force", o.force, "Rerun this stage even if cached (repeatable)");
+  // one stage per --force, so that `--force STAGE WORKFLOW` leaves the workflow its own argument
+  run->add_option("--force", o.force, "Rerun this stage even if cached (repeatable: --force a --force b)")
+      ->allow_extra_args(false);
   run->add_option("--executor", o.executor, "local (child processes) or slurm (one sbatch job per stage run)")
       ->default_str("local")
       ->check(CLI::IsMember({"local", "slurm"}));

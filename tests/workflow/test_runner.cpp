@@ -384,6 +384,24 @@ TEST(Runner, AStoreThatCannotBeWrittenIsRefused) {
                                     "'--store': found '" + (box.dir / "a_file/objects").string() + "': Not a directory");
 }
 
+// Issue 30, item 6: `show` of a stage without an artifact looked for output.h5 and failed; it
+// prints what the stage printed. `--force STAGE WORKFLOW` took the workflow as a second stage.
+TEST(Runner, ShowAStdoutStageAndForceBeforeTheWorkflow) {
+  Sandbox box("show-force");
+  box.write("wf.yaml",
+            "version: 1\nstages:\n  a: {run: teststage, params: {value: 1}}\n"
+            "  contact: {run: params, params: {material: gravel}}\n");
+  ASSERT_EQ(box.tidepile("run wf.yaml").exit_code, 0);
+  const auto show = box.tidepile("show contact wf.yaml");
+  EXPECT_EQ(show.exit_code, 0) << show.output;
+  EXPECT_NE(show.output.find("stdout.txt"), std::string::npos) << show.output;
+  EXPECT_NE(show.output.find("gravel"), std::string::npos) << show.output;
+  const auto forced = box.tidepile("run --force a wf.yaml");
+  EXPECT_EQ(forced.exit_code, 0) << forced.output;
+  EXPECT_EQ(count(forced.output, "ran"), 1) << forced.output;
+  EXPECT_EQ(count(forced.output, "cached"), 1) << forced.output;
+}
+
 // Issue 29, item 1: gc during a run keeps what the run has published or used (it has written no
 // manifest yet): here a, published before gc, is still there when c needs it.
 TEST(Runner, GcDuringARunKeepsItsEntries) {

@@ -320,8 +320,9 @@ std::vector<Outcome> Runner::plan() {
     const EntryMeta m = ingredients(i, *hashes);
     outcomes[i].key = m.key;
     if (usable(m.key, graph_.instances[i].label()) && !options_.force.count(graph_.instances[i].stage)) {
-      outcomes[i] = {
-          Status::cached, "cached", m.key, store_.meta(m.key)->wall_time_s, store_.entry(m.key) / "output.h5", ""};
+      const EntryMeta published = *store_.meta(m.key);  // output.h5, or stdout.txt for a stage without an artifact
+      outcomes[i] = {Status::cached, "cached", m.key, published.wall_time_s,
+                     store_.entry(m.key) / published.output_file, ""};
     } else {
       outcomes[i].reason = reason_for(i, m);
     }
