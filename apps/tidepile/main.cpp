@@ -204,7 +204,10 @@ void add_workflow_options(CLI::App* cmd, Options& o) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"tidepile: runs workflows of tidepile stages with a content-addressed cache", "tidepile"};
+  CLI::App app{"tidepile: runs workflows of tidepile stages with a content-addressed cache.\n"
+               "`tidepile` alone is `tidepile run`: it runs the embedded default workflow (apophis-2029-quick) "
+               "with its store in ./.tidepile of the current directory. `tidepile run -n` shows what would run.",
+               "tidepile"};
   app.require_subcommand(0, 1);
   Options o;
   bool show_version = false;

@@ -400,6 +400,12 @@ TEST(Runner, ShowAStdoutStageAndForceBeforeTheWorkflow) {
   EXPECT_EQ(forced.exit_code, 0) << forced.output;
   EXPECT_EQ(count(forced.output, "ran"), 1) << forced.output;
   EXPECT_EQ(count(forced.output, "cached"), 1) << forced.output;
+  // a bare `tidepile` runs the default workflow where it stands: --help says so
+  const auto help = box.tidepile("--help");
+  EXPECT_NE(help.output.find("it runs the embedded default workflow (apophis-2029-quick) with its store in "
+                             "./.tidepile of the current directory"),
+            std::string::npos)
+      << help.output;
 }
 
 // Issue 29, item 1: gc during a run keeps what the run has published or used (it has written no
