@@ -57,7 +57,10 @@ cli::StageSpec make_spec() {
       "the largest shape change against bulk density with the Roche limits (Fig. 6); for a study's campaign table: "
       "each varying stage's error estimates against its run time. Writes PNG files and index.html "
       "beside the output artifact, which "
-      "lists them. Needs python3 with matplotlib and h5py (Debian: python3-matplotlib python3-h5py).",
+      "lists them. Needs python3 with matplotlib and h5py (Debian: python3-matplotlib python3-h5py). The drawing is "
+      "share/tidepile/report/tidepile_report.py beside the bin/ this executable is in (build tree and installed "
+      "tree alike); TIDEPILE_REPORT_SCRIPT=PATH and TIDEPILE_PYTHON=PATH in the environment override the script "
+      "and the interpreter.",
       std::move(t),
       {{"body", "tidepile.body", "the body model", false},
        {"forcing", "tidepile.forcing", "a forcing", false},
@@ -76,6 +79,28 @@ cli::StageSpec make_spec() {
 std::string configured(const char* env, const char* fallback) {
   const char* value = std::getenv(env);
   return value != nullptr && *value != '\0' ? value : fallback;
+}
+
+/// Where the drawing script lies relative to this executable, in the build tree and in an
+/// installed tree alike: bin/tidepile-report and share/tidepile/report/tidepile_report.py.
+constexpr const char* script_beside_bin = "../share/tidepile/report/tidepile_report.py";
+
+/// The drawing script: $TIDEPILE_REPORT_SCRIPT, else the one beside this executable's bin/.
+fs::path report_script() {
+  if (const char* value = std::getenv("TIDEPILE_REPORT_SCRIPT"); value != nullptr && *value != '\0') return value;
+  std::error_code ec;
+  const fs::path self = fs::read_symlink("/proc/self/exe", ec);
+  return (self.parent_path() / script_beside_bin).lexically_normal();
+}
+
+/// The script, checked before anything is drawn: a stage moved without its share/ says so.
+fs::path existing_report_script() {
+  const fs::path script = report_script();
+  if (!fs::is_regular_file(script))
+    throw InputError(InputProblem{script.string(), "TIDEPILE_REPORT_SCRIPT", "no drawing script there",
+                                  "the script installed beside bin/ (" + std::string(script_beside_bin) +
+                                      ") or TIDEPILE_REPORT_SCRIPT=PATH to scripts/report/tidepile_report.py"});
+  return script;
 }
 
 void check_inputs(const cli::StageContext& ctx) {
@@ -104,10 +129,11 @@ void add_input_arguments(const cli::StageContext& ctx, std::vector<std::string>&
 }
 
 void run(cli::StageContext& ctx) {
+  existing_report_script();  // before the inputs are read: the cheapest thing to find missing
   check_inputs(ctx);
   const fs::path dir = fs::absolute(ctx.output).parent_path();
   std::vector<std::string> argv = {configured("TIDEPILE_PYTHON", TIDEPILE_PYTHON),
-                                   configured("TIDEPILE_REPORT_SCRIPT", TIDEPILE_REPORT_SCRIPT),
+                                   existing_report_script().string(),
                                    "--out-dir",
                                    dir.string(),
                                    "--title",
@@ -140,6 +166,9 @@ void run(cli::StageContext& ctx) {
 int main(int argc, char** argv) {
   cli::StageSpec spec = make_spec();
   // The figures are the script's: its bytes are part of this stage's code identity.
-  spec.code_files = [] { return std::vector<fs::path>{configured("TIDEPILE_REPORT_SCRIPT", TIDEPILE_REPORT_SCRIPT)}; };
+  spec.code_files = [] {
+    const fs::path script = report_script();  // and the module it imports from its parent directory
+    return std::vector<fs::path>{script, script.parent_path().parent_path() / "sandpile_side_view.py"};
+  };
   return cli::run_stage(argc, argv, spec, run);
 }

@@ -135,6 +135,26 @@ TEST_F(ReportStage, ANonFiniteValueIsRefusedBeforeDrawing) {
   EXPECT_FALSE(fs::exists(dir_ / "n/report.h5"));
 }
 
+// Issue 30, item 3: the report worked only beside its source tree (the script's path was compiled
+// in, and `cmake --install` left the script out). Installed, then moved, it finds its script beside
+// its bin/; a missing script is exit 2 naming the override.
+TEST_F(ReportStage, InstalledAndMovedItFindsItsScript) {
+  const fs::path prefix = dir_ / "prefix", moved = dir_ / "moved";
+  const auto installed = run_process(std::string(TIDEPILE_CMAKE_COMMAND) + " --install " + TIDEPILE_BUILD_DIR +
+                                     " --prefix " + prefix.string());
+  ASSERT_EQ(installed.exit_code, 0) << installed.output;
+  ASSERT_TRUE(fs::exists(prefix / "share/tidepile/report/tidepile_report.py"));
+  fs::rename(prefix, moved);
+  const std::string report = (moved / "bin/tidepile-report").string() + " --quiet --set dpi=50 --in body=body.h5";
+  const auto drawn = sh(report + " --out installed/report.h5");
+  ASSERT_EQ(drawn.exit_code, 0) << drawn.output;
+  EXPECT_TRUE(fs::exists(dir_ / "installed/index.html"));
+  tidepile::testing::expect_refused("cd " + dir_.string() + " && TIDEPILE_REPORT_SCRIPT=/nonexistent/draw.py " +
+                                        report + " --out none/report.h5",
+                                    "/nonexistent/draw.py: 'TIDEPILE_REPORT_SCRIPT': found no drawing script there");
+  fs::remove_all(moved);
+}
+
 // Gathered inputs (a workflow's {gather: local}): the pile's side view, the kinetic-energy curves of
 // the local runs with their references, and each analysis's profile before and after.
 TEST_F(ReportStage, LocalRunsAndAvalancheAnalysesFromGatheredInputs) {
