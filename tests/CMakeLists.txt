@@ -50,6 +50,11 @@ if(Python3_FOUND)
   add_test(NAME architecture.map-is-true-to-the-tree
     COMMAND ${Python3_EXECUTABLE} ${CMAKE_SOURCE_DIR}/tests/check_architecture.py ${CMAKE_SOURCE_DIR})
   set_tests_properties(architecture.map-is-true-to-the-tree PROPERTIES LABELS unit)
+  # Every workflow example in README.md and docs/ plans (issue 30: the README's campaign was invalid).
+  add_test(NAME docs.workflow-examples-plan
+    COMMAND ${TIDEPILE_SYSTEM_PYTHON} ${CMAKE_SOURCE_DIR}/tests/check_doc_examples.py ${CMAKE_SOURCE_DIR}
+            ${CMAKE_BINARY_DIR}/bin)
+  set_tests_properties(docs.workflow-examples-plan PROPERTIES LABELS workflow)
 endif()
 add_subdirectory(granular)
 add_subdirectory(report)
