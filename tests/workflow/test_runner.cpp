@@ -400,6 +400,11 @@ TEST(Runner, ShowAStdoutStageAndForceBeforeTheWorkflow) {
   EXPECT_EQ(forced.exit_code, 0) << forced.output;
   EXPECT_EQ(count(forced.output, "ran"), 1) << forced.output;
   EXPECT_EQ(count(forced.output, "cached"), 1) << forced.output;
+  // `tidepile dry-run` (a word people try) points at `run -n`; a misspelt subcommand at the right one
+  tidepile::testing::expect_refused("cd " + box.dir.string() + " && " + bin("tidepile") + " dry-run wf.yaml",
+                                    "a dry run is `tidepile run -n`");
+  tidepile::testing::expect_refused("cd " + box.dir.string() + " && " + bin("tidepile") + " stauts wf.yaml",
+                                    "did you mean `tidepile status`?");
   // a bare `tidepile` runs the default workflow where it stands: --help says so
   const auto help = box.tidepile("--help");
   EXPECT_NE(help.output.find("it runs the embedded default workflow (apophis-2029-quick) with its store in "
