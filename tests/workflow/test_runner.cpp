@@ -227,6 +227,9 @@ TEST(Runner, AnInterruptedStageContinuesFromItsCheckpoint) {
   const int step = std::stoi(m[1]);
   EXPECT_GE(step, 1) << log;
   EXPECT_LE(step, 7) << log;
+  // the runner says so when it starts the stage (issue 30, item 4: it said "new"), and names the log
+  EXPECT_NE(resumed.output.find("start a (resumed from step " + std::to_string(step) + "); log: "), std::string::npos)
+      << resumed.output;
   const double whole_s =
       tidepile::artifact::Reader(box.dir / ".tidepile/runs/wf/outputs/a/a.h5").provenance().wall_time_s;
   EXPECT_GE(whole_s, 0.25 * 8) << "both segments' steps";

@@ -165,6 +165,28 @@ std::optional<std::vector<StageTool::Input>> declared_inputs(const fs::path& exe
 
 }  // namespace
 
+namespace {
+
+/// "resumed from step N" when `workdir` holds a checkpoint to continue from, "" otherwise (the step
+/// is the engine's /state/step, or a stand-in stage's /step).
+std::string resume_point(const fs::path& workdir) {
+  if (!Store::holds_checkpoint(workdir)) return "";
+  for (const auto& e : fs::directory_iterator(workdir)) {
+    const std::string name = e.path().filename().string();
+    if (name.size() < 14 || name.compare(name.size() - 14, 14, ".checkpoint.h5") != 0) continue;
+    try {
+      const artifact::Reader r(e.path());
+      if (r.has("/state/step")) return fmt::format("resumed from step {}", r.vector<std::int64_t>("/state/step")(0));
+      if (r.has("/step")) return fmt::format("resumed from step {}", r.scalar("/step"));
+    } catch (const Error&) {
+      return "resumed from its checkpoint";  // the stage itself says what it makes of it
+    }
+  }
+  return "resumed from its checkpoint";
+}
+
+}  // namespace
+
 void Runner::check_inputs() {
   for (const auto& decl : workflow_.stages) {
     const StageTool& t = tool(decl.run);
@@ -470,7 +492,9 @@ std::vector<Outcome> Runner::run(Executor& executor) {
       building_[i] = m;
       locks_[i] = std::move(lock);
       executor.start(make_job(i, workdir, outcomes));
-      spdlog::info("start {} ({})", graph_.instances[i].label(), outcomes[i].reason);
+      const std::string resumed = forced ? "" : resume_point(workdir);
+      spdlog::info("start {} ({}); log: {}", graph_.instances[i].label(),
+                   resumed.empty() ? outcomes[i].reason : resumed, (workdir / "log.txt").string());
       it = waiting.erase(it);
       progressed = true;
     }
