@@ -32,6 +32,7 @@ function(tidepile_add_app stage)
   add_executable(tidepile-${stage} ${ARG_SOURCES})
   target_link_libraries(tidepile-${stage} PRIVATE ${ARG_DEPS} tidepile_flags)
   install(TARGETS tidepile-${stage} RUNTIME DESTINATION bin)
+  set_property(GLOBAL APPEND PROPERTY TIDEPILE_STAGE_TARGETS tidepile-${stage})
 endfunction()
 
 # tidepile_stage_schemas(stage [ARTIFACT]): the stage's JSON schemas in schemas/ are generated

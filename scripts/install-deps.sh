@@ -14,6 +14,12 @@ sudo=""
 [ "$(id -u)" -ne 0 ] && sudo="sudo"
 echo "tidepile: installing missing Debian packages:$missing"
 export DEBIAN_FRONTEND=noninteractive
-$sudo apt-get update -qq
+# apt's own lines (E:, debconf's warnings) go to a log, shown only when it fails
+log="${TMPDIR:-/tmp}/tidepile-apt.log"
 # shellcheck disable=SC2086
-$sudo apt-get install -y -qq --no-install-recommends $missing >/dev/null
+if ! { $sudo apt-get update -qq && $sudo apt-get install -y -qq --no-install-recommends $missing; } >"$log" 2>&1; then
+  echo "tidepile: apt-get failed; the end of its output ($log):" >&2
+  tail -n 20 "$log" >&2
+  exit 1
+fi
+echo "tidepile: installed (apt's output: $log)"

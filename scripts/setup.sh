@@ -1,11 +1,21 @@
 #!/bin/sh
 # Installs what is missing (Debian 12 packages), then configures and builds tidepile
 # (Release, -O3) in build/. Safe to run again: it rebuilds only what changed.
-# usage: scripts/setup.sh [--ci]     --ci: compiler warnings are errors, as in CI
+# usage: scripts/setup.sh [--all|--ci]
+#   (none)  the runner and the stages only: what `tidepile run` needs (README command 1)
+#   --all   everything: also the tests and the benchmarks
+#   --ci    everything, compiler warnings as errors, as in CI (README command 2)
 set -eu
 cd "$(dirname "$0")/.."
 scripts/install-deps.sh
 werror=OFF
-[ "${1:-}" = "--ci" ] && werror=ON
+target="--target tidepile-stages"
+case "${1:-}" in
+  --ci) werror=ON target="" ;;
+  --all) target="" ;;
+  "") ;;
+  *) echo "usage: scripts/setup.sh [--all|--ci]" >&2; exit 2 ;;
+esac
 cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DTIDEPILE_WERROR="$werror" >/dev/null
-cmake --build build -j"$(nproc)"
+# shellcheck disable=SC2086
+cmake --build build -j"$(nproc)" $target
