@@ -47,7 +47,7 @@ def main(path, forcing_dir=None):
     rows = list(csv.DictReader(open(path)))
     deg = lambda rad: float(rad) * 180.0 / math.pi
     minutes = lambda s: float(s) / 60.0
-    col = lambda row, key: next(v for k, v in row.items() if k.startswith("forcing.summary/" + key + " "))
+    col = lambda row, key: next(v for k, v in row.items() if k.startswith("forcing.summary." + key + " "))
     extra = " | without LTIF: leads (p_x, p_y, p_z °)" if forcing_dir else ""
     print("| trajectory | set | orbit plane (paper's group) | max Δθ anywhere (°) | at (lat, lon) (°) | time of max (min) "
           "| max Δθ p_x (°) | p_y (°) | p_z (°) | most perturbed pole | paper (§3.2) | agrees |"

@@ -21,7 +21,7 @@ DEG = 180.0 / math.pi
 
 
 def column(row, key):
-    return float(next(v for k, v in row.items() if k.startswith("forcing.summary/" + key + " ")))
+    return float(next(v for k, v in row.items() if k.startswith("forcing.summary." + key + " ")))
 
 
 def set_maps(forcing_dir, out_dir):

@@ -321,13 +321,20 @@ TEST(Runner, CampaignTableHasOneRowPerMatrixPoint) {
   Sandbox box("campaign");
   box.write("wf.yaml",
             "version: 1\nmatrix: {x: [1, 2], y: [a, b, c]}\nstages:\n"
-            "  s: {run: teststage, params: {value: \"${x}\", tag: \"${y}\"}}\n");
+            "  s: {run: teststage, params: {value: \"${x}\", tag: \"${y}\"}}\n"
+            "  shared: {run: teststage, params: {value: 5}}\n");
   ASSERT_EQ(box.tidepile("run wf.yaml -j 2").exit_code, 0);
   std::ifstream in(box.dir / ".tidepile/runs/wf/campaign.csv");
   std::vector<std::string> rows;
   for (std::string line; std::getline(in, line);) rows.push_back(line);
   ASSERT_EQ(rows.size(), 7u);
-  EXPECT_EQ(rows[0], "x,y,s.status,s.wall_time_s,s.made_up_error [1]");
+  // a stage one instance serves for every row is not repeated down the table (issue 30, item 6):
+  // its values are written once, to campaign-shared.csv
+  EXPECT_EQ(rows[0], "x,y,s.status,s.wall_time_s [s],s.made_up_error [1]");
+  const std::string shared = tidepile::read_text_file(box.dir / ".tidepile/runs/wf/campaign-shared.csv").value_or("");
+  EXPECT_NE(shared.find("stage,column,unit,value\nshared,status,,ran\nshared,wall_time_s,s,"), std::string::npos)
+      << shared;
+  EXPECT_NE(shared.find("shared,made_up_error,1,0.005\n"), std::string::npos) << shared;
   EXPECT_EQ(rows[1].rfind("1,a,ran,", 0), 0u) << rows[1];
   EXPECT_NE(rows[6].find(",0.002"), std::string::npos) << rows[6];  // 1e-3 × value 2
   const tidepile::artifact::Reader h5(box.dir / ".tidepile/runs/wf/campaign.h5");

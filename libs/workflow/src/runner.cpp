@@ -623,6 +623,7 @@ struct CampaignTable {
     std::vector<std::string> status;
     std::vector<double> wall_time_s;
     std::vector<Column> columns;
+    bool varies = false;  ///< more than one instance serves the rows (else one value fills each column)
   };
   std::vector<std::pair<std::string, std::vector<std::string>>> axes;
   std::vector<StageColumns> stages;
@@ -632,6 +633,39 @@ std::string dataset_name(const std::string& column) {
   std::string out = column;
   std::replace(out.begin(), out.end(), '/', '.');
   return out;
+}
+
+std::string csv_value(double v) { return std::isnan(v) ? std::string() : fmt::format("{}", v); }
+
+void write_campaign_csv(const CampaignTable& table, const fs::path& dir) {
+  // campaign.csv: a row per matrix point, with the columns of the stages that vary along the axes;
+  // a stage that one instance serves for every row would repeat its values down the table (and a
+  // reader take it for "the axis has no effect"): its values are written once, to campaign-shared.csv.
+  std::string csv, shared = "stage,column,unit,value\n";
+  for (const auto& [axis, column] : table.axes) csv += axis + ",";
+  for (const auto& sc : table.stages) {
+    if (!sc.varies) {
+      shared += fmt::format("{},status,,{}\n{},wall_time_s,s,{}\n", sc.stage, sc.status[0], sc.stage,
+                            csv_value(sc.wall_time_s[0]));
+      for (const auto& c : sc.columns)
+        shared += fmt::format("{},{},{},{}\n", sc.stage, dataset_name(c.name), c.unit, csv_value(c.values[0]));
+      continue;
+    }
+    csv += sc.stage + ".status," + sc.stage + ".wall_time_s [s],";
+    for (const auto& c : sc.columns) csv += fmt::format("{}.{} [{}],", sc.stage, dataset_name(c.name), c.unit);
+  }
+  csv.back() = '\n';
+  for (std::size_t row = 0; row < table.axes.front().second.size(); ++row) {
+    for (const auto& [axis, column] : table.axes) csv += column[row] + ",";
+    for (const auto& sc : table.stages) {
+      if (!sc.varies) continue;
+      csv += fmt::format("{},{},", sc.status[row], csv_value(sc.wall_time_s[row]));
+      for (const auto& c : sc.columns) csv += csv_value(c.values[row]) + ",";
+    }
+    csv.back() = '\n';
+  }
+  write_text_file(dir / "campaign.csv", csv);
+  write_text_file(dir / "campaign-shared.csv", shared);
 }
 
 }  // namespace
@@ -680,8 +714,10 @@ void Runner::write_campaign_table(const std::vector<Outcome>& outcomes) const {
       for (const auto& [name, uv] : values[i])
         if (std::none_of(sc.columns.begin(), sc.columns.end(), [&](const auto& c) { return c.name == name; }))
           sc.columns.push_back({name, uv.first, {}});
+    std::set<std::size_t> serving;
     for (const auto& point : graph_.matrix_points) {
       const std::size_t i = graph_.instance_for(stage, point);
+      serving.insert(i);
       sc.status.push_back(to_string(outcomes[i].status));
       sc.wall_time_s.push_back(outcomes[i].wall_s);
       for (auto& c : sc.columns) {
@@ -689,26 +725,10 @@ void Runner::write_campaign_table(const std::vector<Outcome>& outcomes) const {
         c.values.push_back(it == values[i].end() ? std::nan("") : it->second.second);
       }
     }
+    sc.varies = serving.size() > 1;
     table.stages.push_back(std::move(sc));
   }
-  // CSV: the same table, for spreadsheets and scripts.
-  std::string csv;
-  for (const auto& [axis, column] : table.axes) csv += axis + ",";
-  for (const auto& sc : table.stages) {
-    csv += sc.stage + ".status," + sc.stage + ".wall_time_s,";
-    for (const auto& c : sc.columns) csv += fmt::format("{}.{} [{}],", sc.stage, c.name, c.unit);
-  }
-  csv.back() = '\n';
-  for (std::size_t row = 0; row < graph_.matrix_points.size(); ++row) {
-    for (const auto& [axis, column] : table.axes) csv += column[row] + ",";
-    for (const auto& sc : table.stages) {
-      csv += fmt::format("{},{},", sc.status[row], sc.wall_time_s[row]);
-      for (const auto& c : sc.columns)
-        csv += (std::isnan(c.values[row]) ? std::string() : fmt::format("{}", c.values[row])) + ",";
-    }
-    csv.back() = '\n';
-  }
-  write_text_file(run_dir() / "campaign.csv", csv);
+  write_campaign_csv(table, run_dir());
   artifact::Writer h5(run_dir() / "campaign.h5", campaign_layout());
   for (const auto& [axis, column] : table.axes) h5.write_strings("/axes/" + axis, column);
   for (const auto& sc : table.stages) {
