@@ -76,6 +76,20 @@ void print_plan(const Graph& g, const std::vector<Outcome>& outcomes) {
                              outcomes[i].status == Status::cached ? "" : outcomes[i].reason);
 }
 
+/// The dry run's last line: how many instances would run and, from the recorded run times, what
+/// they would cost (stage time, and wall time at -j, an optimistic bound: it assumes full slots).
+void print_estimate(const Runner::CostEstimate& e, std::size_t jobs) {
+  if (e.to_run == 0) return void(std::cout << "nothing to run: every instance is cached\n");
+  const std::size_t known = e.to_run - e.unknown;
+  std::cout << fmt::format("{} instances to run", e.to_run);
+  if (known > 0)
+    std::cout << fmt::format("; {} of them from recorded run times: {:.1f} s of stage time, about {:.1f} s of wall "
+                             "time at -j {}",
+                             known, e.stage_s, e.stage_s / static_cast<double>(jobs), jobs);
+  if (e.unknown > 0) std::cout << fmt::format("; {} of stages never run in this store (no estimate)", e.unknown);
+  std::cout << "\n";
+}
+
 int summarise(const Graph& g, const std::vector<Outcome>& outcomes, const Runner& runner) {
   std::map<Status, int> count;
   for (const auto& o : outcomes) ++count[o.status];
@@ -94,7 +108,9 @@ int cmd_run(const Options& o) {
   const Graph g = build_graph(wf);
   Runner runner(wf, g, run_options(o));
   if (o.dry_run) {
-    print_plan(g, runner.plan());
+    const auto plan = runner.plan();
+    print_plan(g, plan);
+    print_estimate(runner.estimate(plan), run_options(o).jobs);
     return 0;
   }
   std::unique_ptr<Executor> executor;

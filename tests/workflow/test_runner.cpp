@@ -394,6 +394,35 @@ TEST(Runner, AStoreThatCannotBeWrittenIsRefused) {
                                     "'--store': found '" + (box.dir / "a_file/objects").string() + "': Not a directory");
 }
 
+// Issue 30, item 6: the dry run ends with what the plan costs, from the run times the store has
+// recorded: an instance at its own last run time, a new one at its stage's median, none for a
+// stage never run.
+TEST(Runner, TheDryRunEstimatesTheCostFromRecordedRunTimes) {
+  Sandbox box("estimate");
+  const auto workflow = [&](const std::string& points) {
+    box.write("wf.yaml", "version: 1\nmatrix: {x: [" + points +
+                             "]}\nstages:\n"
+                             "  a: {run: teststage, params: {value: \"${x}\", sleep_s: 0.2}}\n");
+  };
+  workflow("1, 2");
+  const auto fresh = box.tidepile("run -n wf.yaml");
+  EXPECT_NE(fresh.output.find("2 instances to run; 2 of stages never run in this store (no estimate)"),
+            std::string::npos)
+      << fresh.output;
+  ASSERT_EQ(box.tidepile("run wf.yaml").exit_code, 0);
+  EXPECT_NE(box.tidepile("run -n wf.yaml").output.find("nothing to run: every instance is cached"),
+            std::string::npos);
+  workflow("1, 2, 3, 4");
+  const auto grown = box.tidepile("run -n wf.yaml -j 2");
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(grown.output, m,
+                                std::regex("2 instances to run; 2 of them from recorded run times: ([0-9.]+) s of stage "
+                                           "time, about ([0-9.]+) s of wall time at -j 2")))
+      << grown.output;
+  EXPECT_GE(std::stod(m[1]), 2 * 0.2) << "two new instances at the median of the two recorded (>= 0.2 s each)";
+  EXPECT_NEAR(std::stod(m[2]), std::stod(m[1]) / 2, 0.051);
+}
+
 // Issue 30, item 6: `show` of a stage without an artifact looked for output.h5 and failed; it
 // prints what the stage printed. `--force STAGE WORKFLOW` took the workflow as a second stage.
 TEST(Runner, ShowAStdoutStageAndForceBeforeTheWorkflow) {

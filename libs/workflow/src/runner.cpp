@@ -352,6 +352,28 @@ std::vector<Outcome> Runner::plan() {
   return outcomes;
 }
 
+Runner::CostEstimate Runner::estimate(const std::vector<Outcome>& plan) const {
+  std::map<std::string, std::vector<double>> recorded;  // stage -> its instances' last run times
+  for (std::size_t i = 0; i < graph_.instances.size(); ++i)
+    if (const auto it = previous_.find(graph_.instances[i].label()); it != previous_.end())
+      recorded[graph_.instances[i].stage].push_back(it->second.wall_time_s);
+  CostEstimate e;
+  for (std::size_t i = 0; i < plan.size(); ++i) {
+    if (plan[i].status == Status::cached) continue;
+    ++e.to_run;
+    const Instance& inst = graph_.instances[i];
+    if (const auto it = previous_.find(inst.label()); it != previous_.end()) {
+      e.stage_s += it->second.wall_time_s;
+    } else if (auto times = recorded[inst.stage]; !times.empty()) {
+      std::nth_element(times.begin(), times.begin() + static_cast<std::ptrdiff_t>(times.size() / 2), times.end());
+      e.stage_s += times[times.size() / 2];
+    } else {
+      ++e.unknown;
+    }
+  }
+  return e;
+}
+
 Job Runner::make_job(std::size_t i, const fs::path& workdir, const std::vector<Outcome>& outcomes) {
   const Instance& inst = graph_.instances[i];
   const StageTool& t = tool(inst.run);

@@ -60,6 +60,14 @@ class Runner {
   Runner(const Workflow& workflow, const Graph& graph, RunOptions options);
   /// Status and reason of every instance without running anything (--dry-run, status).
   std::vector<Outcome> plan();
+  /// What a plan's instances to run will cost, from the stages' recorded run times: each instance
+  /// at its own last run time where the last run recorded it, else at the median of its stage's
+  /// recorded instances; `unknown` counts those of a stage with no record.
+  struct CostEstimate {
+    double stage_s = 0;
+    std::size_t to_run = 0, unknown = 0;
+  };
+  [[nodiscard]] CostEstimate estimate(const std::vector<Outcome>& plan) const;
   /// Runs what is not cached, in dependency order, in parallel on `executor`; a failed
   /// instance skips only its dependents. Writes the run's manifest, link tree and campaign table.
   std::vector<Outcome> run(Executor& executor);
