@@ -74,7 +74,7 @@ struct Options {
   std::string scene = "pile2000", material = "glass_beads", order = "file", isa = "best", csv;
   std::vector<int> threads{1, 2};
   bool walls = true;
-  bool governor = false;  // off: the thread counts asked for are what is timed
+  bool governor = false;       // off: the thread counts asked for are what is timed
   double dt_s = 1.5e-3;        // bench/README; a tiny dt freezes the bed to compare variants on one configuration
   double gravity_m_s2 = 1e-4;  // along −z; 0 leaves the force-term pass out
   double seconds = 20;

@@ -110,10 +110,14 @@ void check_inputs(const cli::StageContext& ctx) {
   if (ctx.inputs.count("forcing")) artifact::Reader(ctx.input("forcing"), frames::forcing_layout()).check_values();
   for (const std::string name : {"local", "reference"})
     for (const auto& [tag, path] : ctx.gathered(name)) artifact::Reader(path, local::local_layout()).check_values();
-  for (const auto& [tag, path] : ctx.gathered("avalanche")) artifact::Reader(path, avalanche::avalanche_layout()).check_values();
-  for (const auto& [tag, path] : ctx.gathered("sandpile")) artifact::Reader(path, granular::sandpile_layout()).check_values();
-  for (const auto& [tag, path] : ctx.gathered("reshape")) artifact::Reader(path, reshape::reshape_layout()).check_values();
-  for (const auto& [tag, path] : ctx.gathered("campaign")) artifact::Reader(path, workflow::campaign_layout()).check_values();
+  for (const auto& [tag, path] : ctx.gathered("avalanche"))
+    artifact::Reader(path, avalanche::avalanche_layout()).check_values();
+  for (const auto& [tag, path] : ctx.gathered("sandpile"))
+    artifact::Reader(path, granular::sandpile_layout()).check_values();
+  for (const auto& [tag, path] : ctx.gathered("reshape"))
+    artifact::Reader(path, reshape::reshape_layout()).check_values();
+  for (const auto& [tag, path] : ctx.gathered("campaign"))
+    artifact::Reader(path, workflow::campaign_layout()).check_values();
 }
 
 /// --NAME PATH for a single input, --NAME TAG PATH for each of a gathered one.

@@ -16,8 +16,8 @@
 #include "tidepile/artifact/reader.hpp"
 #include "tidepile/cli/command_line.hpp"
 #include "tidepile/core/error.hpp"
-#include "tidepile/core/text_file.hpp"
 #include "tidepile/core/log.hpp"
+#include "tidepile/core/text_file.hpp"
 #include "tidepile/core/version.hpp"
 #include "tidepile/workflow/graph.hpp"
 #include "tidepile/workflow/runner.hpp"
@@ -83,9 +83,10 @@ void print_estimate(const Runner::CostEstimate& e, std::size_t jobs) {
   const std::size_t known = e.to_run - e.unknown;
   std::cout << fmt::format("{} instances to run", e.to_run);
   if (known > 0)
-    std::cout << fmt::format("; {} of them from recorded run times: {:.1f} s of stage time, about {:.1f} s of wall "
-                             "time at -j {}",
-                             known, e.stage_s, e.stage_s / static_cast<double>(jobs), jobs);
+    std::cout << fmt::format(
+        "; {} of them from recorded run times: {:.1f} s of stage time, about {:.1f} s of wall "
+        "time at -j {}",
+        known, e.stage_s, e.stage_s / static_cast<double>(jobs), jobs);
   if (e.unknown > 0) std::cout << fmt::format("; {} of stages never run in this store (no estimate)", e.unknown);
   std::cout << "\n";
 }
@@ -220,10 +221,11 @@ void add_workflow_options(CLI::App* cmd, Options& o) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"tidepile: runs workflows of tidepile stages with a content-addressed cache.\n"
-               "`tidepile` alone is `tidepile run`: it runs the embedded default workflow (apophis-2029-quick) "
-               "with its store in ./.tidepile of the current directory. `tidepile run -n` shows what would run.",
-               "tidepile"};
+  CLI::App app{
+      "tidepile: runs workflows of tidepile stages with a content-addressed cache.\n"
+      "`tidepile` alone is `tidepile run`: it runs the embedded default workflow (apophis-2029-quick) "
+      "with its store in ./.tidepile of the current directory. `tidepile run -n` shows what would run.",
+      "tidepile"};
   app.require_subcommand(0, 1);
   Options o;
   bool show_version = false;

@@ -1,11 +1,11 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <functional>
 #include <limits>
-#include <cmath>
 
 #include "tidepile/artifact/reader.hpp"
 #include "tidepile/artifact/writer.hpp"
@@ -172,16 +172,16 @@ TEST(Artifact, MissingOrMisshapenDatasetIsNamed) {
 // NaN where the layout says it means "not known" is read.
 TEST(Artifact, RowsMustAgreeAndValuesBeFinite) {
   TempDir dir;
-  const Layout layout = with_rows(
-      Layout{"tidepile.test",
-             1,
-             "rows and finiteness",
-             {{"/particles/position", DType::f64, {-1, 3}, "m", "centres"},
-              {"/particles/id", DType::i32, {-1}, "1", "ids"},
-              {"/series/time", DType::f64, {-1}, "s", "not a particle row"},
-              {"/summary/known", DType::f64, {}, "1", "must be finite"},
-              {"/summary/maybe", DType::f64, {}, "1", "NaN: not known", true, false, {}, true}}},
-      {{"/particles/", "particles"}});
+  const Layout layout =
+      with_rows(Layout{"tidepile.test",
+                       1,
+                       "rows and finiteness",
+                       {{"/particles/position", DType::f64, {-1, 3}, "m", "centres"},
+                        {"/particles/id", DType::i32, {-1}, "1", "ids"},
+                        {"/series/time", DType::f64, {-1}, "s", "not a particle row"},
+                        {"/summary/known", DType::f64, {}, "1", "must be finite"},
+                        {"/summary/maybe", DType::f64, {}, "1", "NaN: not known", true, false, {}, true}}},
+                {{"/particles/", "particles"}});
   EXPECT_EQ(layout.find("/particles/id")->rows, "particles");
   EXPECT_EQ(layout.find("/series/time")->rows, "");
   const auto write = [&](const fs::path& file, Eigen::Index ids, double position, double known, double maybe) {
@@ -200,13 +200,15 @@ TEST(Artifact, RowsMustAgreeAndValuesBeFinite) {
   EXPECT_TRUE(std::isnan(good.scalar("/summary/maybe")));
   EXPECT_EQ(good.matrix("/particles/position").rows(), 4);
   write(dir.path / "short.h5", 3, 1.0, 2.0, 0.0);
-  EXPECT_NE(message_of([&] { Reader(dir.path / "short.h5", layout); })
-                .find("'/particles/id': found 3 rows, expected the 4 rows of /particles/position"),
+  EXPECT_NE(message_of([&] {
+              Reader(dir.path / "short.h5", layout);
+            }).find("'/particles/id': found 3 rows, expected the 4 rows of /particles/position"),
             std::string::npos);
   write(dir.path / "nan.h5", 4, nan, inf, inf);
   const Reader bad(dir.path / "nan.h5", layout);  // opens: values are checked as they are read
-  EXPECT_NE(message_of([&] { (void)bad.matrix("/particles/position"); })
-                .find((dir.path / "nan.h5").string() + ": '/particles/position': found nan at element 0"),
+  EXPECT_NE(message_of([&] {
+              (void)bad.matrix("/particles/position");
+            }).find((dir.path / "nan.h5").string() + ": '/particles/position': found nan at element 0"),
             std::string::npos);
   EXPECT_NE(message_of([&] { (void)bad.scalar("/summary/known"); }).find("found inf at element 0, expected finite"),
             std::string::npos);

@@ -139,9 +139,9 @@ TEST(StageCli, AFullDiskOrAnUnusablePathExitsTwoAndLeavesNothing) {
   expect_refused(body + (dir / "a_file/b.h5").string(), "cannot make its directory " + (dir / "a_file").string());
   fs::create_symlink("loop_b", dir / "loop_a");
   fs::create_symlink("loop_a", dir / "loop_b");
-  expect_refused(bin("tidepile-flyby") + " --in body=" + (dir / "loop_a").string() + " --out " +
-                     (dir / "f.h5").string(),
-                 "'--in body': found Too many levels of symbolic links");
+  expect_refused(
+      bin("tidepile-flyby") + " --in body=" + (dir / "loop_a").string() + " --out " + (dir / "f.h5").string(),
+      "'--in body': found Too many levels of symbolic links");
   fs::remove_all(dir);
 }
 

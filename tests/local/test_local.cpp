@@ -329,10 +329,11 @@ TEST_F(LocalStage, ATamperedPileIsRefusedNamingTheDataset) {
   const std::string local = bin("tidepile-local") +
                             " --quiet --in forcing=forcing.h5 --set start_distance=5.605"
                             " --set end_distance=5.605 --set hold=5";
-  for (const auto& [file, expected] :
-       std::vector<std::pair<std::string, std::string>>{{"short.h5", "'/grains/mass': found 242 rows, expected the 243 rows of /grains/position (both are 'grains' rows)"},
-                                                        {"floor_only.h5", "'/grains/fixed': found no free grain"},
-                                                        {"nan.h5", "'/grains/position': found nan at element 10, expected finite values"}}) {
+  for (const auto& [file, expected] : std::vector<std::pair<std::string, std::string>>{
+           {"short.h5",
+            "'/grains/mass': found 242 rows, expected the 243 rows of /grains/position (both are 'grains' rows)"},
+           {"floor_only.h5", "'/grains/fixed': found no free grain"},
+           {"nan.h5", "'/grains/position': found nan at element 10, expected finite values"}}) {
     tidepile::testing::expect_refused(
         "cd " + dir_.string() + " && " + local + " --in sandpile=" + file + " --out from-" + file,
         file + ": " + expected);

@@ -149,9 +149,9 @@ TEST_F(ReportStage, InstalledAndMovedItFindsItsScript) {
   const auto drawn = sh(report + " --out installed/report.h5");
   ASSERT_EQ(drawn.exit_code, 0) << drawn.output;
   EXPECT_TRUE(fs::exists(dir_ / "installed/index.html"));
-  tidepile::testing::expect_refused("cd " + dir_.string() + " && TIDEPILE_REPORT_SCRIPT=/nonexistent/draw.py " +
-                                        report + " --out none/report.h5",
-                                    "/nonexistent/draw.py: 'TIDEPILE_REPORT_SCRIPT': found no drawing script there");
+  tidepile::testing::expect_refused(
+      "cd " + dir_.string() + " && TIDEPILE_REPORT_SCRIPT=/nonexistent/draw.py " + report + " --out none/report.h5",
+      "/nonexistent/draw.py: 'TIDEPILE_REPORT_SCRIPT': found no drawing script there");
   fs::remove_all(moved);
 }
 

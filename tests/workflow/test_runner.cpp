@@ -49,8 +49,8 @@ struct Sandbox {
 /// starts each process several times slower).
 std::string wait_for_entries(const fs::path& dir, int entries) {
   return "i=0; until [ \"$(find " + (dir / ".tidepile/objects").string() +
-         " -name meta.yaml 2>/dev/null | wc -l)\" -ge " +
-         std::to_string(entries) + " ] || [ $i -ge 600 ]; do sleep 0.05; i=$((i+1)); done; ";
+         " -name meta.yaml 2>/dev/null | wc -l)\" -ge " + std::to_string(entries) +
+         " ] || [ $i -ge 600 ]; do sleep 0.05; i=$((i+1)); done; ";
 }
 
 int count(const std::string& output, const std::string& what) {
@@ -182,7 +182,8 @@ TEST(Runner, KilledRunLeavesNoHalfEntryAndResumesToTheSameResult) {
       "version: 1\nstages:\n  a: {run: teststage, params: {value: 1}}\n"
       "  b: {run: teststage, params: {value: 2, sleep_s: 2}, inputs: {a: a}}\n";
   box.write("wf.yaml", slow);
-  const auto killed = box.tidepile("run wf.yaml & pid=$!; " + wait_for_entries(box.dir, 1) + "kill -9 $pid; wait $pid; true");
+  const auto killed =
+      box.tidepile("run wf.yaml & pid=$!; " + wait_for_entries(box.dir, 1) + "kill -9 $pid; wait $pid; true");
   EXPECT_EQ(box.entries(), 1u) << killed.output;  // a finished, b was interrupted: no entry for b
   const auto resumed = box.tidepile("run wf.yaml");
   ASSERT_EQ(resumed.exit_code, 0) << resumed.output;
@@ -254,8 +255,8 @@ TEST(Runner, InterruptedRunPublishesWhatFinished) {
             "version: 1\nmatrix: {x: [1, 2]}\nstages:\n"
             "  a: {run: teststage, params: {value: \"${x}\"}}\n"
             "  b: {run: teststage, params: {value: \"${x}\", sleep_s: 5}, inputs: {a: a}}\n");
-  const auto stopped =
-      box.tidepile("run wf.yaml & pid=$!; " + wait_for_entries(box.dir, 2) + "kill -TERM $pid; wait $pid; echo \"exit $?\"");
+  const auto stopped = box.tidepile("run wf.yaml & pid=$!; " + wait_for_entries(box.dir, 2) +
+                                    "kill -TERM $pid; wait $pid; echo \"exit $?\"");
   EXPECT_NE(stopped.output.find("exit 130"), std::string::npos) << stopped.output;  // 128 + SIGINT, not 1
   const fs::path run = box.dir / ".tidepile/runs/wf";
   EXPECT_TRUE(fs::exists(run / "outputs/a/x=1.h5")) << stopped.output;
@@ -390,8 +391,9 @@ TEST(Runner, AStoreThatCannotBeWrittenIsRefused) {
   Sandbox box("unwritable");
   box.write("wf.yaml", chain);
   box.write("a_file", "not a store");
-  tidepile::testing::expect_refused("cd " + box.dir.string() + " && " + bin("tidepile") + " run wf.yaml --store a_file",
-                                    "'--store': found '" + (box.dir / "a_file/objects").string() + "': Not a directory");
+  tidepile::testing::expect_refused(
+      "cd " + box.dir.string() + " && " + bin("tidepile") + " run wf.yaml --store a_file",
+      "'--store': found '" + (box.dir / "a_file/objects").string() + "': Not a directory");
 }
 
 // Issue 30, item 6: the dry run ends with what the plan costs, from the run times the store has
@@ -410,14 +412,14 @@ TEST(Runner, TheDryRunEstimatesTheCostFromRecordedRunTimes) {
             std::string::npos)
       << fresh.output;
   ASSERT_EQ(box.tidepile("run wf.yaml").exit_code, 0);
-  EXPECT_NE(box.tidepile("run -n wf.yaml").output.find("nothing to run: every instance is cached"),
-            std::string::npos);
+  EXPECT_NE(box.tidepile("run -n wf.yaml").output.find("nothing to run: every instance is cached"), std::string::npos);
   workflow("1, 2, 3, 4");
   const auto grown = box.tidepile("run -n wf.yaml -j 2");
   std::smatch m;
-  ASSERT_TRUE(std::regex_search(grown.output, m,
-                                std::regex("2 instances to run; 2 of them from recorded run times: ([0-9.]+) s of stage "
-                                           "time, about ([0-9.]+) s of wall time at -j 2")))
+  ASSERT_TRUE(
+      std::regex_search(grown.output, m,
+                        std::regex("2 instances to run; 2 of them from recorded run times: ([0-9.]+) s of stage "
+                                   "time, about ([0-9.]+) s of wall time at -j 2")))
       << grown.output;
   EXPECT_GE(std::stod(m[1]), 2 * 0.2) << "two new instances at the median of the two recorded (>= 0.2 s each)";
   EXPECT_NEAR(std::stod(m[2]), std::stod(m[1]) / 2, 0.051);

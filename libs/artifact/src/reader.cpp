@@ -125,8 +125,9 @@ struct Reader::Impl {
     if (spec.rows.empty()) return;
     const auto [seen, first] = rows.try_emplace(spec.rows, dims[0], where);
     if (!first && seen->second.first != dims[0])
-      mismatch(path, where, fmt::format("{} rows", dims[0]),
-               fmt::format("the {} rows of {} (both are '{}' rows)", seen->second.first, seen->second.second, spec.rows));
+      mismatch(
+          path, where, fmt::format("{} rows", dims[0]),
+          fmt::format("the {} rows of {} (both are '{}' rows)", seen->second.first, seen->second.second, spec.rows));
   }
 
   void check_layout() const {

@@ -144,16 +144,17 @@ const artifact::Layout& avalanche_layout() {
       d.push_back({group + "/at_surface", DType::u8, {-1}, "1", "1: at the surface (depth below surface_depth)"});
     }
     for (auto& s : summary_specs()) d.push_back(std::move(s));
-    return artifact::with_rows(artifact::Layout{"tidepile.avalanche", 1,
-                            "Avalanche analysis of a local run (paper §3.3-3.4, docs/avalanche.md): kinetic-energy "
-                            "events, the grains each displaced, the whole encounter's displacements and the pile's "
-                            "shape before and after. Times are those of local.h5.",
-                            std::move(d)},
-                               {{"/detection/", "detection_samples"},
-                                {"/events/", "events"},
-                                {"/event_grains/", "event_grains"},
-                                {"/encounter/", "encounter_grains"},
-                                {"/shape/", "profile_bins"}});
+    return artifact::with_rows(
+        artifact::Layout{"tidepile.avalanche", 1,
+                         "Avalanche analysis of a local run (paper §3.3-3.4, docs/avalanche.md): kinetic-energy "
+                         "events, the grains each displaced, the whole encounter's displacements and the pile's "
+                         "shape before and after. Times are those of local.h5.",
+                         std::move(d)},
+        {{"/detection/", "detection_samples"},
+         {"/events/", "events"},
+         {"/event_grains/", "event_grains"},
+         {"/encounter/", "encounter_grains"},
+         {"/shape/", "profile_bins"}});
   }();
   return layout;
 }

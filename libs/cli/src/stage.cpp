@@ -66,7 +66,8 @@ void add_options(CLI::App& app, CommandLine& cl, const StageSpec& spec) {
   app.add_option("--set", cl.sets, "Override one parameter, KEY=VALUE (repeatable; applied after --config)");
   if (!spec.inputs.empty()) app.add_option("--in", cl.ins, "Input artifact, NAME=PATH (repeatable; names below)");
   if (spec.output != nullptr) app.add_option("--out", cl.out, "Output artifact path")->default_str(spec.default_output);
-  app.add_option("--threads", cl.threads, "OpenMP threads at most (0: all available). Results do not depend on it; the engine runs each chunk "
+  app.add_option("--threads", cl.threads,
+                 "OpenMP threads at most (0: all available). Results do not depend on it; the engine runs each chunk "
                  "of steps on the full team or one thread, whichever its wall time says is faster, so shared cores "
                  "do not make it slower than one thread")
       ->default_str("0")
@@ -275,9 +276,10 @@ std::string inputs_json(const StageSpec& spec) {
   std::string out = "{\"stage\": " + json_quote(spec.executable()) + ", \"inputs\": [";
   for (std::size_t i = 0; i < spec.inputs.size(); ++i) {
     const InputSpec& in = spec.inputs[i];
-    out += fmt::format("{}\n  {{\"name\": {}, \"schema\": {}, \"required\": {}, \"gathered\": {}, \"description\": {}}}",
-                       i ? "," : "", json_quote(in.name), json_quote(in.schema), in.required ? "true" : "false",
-                       in.many ? "true" : "false", json_quote(in.doc));
+    out +=
+        fmt::format("{}\n  {{\"name\": {}, \"schema\": {}, \"required\": {}, \"gathered\": {}, \"description\": {}}}",
+                    i ? "," : "", json_quote(in.name), json_quote(in.schema), in.required ? "true" : "false",
+                    in.many ? "true" : "false", json_quote(in.doc));
   }
   return out + "\n]}\n";
 }

@@ -98,15 +98,19 @@ const artifact::Layout& reshape_layout() {
     };
     for (auto& s : series_group("/settle", "simulation time since the spin-up")) d.push_back(s);
     for (auto& s : series_group("/encounter", "orbit time, 0 at perigee")) d.push_back(s);
-    return artifact::with_rows(artifact::Layout{
-        "tidepile.reshape", 1,
-        "The flexible rubble pile through the encounter (paper §3.1, Tables 2-3): the boulders of body.h5 with "
-        "self-gravity and soft-sphere contacts, spun up and settled in isolation, then flown past the planet along "
-        "the flyby's Kepler orbit in the centre-of-mass frame (axes fixed in inertial space) with the tidal term. "
-        "Shape factor, spin state and energy/angular-momentum ledgers over time (docs/reshape.md).",
-        d},
-        {{"/boulders/", "boulders"}, {"/encounter_start/", "boulders"}, {"/final/", "boulders"},
-         {"/settle/", "settle_samples"}, {"/encounter/", "encounter_samples"}});
+    return artifact::with_rows(
+        artifact::Layout{
+            "tidepile.reshape", 1,
+            "The flexible rubble pile through the encounter (paper §3.1, Tables 2-3): the boulders of body.h5 with "
+            "self-gravity and soft-sphere contacts, spun up and settled in isolation, then flown past the planet along "
+            "the flyby's Kepler orbit in the centre-of-mass frame (axes fixed in inertial space) with the tidal term. "
+            "Shape factor, spin state and energy/angular-momentum ledgers over time (docs/reshape.md).",
+            d},
+        {{"/boulders/", "boulders"},
+         {"/encounter_start/", "boulders"},
+         {"/final/", "boulders"},
+         {"/settle/", "settle_samples"},
+         {"/encounter/", "encounter_samples"}});
   }();
   return layout;
 }

@@ -14,11 +14,11 @@
 
 #include "tidepile/artifact/reader.hpp"
 #include "tidepile/artifact/writer.hpp"
+#include "tidepile/core/closest.hpp"
 #include "tidepile/core/error.hpp"
 #include "tidepile/core/hash.hpp"
 #include "tidepile/core/process.hpp"
 #include "tidepile/core/progress.hpp"
-#include "tidepile/core/closest.hpp"
 #include "tidepile/core/text_file.hpp"
 
 namespace tidepile::workflow {
@@ -343,8 +343,8 @@ std::vector<Outcome> Runner::plan() {
     outcomes[i].key = m.key;
     if (usable(m.key, graph_.instances[i].label()) && !options_.force.count(graph_.instances[i].stage)) {
       const EntryMeta published = *store_.meta(m.key);  // output.h5, or stdout.txt for a stage without an artifact
-      outcomes[i] = {Status::cached, "cached", m.key, published.wall_time_s,
-                     store_.entry(m.key) / published.output_file, ""};
+      outcomes[i] = {
+          Status::cached, "cached", m.key, published.wall_time_s, store_.entry(m.key) / published.output_file, ""};
     } else {
       outcomes[i].reason = reason_for(i, m);
     }
@@ -695,18 +695,19 @@ void write_campaign_csv(const CampaignTable& table, const fs::path& dir) {
 const artifact::Layout& campaign_layout() {
   using artifact::DType;
   static const artifact::Layout layout = [] {
-    artifact::Layout l = artifact::with_rows(artifact::Layout{
-      "tidepile.campaign",
-      1,
-      "A campaign's table: one row per matrix point (the runner's campaign.csv as HDF5)",
-      {{"/axes/*", DType::str, {-1}, "", "matrix axis values, one per row"},
-       {"/stages/*/status", DType::str, {-1}, "", "ran, cached, FAILED, skipped"},
-       {"/stages/*/wall_time_s", DType::f64, {-1}, "s", "run time of the instance serving the row"},
-       {"/stages/*/values/*",
-        DType::f64,
-        {-1},
-        "see attribute column_unit",
-        "an error estimate or a /summary scalar of the stage's artifact; attributes name and column_unit"}}},
+    artifact::Layout l = artifact::with_rows(
+        artifact::Layout{
+            "tidepile.campaign",
+            1,
+            "A campaign's table: one row per matrix point (the runner's campaign.csv as HDF5)",
+            {{"/axes/*", DType::str, {-1}, "", "matrix axis values, one per row"},
+             {"/stages/*/status", DType::str, {-1}, "", "ran, cached, FAILED, skipped"},
+             {"/stages/*/wall_time_s", DType::f64, {-1}, "s", "run time of the instance serving the row"},
+             {"/stages/*/values/*",
+              DType::f64,
+              {-1},
+              "see attribute column_unit",
+              "an error estimate or a /summary scalar of the stage's artifact; attributes name and column_unit"}}},
         {{"/axes/*", "points"}, {"/stages/*/", "points"}});
     for (auto& spec : l.datasets) spec.nan_means_unknown = spec.dtype == DType::f64;  // a stage that did not run
     return l;

@@ -31,8 +31,6 @@ struct DatasetSpec {
   bool nan_means_unknown = false;
 };
 
-
-
 /// The layout of one artifact kind: the single description its writer, its reader,
 /// the schema file in schemas/ and the tests all use.
 struct Layout {

@@ -6,10 +6,10 @@
 #include <vector>
 
 #include "tidepile/core/vec.hpp"
-#include "tidepile/dem/thread_governor.hpp"
 #include "tidepile/dem/force_terms.hpp"
 #include "tidepile/dem/material.hpp"
 #include "tidepile/dem/particles.hpp"
+#include "tidepile/dem/thread_governor.hpp"
 #include "tidepile/dem/walls.hpp"
 
 namespace tidepile::dem {
