@@ -258,19 +258,22 @@ void orbit_and_invariant_errors(const RigidBody& body, const KeplerOrbit& orbit,
 void interpolation_errors(const FlybyRecord& rec, const std::vector<double>& checks,
                           const std::vector<RigidState>& truth, FlybyErrors& e) {
   const Eigen::Index n = rec.time_s.size();
+  // four points, or all of a record shorter than that (read past its end before: found by ASan)
+  const int points = static_cast<int>(std::min<Eigen::Index>(4, n));
+  if (points < 2) return;
   for (std::size_t c = 0; c < checks.size(); ++c) {
     const double t = checks[c];
     const Eigen::Index upper = std::upper_bound(rec.time_s.data(), rec.time_s.data() + n, t) - rec.time_s.data();
-    const Eigen::Index first = std::clamp<Eigen::Index>(upper - 2, 0, n - 4);
+    const Eigen::Index first = std::clamp<Eigen::Index>(upper - points / 2, 0, n - points);
     double w[4];
-    for (int j = 0; j < 4; ++j) {
+    for (int j = 0; j < points; ++j) {
       w[j] = 1;
-      for (int m = 0; m < 4; ++m)
+      for (int m = 0; m < points; ++m)
         if (m != j) w[j] *= (t - rec.time_s(first + m)) / (rec.time_s(first + j) - rec.time_s(first + m));
     }
     Vec3 r = Vec3::Zero(), omega = Vec3::Zero();
     Eigen::Vector4d q = Eigen::Vector4d::Zero();
-    for (int j = 0; j < 4; ++j) {
+    for (int j = 0; j < points; ++j) {
       r += w[j] * rec.position_m.row(first + j).transpose();
       omega += w[j] * rec.omega_rad_s.row(first + j).transpose();
       q += w[j] * rec.quaternion.row(first + j).transpose();
