@@ -10,10 +10,8 @@ scripts/install-deps.sh
 cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DTIDEPILE_SANITIZE=ON -DTIDEPILE_BUILD_BENCHMARKS=OFF \
   >/dev/null
 cmake --build build-asan -j"$(nproc)"
-# detect_leaks=0: the stages exit through std::exit with objects alive by design (spdlog's
-# registry, HDF5's library state); a leak there is not a fault of a run.
 # allocator_may_return_null=1: a request too big for memory is std::bad_alloc, as without ASan (a
 # test asks for 1e12 grains and expects exit 2 with the reason).
-export ASAN_OPTIONS="halt_on_error=1:abort_on_error=1:detect_leaks=0:allocator_may_return_null=1:${ASAN_OPTIONS:-}"
+export ASAN_OPTIONS="halt_on_error=1:abort_on_error=1:detect_leaks=1:allocator_may_return_null=1:${ASAN_OPTIONS:-}"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:${UBSAN_OPTIONS:-}"
 ctest --test-dir build-asan --output-on-failure --no-tests=error -j"$(nproc)" "$@"
