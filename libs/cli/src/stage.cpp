@@ -68,8 +68,8 @@ void add_options(CLI::App& app, CommandLine& cl, const StageSpec& spec) {
   if (spec.output != nullptr) app.add_option("--out", cl.out, "Output artifact path")->default_str(spec.default_output);
   app.add_option("--threads", cl.threads,
                  "OpenMP threads at most (0: all available). Results do not depend on it; the engine runs each chunk "
-                 "of steps on the full team or one thread, whichever its wall time says is faster, so shared cores "
-                 "do not make it slower than one thread")
+                 "of steps on the full team or one thread, whichever its wall time says is faster (shared cores: "
+                 "docs/BENCHMARKS.md)")
       ->default_str("0")
       ->check(CLI::NonNegativeNumber);
   app.add_option("--log-level", cl.log_level, "trace, debug, info, warn, error or off")->default_str("info");
