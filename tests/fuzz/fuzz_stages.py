@@ -188,14 +188,16 @@ def mutate_h5(path, rng):
                 replace(f, name, data.reshape(-1))
         elif kind == "dtype" and numeric:
             target = rng.choice([np.float32, np.int64, np.int32, np.uint8, np.float64])
-            replace(f, name, data.astype(target))
+            with np.errstate(invalid="ignore", over="ignore"):  # NaN or 1e300 into an int: on purpose
+                replace(f, name, data.astype(target))
         elif kind in ("nonfinite", "extreme") and numeric and data.size:
             flat = data.astype(np.float64).reshape(-1)
             value = rng.choice([np.nan, np.inf, -np.inf] if kind == "nonfinite" else
                                [0.0, -1.0, 1e308, -1e308, 1e-308, 1e12, -1e12, 2.0 ** 63])
             flat[rng.randrange(flat.size)] = value
-            replace(f, name, flat.reshape(data.shape).astype(data.dtype if kind == "extreme" else np.float64)
-                    if data.dtype.kind == "f" or kind == "extreme" else flat.reshape(data.shape))
+            edited = flat.reshape(data.shape)  # NaN and inf as float64; an extreme value in the dataset's own dtype
+            with np.errstate(invalid="ignore", over="ignore"):  # 1e308 into an int wraps, on purpose
+                replace(f, name, edited.astype(data.dtype) if kind == "extreme" else edited)
         elif kind == "attribute":
             attr = rng.choice(["schema", "schema_version", "parameters_yaml", "input_hashes_yaml", "wall_time_s",
                                "producer"])
