@@ -1,7 +1,6 @@
 #include "tidepile/artifact/writer.hpp"
 
 #include <fmt/format.h>
-#include <unistd.h>
 #include <yaml-cpp/yaml.h>
 
 #include <system_error>

@@ -179,7 +179,7 @@ std::string resume_point(const fs::path& workdir) {
       if (r.has("/state/step")) return fmt::format("resumed from step {}", r.vector<std::int64_t>("/state/step")(0));
       if (r.has("/step")) return fmt::format("resumed from step {}", r.scalar("/step"));
     } catch (const Error&) {
-      return "resumed from its checkpoint";  // the stage itself says what it makes of it
+      break;  // the stage itself says what it makes of a checkpoint it cannot read
     }
   }
   return "resumed from its checkpoint";
