@@ -1,10 +1,13 @@
 #!/bin/sh
 # Installs, from Debian 12 packages, what tidepile needs to build, test and draw its report.
 # Idempotent: prints nothing and touches nothing when every package is present.
+# usage: scripts/install-deps.sh [--test]   --test: also what only the test suite uses
 set -eu
 packages="build-essential cmake git pkg-config
   libeigen3-dev libhdf5-dev libyaml-cpp-dev libspdlog-dev libcli11-dev libgtest-dev libssl-dev
   hdf5-tools python3 python3-matplotlib python3-h5py python3-numpy python3-yaml"
+# valgrind: the readers and the runner under memcheck (ctest sanitize.readers-and-runner-under-valgrind)
+[ "${1:-}" = "--test" ] && packages="$packages valgrind"
 missing=""
 for p in $packages; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing="$missing $p"

@@ -7,15 +7,17 @@
 #   --ci    everything, compiler warnings as errors, as in CI (README command 2)
 set -eu
 cd "$(dirname "$0")/.."
-scripts/install-deps.sh
 werror=OFF
 target="--target tidepile-stages"
+deps=""
 case "${1:-}" in
-  --ci) werror=ON target="" ;;
-  --all) target="" ;;
+  --ci) werror=ON target="" deps="--test" ;;
+  --all) target="" deps="--test" ;;
   "") ;;
   *) echo "usage: scripts/setup.sh [--all|--ci]" >&2; exit 2 ;;
 esac
+# shellcheck disable=SC2086
+scripts/install-deps.sh $deps
 cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DTIDEPILE_WERROR="$werror" >/dev/null
 # shellcheck disable=SC2086
 cmake --build build -j"$(nproc)" $target

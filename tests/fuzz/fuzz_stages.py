@@ -10,7 +10,12 @@ or exits 2 with an "[error]" line; it is a finding when it exits 1, dies of a si
 the timeout, or exits 2 without saying why. Findings are kept (file, command, output) under
 --keep.
 
+With --wrapper (e.g. valgrind's memcheck, exiting with MEMORY_ERROR_EXIT on a report) each stage
+runs under that command, and that exit code is a finding too; --per-target N then gives every
+target its seed and N mutated cases, in place of --cases drawn by weight.
+
     fuzz_stages.py --bin BUILD/bin [--cases 3000] [--seed 1] [--jobs 2] [--keep DIR] [--only TARGET]
+                   [--wrapper "valgrind --error-exitcode=99 -q"] [--per-target N]
 
 Exit code 1 when there is a finding, 0 otherwise. The same seed gives the same cases."""
 import argparse
@@ -18,6 +23,7 @@ import concurrent.futures
 import os
 import pathlib
 import random
+import shlex
 import shutil
 import signal
 import subprocess
@@ -61,6 +67,21 @@ def checkpoint_of(command, out, cwd):
     return checkpoint
 
 
+# A workflow the runner really runs (store, cache, manifest), over a matrix, in a few seconds.
+TINY_RUN = """version: 1
+description: a small body and its flyby, over two sphere counts
+matrix:
+  spheres: [40, 50]
+stages:
+  body:
+    run: rubblepile
+    params: {sphere_count: "${spheres}"}
+  flyby:
+    run: flyby
+    inputs: {body: body}
+"""
+
+
 def make_seeds(bin_dir, seeds):
     """Small valid files of every kind, made by the stages themselves."""
     s = lambda name: stage(bin_dir, name)  # noqa: E731
@@ -77,6 +98,7 @@ def make_seeds(bin_dir, seeds):
     shutil.copy(checkpoint_of([s("sandpile"), "--quiet", "--threads", "1", *PILE, "--set",
                                "checkpoint_interval=0.02", "--out", "bp.h5"], "bp.h5", seeds),
                 pathlib.Path(seeds, "sandpile.checkpoint.h5"))
+    pathlib.Path(seeds, "tiny-run.yaml").write_text(TINY_RUN)
     for name in ("params", "local", "sandpile", "forcing"):
         text = subprocess.run([s(name), "--print-params"], capture_output=True, text=True, check=True).stdout
         pathlib.Path(seeds, name + ".yaml").write_text(text)
@@ -122,6 +144,9 @@ def targets(bin_dir, source_dir):
     tidepile = str(pathlib.Path(bin_dir, "tidepile"))
     for wf in workflows:
         t.append(("workflow:" + wf.stem, str(wf), 0.25, [tidepile, "run", "--dry-run", "--store", "store", "{case}"]))
+    # Last, with weight 0: --per-target runs it (the runner's store and manifest code under the
+    # wrapper) and the batch drawn by weight, its sequence unchanged, does not.
+    t.append(("run:tiny", "tiny-run.yaml", 0, [tidepile, "run", "--store", "store", "{case}"]))
     return [target if len(target) == 5 else (*target, None) for target in t]
 
 
@@ -252,9 +277,15 @@ def mutate_yaml(text, rng):
 
 # --- cases ------------------------------------------------------------------------------------
 
+# the exit code a --wrapper is told to give on a memory error (valgrind's --error-exitcode)
+MEMORY_ERROR_EXIT = 99
+
+
 def verdict(rc, output, timed_out):
     if timed_out:
         return "hang"
+    if rc == MEMORY_ERROR_EXIT:
+        return "memory error"
     if rc < 0:
         return f"signal {signal.Signals(-rc).name}"
     if rc == 0:
@@ -264,7 +295,7 @@ def verdict(rc, output, timed_out):
     return f"exit {rc}"
 
 
-def run_case(number, target, seeds, work, rng_seed, timeout):
+def run_case(number, target, seeds, work, rng_seed, timeout, wrapper=()):
     """Case `number` of `target`; rng_seed None runs the seed itself (it must be accepted)."""
     name, seed_file, _, template, placed_as = target
     rng = random.Random(rng_seed)
@@ -285,7 +316,7 @@ def run_case(number, target, seeds, work, rng_seed, timeout):
     else:
         case.write_text(mutate_yaml(seed.read_text(), rng))
         mutation = "yaml"
-    command = [part.replace("{case}", str(case)).replace("@", str(seeds) + "/") for part in template]
+    command = [*wrapper, *(part.replace("{case}", str(case)).replace("@", str(seeds) + "/") for part in template)]
     try:
         done = subprocess.run(command, cwd=case_dir, capture_output=True, text=True, errors="replace",
                               timeout=timeout)
@@ -302,6 +333,17 @@ def run_case(number, target, seeds, work, rng_seed, timeout):
     return number, name, mutation, result, output.strip().splitlines()[-1:] if output.strip() else [], case_dir
 
 
+def case_plan(all_targets, seed, cases, per_target):
+    """(case number, target, mutation seed): `cases` drawn by the targets' weights, or with
+    per_target > 0 that many of each target in turn."""
+    rng = random.Random(seed)
+    if per_target > 0:
+        chosen = [t for _ in range(per_target) for t in all_targets]
+        return [(n, t, rng.randrange(2 ** 32)) for n, t in enumerate(chosen)]
+    weights = [t[2] for t in all_targets]
+    return [(n, rng.choices(all_targets, weights)[0], rng.randrange(2 ** 32)) for n in range(cases)]
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--bin", required=True, help="directory of the tidepile executables")
@@ -313,6 +355,11 @@ def main():
     parser.add_argument("--timeout", type=float, default=60.0, help="seconds before a case is a hang (default 60)")
     parser.add_argument("--keep", default="", help="directory that keeps the findings (default: a temporary one)")
     parser.add_argument("--only", default="", help="run only targets whose name contains this")
+    parser.add_argument("--skip", default="", help="leave out targets whose name contains this")
+    parser.add_argument("--wrapper", default="", help="command each stage runs under, e.g. valgrind's memcheck "
+                                                      f"with --error-exitcode={MEMORY_ERROR_EXIT} (default: none)")
+    parser.add_argument("--per-target", type=int, default=0,
+                        help="mutated cases per target, in place of --cases drawn by weight (default: 0, by weight)")
     parser.add_argument("--log", default="", help="file that gets one line per case: target, mutation, outcome, "
                                                   "the stage's last line")
     args = parser.parse_args()
@@ -322,18 +369,18 @@ def main():
     seeds.mkdir(parents=True, exist_ok=True)
     started = time.time()
     make_seeds(args.bin, seeds)
-    all_targets = [t for t in targets(args.bin, args.source) if args.only in t[0]]
-    rng = random.Random(args.seed)
-    weights = [t[2] for t in all_targets]
-    plan = [(n, rng.choices(all_targets, weights)[0], rng.randrange(2 ** 32)) for n in range(args.cases)]
+    all_targets = [t for t in targets(args.bin, args.source)
+                   if args.only in t[0] and not (args.skip and args.skip in t[0])]
+    wrapper = shlex.split(args.wrapper)
+    plan = case_plan(all_targets, args.seed, args.cases, args.per_target)
     tally, findings, log = {}, [], []
     with concurrent.futures.ThreadPoolExecutor(args.jobs) as pool:
         # Each seed as it is must be accepted, or its cases would test nothing but one refusal.
         for _, name, _, result, last, _ in pool.map(lambda t: run_case(-1 - all_targets.index(t), t, seeds, work, None,
-                                                                       args.timeout), all_targets):
+                                                                       args.timeout, wrapper), all_targets):
             if result != "ok":
                 sys.exit(f"the seed of {name} is not accepted ({result}): {' '.join(last)}")
-        futures = [pool.submit(run_case, n, t, seeds, work, s, args.timeout) for n, t, s in plan]
+        futures = [pool.submit(run_case, n, t, seeds, work, s, args.timeout, wrapper) for n, t, s in plan]
         for future in concurrent.futures.as_completed(futures):
             number, name, mutation, result, last, case_dir = future.result()
             tally.setdefault(name, {}).setdefault(result, 0)
@@ -343,7 +390,8 @@ def main():
                 findings.append((number, name, mutation, result, last, case_dir))
     if args.log:
         pathlib.Path(args.log).write_text("".join(line + "\n" for _, line in sorted(log)))
-    print(f"fuzz batch: {args.cases} cases, seed {args.seed}, {time.time() - started:.0f} s")
+    print(f"fuzz batch: {len(plan)} cases, seed {args.seed}, {time.time() - started:.0f} s"
+          + (f", under {args.wrapper}" if wrapper else ""))
     for name in sorted(tally):
         print(f"  {name:<28} " + ", ".join(f"{k} {v}" for k, v in sorted(tally[name].items())))
     for number, name, mutation, result, last, case_dir in sorted(findings):

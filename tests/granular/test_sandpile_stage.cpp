@@ -178,9 +178,11 @@ TEST(Sandpile, ResumeAfterAKillDuringThePourIsBitIdentical) {
   for (const char* path : {"/build/time", "/build/kinetic_energy", "/build/ledger_drift"})
     EXPECT_EQ(a.vector(path), b.vector(path)) << path;
   EXPECT_EQ(a.scalar("/build/funnel_lifts"), b.scalar("/build/funnel_lifts"));
-  // the whole build's wall time: the first segment up to its last checkpoint, and this one
+  // the whole build's wall time: the first segment up to its last checkpoint, and this one. The
+  // second segment's own time is segment_s less the process's start and exit, which are allowed
+  // a quarter of it (they are several times longer under ASan) and half a second.
   EXPECT_LE(b.provenance().wall_time_s, wall_before_kill_s + segment_s);
-  EXPECT_GT(b.provenance().wall_time_s, wall_before_kill_s + segment_s - 0.5);
+  EXPECT_GT(b.provenance().wall_time_s, wall_before_kill_s + 0.75 * segment_s - 0.5);
 }
 
 // The floor spheres' material: /material/floor, or for a pile written before it existed the
