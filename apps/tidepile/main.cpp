@@ -13,6 +13,7 @@
 #include <set>
 #include <sstream>
 
+#include "live_progress.hpp"
 #include "tidepile/artifact/reader.hpp"
 #include "tidepile/cli/command_line.hpp"
 #include "tidepile/core/error.hpp"
@@ -47,6 +48,7 @@ struct Options {
   std::string executor = "local";
   std::vector<std::string> sbatch_args;
   double poll_s = 10;
+  double progress_log_s = 30;
 };
 
 Workflow load(const Options& o) {
@@ -107,11 +109,13 @@ int summarise(const Graph& g, const std::vector<Outcome>& outcomes, const Runner
 int cmd_run(const Options& o) {
   const Workflow wf = load(o);
   const Graph g = build_graph(wf);
-  Runner runner(wf, g, run_options(o));
+  RunOptions options = run_options(o);
+  if (!o.dry_run) options.on_progress = live_progress(o.progress_log_s);
+  Runner runner(wf, g, options);
   if (o.dry_run) {
     const auto plan = runner.plan();
     print_plan(g, plan);
-    print_estimate(runner.estimate(plan), run_options(o).jobs);
+    print_estimate(runner.estimate(plan), options.jobs);
     return 0;
   }
   std::unique_ptr<Executor> executor;
@@ -120,7 +124,14 @@ int cmd_run(const Options& o) {
   } else {
     executor = std::make_unique<LocalExecutor>(std::max<std::size_t>(1, o.jobs));
   }
-  const auto outcomes = runner.run(*executor);
+  std::vector<Outcome> outcomes;
+  try {
+    outcomes = runner.run(*executor);
+  } catch (...) {
+    end_live_progress();  // the error's message on a line of its own
+    throw;
+  }
+  end_live_progress();
   return summarise(g, outcomes, runner);
 }
 
@@ -246,6 +257,11 @@ int main(int argc, char** argv) {
                   "Extra sbatch argument for --executor slurm, e.g. --sbatch-arg=--partition=long (repeatable)")
       ->allow_extra_args(false);
   run->add_option("--poll", o.poll_s, "Seconds between looks for finished Slurm jobs")->default_str("10");
+  run->add_option("--progress-every", o.progress_log_s,
+                  "Seconds between 'progress:' lines when stderr is not a terminal (on a terminal the running "
+                  "stages' progress and the run's ETA are shown in place)")
+      ->default_str("30")
+      ->check(CLI::PositiveNumber);
   auto* status = app.add_subcommand("status", "Per stage: how many instances are cached or to run");
   add_workflow_options(status, o);
   auto* dag = app.add_subcommand("dag", "Print the expanded graph of stage instances");

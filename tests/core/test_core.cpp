@@ -85,6 +85,31 @@ TEST(Progress, DurationText) {
   EXPECT_EQ(format_duration(5.4), "5s");
   EXPECT_EQ(format_duration(125), "2m05s");
   EXPECT_EQ(format_duration(3723), "1h02m03s");
+  for (const double s : {0.0, 5.0, 125.0, 3723.0, 36000.0}) EXPECT_EQ(parse_duration(format_duration(s)), s);
+  for (const char* text : {"", "?", "5", "m", "1x", "3s4", "-5s"}) EXPECT_FALSE(parse_duration(text)) << text;
+}
+
+// What the runner reads back from a stage's log (issue 30): the line of a real stage log, and any
+// line Progress writes, read back to the same numbers; other lines are not progress.
+TEST(Progress, TheRunnerReadsBackWhatAStageLogs) {
+  const auto l = parse_progress_line("[info] tidepile-local:  14.1%  simulated 360 of 2558 s  wall 10s  ETA 1m03s");
+  ASSERT_TRUE(l);
+  EXPECT_EQ(l->task, "tidepile-local");
+  EXPECT_DOUBLE_EQ(l->percent, 14.1);
+  EXPECT_DOUBLE_EQ(l->simulated_s, 360);
+  EXPECT_DOUBLE_EQ(l->total_s, 2558);
+  EXPECT_DOUBLE_EQ(l->wall_s, 10);
+  EXPECT_DOUBLE_EQ(l->eta_s, 63);
+  const ProgressLine written{"tidepile-reshape encounter: x", 7.5, 12.25, 900, 3723, NAN};
+  const auto back = parse_progress_line(format_progress_line(written));
+  ASSERT_TRUE(back);
+  EXPECT_EQ(back->task, written.task);
+  EXPECT_DOUBLE_EQ(back->percent, 7.5);
+  EXPECT_DOUBLE_EQ(back->simulated_s, 12.25);
+  EXPECT_DOUBLE_EQ(back->wall_s, 3723);
+  EXPECT_TRUE(std::isnan(back->eta_s));
+  EXPECT_FALSE(parse_progress_line("[info] wrote out.h5 (12.0% of the disk)"));
+  EXPECT_FALSE(parse_progress_line("[info] x: 5%  simulated 1 of 2 s  wall ?  ETA 1s"));
 }
 
 // The code identity (issue 29): an executable's bytes with its version block blanked. Builds that

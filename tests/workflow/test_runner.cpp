@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <regex>
@@ -32,6 +33,14 @@ struct Sandbox {
   }
   [[nodiscard]] tidepile::testing::ProcessResult tidepile(const std::string& args) const {
     return run_process("cd " + dir.string() + " && " + bin("tidepile") + " " + args);
+  }
+  /// The runner with a terminal for its output (script(1)): what it drew there, stdout and stderr.
+  [[nodiscard]] tidepile::testing::ProcessResult tidepile_on_a_terminal(const std::string& args) const {
+    const std::string typescript = (dir / "typescript").string();
+    auto r = run_process("cd " + dir.string() + " && script -qec '" + bin("tidepile") + " " + args + "' " + typescript +
+                         " >/dev/null");
+    r.output = tidepile::read_text_file(typescript).value_or("");
+    return r;
   }
   [[nodiscard]] double value(const std::string& stage_output) const {
     return tidepile::artifact::Reader(dir / ".tidepile/runs/wf/outputs" / stage_output).scalar("/value");
@@ -423,6 +432,46 @@ TEST(Runner, TheDryRunEstimatesTheCostFromRecordedRunTimes) {
       << grown.output;
   EXPECT_GE(std::stod(m[1]), 2 * 0.2) << "two new instances at the median of the two recorded (>= 0.2 s each)";
   EXPECT_NEAR(std::stod(m[2]), std::stod(m[1]) / 2, 0.051);
+}
+
+// Issue 30, item 4: while a stage runs, the runner shows its latest progress line (percent and
+// the stage's ETA, read from its log) and an ETA of its own; without a terminal as plain lines.
+TEST(Runner, ItShowsTheRunningStagesProgressAndItsOwnEta) {
+  Sandbox box("progress");
+  box.write("wf.yaml", R"(version: 1
+stages:
+  slow: {run: teststage, params: {steps: 8, step_s: 0.4}}
+  after: {run: teststage, inputs: {a: slow}}
+)");
+  const auto run = box.tidepile("run wf.yaml --progress-every 0.5 2>&1");
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  const std::regex line(R"(progress: slow (\d+)% ETA (\d+)s \| 1 waiting \| wall \d+s, ETA (>= )?(\d+)s)");
+  std::vector<int> percents;
+  for (auto it = std::sregex_iterator(run.output.begin(), run.output.end(), line); it != std::sregex_iterator(); ++it) {
+    percents.push_back(std::stoi((*it)[1]));
+    // 3.2 s of steps: the stage's own ETA is at most what is left of them
+    EXPECT_LE(std::stoi((*it)[2]), 4) << it->str();
+    EXPECT_EQ((*it)[3], ">= ") << "'after' has no recorded run time: the run's ETA is a lower bound";
+  }
+  ASSERT_GE(percents.size(), 2U) << run.output;
+  EXPECT_TRUE(std::is_sorted(percents.begin(), percents.end())) << run.output;
+  EXPECT_GT(percents.back(), percents.front()) << run.output;
+}
+
+// On a terminal (script(1) gives the runner one) the same progress is one line redrawn in place
+// (carriage return, erase line), below the log, and erased at the end.
+TEST(Runner, OnATerminalItsProgressIsOneLineRedrawnInPlace) {
+  Sandbox box("progress-tty");
+  box.write("wf.yaml", "version: 1\nstages:\n  slow: {run: teststage, params: {steps: 6, step_s: 0.4}}\n");
+  const auto run = box.tidepile_on_a_terminal("run wf.yaml");
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  EXPECT_TRUE(std::regex_search(run.output, std::regex("\r\x1b\\[Kslow \\d+% ETA \\d+s \\| wall \\d+s, ETA \\d+s")))
+      << run.output;
+  EXPECT_EQ(run.output.find("progress: "), std::string::npos) << "no plain progress lines on a terminal";
+  const auto ran = run.output.find("[info] ran slow");
+  ASSERT_NE(ran, std::string::npos) << run.output;
+  EXPECT_EQ(run.output.substr(ran - 4, 4), "\r\x1b[K") << "a log line first erases the status line";
+  EXPECT_NE(run.output.find("\r\x1b[K1 instances: 1 ran"), std::string::npos) << "erased before the summary";
 }
 
 // Issue 30, item 6: `show` of a stage without an artifact looked for output.h5 and failed; it

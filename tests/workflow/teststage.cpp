@@ -16,6 +16,7 @@
 #include "tidepile/artifact/writer.hpp"
 #include "tidepile/cli/stage.hpp"
 #include "tidepile/core/error.hpp"
+#include "tidepile/core/progress.hpp"
 #include "tidepile/restart/restart_state.hpp"
 
 using namespace tidepile;
@@ -41,22 +42,27 @@ const artifact::Layout& checkpoint_layout() {
   return l;
 }
 
-/// `steps` steps of `step_s`, a checkpoint after each; --resume continues after the last one.
+/// `steps` steps of `step_s`, a checkpoint and a progress line (as the real stages log them)
+/// after each; --resume continues after the last one.
 void work_in_steps(cli::StageContext& ctx) {
   const auto steps = ctx.params.integer("steps");
+  const double step_s = ctx.params.real("step_s");
   const std::filesystem::path checkpoint = restart::checkpoint_path(ctx.output);
+  Progress progress(ctx.spec.executable(), static_cast<double>(steps) * step_s, std::chrono::seconds(0));
   std::int64_t done = 0;
   if (ctx.extra.count("--resume") && std::filesystem::exists(checkpoint)) {
     const artifact::Reader r(checkpoint, checkpoint_layout());
     ctx.resume(restart::read_stamp(r), checkpoint);
     done = static_cast<std::int64_t>(r.scalar("/step"));
     spdlog::info("resuming at step {} of {}", done, steps);
+    progress.resume(0.0, static_cast<double>(done) * step_s);
   }
   for (; done < steps; ++done) {
-    std::this_thread::sleep_for(std::chrono::duration<double>(ctx.params.real("step_s")));
+    std::this_thread::sleep_for(std::chrono::duration<double>(step_s));
     artifact::Writer w(checkpoint, checkpoint_layout());
     w.write_scalar("/step", static_cast<double>(done + 1));
     restart::commit_checkpoint(w, ctx.checkpoint_stamp());
+    progress.update(static_cast<double>(done + 1) * step_s);
   }
   std::filesystem::remove(checkpoint);
 }

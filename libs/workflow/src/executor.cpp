@@ -4,6 +4,7 @@
 #include <sys/wait.h>
 
 #include <cerrno>
+#include <thread>
 
 #include "tidepile/core/error.hpp"
 #include "tidepile/core/process.hpp"
@@ -15,17 +16,23 @@ void LocalExecutor::start(const Job& job) {
   children_[pid] = {job.instance, std::chrono::steady_clock::now()};
 }
 
-Completion LocalExecutor::wait_any() {
-  int status = 0;
-  pid_t pid = -1;
-  do {
-    pid = ::waitpid(-1, &status, 0);
-  } while (pid > 0 && !children_.count(pid));
-  if (pid < 0 && errno == EINTR) return {Completion::none};
-  if (pid < 0) throw Error(ExitCode::internal, "waitpid failed with jobs still running");
-  const Completion c = completion(children_.at(pid), status);
-  children_.erase(pid);
-  return c;
+Completion LocalExecutor::wait_any(std::chrono::duration<double> at_most) {
+  // Polled rather than blocking, so the wait can end on time; 20 ms between looks is nothing
+  // against a stage's run and costs the runner no measurable CPU.
+  const auto deadline = std::chrono::steady_clock::now() + at_most;
+  for (;;) {
+    int status = 0;
+    const pid_t pid = ::waitpid(-1, &status, WNOHANG);
+    if (pid > 0 && children_.count(pid)) {
+      const Completion c = completion(children_.at(pid), status);
+      children_.erase(pid);
+      return c;
+    }
+    if (pid > 0) continue;  // a child that is not one of our jobs
+    if (pid < 0 && errno != EINTR) throw Error(ExitCode::internal, "waitpid failed with jobs still running");
+    if (pid < 0 || std::chrono::steady_clock::now() >= deadline) return {Completion::none};
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
 }
 
 Completion LocalExecutor::completion(const Child& child, int status) {

@@ -143,6 +143,14 @@ Runner::Runner(const Workflow& workflow, const Graph& graph, RunOptions options)
     if (const auto meta = key.empty() ? std::nullopt : store_.meta(key))
       previous_[entry["label"].as<std::string>()] = *meta;
   }
+  std::map<std::string, std::vector<double>> recorded;  // stage -> its instances' last run times
+  for (const Instance& inst : graph_.instances)
+    if (const auto it = previous_.find(inst.label()); it != previous_.end())
+      recorded[inst.stage].push_back(it->second.wall_time_s);
+  for (auto& [stage, times] : recorded) {
+    std::nth_element(times.begin(), times.begin() + static_cast<std::ptrdiff_t>(times.size() / 2), times.end());
+    stage_median_s_[stage] = times[times.size() / 2];
+  }
 }
 
 fs::path Runner::run_dir() const { return store_.root() / "runs" / workflow_.name; }
@@ -352,26 +360,49 @@ std::vector<Outcome> Runner::plan() {
   return outcomes;
 }
 
+double Runner::expected_s(std::size_t i) const {
+  const Instance& inst = graph_.instances[i];
+  if (const auto it = previous_.find(inst.label()); it != previous_.end()) return it->second.wall_time_s;
+  const auto median = stage_median_s_.find(inst.stage);
+  return median != stage_median_s_.end() ? median->second : NAN;
+}
+
 Runner::CostEstimate Runner::estimate(const std::vector<Outcome>& plan) const {
-  std::map<std::string, std::vector<double>> recorded;  // stage -> its instances' last run times
-  for (std::size_t i = 0; i < graph_.instances.size(); ++i)
-    if (const auto it = previous_.find(graph_.instances[i].label()); it != previous_.end())
-      recorded[graph_.instances[i].stage].push_back(it->second.wall_time_s);
   CostEstimate e;
   for (std::size_t i = 0; i < plan.size(); ++i) {
     if (plan[i].status == Status::cached) continue;
     ++e.to_run;
-    const Instance& inst = graph_.instances[i];
-    if (const auto it = previous_.find(inst.label()); it != previous_.end()) {
-      e.stage_s += it->second.wall_time_s;
-    } else if (auto times = recorded[inst.stage]; !times.empty()) {
-      std::nth_element(times.begin(), times.begin() + static_cast<std::ptrdiff_t>(times.size() / 2), times.end());
-      e.stage_s += times[times.size() / 2];
-    } else {
-      ++e.unknown;
-    }
+    const double s = expected_s(i);
+    std::isfinite(s) ? void(e.stage_s += s) : void(++e.unknown);
   }
   return e;
+}
+
+RunSnapshot Runner::snapshot(const std::vector<std::size_t>& waiting, std::size_t slots, double elapsed_s) const {
+  RunSnapshot snap;
+  snap.slots = slots;
+  snap.elapsed_s = elapsed_s;
+  const auto now = std::chrono::steady_clock::now();
+  for (const auto& [i, workdir] : workdirs_) {
+    RunningStage r;
+    r.label = graph_.instances[i].label();
+    r.log = workdir / "log.txt";
+    r.elapsed_s = std::chrono::duration<double>(now - started_at_.at(i)).count();
+    r.expected_s = expected_s(i);
+    r.latest = latest_progress(r.log);
+    r.latest_age_s = seconds_since_written(r.log);
+    snap.running.push_back(std::move(r));
+  }
+  for (const std::size_t i : waiting) {
+    ++snap.waiting;
+    // one whose last run's entry is still in the store will most likely be served from it
+    if (const auto it = previous_.find(graph_.instances[i].label());
+        it != previous_.end() && !it->second.key.empty() && store_.has(it->second.key))
+      continue;
+    const double s = expected_s(i);
+    std::isfinite(s) ? void(snap.waiting_s += s) : void(++snap.waiting_unknown);
+  }
+  return snap;
 }
 
 Job Runner::make_job(std::size_t i, const fs::path& workdir, const std::vector<Outcome>& outcomes) {
@@ -436,6 +467,7 @@ void Runner::finish(std::size_t i, const Completion& done, std::vector<Outcome>&
   }
   locks_.erase(i);
   workdirs_.erase(i);
+  started_at_.erase(i);
   building_.erase(i);
 }
 
@@ -468,8 +500,7 @@ std::vector<Outcome> Runner::run(Executor& executor) {
   for (std::size_t i = 0; i < n; ++i) waiting[i] = i;
   std::vector<bool> started(n, false);
   Progress clock("tidepile", 0.0);
-  double ran_wall = 0;
-  std::size_t ran = 0;
+  const auto interval = std::chrono::duration<double>(options_.progress_interval_s);
   while (!waiting.empty() || executor.running() > 0) {
     bool progressed = false;
     for (auto it = waiting.begin(); it != waiting.end();) {
@@ -511,6 +542,7 @@ std::vector<Outcome> Runner::run(Executor& executor) {
       const fs::path workdir = tool(graph_.instances[i].run).resumable ? store_.prepare_resume_dir(m.key, forced)
                                                                        : store_.make_workdir(m.key);
       workdirs_[i] = workdir;
+      started_at_[i] = std::chrono::steady_clock::now();
       building_[i] = m;
       locks_[i] = std::move(lock);
       executor.start(make_job(i, workdir, outcomes));
@@ -522,22 +554,22 @@ std::vector<Outcome> Runner::run(Executor& executor) {
     }
     if (interrupted()) break;
     if (executor.running() > 0 && (!progressed || executor.running() >= executor.slots() || waiting.empty())) {
-      const Completion done = executor.wait_any();
+      const Completion done = executor.wait_any(interval);
       if (interrupted()) {
         keep_if_finished(done, outcomes);
         break;
       }
-      if (done.instance == Completion::none) continue;  // another signal cut the wait short
+      if (done.instance == Completion::none) {  // time for a progress report, or a signal
+        if (options_.on_progress) options_.on_progress(snapshot(waiting, executor.slots(), clock.elapsed_s()));
+        continue;
+      }
       finish(done.instance, done, outcomes);
       const Outcome& o = outcomes[done.instance];
-      if (o.status == Status::ran) ran_wall += done.wall_s, ++ran;  // this run's pace, for the ETA
-      const std::size_t left = waiting.size();
-      const double eta = ran > 0 ? ran_wall / ran * static_cast<double>(left + executor.running()) /
-                                       static_cast<double>(executor.slots())
-                                 : 0.0;
-      spdlog::info("{} {} in {:.1f} s  [{} running, {} waiting, wall {}, ETA {}]", to_string(o.status),
-                   graph_.instances[done.instance].label(), done.wall_s, executor.running(), left,
-                   format_duration(clock.elapsed_s()), ran > 0 ? format_duration(eta) : "?");
+      const RunSnapshot now = snapshot(waiting, executor.slots(), clock.elapsed_s());
+      spdlog::info("{} {} in {:.1f} s  [{} running, {} waiting, wall {}, {}]", to_string(o.status),
+                   graph_.instances[done.instance].label(), done.wall_s, executor.running(), waiting.size(),
+                   format_duration(clock.elapsed_s()), now.eta_text());
+      if (options_.on_progress) options_.on_progress(now);
       if (o.status == Status::failed)
         spdlog::error("{} failed:\n{}", graph_.instances[done.instance].label(), o.message);
     } else if (!progressed && !waiting.empty()) {

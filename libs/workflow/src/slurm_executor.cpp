@@ -78,24 +78,40 @@ bool SlurmExecutor::still_queued(const std::string& job_id) const {
   return q.exit_code == 0 && q.out.find(job_id) != std::string::npos;
 }
 
-Completion SlurmExecutor::wait_any() {
-  if (jobs_.empty()) throw Error(ExitCode::internal, "wait_any with no Slurm job submitted");
-  for (;;) {
-    for (auto it = jobs_.begin(); it != jobs_.end(); ++it) {
-      Submitted& job = it->second;
-      const int status = written_exit_status(job.status_file);
-      bool done = status >= 0;
-      if (!done && !still_queued(it->first)) {
-        // left the queue without a status (cancelled, node failure, time limit): failed
-        if (job.vanished == std::chrono::steady_clock::time_point{}) job.vanished = std::chrono::steady_clock::now();
-        done = seconds_since(job.vanished) > options_.vanished_grace_s;
-      }
-      if (!done) continue;
-      const Completion c{job.instance, status, seconds_since(job.started)};
-      jobs_.erase(it);
-      return c;
+std::optional<Completion> SlurmExecutor::poll_once() {
+  for (auto it = jobs_.begin(); it != jobs_.end(); ++it) {
+    Submitted& job = it->second;
+    const int status = written_exit_status(job.status_file);
+    bool done = status >= 0;
+    if (!done && !still_queued(it->first)) {
+      // left the queue without a status (cancelled, node failure, time limit): failed
+      if (job.vanished == std::chrono::steady_clock::time_point{}) job.vanished = std::chrono::steady_clock::now();
+      done = seconds_since(job.vanished) > options_.vanished_grace_s;
     }
-    std::this_thread::sleep_for(std::chrono::duration<double>(options_.poll_interval_s));
+    if (!done) continue;
+    const Completion c{job.instance, status, seconds_since(job.started)};
+    jobs_.erase(it);
+    return c;
+  }
+  return std::nullopt;
+}
+
+Completion SlurmExecutor::wait_any(std::chrono::duration<double> at_most) {
+  if (jobs_.empty()) throw Error(ExitCode::internal, "wait_any with no Slurm job submitted");
+  const auto deadline =
+      std::chrono::steady_clock::now() + std::chrono::duration_cast<std::chrono::steady_clock::duration>(at_most);
+  for (;;) {
+    const auto now = std::chrono::steady_clock::now();
+    if (now >= next_poll_) {  // squeue at most once per poll interval, however often we are asked
+      next_poll_ = now + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                             std::chrono::duration<double>(options_.poll_interval_s));
+      if (const auto done = poll_once()) {
+        next_poll_ = now;  // another job may have ended too: look again at the next call
+        return *done;
+      }
+    }
+    if (now >= deadline) return {Completion::none};
+    std::this_thread::sleep_for(std::min(next_poll_, deadline) - now);
   }
 }
 

@@ -1,6 +1,9 @@
 #pragma once
 #include <chrono>
+#include <cmath>
+#include <optional>
 #include <string>
+#include <string_view>
 
 namespace tidepile {
 
@@ -33,5 +36,18 @@ class Progress {
 
 /// "1h02m03s"-style text for a duration in seconds.
 std::string format_duration(double seconds);
+/// The seconds of format_duration's text; nullopt for any other text (e.g. "?").
+std::optional<double> parse_duration(std::string_view text);
+
+/// One line of Progress, as it writes it and as the runner reads it back from a stage's log.
+struct ProgressLine {
+  std::string task;
+  double percent = 0, simulated_s = 0, total_s = 0, wall_s = 0;
+  double eta_s = NAN;  ///< NaN: not known yet ("ETA ?")
+};
+std::string format_progress_line(const ProgressLine& line);
+/// The line format_progress_line wrote, with or without a log prefix such as "[info] ";
+/// nullopt for any other line.
+std::optional<ProgressLine> parse_progress_line(std::string_view text);
 
 }  // namespace tidepile

@@ -20,8 +20,8 @@ struct Job {
 };
 
 struct Completion {
-  /// instance of a wait that a signal cut short: nothing finished (the runner then checks whether
-  /// it was asked to stop)
+  /// instance of a wait that ended with nothing finished: a signal cut it short (the runner then
+  /// checks whether it was asked to stop) or its time was up (the runner shows its progress)
   static constexpr std::size_t none = static_cast<std::size_t>(-1);
   std::size_t instance = 0;
   int exit_code = -1;  ///< -1: killed by a signal
@@ -36,8 +36,9 @@ class Executor {
   [[nodiscard]] virtual std::size_t slots() const = 0;
   [[nodiscard]] virtual std::size_t running() const = 0;
   virtual void start(const Job& job) = 0;
-  /// Blocks until one started job ends (only call while running() > 0).
-  virtual Completion wait_any() = 0;
+  /// Blocks until one started job ends, or `at_most` has passed (then Completion::none); only call
+  /// while running() > 0.
+  virtual Completion wait_any(std::chrono::duration<double> at_most) = 0;
   /// Stops every running job (on interruption) and returns the completions it collected: those
   /// of jobs that had ended unnoticed (a signal cut the wait short) carry their own exit status,
   /// so a job that finished as the run was stopped is not lost.
@@ -51,7 +52,7 @@ class LocalExecutor final : public Executor {
   [[nodiscard]] std::size_t slots() const override { return slots_; }
   [[nodiscard]] std::size_t running() const override { return children_.size(); }
   void start(const Job& job) override;
-  Completion wait_any() override;
+  Completion wait_any(std::chrono::duration<double> at_most) override;
   std::vector<Completion> terminate_all() override;
 
  private:

@@ -1,5 +1,7 @@
 #pragma once
+#include <chrono>
 #include <filesystem>
+#include <functional>
 #include <map>
 #include <optional>
 #include <set>
@@ -9,6 +11,7 @@
 #include "tidepile/artifact/layout.hpp"
 #include "tidepile/workflow/executor.hpp"
 #include "tidepile/workflow/graph.hpp"
+#include "tidepile/workflow/run_progress.hpp"
 #include "tidepile/workflow/store.hpp"
 #include "tidepile/workflow/workflow_file.hpp"
 
@@ -19,6 +22,10 @@ struct RunOptions {
   int threads = 0;                                ///< threads shared by the running stages (0: all cores)
   std::set<std::string> force;                    ///< stage names to rerun even when cached
   std::vector<std::filesystem::path> stage_path;  ///< where tidepile-<run> executables are looked up first
+  /// Called about every progress_interval_s while stages run, with where the run stands (the
+  /// runner's app shows it: in place on a terminal, as lines in a log).
+  std::function<void(const RunSnapshot&)> on_progress{};
+  double progress_interval_s = 1.0;
 };
 
 enum class Status { cached, will_run, ran, failed, skipped };
@@ -68,6 +75,9 @@ class Runner {
     std::size_t to_run = 0, unknown = 0;
   };
   [[nodiscard]] CostEstimate estimate(const std::vector<Outcome>& plan) const;
+  /// One instance's expected run time: its own last one where recorded, else the median of its
+  /// stage's recorded instances; NaN when its stage has no record.
+  [[nodiscard]] double expected_s(std::size_t instance) const;
   /// Runs what is not cached, in dependency order, in parallel on `executor`; a failed
   /// instance skips only its dependents. Writes the run's manifest, link tree and campaign table.
   std::vector<Outcome> run(Executor& executor);
@@ -98,6 +108,9 @@ class Runner {
   void write_records(const std::vector<Outcome>& outcomes) const;
   void write_campaign_table(const std::vector<Outcome>& outcomes) const;
   void clean_stale_workdirs() const;
+  /// The running stages (with their logs' latest progress) and the cost of those still waiting.
+  [[nodiscard]] RunSnapshot snapshot(const std::vector<std::size_t>& waiting, std::size_t slots,
+                                     double elapsed_s) const;
 
   const Workflow& workflow_;
   const Graph& graph_;
@@ -107,10 +120,12 @@ class Runner {
   std::map<std::string, StageTool> tools_;
   std::map<std::size_t, std::string> params_;
   std::set<std::string> verified_;
-  std::map<std::size_t, std::filesystem::path> workdirs_;
+  std::map<std::size_t, std::filesystem::path> workdirs_;  ///< of the running instances
+  std::map<std::size_t, std::chrono::steady_clock::time_point> started_at_;
   std::map<std::size_t, EntryMeta> building_;
   std::map<std::size_t, Store::Lock> locks_;
-  std::map<std::string, EntryMeta> previous_;  ///< last run's record per instance label
+  std::map<std::string, EntryMeta> previous_;     ///< last run's record per instance label
+  std::map<std::string, double> stage_median_s_;  ///< per stage, the median of its recorded run times
 };
 
 /// Set by SIGINT/SIGTERM while a run is in progress; the run stops its jobs and returns.

@@ -4,6 +4,7 @@
 // runner's. The store must be on a file system the compute nodes share.
 #include <chrono>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -29,7 +30,7 @@ class SlurmExecutor final : public Executor {
   [[nodiscard]] std::size_t slots() const override { return options_.max_jobs; }
   [[nodiscard]] std::size_t running() const override { return jobs_.size(); }
   void start(const Job& job) override;
-  Completion wait_any() override;
+  Completion wait_any(std::chrono::duration<double> at_most) override;
   std::vector<Completion> terminate_all() override;
 
  private:
@@ -40,8 +41,11 @@ class SlurmExecutor final : public Executor {
     std::chrono::steady_clock::time_point vanished{};  ///< when squeue first stopped listing it
   };
   [[nodiscard]] bool still_queued(const std::string& job_id) const;
+  /// One look at every job: the first found ended, if any.
+  std::optional<Completion> poll_once();
   SlurmOptions options_;
   std::map<std::string, Submitted> jobs_;  // Slurm job id -> job
+  std::chrono::steady_clock::time_point next_poll_{};
 };
 
 /// The batch script of a job (exposed for tests): #SBATCH header, cd, the command, its status.
