@@ -6,8 +6,9 @@ set -eu
 packages="build-essential cmake git pkg-config
   libeigen3-dev libhdf5-dev libyaml-cpp-dev libspdlog-dev libcli11-dev libgtest-dev libssl-dev
   hdf5-tools python3 python3-matplotlib python3-h5py python3-numpy python3-yaml"
-# valgrind: the readers and the runner under memcheck (ctest sanitize.readers-and-runner-under-valgrind)
-[ "${1:-}" = "--test" ] && packages="$packages valgrind"
+# valgrind: the readers and the runner under memcheck (ctest sanitize.readers-and-runner-under-valgrind);
+# chromium: the run and report pages in a browser (ctest report.pages-in-a-browser)
+[ "${1:-}" = "--test" ] && packages="$packages valgrind chromium"
 missing=""
 for p in $packages; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing="$missing $p"

@@ -41,4 +41,4 @@ stages:
   report:
     run: report
     params: {title: "Apophis 2029 quick look"}
-    inputs: {body: body, forcing: forcing, sandpile: pile, local: local, avalanche: avalanche}
+    inputs: {body: body, flyby: flyby, forcing: forcing, sandpile: pile, local: local, avalanche: avalanche}

@@ -12,7 +12,7 @@ target_compile_definitions(tidepile-report PRIVATE TIDEPILE_PYTHON="${TIDEPILE_P
 # copy, refreshed when the script changes) as in an installed tree, so that the stage runs anywhere.
 # The script imports scripts/sandpile_side_view.py from its parent directory: share/tidepile/
 # mirrors scripts/ for both.
-set(report_scripts report/tidepile_report.py sandpile_side_view.py)
+set(report_scripts report/tidepile_report.py report/report_index.py sandpile_side_view.py)
 set(report_script_copies)
 foreach(script IN LISTS report_scripts)
   set(copy ${CMAKE_BINARY_DIR}/share/tidepile/${script})

@@ -15,6 +15,7 @@
 #include "tidepile/cli/stage.hpp"
 #include "tidepile/core/error.hpp"
 #include "tidepile/core/process.hpp"
+#include "tidepile/core/progress.hpp"
 #include "tidepile/frames/forcing_artifact.hpp"
 #include "tidepile/granular/layout.hpp"
 #include "tidepile/local/local_artifact.hpp"
@@ -46,6 +47,7 @@ cli::StageSpec make_spec() {
       "report",
       "Figures and an index page drawn from a run's artifacts",
       "Draws, for each input given: the body model in three projections with its markers (paper Figs. 4-5); "
+      "the flyby gives the figures' titles its trajectory; "
       "for a forcing: the slope change at the poles against time with the planet distance (Fig. 11), the "
       "surface maps of the slope change at perigee (Fig. 10), of its largest value and of the start slope, and F, "
       "theta, alpha "
@@ -56,13 +58,15 @@ cli::StageSpec make_spec() {
       "(Fig. 12); for flexible rubble-pile runs: "
       "the largest shape change against bulk density with the Roche limits (Fig. 6); for a study's campaign table: "
       "each varying stage's error estimates against its run time. Writes PNG files and index.html "
-      "beside the output artifact, which "
+      "(the scene, the run compared with the paper's own words and numbers, the figures, every artifact's "
+      "provenance) beside the output artifact, which "
       "lists them. Needs python3 with matplotlib and h5py (Debian: python3-matplotlib python3-h5py). The drawing is "
       "share/tidepile/report/tidepile_report.py beside the bin/ this executable is in (build tree and installed "
       "tree alike); TIDEPILE_REPORT_SCRIPT=PATH and TIDEPILE_PYTHON=PATH in the environment override the script "
       "and the interpreter.",
       std::move(t),
       {{"body", "tidepile.body", "the body model", false},
+       {"flyby", "tidepile.flyby", "the flyby (its trajectory, in the figures' titles)", false},
        {"forcing", "tidepile.forcing", "a forcing", false},
        {"sandpile", "tidepile.sandpile", "sandpiles (side view)", false, true},
        {"local", "tidepile.local", "local runs (kinetic energy against time)", false, true},
@@ -107,6 +111,7 @@ void check_inputs(const cli::StageContext& ctx) {
   if (ctx.inputs.empty())
     throw InputError(InputProblem{"command line", "--in", "no inputs", "--in body=..., forcing=..., local=..."});
   if (ctx.inputs.count("body")) artifact::Reader(ctx.input("body"), body::body_layout()).check_values();
+  if (ctx.inputs.count("flyby")) artifact::Reader(ctx.input("flyby"), body::flyby_layout()).check_values();
   if (ctx.inputs.count("forcing")) artifact::Reader(ctx.input("forcing"), frames::forcing_layout()).check_values();
   for (const std::string name : {"local", "reference"})
     for (const auto& [tag, path] : ctx.gathered(name)) artifact::Reader(path, local::local_layout()).check_values();
@@ -143,7 +148,9 @@ void run(cli::StageContext& ctx) {
                                    "--title",
                                    ctx.params.text("title"),
                                    "--dpi",
-                                   std::to_string(ctx.params.integer("dpi"))};
+                                   std::to_string(ctx.params.integer("dpi")),
+                                   "--generated",
+                                   utc_now_text()};
   if (ctx.params.flag("svg")) argv.emplace_back("--svg");
   add_input_arguments(ctx, argv);
   const Captured drawn = run_and_capture(argv);
@@ -172,7 +179,8 @@ int main(int argc, char** argv) {
   // The figures are the script's: its bytes are part of this stage's code identity.
   spec.code_files = [] {
     const fs::path script = report_script();  // and the module it imports from its parent directory
-    return std::vector<fs::path>{script, script.parent_path().parent_path() / "sandpile_side_view.py"};
+    return std::vector<fs::path>{script, script.parent_path() / "report_index.py",
+                                 script.parent_path().parent_path() / "sandpile_side_view.py"};
   };
   return cli::run_stage(argc, argv, spec, run);
 }

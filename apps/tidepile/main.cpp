@@ -100,9 +100,10 @@ int summarise(const Graph& g, const std::vector<Outcome>& outcomes, const Runner
     if (outcomes[i].status == Status::failed || outcomes[i].status == Status::skipped)
       std::cerr << fmt::format("{:<8} {}: {}\n", to_string(outcomes[i].status), g.instances[i].label(),
                                outcomes[i].status == Status::failed ? outcomes[i].message : outcomes[i].reason);
-  std::cout << fmt::format("{} instances: {} ran, {} cached, {} failed, {} skipped. Outputs: {}\n", outcomes.size(),
-                           count[Status::ran], count[Status::cached], count[Status::failed], count[Status::skipped],
-                           (runner.run_dir() / "outputs").string());
+  std::cout << fmt::format("{} instances: {} ran, {} cached, {} failed, {} skipped. Outputs: {}\nOpen {}\n",
+                           outcomes.size(), count[Status::ran], count[Status::cached], count[Status::failed],
+                           count[Status::skipped], (runner.run_dir() / "outputs").string(),
+                           runner.run_index().string());
   return count[Status::failed] + count[Status::skipped] > 0 ? 1 : 0;
 }
 

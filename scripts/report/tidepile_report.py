@@ -22,6 +22,8 @@ from matplotlib.collections import PatchCollection  # noqa: E402
 from matplotlib.patches import Circle  # noqa: E402
 import numpy as np  # noqa: E402
 
+from report_index import flyby_scene, run_label, write_index  # noqa: E402  (beside this script)
+
 DEG = 180.0 / math.pi
 POLE_COLOURS = {"p_x": "tab:red", "p_y": "tab:green", "p_z": "tab:blue"}
 
@@ -70,7 +72,8 @@ def body_projections(figs, path):
     figs.save(fig, "body-projections", "Body model in three projections with the attitude markers (paper Figs. 4-5)")
 
 
-def forcing_figures(figs, path):
+def forcing_figures(figs, path, scene):
+    """The forcing's figures, each titled with its scene (trajectory, perigee) and, for a site, the site."""
     with h5py.File(path, "r") as f:
         t = dataset(f, "time_from_perigee") / 60.0
         distance = dataset(f, "planet_distance")
@@ -78,14 +81,15 @@ def forcing_figures(figs, path):
         fig, ax = plt.subplots(figsize=(8, 4.5))
         for p, dtheta in poles.items():
             ax.plot(t, dtheta, color=POLE_COLOURS[p], label=p)
-        ax.set(xlabel="time from perigee [min]", ylabel="Δθ [°]", title="Slope-angle change at the poles")
+        ax.set(xlabel="time from perigee [min]", ylabel="Δθ [°]", title=f"Slope-angle change at the poles; {scene}")
         ax.axvline(0, color="0.6", lw=0.8)
         ax.legend()
         twin = ax.twinx()
         twin.plot(t, distance / 6.371e6, color="0.5", ls="--", lw=0.8)
         twin.set_ylabel("planet distance [R_E]", color="0.4")
         fig.tight_layout()
-        figs.save(fig, "forcing-poles-delta-slope", "Δθ(t) at p_x, p_y, p_z (paper Fig. 11)")
+        figs.save(fig, "forcing-poles-delta-slope", f"Δθ(t) at p_x, p_y, p_z, dashed: the planet distance; {scene} "
+                  "(paper Fig. 11)")
         lon = dataset(f, "map/longitude") * DEG
         lat = dataset(f, "map/latitude") * DEG
         for name, title, caption in [
@@ -100,9 +104,9 @@ def forcing_figures(figs, path):
             mesh = ax.pcolormesh(lon, lat, grid, shading="nearest", cmap="RdBu_r" if "perigee" in name else "viridis",
                                  vmin=-lim if "perigee" in name else 0, vmax=lim)
             fig.colorbar(mesh, ax=ax, label=title)
-            ax.set(xlabel="longitude [°]", ylabel="latitude [°]", title=title, aspect="equal")
+            ax.set(xlabel="longitude [°]", ylabel="latitude [°]", title=f"{title}; {scene}", aspect="equal")
             fig.tight_layout()
-            figs.save(fig, "forcing-map-" + name.replace("_", "-"), caption)
+            figs.save(fig, "forcing-map-" + name.replace("_", "-"), f"{caption}; {scene}")
         for key in f["sites"]:
             site = f["sites"][key]
             name = site["name"][()].decode() if isinstance(site["name"][()], bytes) else str(site["name"][()])
@@ -113,9 +117,9 @@ def forcing_figures(figs, path):
             axes[1].set_ylabel("θ [°]")
             axes[2].plot(t, dataset(f, f"sites/{key}/deflection") * DEG)
             axes[2].set(ylabel="α [°]", xlabel="time from perigee [min]")
-            axes[0].set_title(f"Effective gravity at {name}: magnitude, slope, deflection")
+            axes[0].set_title(f"Effective gravity at {name}: magnitude, slope, deflection; {scene}")
             fig.tight_layout()
-            figs.save(fig, f"forcing-site-{key}", f"F, θ, α against time at {name} (paper Fig. 7's quantities)")
+            figs.save(fig, f"forcing-site-{key}", f"F, θ, α against time at {name}; {scene} (paper Fig. 7's quantities)")
 
 
 def text(value):
@@ -127,33 +131,44 @@ def sandpile_figures(figs, piles):
     sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
     from sandpile_side_view import draw_side_view
     for tag, path in piles:
+        with h5py.File(path, "r") as f:
+            material = text(dataset(f, "material/name"))
+            grains = int(dataset(f, "summary/free_grains"))
+            slope = float(dataset(f, "summary/slope_angle_deg"))
         name = "sandpile-" + "".join(c if c.isalnum() else "-" for c in tag).strip("-")
-        figs.save(draw_side_view(path), name, f"{tag}: the settled sandpile from the side (paper Fig. 1)")
+        tagged = f" [{tag}]" if "=" in tag else ""
+        figs.save(draw_side_view(path), name, f"The settled {material} sandpile of {grains} grains{tagged} from the "
+                  f"side: slope angle {slope:.1f}° (paper Fig. 1)")
 
 
 def label_events(ax, analysis_path):
-    """Numbers each kinetic-energy event of an avalanche analysis at its peak (paper Figs. 12-13)."""
+    """Numbers each kinetic-energy event of an avalanche analysis at its peak (paper Figs. 12-13);
+    returns how many it numbered."""
     with h5py.File(analysis_path, "r") as f:
         times = dataset(f, "events/peak_forcing_time") / 60.0
         peaks = dataset(f, "events/peak_kinetic_energy")
     for k, (t, e) in enumerate(zip(times, peaks)):
         ax.annotate(str(k), (t, e), xytext=(0, 4), textcoords="offset points", ha="center", fontsize=7)
+    return len(times)
 
 
-def local_energy_figure(figs, runs, references, analyses=()):
+def local_energy_figure(figs, runs, references, analyses, sandpiles, scene):
     """Total kinetic energy against time from perigee, one colour per run, the events of its
-    avalanche analysis (same tag) numbered at their peaks (paper Figs. 12-13)."""
+    avalanche analysis (same tag) numbered at their peaks (paper Figs. 12-13). The caption names
+    only what is drawn."""
     fig, ax = plt.subplots(figsize=(8.5, 4.8))
     colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
     twin = None
+    drawn_references = numbered_events = 0
     for k, (tag, path) in enumerate(runs):
         colour = colours[k % len(colours)]
+        label = run_label(tag, path, sandpiles)
         with h5py.File(path, "r") as f:
             t = dataset(f, "series/forcing_time") / 60.0
             energy = dataset(f, "series/kinetic_translational") + dataset(f, "series/kinetic_rotational")
             hold = float(dataset(f, "window/hold"))
             in_window = dataset(f, "series/time") >= hold
-            ax.semilogy(t[in_window], np.maximum(energy[in_window], 1e-30), color=colour, lw=0.9, label=tag)
+            ax.semilogy(t[in_window], np.maximum(energy[in_window], 1e-30), color=colour, lw=0.9, label=label)
             if twin is None:
                 twin = ax.twinx()
                 twin.plot(t[in_window], dataset(f, "series/planet_distance")[in_window] / 6.371e6, color="0.6",
@@ -161,10 +176,11 @@ def local_energy_figure(figs, runs, references, analyses=()):
                 twin.set_ylabel("planet distance [R_E]", color="0.45")
         for analysis_tag, analysis_path in analyses:
             if analysis_tag == tag:
-                label_events(ax, analysis_path)
+                numbered_events += label_events(ax, analysis_path)
         for ref_tag, ref_path in references:
             if ref_tag != tag:
                 continue
+            drawn_references += 1
             with h5py.File(ref_path, "r") as f:
                 # its forcing is held at the window start, so its forcing time does not advance:
                 # drawn against the time the flyby run would have reached, window start + elapsed
@@ -174,18 +190,22 @@ def local_energy_figure(figs, runs, references, analyses=()):
                 energy = dataset(f, "series/kinetic_translational") + dataset(f, "series/kinetic_rotational")
                 in_window = elapsed >= 0
                 ax.semilogy(t[in_window], np.maximum(energy[in_window], 1e-30), color=colour, lw=0.7, ls="--",
-                            label=f"{tag} (no flyby)")
+                            label=f"{label} (no flyby)")
     ax.axvline(0, color="0.6", lw=0.8)
     ax.set(xlabel="time from perigee [min]", ylabel="kinetic energy [J]",
-           title="Kinetic energy of the sandpiles through the encounter")
+           title=f"Kinetic energy of the sandpiles through the encounter; {scene}")
     ax.legend(fontsize=8)
     fig.tight_layout()
-    figs.save(fig, "local-kinetic-energy",
-              "Total kinetic energy against time from perigee, dashed: the reference run without flyby, dotted: "
-              "planet distance; numbers: the events found by the avalanche analysis (paper Figs. 12-13)")
+    parts = ["Total kinetic energy against time from perigee", "dotted: the planet distance"]
+    if drawn_references:
+        parts.append("dashed: the reference run without flyby")
+    if analyses:
+        parts.append(f"numbers: the {numbered_events} events found by the avalanche analysis" if numbered_events
+                     else "the avalanche analysis found no event")
+    figs.save(fig, "local-kinetic-energy", "; ".join(parts) + f"; {scene} (paper Figs. 12-13)")
 
 
-def displaced_grain_views(figs, runs, analyses):
+def displaced_grain_views(figs, runs, analyses, sandpiles):
     """Top and side views of each pile at the window's start, the grains its avalanche analysis
     found displaced coloured by event (grey circles: the rest; black: displaced over the encounter
     outside any event) and drawn again, hollow, where they are at the window's end, with the
@@ -236,35 +256,59 @@ def displaced_grain_views(figs, runs, analyses):
         top.set(xlabel="x [m]", ylabel="y [m]", title="top")
         side.set(xlabel="x [m]", ylabel="z [m]", title="side (right: the height profile h(r))")
         side.legend(fontsize=7)
-        fig.suptitle(f"{tag}: displaced grains coloured by event", fontsize=10)
+        label = run_label(tag, by_tag[tag], sandpiles)
+        if event_of:
+            shown = "displaced grains coloured by event (black: displaced outside any event)"
+        elif moved:
+            shown = f"{len(moved)} grains displaced, none in an event: drawn black"
+        else:
+            shown = "no grain displaced over the encounter: every grain grey"
+        fig.suptitle(f"{label}: {shown}", fontsize=10)
         fig.tight_layout()
         name = "displaced-grains-" + "".join(c if c.isalnum() else "-" for c in tag).strip("-")
-        figs.save(fig, name, f"{tag}: top and side views at the window's start, displaced grains coloured by event "
-                  "(hollow: where they are at its end), outline (top) and height profile (side) before (solid) and "
-                  "after (dashed) (paper Fig. 12; outlines as in Figs. 13-14)")
+        hollow = " (hollow: where they are at its end)" if event_of or moved else ""
+        figs.save(fig, name, f"{label}: top and side views at the window's start, {shown}{hollow}, outline (top) and "
+                  "height profile (side) before (solid) and after (dashed) (paper Fig. 12; outlines as in "
+                  "Figs. 13-14)")
 
 
-def avalanche_figures(figs, analyses):
+def length_unit(largest_m):
+    """(unit, metres per unit) that writes `largest_m` with a few digits: the changes of a quiet
+    pile are nanometres, of a slumping one centimetres."""
+    for unit, scale in (("cm", 1e-2), ("mm", 1e-3), ("µm", 1e-6), ("nm", 1e-9)):
+        if largest_m >= scale:
+            return unit, scale
+    return "nm", 1e-9
+
+
+def avalanche_figures(figs, analyses, runs, sandpiles):
     """Height profile before and after, with the events and the classification (paper Figs. 13-14)."""
+    by_tag = dict(runs)
     for tag, path in analyses:
         with h5py.File(path, "r") as f:
             r = dataset(f, "shape/profile_radius")
             before, after = dataset(f, "shape/height_before"), dataset(f, "shape/height_after")
             summary = {k: float(f["summary"][k][()]) for k in f["summary"]}
             label = text(dataset(f, "classification"))
+        scene = run_label(tag, by_tag[tag], sandpiles) if tag in by_tag else tag
         fig, axes = plt.subplots(2, 1, figsize=(7.5, 5.5), sharex=True, gridspec_kw={"height_ratios": [3, 1]})
         axes[0].plot(r * 100, before * 100, color="0.3", label="before")
         axes[0].plot(r * 100, after * 100, color="tab:red", ls="--", label="after")
-        axes[0].set(ylabel="h [cm]", title=f"{tag}: {label}; {int(summary['event_count'])} events, "
-                    f"{int(summary['displaced_grains'])} grains displaced, largest "
-                    f"{summary['max_displacement_over_radius']:.2f} radii")
+        axes[0].set_title(f"{scene}: {label}; {int(summary['event_count'])} events, "
+                          f"{int(summary['displaced_grains'])} grains displaced, largest "
+                          f"{summary['max_displacement_over_radius']:.2g} radii", fontsize=9)
+        axes[0].set(ylabel="h [cm]")
         axes[0].legend(fontsize=8)
-        axes[1].plot(r * 100, (after - before) * 1000, color="tab:red")
+        change = after - before
+        unit, scale = length_unit(float(np.max(np.abs(change))) if len(change) else 0.0)
+        axes[1].plot(r * 100, change / scale, color="tab:red")
         axes[1].axhline(0, color="0.6", lw=0.8)
-        axes[1].set(xlabel="distance from the pile axis [cm]", ylabel="Δh [mm]")
+        axes[1].ticklabel_format(axis="y", useOffset=False, style="plain")
+        axes[1].set(xlabel="distance from the pile axis [cm]", ylabel=f"Δh [{unit}]")
         fig.tight_layout()
         name = "avalanche-profile-" + "".join(c if c.isalnum() else "-" for c in tag).strip("-")
-        figs.save(fig, name, f"{tag}: pile height profile before and after the encounter (paper Figs. 13-14)")
+        figs.save(fig, name, f"{scene}: pile height profile before (solid) and after (dashed) the encounter, and "
+                  f"their difference Δh in {unit} (paper Figs. 13-14)")
 
 
 def reshape_figure(figs, runs):
@@ -348,14 +392,6 @@ def work_precision_figures(figs, campaigns):
                           f"value of {', '.join(axes)} (work-precision)")
 
 
-def write_index(figs, title):
-    items = "\n".join(f'<figure><img src="{html.escape(n)}" style="max-width:100%"><figcaption>{html.escape(c)}'
-                      f"</figcaption></figure>" for n, c in figs.made)
-    with open(os.path.join(figs.out_dir, "index.html"), "w") as out:
-        out.write(f"<!doctype html><meta charset=utf-8><title>{html.escape(title)}</title>\n"
-                  f"<h1>{html.escape(title)}</h1>\n{items}\n")
-
-
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out-dir", required=True)
@@ -365,6 +401,7 @@ def main():
     for many in ("sandpile", "local", "reference", "avalanche", "reshape", "campaign"):
         ap.add_argument(f"--{many}", nargs=2, action="append", default=[], metavar=("TAG", "PATH"))
     ap.add_argument("--title", default="tidepile report")
+    ap.add_argument("--generated", default="", help="when the run was made (for the index), e.g. an ISO date")
     ap.add_argument("--dpi", type=int, default=100)
     ap.add_argument("--svg", action="store_true")
     args = ap.parse_args()
@@ -373,23 +410,24 @@ def main():
     try:
         if args.body:
             body_projections(figs, args.body)
+        scene = flyby_scene(args.flyby, args.forcing) or "flyby not given"
         if args.forcing:
-            forcing_figures(figs, args.forcing)
+            forcing_figures(figs, args.forcing, scene)
         if args.sandpile:
             sandpile_figures(figs, args.sandpile)
         if args.local:
-            local_energy_figure(figs, args.local, args.reference, args.avalanche)
+            local_energy_figure(figs, args.local, args.reference, args.avalanche, args.sandpile, scene)
         if args.avalanche:
-            avalanche_figures(figs, args.avalanche)
-            displaced_grain_views(figs, args.local, args.avalanche)
+            avalanche_figures(figs, args.avalanche, args.local, args.sandpile)
+            displaced_grain_views(figs, args.local, args.avalanche, args.sandpile)
         if args.reshape:
             reshape_figure(figs, args.reshape)
         if args.campaign:
             work_precision_figures(figs, args.campaign)
+        write_index(os.path.join(args.out_dir, "index.html"), args.title, figs.made, args, args.generated)
     except MissingData as e:
         print(e, file=sys.stderr)
         return 2
-    write_index(figs, args.title)
     for name, caption in figs.made:
         print(f"{name}\t{caption}")
     return 0

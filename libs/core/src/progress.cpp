@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <ctime>
 
 namespace tidepile {
 
@@ -73,6 +74,15 @@ std::optional<ProgressLine> parse_progress_line(std::string_view text) {
   l.wall_s = *wall_s;
   l.eta_s = parse_duration(eta).value_or(NAN);
   return l;
+}
+
+std::string utc_now_text() {
+  const std::time_t now = std::time(nullptr);
+  std::tm utc{};
+  gmtime_r(&now, &utc);
+  char text[32];
+  std::strftime(text, sizeof text, "%Y-%m-%d %H:%M UTC", &utc);
+  return text;
 }
 
 std::optional<double> parse_duration(std::string_view text) {

@@ -83,6 +83,12 @@ std::string bracketed(const Binding& binding) {
 
 }  // namespace
 
+std::string Instance::point_name() const {
+  std::string name;
+  for (const auto& [axis, value] : binding) name += (name.empty() ? "" : ",") + axis + "=" + value;
+  return name.empty() ? stage : name;
+}
+
 std::string Instance::label() const { return stage + bracketed(binding); }
 
 std::size_t Graph::instance_for(const std::string& stage, const Binding& point) const {

@@ -95,12 +95,6 @@ std::vector<fs::path> search_path(const std::vector<fs::path>& configured) {
   return dirs;
 }
 
-std::string output_name(const Instance& inst) {
-  std::string name;
-  for (const auto& [axis, value] : inst.binding) name += (name.empty() ? "" : ",") + axis + "=" + value;
-  return name.empty() ? inst.stage : name;
-}
-
 }  // namespace
 
 bool interrupted() { return g_interrupted != 0; }
@@ -613,6 +607,7 @@ void Runner::write_records(const std::vector<Outcome>& outcomes) const {
   write_text_file(dir / "manifest.yaml", std::string(out.c_str()) + "\n");
   publish_link_tree(outcomes);
   if (!graph_.matrix_points.empty() && !workflow_.matrix.empty()) write_campaign_table(outcomes);
+  write_run_index(outcomes);
 }
 
 namespace {
@@ -638,7 +633,7 @@ void Runner::publish_link_tree(const std::vector<Outcome>& outcomes) const {
   for (std::size_t i = 0; i < outcomes.size(); ++i) {
     if (outcomes[i].output.empty()) continue;
     const Instance& inst = graph_.instances[i];
-    const fs::path where = fs::path(inst.stage) / output_name(inst);
+    const fs::path where = fs::path(inst.stage) / inst.point_name();
     const fs::path link = dir / tree / (where.string() + outcomes[i].output.extension().string());
     fs::create_directories(link.parent_path());
     const fs::path seen_from = (final_root / where).parent_path();

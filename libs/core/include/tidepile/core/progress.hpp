@@ -36,6 +36,8 @@ class Progress {
 
 /// "1h02m03s"-style text for a duration in seconds.
 std::string format_duration(double seconds);
+/// Now, as "2026-12-23 21:45 UTC" (the date of a report or a run index).
+std::string utc_now_text();
 /// The seconds of format_duration's text; nullopt for any other text (e.g. "?").
 std::optional<double> parse_duration(std::string_view text);
 

@@ -23,6 +23,8 @@ struct Instance {
   int threads = 0;
   std::string definition;                   ///< canonical text of run, params and inputs: equal text = same instance
   [[nodiscard]] std::string label() const;  ///< "local[material=gravel,site=p_y]"
+  /// Its name under outputs/<stage>/: "material=gravel,site=p_y", or the stage's name without axes.
+  [[nodiscard]] std::string point_name() const;
 };
 
 /// The expanded DAG: instances in topological order (inputs before consumers).

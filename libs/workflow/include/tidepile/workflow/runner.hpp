@@ -84,6 +84,7 @@ class Runner {
 
   [[nodiscard]] const Store& store() const { return store_; }
   [[nodiscard]] std::filesystem::path run_dir() const;  ///< <store>/runs/<workflow name>
+  [[nodiscard]] std::filesystem::path run_index() const { return run_dir() / "index.html"; }
 
  private:
   const StageTool& tool(const std::string& run);
@@ -107,6 +108,10 @@ class Runner {
   void keep_if_finished(const Completion& done, std::vector<Outcome>& outcomes);
   void write_records(const std::vector<Outcome>& outcomes) const;
   void write_campaign_table(const std::vector<Outcome>& outcomes) const;
+  /// index.html of the run directory: the run's provenance, one row per instance (status, run
+  /// time, links to its artifact, log and parameters), links to the manifest, the campaign table
+  /// and the report pages. Every link relative, through outputs/ (run_index.cpp).
+  void write_run_index(const std::vector<Outcome>& outcomes) const;
   void clean_stale_workdirs() const;
   /// The running stages (with their logs' latest progress) and the cost of those still waiting.
   [[nodiscard]] RunSnapshot snapshot(const std::vector<std::size_t>& waiting, std::size_t slots,
