@@ -70,4 +70,4 @@ def main(path, forcing_dir=None):
 
 
 if __name__ == "__main__":
-    main(*(sys.argv[1:3] or ["workflows/.tidepile/runs/fiducial-trajectories/campaign.csv"]))
+    main(*(sys.argv[1:3] or [".tidepile/runs/fiducial-trajectories/campaign.csv"]))

@@ -2,7 +2,7 @@
 """The local runs' tables of docs/local.md: one row per material (flyby and reference run side by
 side), then each run's events, from a workflow's outputs directory (apophis-2029*.yaml).
 
-    python3 scripts/local_events_table.py workflows/.tidepile/runs/apophis-2029-perigee/outputs [--events N]
+    python3 scripts/local_events_table.py .tidepile/runs/apophis-2029-perigee/outputs [--events N]
 Reads outputs/{local,reference,avalanche}/material=M.h5; prints Markdown. Needs h5py and numpy.
 """
 import os

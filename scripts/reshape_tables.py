@@ -1,8 +1,8 @@
 #!/usr/bin/env python3
 """Tables 2 and 3 of docs/reshape.md from the reshape workflows' campaign tables, beside the paper's.
 
-    python3 scripts/reshape_tables.py workflows/.tidepile/runs/reshape-density/campaign.h5 \
-                                      workflows/.tidepile/runs/reshape-perigee/campaign.h5 [--spin]
+    python3 scripts/reshape_tables.py .tidepile/runs/reshape-density/campaign.h5 \
+                                      .tidepile/runs/reshape-perigee/campaign.h5 [--spin]
 Either file may be missing or partial (a campaign still running): rows without a finished run
 print "—". Needs h5py and numpy.
 """

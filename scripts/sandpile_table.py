@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Rows of docs/sandpile.md's table of the default piles, read from sandpile.h5 artifacts.
 
-    python3 scripts/sandpile_table.py workflows/.tidepile/runs/sandpiles/outputs/pile/*.h5
+    python3 scripts/sandpile_table.py .tidepile/runs/sandpiles/outputs/pile/*.h5
 Needs h5py. One markdown row per artifact; the wall time is the artifact's own (wall_time_s, with
 the thread count it was built with).
 """

@@ -2,7 +2,7 @@
 # the largest slope change over the surface and at the poles (paper Figs. 9-11).
 # The table of docs/fiducial-trajectories.md comes from this run's campaign.csv:
 #   build/bin/tidepile run workflows/fiducial-trajectories.yaml -j 2
-#   python3 scripts/fiducial_table.py workflows/.tidepile/runs/fiducial-trajectories/campaign.csv
+#   python3 scripts/fiducial_table.py .tidepile/runs/fiducial-trajectories/campaign.csv
 version: 1
 description: Apophis 2029 - the 12 fiducial trajectories and their slope changes
 matrix:

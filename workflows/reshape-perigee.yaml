@@ -5,8 +5,8 @@
 # (the guard stops such runs, "an impact faster than k_n holds"); those runs use contacts 2.5x
 # stiffer (overlap_target 0.002: impact overlaps 1/1.6, dt 1/1.6). The table of docs/reshape.md:
 #   build/bin/tidepile run workflows/reshape-perigee.yaml -j 2
-#   /usr/bin/python3 scripts/reshape_tables.py workflows/.tidepile/runs/reshape-density/campaign.h5 \
-#       workflows/.tidepile/runs/reshape-perigee/campaign.h5
+#   /usr/bin/python3 scripts/reshape_tables.py .tidepile/runs/reshape-density/campaign.h5 \
+#       .tidepile/runs/reshape-perigee/campaign.h5
 version: 1
 description: Flexible rubble pile at 4.0 and 2.0 R_E - 2.4 g/cm^3, unimodal/bimodal x 3 materials
 matrix:

@@ -2,7 +2,7 @@
 # smooth spheres on the rough floor, poured through the default funnel and settled under 1e-4 m/s^2.
 # The table and images of docs/sandpile.md come from this run:
 #   build/bin/tidepile run workflows/sandpiles.yaml -j 3   (or -j 2)
-#   /usr/bin/python3 scripts/sandpile_side_view.py workflows/.tidepile/runs/sandpiles/outputs/pile/material=gravel.h5 docs/img/sandpile-gravel.png
+#   /usr/bin/python3 scripts/sandpile_side_view.py .tidepile/runs/sandpiles/outputs/pile/material=gravel.h5 docs/img/sandpile-gravel.png
 version: 1
 description: The three default 1683-grain sandpiles (gravel, glass beads, smooth)
 matrix:

@@ -6,7 +6,7 @@
 #     "tri-axial ellipsoid model" stands for, paper §3.2).
 # Same encounter for all (trajectory 6, the strongest at p_y). About 30 s on 2 cores:
 #   build/bin/tidepile run workflows/start-slope-maps.yaml -j 2
-#   /usr/bin/python3 scripts/report/start_slope_maps.py workflows/.tidepile/runs/start-slope-maps/outputs docs/img
+#   /usr/bin/python3 scripts/report/start_slope_maps.py .tidepile/runs/start-slope-maps/outputs docs/img
 version: 1
 description: Start slope over the surface for three models of the asteroid's gravity (old lattice, symmetric lattice, ellipsoid)
 stages:

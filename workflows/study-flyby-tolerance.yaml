@@ -2,7 +2,7 @@
 # the analytic hyperbola), the drift of the invariants and the stage's run time; trajectory 1 at
 # 5.6 R_E, the 2855-sphere body. Table in docs/flyby.md, figure in docs/numerics.md:
 #   build/bin/tidepile run workflows/study-flyby-tolerance.yaml
-#   build/bin/tidepile-report --in 'campaign[flyby-tolerance]=workflows/.tidepile/runs/study-flyby-tolerance/campaign.h5' --out wp/report.h5
+#   build/bin/tidepile-report --in 'campaign[flyby-tolerance]=.tidepile/runs/study-flyby-tolerance/campaign.h5' --out wp/report.h5
 version: 1
 description: Flyby tolerance study - DOP853 rtol against orbit error, invariants and run time
 matrix:

@@ -6,7 +6,7 @@
 #   critical speed (paper §3.3): 0 (off), 1e-10 m/s (default), 1e-8 m/s, at ±8 R_E.
 # Each run is compared with the finest of its axis over the common window (±6 R_E) by
 #   build/bin/tidepile run workflows/study-local.yaml -j 2
-#   /usr/bin/python3 scripts/study_local.py workflows/.tidepile/runs/study-local/outputs > table.md
+#   /usr/bin/python3 scripts/study_local.py .tidepile/runs/study-local/outputs > table.md
 # which gives the table and figure of docs/numerics.md ("Local simulation").
 version: 1
 description: Local-simulation study - start distance, time step and critical speed at p_y, trajectory 2

@@ -226,7 +226,10 @@ int cmd_show(const Options& o) {
 
 void add_workflow_options(CLI::App* cmd, Options& o) {
   cmd->add_option("workflow", o.workflow, "Workflow YAML file (default: the embedded apophis-2029-quick)");
-  cmd->add_option("--store", o.store, "Content-addressed store (default: the workflow's, .tidepile/ beside it)");
+  cmd->add_option(
+      "--store", o.store,
+      "Content-addressed store (default: the workflow's `store:`, else ./.tidepile of the current directory, "
+      "for a workflow file as for the embedded default)");
   cmd->add_option("--stage-path", o.stage_path, "Directory searched first for tidepile-<stage> executables");
 }
 

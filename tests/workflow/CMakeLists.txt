@@ -20,7 +20,8 @@ target_compile_definitions(tidepile-codestage PRIVATE TIDEPILE_TESTSTAGE_CODELIB
 target_link_libraries(tidepile-codestage PRIVATE tidepile::cli tidepile::artifact tidepile::restart tidepile_codelib
                                                  tidepile_flags)
 target_compile_definitions(test_workflow_runner PRIVATE TIDEPILE_CODELIB_SOURCE="${codelib_source}"
-  TIDEPILE_CMAKE_COMMAND="${CMAKE_COMMAND}" TIDEPILE_BUILD_DIR="${CMAKE_BINARY_DIR}")
+  TIDEPILE_CMAKE_COMMAND="${CMAKE_COMMAND}" TIDEPILE_BUILD_DIR="${CMAKE_BINARY_DIR}"
+  TIDEPILE_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 
 # Issue 29: kill -9 the runner and its stages at 50 random points of a small campaign, with gc and
 # a second runner interleaved; the store must come out valid and give the undisturbed hashes.

@@ -583,6 +583,15 @@ TEST(Runner, EmbeddedDefaultWorkflowRunsThenIsCached) {
   const auto second = box.tidepile("");
   ASSERT_EQ(second.exit_code, 0) << second.output;
   EXPECT_EQ(count(second.output, "ran"), 0) << second.output;
+  // Issue 30, item 6: the same workflow as a file, run from the same directory, uses the same
+  // store (it used workflows/.tidepile, beside the file, and ran everything again).
+  fs::create_directories(box.dir / "workflows");
+  fs::copy_file(fs::path(TIDEPILE_SOURCE_DIR) / "workflows/apophis-2029-quick.yaml",
+                box.dir / "workflows/apophis-2029-quick.yaml");
+  const auto as_file = box.tidepile("run -n workflows/apophis-2029-quick.yaml");
+  ASSERT_EQ(as_file.exit_code, 0) << as_file.output;
+  EXPECT_NE(as_file.output.find("nothing to run: every instance is cached"), std::string::npos) << as_file.output;
+  EXPECT_FALSE(fs::exists(box.dir / "workflows/.tidepile"));
 }
 
 TEST(Runner, ForceAndCodeChangeRerunWithTheirReasons) {

@@ -228,7 +228,10 @@ Workflow parse_workflow(const std::string& yaml_text, const std::string& source,
   wf.source = source;
   wf.name = name;
   wf.description = root["description"] ? scalar_text(ctx, root["description"], "description", "a text") : "";
-  wf.store = base_dir / (root["store"] ? scalar_text(ctx, root["store"], "store", "a directory path") : ".tidepile");
+  // `store:` is the workflow's own (beside its file); without one, ./.tidepile of the directory
+  // tidepile runs in, the same for a workflow file and for the embedded default (issue 30)
+  wf.store = root["store"] ? base_dir / scalar_text(ctx, root["store"], "store", "a directory path")
+                           : std::filesystem::current_path() / ".tidepile";
   wf.matrix = parse_matrix(ctx, root["matrix"]);
   const YAML::Node stages = root["stages"];
   if (!stages || !stages.IsMap() || stages.size() == 0)

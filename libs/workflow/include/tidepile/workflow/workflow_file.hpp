@@ -39,14 +39,14 @@ struct Workflow {
   std::string source;  ///< file path, or "<embedded default>"
   std::string name;    ///< file stem: names the run's manifest and link tree
   std::string description;
-  std::filesystem::path store;  ///< content-addressed store directory
+  std::filesystem::path store;  ///< content-addressed store: `store:` beside the file, else ./.tidepile
   std::vector<Axis> matrix;
   std::vector<StageDecl> stages;
   [[nodiscard]] const StageDecl* find(const std::string& stage) const;
 };
 
 /// Parses and validates a workflow (format: schemas/workflow.schema.json). Every error is an
-/// InputError naming `source`, the line and the key. Relative file inputs and the store are
+/// InputError naming `source`, the line and the key. Relative file inputs and a `store:` are
 /// resolved against `base_dir`.
 Workflow parse_workflow(const std::string& yaml_text, const std::string& source, const std::string& name,
                         const std::filesystem::path& base_dir);
