@@ -10,6 +10,8 @@ import math
 import os
 import sys
 
+from campaign_csv import degrees, value
+
 SETS = {range(1, 5): "A (planet along x)", range(5, 9): "B (along y)", range(9, 13): "C (along z)"}
 # Paper §3.2: "trajectories in the same plane always share similar variation at the three poles,
 # such as {1,2,5,6}, {3,4,9,10}, and {7,8,11,12}"; "The most perturbed pole is p_y ..., except in
@@ -45,9 +47,8 @@ def leader_without_ltif(forcing_dir, trajectory):
 
 def main(path, forcing_dir=None):
     rows = list(csv.DictReader(open(path)))
-    deg = lambda rad: float(rad) * 180.0 / math.pi
-    minutes = lambda s: float(s) / 60.0
-    col = lambda row, key: next(v for k, v in row.items() if k.startswith("forcing.summary." + key + " "))
+    deg = lambda row, key: degrees(row, "forcing", "summary." + key)  # noqa: E731
+    minutes = lambda row, key: value(row, "forcing", "summary." + key)[0] / 60.0  # noqa: E731
     extra = " | without LTIF: leads (p_x, p_y, p_z °)" if forcing_dir else ""
     print("| trajectory | set | orbit plane (paper's group) | max Δθ anywhere (°) | at (lat, lon) (°) | time of max (min) "
           "| max Δθ p_x (°) | p_y (°) | p_z (°) | most perturbed pole | paper (§3.2) | agrees |"
@@ -55,18 +56,18 @@ def main(path, forcing_dir=None):
     print("|---|---|---|---|---|---|---|---|---|---|---|---|---|" + ("---|" if forcing_dir else ""))
     for row in rows:
         t = int(row["trajectory"])
-        poles = {p: deg(col(row, p + "/max_abs_delta_slope")) for p in POLES}
+        poles = {p: deg(row, p + ".max_abs_delta_slope") for p in POLES}
         lead, paper = max(poles, key=poles.get), paper_leader(t)
         agrees = "yes" if (lead == paper or (paper == "not p_y" and lead != "p_y")) else "**no**"
         tail = ""
         if forcing_dir:
             without, values = leader_without_ltif(forcing_dir, t)
             tail = f" | {without} ({', '.join(f'{values[p]:.3f}' for p in POLES)})"
-        print(f"| {t} | {set_of(t)} | {plane_of(t)} | {deg(col(row, 'max_abs_delta_slope')):.3f} "
-              f"| ({deg(col(row, 'latitude_of_max')):.0f}, {deg(col(row, 'longitude_of_max')):.0f}) "
-              f"| {minutes(col(row, 'time_of_max')):+.1f} "
+        print(f"| {t} | {set_of(t)} | {plane_of(t)} | {deg(row, 'max_abs_delta_slope'):.3f} "
+              f"| ({deg(row, 'latitude_of_max'):.0f}, {deg(row, 'longitude_of_max'):.0f}) "
+              f"| {minutes(row, 'time_of_max'):+.1f} "
               f"| {poles['p_x']:.3f} | {poles['p_y']:.3f} | {poles['p_z']:.4f} | {lead} | {paper} | {agrees} "
-              f"| {minutes(col(row, 'p_y/strong_duration')):.0f}{tail} |")
+              f"| {minutes(row, 'p_y.strong_duration'):.0f}{tail} |")
 
 
 if __name__ == "__main__":

@@ -18,10 +18,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 DEG = 180.0 / math.pi
-
-
-def column(row, key):
-    return float(next(v for k, v in row.items() if k.startswith("forcing.summary." + key + " ")))
+sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+from campaign_csv import degrees  # noqa: E402  (scripts/)
 
 
 def set_maps(forcing_dir, out_dir):
@@ -65,11 +63,11 @@ def main(csv_path, out_dir, forcing_dir=None):
     os.makedirs(out_dir, exist_ok=True)
     t = [int(r["trajectory"]) for r in rows]
     fig, ax = plt.subplots(figsize=(8, 4.5))
-    anywhere = [column(r, "max_abs_delta_slope") * DEG for r in rows]
+    anywhere = [degrees(r, "forcing", "summary.max_abs_delta_slope") for r in rows]
     ax.bar(t, anywhere, color="0.7", label="anywhere")
     ax.set_ylim(0, 1.25 * max(anywhere))
     for pole, colour, dx in (("p_x", "tab:red", -0.25), ("p_y", "tab:green", 0.0), ("p_z", "tab:blue", 0.25)):
-        ax.plot([x + dx for x in t], [column(r, pole + "/max_abs_delta_slope") * DEG for r in rows], "o",
+        ax.plot([x + dx for x in t], [degrees(r, "forcing", f"summary.{pole}.max_abs_delta_slope") for r in rows], "o",
                 color=colour, label=pole)
     for start, name in ((1, "A: planet along x"), (5, "B: along y"), (9, "C: along z")):
         ax.axvspan(start - 0.5, start + 3.5, color="0.95" if start == 5 else "white", zorder=0)

@@ -340,18 +340,22 @@ TEST(Runner, CampaignTableHasOneRowPerMatrixPoint) {
   ASSERT_EQ(rows.size(), 7u);
   // a stage one instance serves for every row is not repeated down the table (issue 30, item 6):
   // its values are written once, to campaign-shared.csv
-  EXPECT_EQ(rows[0], "x,y,s.status,s.wall_time_s [s],s.made_up_error [1]");
+  // and every angle in degrees, as the paper gives them (issue 30: rad beside deg misled)
+  EXPECT_EQ(rows[0], "x,y,s.status,s.wall_time_s [s],s.made_up_error [1],s.made_up_tilt [deg]");
   const std::string shared = tidepile::read_text_file(box.dir / ".tidepile/runs/wf/campaign-shared.csv").value_or("");
   EXPECT_NE(shared.find("stage,column,unit,value\nshared,status,,ran\nshared,wall_time_s,s,"), std::string::npos)
       << shared;
   EXPECT_NE(shared.find("shared,made_up_error,1,0.005\n"), std::string::npos) << shared;
   EXPECT_EQ(rows[1].rfind("1,a,ran,", 0), 0u) << rows[1];
-  EXPECT_NE(rows[6].find(",0.002"), std::string::npos) << rows[6];  // 1e-3 × value 2
+  EXPECT_NE(rows[6].find(",0.002,"), std::string::npos) << rows[6];             // 1e-3 × value 2
+  EXPECT_NE(rows[6].find(",57.29577951308232"), std::string::npos) << rows[6];  // 0.5 × 2 rad = 180/π deg
   const tidepile::artifact::Reader h5(box.dir / ".tidepile/runs/wf/campaign.h5");
   EXPECT_EQ(h5.strings("/axes/y"), (std::vector<std::string>{"a", "b", "c", "a", "b", "c"}));
   EXPECT_EQ(h5.strings("/stages/s/status")[0], "ran");
   EXPECT_DOUBLE_EQ(h5.vector("/stages/s/values/made_up_error")(5), 2e-3);
   EXPECT_EQ(h5.attribute_string("/stages/s/values/made_up_error", "column_unit"), "1");
+  EXPECT_EQ(h5.attribute_string("/stages/s/values/made_up_tilt", "column_unit"), "deg");
+  EXPECT_DOUBLE_EQ(h5.vector("/stages/s/values/made_up_tilt")(5), 180.0 / M_PI);
 }
 
 TEST(Runner, ShowStatusDagAndGc) {

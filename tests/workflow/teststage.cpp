@@ -79,7 +79,8 @@ void run(cli::StageContext& ctx) {
   if (!ctx.gathered("g").empty()) spdlog::info("gathered: {}", ctx.gathered("g").size());
   artifact::Writer w(ctx.output, layout());
   w.write_scalar("/value", value);
-  w.commit(ctx.provenance({{"made_up_error", 1e-3 * value, "1", "a stand-in error estimate"}}));
+  w.commit(ctx.provenance({{"made_up_error", 1e-3 * value, "1", "a stand-in error estimate"},
+                           {"made_up_tilt", 0.5 * value, "rad", "a stand-in angle (tables give angles in degrees)"}}));
   // outside the parameters, so that the stage's cache key does not depend on it
   if (std::getenv("TIDEPILE_TESTSTAGE_STOP_RUNNER") != nullptr) ::kill(::getppid(), SIGSTOP);
 }

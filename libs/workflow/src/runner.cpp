@@ -742,15 +742,26 @@ const artifact::Layout& campaign_layout() {
   return layout;
 }
 
+namespace {
+
+/// (unit, value) as the campaign table gives it: angles in degrees, as the paper and the stages'
+/// own *_deg summaries do, so that no column in rad stands beside one in deg.
+std::pair<std::string, double> in_table_units(const std::string& unit, double value) {
+  if (unit == "rad") return {"deg", value * 180.0 / M_PI};
+  return {unit, value};
+}
+
+}  // namespace
+
 void Runner::write_campaign_table(const std::vector<Outcome>& outcomes) const {
   std::map<std::size_t, std::map<std::string, std::pair<std::string, double>>>
       values;  // instance -> name -> (unit, value)
   for (std::size_t i = 0; i < outcomes.size(); ++i) {
     if (outcomes[i].output.extension() != ".h5" || !fs::exists(outcomes[i].output)) continue;
     const artifact::Reader reader(outcomes[i].output);
-    for (const auto& e : reader.provenance().error_estimates) values[i][e.name] = {e.unit, e.value};
+    for (const auto& e : reader.provenance().error_estimates) values[i][e.name] = in_table_units(e.unit, e.value);
     for (const auto& [name, value] : reader.scalars_below("/summary"))
-      values[i]["summary/" + name] = {reader.attribute_string("/summary/" + name, "unit"), value};
+      values[i]["summary/" + name] = in_table_units(reader.attribute_string("/summary/" + name, "unit"), value);
   }
   CampaignTable table;
   for (const auto& axis : workflow_.matrix) {
