@@ -1,4 +1,5 @@
 #include <gtest/gtest.h>
+#include <sched.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -11,6 +12,7 @@
 #include <iterator>
 #include <thread>
 
+#include "tidepile/core/cpu_idle.hpp"
 #include "tidepile/core/error.hpp"
 #include "tidepile/core/hash.hpp"
 #include "tidepile/core/json.hpp"
@@ -87,6 +89,24 @@ TEST(Progress, DurationText) {
   EXPECT_EQ(format_duration(3723), "1h02m03s");
   for (const double s : {0.0, 5.0, 125.0, 3723.0, 36000.0}) EXPECT_EQ(parse_duration(format_duration(s)), s);
   for (const char* text : {"", "?", "5", "m", "1x", "3s4", "-5s"}) EXPECT_FALSE(parse_duration(text)) << text;
+}
+
+// The idle time of the processors this process may use (the thread governor's measure): it never
+// decreases, and over a stretch of wall time it cannot exceed that time on every one of them.
+TEST(CpuIdle, AtMostTheWallTimeOnEveryAllowedProcessor) {
+  cpu_set_t allowed;
+  ASSERT_EQ(::sched_getaffinity(0, sizeof allowed, &allowed), 0);
+  const double cpus = CPU_COUNT(&allowed);
+  const auto before = idle_cpu_seconds();
+  ASSERT_TRUE(before);
+  const auto start = std::chrono::steady_clock::now();
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  const auto after = idle_cpu_seconds();
+  const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  ASSERT_TRUE(after);
+  EXPECT_GE(*after, *before);
+  const double tick_s = 1.0 / static_cast<double>(::sysconf(_SC_CLK_TCK));
+  EXPECT_LE(*after - *before, cpus * (wall_s + 2 * tick_s));
 }
 
 // What the runner reads back from a stage's log (issue 30): the line of a real stage log, and any

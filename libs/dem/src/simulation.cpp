@@ -6,13 +6,17 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
+#include <ctime>
 #include <span>
 #include <sstream>
+#include <string_view>
 #include <thread>
 #include <unordered_map>
 
 #include "contact_lanes.hpp"
 #include "engine_state.hpp"
+#include "tidepile/core/cpu_idle.hpp"
 #include "tidepile/core/error.hpp"
 #include "tidepile/dem/contact_params.hpp"
 #include "tidepile/dem/timestep.hpp"
@@ -763,19 +767,55 @@ std::int64_t Simulation::merged_run(std::int64_t remaining) const {
   return run;
 }
 
+namespace {
+
+/// Whether OpenMP's waiting threads spin (its default) rather than sleep: OMP_WAIT_POLICY=passive
+/// or GOMP_SPINCOUNT=0 make them sleep.
+bool waits_spin() {
+  const char* policy = std::getenv("OMP_WAIT_POLICY");
+  if (policy != nullptr && (std::string_view(policy) == "passive" || std::string_view(policy) == "PASSIVE"))
+    return false;
+  const char* spins = std::getenv("GOMP_SPINCOUNT");
+  return spins == nullptr || std::string_view(spins) != "0";
+}
+
+/// The CPU time the threads of a team of `team` have used, each read by the thread itself: exact
+/// (the process's clock counts the other threads' time only at the scheduler's ticks, too coarse
+/// for a chunk of 20 ms). A team of 1 reads the calling thread's.
+double team_cpu_s(int team) {
+  const auto own_cpu_s = [] {
+    timespec t{};
+    ::clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+    return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+  };
+  if (team == 1) return own_cpu_s();
+  double sum = 0;
+#pragma omp parallel num_threads(team) reduction(+ : sum)
+  sum += own_cpu_s();
+  return sum;
+}
+
+}  // namespace
+
 /// Between two steps that are neither the last nor a guard step, the second half-kick of the one
 /// and the first half-kick and drift of the next run as one pass (the same operations per grain).
 void Simulation::step(std::int64_t steps) {
   const int full_team = omp_get_max_threads();
   if (!config_.adaptive_threads || full_team <= 1 || steps <= 1) return run_steps(steps);
-  if (!governor_) governor_.emplace(full_team);
+  if (!governor_) governor_.emplace(full_team, waits_spin());
   for (std::int64_t done = 0; done < steps;) {
     const ThreadGovernor::Chunk chunk = governor_->next(steps - done);
     omp_set_num_threads(chunk.team);
+    if (chunk.untimed_steps > 0) run_steps(chunk.untimed_steps);
     const auto started = std::chrono::steady_clock::now();
+    const double cpu_started_s = team_cpu_s(chunk.team);
+    const auto idle_started_s = chunk.team == 1 ? idle_cpu_seconds() : std::nullopt;
     run_steps(chunk.steps);
-    governor_->record(chunk, std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count());
-    done += chunk.steps;
+    const double cpu_s = team_cpu_s(chunk.team) - cpu_started_s;
+    const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+    const auto idle_s = idle_started_s ? idle_cpu_seconds() : std::nullopt;
+    governor_->record(chunk, wall_s, cpu_s, idle_s ? (*idle_s - *idle_started_s) / wall_s : NAN);
+    done += chunk.untimed_steps + chunk.steps;
   }
   omp_set_num_threads(full_team);
 }

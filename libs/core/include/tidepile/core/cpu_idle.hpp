@@ -1,0 +1,13 @@
+#pragma once
+#include <optional>
+
+namespace tidepile {
+
+/// Seconds the processors this process may run on (its affinity mask) have spent idle since boot,
+/// from /proc/stat (idle + iowait, and niced work, which gives way to ours); nullopt where that
+/// cannot be read. Its change over a stretch
+/// of wall time is how many of those processors stood free meanwhile: what the thread governor
+/// asks before it lets a team of threads compete for them (issue 30).
+std::optional<double> idle_cpu_seconds();
+
+}  // namespace tidepile
