@@ -14,6 +14,7 @@
 #include "tidepile/cli/stage.hpp"
 #include "tidepile/core/default_scene.hpp"
 #include "tidepile/core/error.hpp"
+#include "tidepile/core/machine.hpp"
 #include "tidepile/core/progress.hpp"
 #include "tidepile/dem/timestep.hpp"
 #include "tidepile/granular/build_checkpoint.hpp"
@@ -292,6 +293,20 @@ void write_summary(artifact::Writer& w, const granular::Sandpile& pile, const gr
   w.write_scalar("/summary/settled_time", pile.settled_time_s);
 }
 
+/// A grain count no machine of this size holds is refused before anything is allocated (it ended
+/// in std::bad_alloc, or under AddressSanitizer in an abort).
+void check_fits_in_memory(std::size_t free_grains) {
+  // the least a grain takes: the engine's position, velocity, spin, force and torque (15 doubles)
+  // and its radius, mass and moment of inertia (3); the build and its contacts hold more
+  constexpr double least_bytes_per_grain = 18 * sizeof(double);
+  const auto memory = physical_memory_bytes();
+  if (!memory || static_cast<double>(free_grains) * least_bytes_per_grain <= *memory) return;
+  throw InputError(InputProblem{
+      "parameters", "free_grains", std::to_string(free_grains),
+      fmt::format("at most {:.3g} on this machine ({:.1f} GiB of memory; a grain takes at least {:.0f} bytes)",
+                  *memory / least_bytes_per_grain, *memory / (1 << 30), least_bytes_per_grain)});
+}
+
 void run(cli::StageContext& ctx) {
   const cli::Params& p = ctx.params;
   granular::SandpileConfig c = config_from(p);
@@ -301,6 +316,7 @@ void run(cli::StageContext& ctx) {
   const dem::ContactReport report = choose_time_step(c, p);
 
   // Checked before the build, not after it.
+  check_fits_in_memory(c.free_grains);
   const auto& band = p.real_list("slope_fit_band");
   if (band.size() != 2 || band[0] >= band[1])
     throw InputError(InputProblem{"parameters", "slope_fit_band", cli::value_text(band), "[low, high], low < high"});

@@ -12,7 +12,7 @@
 #include <iterator>
 #include <thread>
 
-#include "tidepile/core/cpu_idle.hpp"
+#include "tidepile/core/machine.hpp"
 #include "tidepile/core/error.hpp"
 #include "tidepile/core/hash.hpp"
 #include "tidepile/core/json.hpp"

@@ -64,7 +64,9 @@ TEST(SandpileStage, ImpossibleSettingsAreRefusedBeforeTheBuild) {
   const std::string stage = bin("tidepile-sandpile") + " --quiet --out /tmp/never-written.h5";
   expect_refused(stage + " --set slope_fit_band=[0.8,0.2]",
                  "'slope_fit_band': found [0.8, 0.2], expected [low, high], low < high");
-  expect_refused(stage + " --set free_grains=1000000000000", "out of memory: the parameters ask for more");
+  // from the machine's memory, before any allocation (std::bad_alloc caught at the end was exit 2
+  // too, but AddressSanitizer aborts on such a request: no test could run it there)
+  expect_refused(stage + " --set free_grains=1000000000000", "'free_grains': found 1000000000000, expected at most");
   EXPECT_FALSE(fs::exists("/tmp/never-written.h5"));
 }
 

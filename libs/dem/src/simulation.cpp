@@ -16,7 +16,7 @@
 
 #include "contact_lanes.hpp"
 #include "engine_state.hpp"
-#include "tidepile/core/cpu_idle.hpp"
+#include "tidepile/core/machine.hpp"
 #include "tidepile/core/error.hpp"
 #include "tidepile/dem/contact_params.hpp"
 #include "tidepile/dem/timestep.hpp"

@@ -1,4 +1,4 @@
-#include "tidepile/core/cpu_idle.hpp"
+#include "tidepile/core/machine.hpp"
 
 #include <sched.h>
 #include <unistd.h>
@@ -32,6 +32,12 @@ std::optional<double> idle_cpu_seconds() {
   }
   std::fclose(stat);
   return any ? std::optional<double>(idle_s) : std::nullopt;
+}
+
+std::optional<double> physical_memory_bytes() {
+  const long pages = ::sysconf(_SC_PHYS_PAGES), page = ::sysconf(_SC_PAGESIZE);
+  if (pages <= 0 || page <= 0) return std::nullopt;
+  return static_cast<double>(pages) * static_cast<double>(page);
 }
 
 }  // namespace tidepile

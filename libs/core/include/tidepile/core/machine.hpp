@@ -10,4 +10,8 @@ namespace tidepile {
 /// asks before it lets a team of threads compete for them (issue 30).
 std::optional<double> idle_cpu_seconds();
 
+/// The machine's physical memory in bytes (nullopt where it cannot be told): the bound a size
+/// check compares a run's estimate with before any work starts.
+std::optional<double> physical_memory_bytes();
+
 }  // namespace tidepile
