@@ -261,8 +261,8 @@ void interpolation_errors(const FlybyRecord& rec, const std::vector<double>& che
   // four points, or all of a record shorter than that (read past its end before: found by ASan)
   const int points = static_cast<int>(std::min<Eigen::Index>(4, n));
   if (points < 2) return;
-  for (std::size_t c = 0; c < checks.size(); ++c) {
-    const double t = checks[c];
+  for (std::size_t k = 0; k < checks.size(); ++k) {
+    const double t = checks[k];
     const Eigen::Index upper = std::upper_bound(rec.time_s.data(), rec.time_s.data() + n, t) - rec.time_s.data();
     const Eigen::Index first = std::clamp<Eigen::Index>(upper - points / 2, 0, n - points);
     double w[4];
@@ -278,7 +278,7 @@ void interpolation_errors(const FlybyRecord& rec, const std::vector<double>& che
       omega += w[j] * rec.omega_rad_s.row(first + j).transpose();
       q += w[j] * rec.quaternion.row(first + j).transpose();
     }
-    const RigidState& s = truth[c];
+    const RigidState& s = truth[k];
     e.interpolation_position_relative =
         std::max(e.interpolation_position_relative, (r - s.position_m).norm() / s.position_m.norm());
     e.interpolation_omega_relative = std::max(e.interpolation_omega_relative,
