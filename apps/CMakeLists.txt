@@ -9,6 +9,7 @@ add_subdirectory(report)
 add_subdirectory(local)
 add_subdirectory(avalanche)
 add_subdirectory(reshape)
+add_subdirectory(campaign-stats)
 
 # What `tidepile run` needs and nothing else (the runner and every stage): README command 1 builds
 # this target only; the tests and benchmarks are built by command 2 (scripts/setup.sh --ci).

@@ -4,6 +4,7 @@
 #include <spdlog/spdlog.h>
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <fstream>
 #include <iostream>
 #include <sstream>
@@ -11,6 +12,7 @@
 #include "tidepile/artifact/reader.hpp"
 #include "tidepile/cli/command_line.hpp"
 #include "tidepile/core/error.hpp"
+#include "tidepile/core/hash.hpp"
 #include "tidepile/core/json.hpp"
 #include "tidepile/core/log.hpp"
 #include "tidepile/core/text_file.hpp"
@@ -246,7 +248,13 @@ std::string StageContext::run_fingerprint() const {
 const std::map<std::string, std::string>& StageContext::input_hashes() const {
   if (!input_hashes_) {
     input_hashes_.emplace();
-    for (const auto& [name, path] : inputs) (*input_hashes_)[name] = artifact::content_hash(path);
+    for (const auto& [name, path] : inputs) {
+      const std::string declared = name.substr(0, name.find('['));  // a gathered one: NAME[tag]
+      const auto spec_of = std::find_if(spec.inputs.begin(), spec.inputs.end(),
+                                        [&](const InputSpec& in) { return in.name == declared; });
+      const bool plain = spec_of != spec.inputs.end() && spec_of->plain_file;
+      (*input_hashes_)[name] = plain ? sha256_file(path) : artifact::content_hash(path);
+    }
   }
   return *input_hashes_;
 }

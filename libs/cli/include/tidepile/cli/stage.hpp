@@ -22,6 +22,8 @@ struct InputSpec {
   /// Gathered (a workflow's {gather: STAGE}): any number of --in NAME[tag]=PATH (tag e.g.
   /// material=gravel) or repeated --in NAME=PATH; read them with StageContext::gathered.
   bool many = false;
+  /// A plain file (a CSV table), not an artifact: its provenance hash is of its bytes.
+  bool plain_file = false;
 };
 
 /// A stage-specific repeatable option beyond the conventions (e.g. tidepile-params' --check).

@@ -1,0 +1,172 @@
+// tidepile-campaign-stats: what a campaign says with its uncertainty (paper §3.3: "small-scale
+// avalanches are widely distributed and manifest independently of the asteroid orientation and
+// the sandpile location"). Reads the runner's campaign.csv, or its shards, and gives per group (a
+// material) the probability that a run has an event with its Wilson interval, and for each factor
+// (a site, a trajectory set) a test of independence: Pearson's χ² and a permutation test.
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+
+#include <map>
+#include <sstream>
+
+#include "tidepile/artifact/writer.hpp"
+#include "tidepile/campaign/campaign_table.hpp"
+#include "tidepile/campaign/statistics.hpp"
+#include "tidepile/cli/stage.hpp"
+#include "tidepile/core/error.hpp"
+
+using namespace tidepile;
+
+namespace {
+
+const artifact::Layout& stats_layout() {
+  using artifact::DType;
+  static const artifact::Layout layout = artifact::with_rows(
+      artifact::Layout{
+          "tidepile.campaign_stats",
+          1,
+          "Event probabilities of a campaign per group, with intervals, and tests of independence per factor",
+          {{"/groups/name", DType::str, {-1}, "", "group (a value of group_axis)"},
+           {"/groups/runs", DType::f64, {-1}, "1", "finished runs of the group"},
+           {"/groups/events", DType::f64, {-1}, "1", "runs whose event column exceeds event_above"},
+           {"/groups/probability", DType::f64, {-1}, "1", "events / runs (NaN: no run)", true, true},
+           {"/groups/low", DType::f64, {-1}, "1", "Wilson interval, lower bound"},
+           {"/groups/high", DType::f64, {-1}, "1", "Wilson interval, upper bound"},
+           {"/tests/*/statistic", DType::f64, {-1}, "1", "Pearson's chi-square across the factor's levels"},
+           {"/tests/*/dof", DType::f64, {-1}, "1", "its degrees of freedom (levels with runs - 1)"},
+           {"/tests/*/p_chi_square", DType::f64, {-1}, "1", "p from the chi-square distribution"},
+           {"/tests/*/p_permutation", DType::f64, {-1}, "1", "p from relabelling the runs"},
+           {"/summary/runs", DType::f64, {}, "1", "finished runs counted"},
+           {"/summary/excluded_rows", DType::f64, {}, "1", "rows whose stage had not finished (failed, skipped)"}}},
+      {{"/groups/", "groups"}, {"/tests/*/", "groups"}});
+  return layout;
+}
+
+cli::StageSpec make_spec() {
+  cli::ParamTable t;
+  t.text("stage", "avalanche", "the stage whose column says whether a run had an event")
+      .text("event_column", "summary.event_count", "that column (without its unit)")
+      .real("event_above", "1", 0.0, "a run has an event when its column exceeds this")
+      .text("group_axis", "material", "the axis whose values are the groups (one probability each)")
+      .text("factors", "site,trajectory_set",
+            "comma-separated axes across which independence is tested within each group; trajectory_set is the "
+            "paper's sets A (trajectories 1-4), B (5-8), C (9-12) of the trajectory axis (§3.2)")
+      .real("confidence", "1", 0.90, "two-sided confidence of the intervals", {0.5, 1.0, false, false})
+      .integer("permutations", "1", 9999, "relabellings of the permutation test", cli::at_least(99))
+      .integer("seed", "1", 1, "seed of the relabellings (the same table gives the same p)", cli::non_negative());
+  return {"campaign-stats",
+          "Event probabilities with intervals and tests of independence from a campaign table",
+          "Reads campaign.csv tables (the runner's, or shards of one campaign, concatenated) and writes per group "
+          "the probability that a finished run had an event (Wilson score interval) and, per group and factor, "
+          "Pearson's chi-square test of independence with its permutation p-value.",
+          std::move(t),
+          {{"table", "campaign.csv", "campaign tables (shards concatenated in order)", true, true, true}},
+          &stats_layout(),
+          "campaign_stats.h5",
+          {}};
+}
+
+/// The paper's trajectory sets (§3.2): "A denoting trajectories 1–4, B denoting trajectories
+/// 5–8, and C denoting trajectories 9–12".
+std::string trajectory_set(const std::string& trajectory, const std::string& where) {
+  const int n = std::atoi(trajectory.c_str());
+  if (n < 1 || n > 12) throw InputError(InputProblem{where, "trajectory", "'" + trajectory + "'", "1 to 12"});
+  return n <= 4 ? "A" : n <= 8 ? "B" : "C";
+}
+
+std::vector<std::string> split(const std::string& list) {
+  std::vector<std::string> out;
+  std::stringstream in(list);
+  for (std::string item; std::getline(in, item, ',');)
+    if (!item.empty()) out.push_back(item);
+  return out;
+}
+
+void run(cli::StageContext& ctx) {
+  const cli::Params& p = ctx.params;
+  std::vector<campaign::CampaignTable> shards;
+  for (const auto& [tag, path] : ctx.gathered("table")) shards.push_back(campaign::read_campaign_csv(path));
+  const campaign::CampaignTable table = campaign::concatenate(shards);
+  const std::string stage = p.text("stage");
+  const std::size_t status = table.column(stage + ".status"),
+                    value = table.column(stage + "." + p.text("event_column"));
+  const std::size_t group_col = table.column(p.text("group_axis"));
+  std::map<std::string, std::vector<std::size_t>> rows_of;  // group -> finished rows
+  std::int64_t excluded = 0;
+  for (std::size_t r = 0; r < table.rows.size(); ++r) {
+    const std::string& s = table.rows[r][status];
+    if (s != "ran" && s != "cached") {
+      ++excluded;
+      continue;
+    }
+    rows_of[table.rows[r][group_col]].push_back(r);
+  }
+  const auto has_event = [&](std::size_t r) { return table.number(r, value) > p.real("event_above"); };
+  std::vector<std::string> names;
+  std::vector<double> runs, events, probability, low, high;
+  double widest = 0;
+  for (const auto& [group, rows] : rows_of) {
+    std::int64_t k = 0;
+    for (const auto r : rows) k += has_event(r) ? 1 : 0;
+    const auto prop = campaign::wilson_interval(k, static_cast<std::int64_t>(rows.size()), p.real("confidence"));
+    names.push_back(group);
+    runs.push_back(static_cast<double>(prop.runs));
+    events.push_back(static_cast<double>(prop.events));
+    probability.push_back(prop.estimate);
+    low.push_back(prop.low);
+    high.push_back(prop.high);
+    widest = std::max(widest, prop.high - prop.low);
+    spdlog::info("{} = {}: {} of {} runs with an event, p = {:.3f}, {:.0f} % interval [{:.3f}, {:.3f}]",
+                 p.text("group_axis"), group, prop.events, prop.runs, prop.estimate, 100 * p.real("confidence"),
+                 prop.low, prop.high);
+  }
+  artifact::Writer w(ctx.output, stats_layout());
+  w.write_strings("/groups/name", names);
+  w.write("/groups/runs", runs);
+  w.write("/groups/events", events);
+  w.write("/groups/probability", probability);
+  w.write("/groups/low", low);
+  w.write("/groups/high", high);
+  double p_error = 0;  // the permutation p-values' Monte Carlo standard error, largest
+  for (const auto& factor : split(p.text("factors"))) {
+    const bool sets = factor == "trajectory_set";
+    const std::size_t col = table.column(sets ? "trajectory" : factor);
+    std::vector<double> statistic, dof, p_chi, p_perm;
+    for (const auto& [group, rows] : rows_of) {
+      std::vector<std::string> level;
+      std::vector<bool> event;
+      for (const auto r : rows) {
+        level.push_back(sets ? trajectory_set(table.rows[r][col], table.row_origin[r]) : table.rows[r][col]);
+        event.push_back(has_event(r));
+      }
+      const auto test = campaign::independence(level, event, p.integer("permutations"),
+                                               static_cast<std::uint64_t>(p.integer("seed")));
+      statistic.push_back(test.statistic);
+      dof.push_back(test.dof);
+      p_chi.push_back(test.p_chi_square);
+      p_perm.push_back(test.p_permutation);
+      if (test.permutations > 0)
+        p_error = std::max(
+            p_error, std::sqrt(test.p_permutation * (1 - test.p_permutation) / static_cast<double>(test.permutations)));
+      spdlog::info("{} = {}, across {}: chi-square {:.3f} on {} dof, p = {:.3g} (chi-square), {:.3g} (permutation)",
+                   p.text("group_axis"), group, factor, test.statistic, test.dof, test.p_chi_square,
+                   test.p_permutation);
+    }
+    const std::string g = "/tests/" + factor + "/";
+    w.write(g + "statistic", statistic);
+    w.write(g + "dof", dof);
+    w.write(g + "p_chi_square", p_chi);
+    w.write(g + "p_permutation", p_perm);
+  }
+  double counted = 0;
+  for (const double n : runs) counted += n;
+  w.write_scalar("/summary/runs", counted);
+  w.write_scalar("/summary/excluded_rows", static_cast<double>(excluded));
+  w.commit(ctx.provenance(
+      {{"interval_width_max", widest, "1", "widest confidence interval of a group's probability"},
+       {"permutation_p_standard_error_max", p_error, "1", "largest Monte Carlo standard error of a permutation p"}}));
+}
+
+}  // namespace
+
+int main(int argc, char** argv) { return cli::run_stage(argc, argv, make_spec(), run); }

@@ -1,0 +1,93 @@
+#include "tidepile/campaign/campaign_table.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "tidepile/core/error.hpp"
+#include "tidepile/core/text_file.hpp"
+
+namespace tidepile::campaign {
+
+namespace {
+
+std::vector<std::string> cells(const std::string& line) {
+  std::vector<std::string> out;
+  std::stringstream in(line);
+  for (std::string cell; std::getline(in, cell, ',');) out.push_back(cell);
+  if (!line.empty() && line.back() == ',') out.emplace_back();
+  return out;
+}
+
+std::string without_unit(const std::string& column) { return column.substr(0, column.find(" [")); }
+
+std::string joined(const std::vector<std::string>& names) {
+  std::string out;
+  for (const auto& n : names) out += (out.empty() ? "" : ", ") + n;
+  return out;
+}
+
+}  // namespace
+
+std::size_t CampaignTable::column(const std::string& name) const {
+  for (std::size_t c = 0; c < columns.size(); ++c)
+    if (columns[c] == name || without_unit(columns[c]) == name) return c;
+  throw InputError(InputProblem{joined(sources), name, "no such column", "one of: " + joined(columns)});
+}
+
+double CampaignTable::number(std::size_t row, std::size_t col) const {
+  const std::string& text = rows.at(row).at(col);
+  char* end = nullptr;
+  const double value = std::strtod(text.c_str(), &end);
+  if (text.empty() || end != text.c_str() + text.size())
+    throw InputError(InputProblem{row_origin.at(row), columns.at(col), "'" + text + "'", "a number"});
+  return value;
+}
+
+CampaignTable read_campaign_csv(const std::filesystem::path& file) {
+  const auto text = read_text_file(file);
+  if (!text) throw InputError(InputProblem{file.string(), "", "nothing readable", "a campaign.csv"});
+  CampaignTable t;
+  t.sources = {file.string()};
+  std::stringstream in(*text);
+  std::string line;
+  if (!std::getline(in, line) || line.empty())
+    throw InputError(InputProblem{file.string() + ":1", "", "no header", "a campaign.csv header"});
+  t.columns = cells(line);
+  for (int number = 2; std::getline(in, line); ++number) {
+    if (line.empty()) continue;
+    auto row = cells(line);
+    const std::string origin = fmt::format("{}:{}", file.string(), number);
+    if (row.size() != t.columns.size())
+      throw InputError(InputProblem{origin, "", fmt::format("{} cells", row.size()),
+                                    fmt::format("{}, one per column of the header", t.columns.size())});
+    t.rows.push_back(std::move(row));
+    t.row_origin.push_back(origin);
+  }
+  return t;
+}
+
+CampaignTable concatenate(const std::vector<CampaignTable>& shards) {
+  if (shards.empty()) return {};
+  CampaignTable all = shards.front();
+  auto sorted = [](std::vector<std::string> v) { return std::sort(v.begin(), v.end()), v; };
+  const auto expected = sorted(all.columns);
+  for (std::size_t s = 1; s < shards.size(); ++s) {
+    const CampaignTable& shard = shards[s];
+    if (sorted(shard.columns) != expected)
+      throw InputError(InputProblem{joined(shard.sources), "columns", joined(shard.columns),
+                                    "the columns of " + joined(shards.front().sources) + ": " + joined(all.columns)});
+    for (std::size_t r = 0; r < shard.rows.size(); ++r) {
+      std::vector<std::string> row(all.columns.size());
+      for (std::size_t c = 0; c < shard.columns.size(); ++c) row[all.column(shard.columns[c])] = shard.rows[r][c];
+      all.rows.push_back(std::move(row));
+      all.row_origin.push_back(shard.row_origin[r]);
+    }
+    all.sources.insert(all.sources.end(), shard.sources.begin(), shard.sources.end());
+  }
+  return all;
+}
+
+}  // namespace tidepile::campaign
