@@ -103,9 +103,13 @@ def in_browser(page):
     """What Chromium found on `page`: {'image-ok': [...], 'image-broken': [...], 'link-ok': [...], ...}."""
     checker = page.parent / f".check-{page.stem}.html"
     checker.write_text(CHECKER.format(page=page.name))
-    done = subprocess.run(["chromium", "--headless", "--no-sandbox", "--disable-gpu", "--allow-file-access-from-files",
+    # a profile of its own, and no /dev/shm (small in containers): what a CI machine has
+    profile = tempfile.mkdtemp(prefix="tidepile-chromium-")
+    done = subprocess.run(["chromium", "--headless", "--no-sandbox", "--disable-gpu", "--disable-dev-shm-usage",
+                           f"--user-data-dir={profile}", "--allow-file-access-from-files",
                            "--virtual-time-budget=20000", "--dump-dom", checker.as_uri()],
                           capture_output=True, text=True, timeout=120)
+    shutil.rmtree(profile, ignore_errors=True)
     checker.unlink()
     dom = done.stdout
     if "checked" not in dom:
