@@ -281,9 +281,19 @@ def mutate_yaml(text, rng):
 MEMORY_ERROR_EXIT = 99
 
 
+# A crash whose stack valgrind shows inside HDF5's own global-heap read: libhdf5 1.10.8 (Debian 12)
+# reads past a damaged heap when a bit flip hits the variable-length strings of an artifact's
+# attributes. Found by this batch under valgrind (issue 29, docs/reliability.md); tidepile cannot
+# catch it short of checking the file's bytes before HDF5 parses them, which is the open fix. It is
+# counted apart, never as a pass: any other crash stays a finding.
+KNOWN_HDF5_CRASH = "H5HG_read"
+
+
 def verdict(rc, output, timed_out):
     if timed_out:
         return "hang"
+    if rc < 0 and KNOWN_HDF5_CRASH in output:
+        return "known: HDF5 global-heap read"
     if rc == MEMORY_ERROR_EXIT:
         return "memory error"
     if rc < 0:
@@ -324,7 +334,7 @@ def run_case(number, target, seeds, work, rng_seed, timeout, wrapper=()):
     except subprocess.TimeoutExpired as e:
         rc, output, timed_out = -1, str(e.stdout or "") + str(e.stderr or ""), True
     result = verdict(rc, output, timed_out)
-    finding = result not in ("ok", "refused")
+    finding = result not in ("ok", "refused") and not result.startswith("known")
     if not finding:
         shutil.rmtree(case_dir, ignore_errors=True)
     else:
@@ -386,7 +396,7 @@ def main():
             tally.setdefault(name, {}).setdefault(result, 0)
             tally[name][result] += 1
             log.append((number, f"{number}\t{name}\t{mutation}\t{result}\t{' '.join(last)}"))
-            if result not in ("ok", "refused"):
+            if result not in ("ok", "refused") and not result.startswith("known"):
                 findings.append((number, name, mutation, result, last, case_dir))
     if args.log:
         pathlib.Path(args.log).write_text("".join(line + "\n" for _, line in sorted(log)))

@@ -1,9 +1,12 @@
 // The runner end to end: the real `tidepile` executable on workflows of the stand-in stage
 // tidepile-teststage (value = its parameter + its inputs' values).
+#include <fcntl.h>
 #include <gtest/gtest.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <regex>
@@ -465,6 +468,16 @@ stages:
 // On a terminal (script(1) gives the runner one) the same progress is one line redrawn in place
 // (carriage return, erase line), below the log, and erased at the end.
 TEST(Runner, OnATerminalItsProgressIsOneLineRedrawnInPlace) {
+  // a machine without pseudo-terminals (a chroot without /dev/pts) cannot give the runner one:
+  // both ends must open
+  const int master = ::posix_openpt(O_RDWR | O_NOCTTY);
+  const char* slave_name =
+      master >= 0 && ::grantpt(master) == 0 && ::unlockpt(master) == 0 ? ::ptsname(master) : nullptr;
+  const int slave = slave_name != nullptr ? ::open(slave_name, O_RDWR | O_NOCTTY) : -1;
+  const std::string why = std::strerror(errno);
+  if (slave >= 0) ::close(slave);
+  if (master >= 0) ::close(master);
+  if (slave < 0) GTEST_SKIP() << "no pseudo-terminal here (" << why << ")";
   Sandbox box("progress-tty");
   box.write("wf.yaml", "version: 1\nstages:\n  slow: {run: teststage, params: {steps: 6, step_s: 0.4}}\n");
   const auto run = box.tidepile_on_a_terminal("run wf.yaml");
