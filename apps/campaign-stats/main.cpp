@@ -6,6 +6,8 @@
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
+#include <cmath>
+#include <functional>
 #include <map>
 #include <sstream>
 
@@ -82,33 +84,45 @@ std::vector<std::string> split(const std::string& list) {
   return out;
 }
 
-void run(cli::StageContext& ctx) {
+/// The finished rows of the campaign, by group.
+struct Rows {
+  campaign::CampaignTable table;
+  std::size_t event_column = 0;
+  std::map<std::string, std::vector<std::size_t>> of_group;
+  std::int64_t excluded = 0;  ///< rows whose stage did not finish
+};
+
+Rows finished_rows(const cli::StageContext& ctx) {
   const cli::Params& p = ctx.params;
   std::vector<campaign::CampaignTable> shards;
   for (const auto& [tag, path] : ctx.gathered("table")) shards.push_back(campaign::read_campaign_csv(path));
-  const campaign::CampaignTable table = campaign::concatenate(shards);
+  Rows rows;
+  rows.table = campaign::concatenate(shards);
   const std::string stage = p.text("stage");
-  const std::size_t status = table.column(stage + ".status"),
-                    value = table.column(stage + "." + p.text("event_column"));
-  const std::size_t group_col = table.column(p.text("group_axis"));
-  std::map<std::string, std::vector<std::size_t>> rows_of;  // group -> finished rows
-  std::int64_t excluded = 0;
-  for (std::size_t r = 0; r < table.rows.size(); ++r) {
-    const std::string& s = table.rows[r][status];
-    if (s != "ran" && s != "cached") {
-      ++excluded;
-      continue;
+  const std::size_t status = rows.table.column(stage + ".status");
+  rows.event_column = rows.table.column(stage + "." + p.text("event_column"));
+  const std::size_t group = rows.table.column(p.text("group_axis"));
+  for (std::size_t r = 0; r < rows.table.rows.size(); ++r) {
+    const std::string& s = rows.table.rows[r][status];
+    if (s == "ran" || s == "cached") {
+      rows.of_group[rows.table.rows[r][group]].push_back(r);
+    } else {
+      ++rows.excluded;
     }
-    rows_of[table.rows[r][group_col]].push_back(r);
   }
-  const auto has_event = [&](std::size_t r) { return table.number(r, value) > p.real("event_above"); };
+  return rows;
+}
+
+/// /groups: each group's event probability and its interval; returns the widest interval.
+double write_probabilities(artifact::Writer& w, const Rows& rows, const cli::Params& p,
+                           const std::function<bool(std::size_t)>& has_event) {
   std::vector<std::string> names;
   std::vector<double> runs, events, probability, low, high;
   double widest = 0;
-  for (const auto& [group, rows] : rows_of) {
+  for (const auto& [group, members] : rows.of_group) {
     std::int64_t k = 0;
-    for (const auto r : rows) k += has_event(r) ? 1 : 0;
-    const auto prop = campaign::wilson_interval(k, static_cast<std::int64_t>(rows.size()), p.real("confidence"));
+    for (const auto r : members) k += has_event(r) ? 1 : 0;
+    const auto prop = campaign::wilson_interval(k, static_cast<std::int64_t>(members.size()), p.real("confidence"));
     names.push_back(group);
     runs.push_back(static_cast<double>(prop.runs));
     events.push_back(static_cast<double>(prop.events));
@@ -120,48 +134,66 @@ void run(cli::StageContext& ctx) {
                  p.text("group_axis"), group, prop.events, prop.runs, prop.estimate, 100 * p.real("confidence"),
                  prop.low, prop.high);
   }
-  artifact::Writer w(ctx.output, stats_layout());
   w.write_strings("/groups/name", names);
   w.write("/groups/runs", runs);
   w.write("/groups/events", events);
   w.write("/groups/probability", probability);
   w.write("/groups/low", low);
   w.write("/groups/high", high);
-  double p_error = 0;  // the permutation p-values' Monte Carlo standard error, largest
-  for (const auto& factor : split(p.text("factors"))) {
-    const bool sets = factor == "trajectory_set";
-    const std::size_t col = table.column(sets ? "trajectory" : factor);
-    std::vector<double> statistic, dof, p_chi, p_perm;
-    for (const auto& [group, rows] : rows_of) {
-      std::vector<std::string> level;
-      std::vector<bool> event;
-      for (const auto r : rows) {
-        level.push_back(sets ? trajectory_set(table.rows[r][col], table.row_origin[r]) : table.rows[r][col]);
-        event.push_back(has_event(r));
-      }
-      const auto test = campaign::independence(level, event, p.integer("permutations"),
-                                               static_cast<std::uint64_t>(p.integer("seed")));
-      statistic.push_back(test.statistic);
-      dof.push_back(test.dof);
-      p_chi.push_back(test.p_chi_square);
-      p_perm.push_back(test.p_permutation);
-      if (test.permutations > 0)
-        p_error = std::max(
-            p_error, std::sqrt(test.p_permutation * (1 - test.p_permutation) / static_cast<double>(test.permutations)));
-      spdlog::info("{} = {}, across {}: chi-square {:.3f} on {} dof, p = {:.3g} (chi-square), {:.3g} (permutation)",
-                   p.text("group_axis"), group, factor, test.statistic, test.dof, test.p_chi_square,
-                   test.p_permutation);
+  return widest;
+}
+
+/// /tests/FACTOR: per group, the test of independence across the factor's levels; returns the
+/// largest Monte Carlo standard error of a permutation p.
+double write_tests(artifact::Writer& w, const Rows& rows, const cli::Params& p, const std::string& factor,
+                   const std::function<bool(std::size_t)>& has_event) {
+  const bool sets = factor == "trajectory_set";
+  const std::size_t col = rows.table.column(sets ? "trajectory" : factor);
+  std::vector<double> statistic, dof, p_chi, p_perm;
+  double p_error = 0;
+  for (const auto& [group, members] : rows.of_group) {
+    std::vector<std::string> level;
+    std::vector<bool> event;
+    for (const auto r : members) {
+      const std::string& cell = rows.table.rows[r][col];
+      level.push_back(sets ? trajectory_set(cell, rows.table.row_origin[r]) : cell);
+      event.push_back(has_event(r));
     }
-    const std::string g = "/tests/" + factor + "/";
-    w.write(g + "statistic", statistic);
-    w.write(g + "dof", dof);
-    w.write(g + "p_chi_square", p_chi);
-    w.write(g + "p_permutation", p_perm);
+    const auto test =
+        campaign::independence(level, event, p.integer("permutations"), static_cast<std::uint64_t>(p.integer("seed")));
+    statistic.push_back(test.statistic);
+    dof.push_back(test.dof);
+    p_chi.push_back(test.p_chi_square);
+    p_perm.push_back(test.p_permutation);
+    if (test.permutations > 0)
+      p_error = std::max(
+          p_error, std::sqrt(test.p_permutation * (1 - test.p_permutation) / static_cast<double>(test.permutations)));
+    spdlog::info("{} = {}, across {}: chi-square {:.3f} on {} dof, p = {:.3g} (chi-square), {:.3g} (permutation)",
+                 p.text("group_axis"), group, factor, test.statistic, test.dof, test.p_chi_square, test.p_permutation);
   }
+  const std::string g = "/tests/" + factor + "/";
+  w.write(g + "statistic", statistic);
+  w.write(g + "dof", dof);
+  w.write(g + "p_chi_square", p_chi);
+  w.write(g + "p_permutation", p_perm);
+  return p_error;
+}
+
+void run(cli::StageContext& ctx) {
+  const cli::Params& p = ctx.params;
+  const Rows rows = finished_rows(ctx);
+  const std::function<bool(std::size_t)> has_event = [&](std::size_t r) {
+    return rows.table.number(r, rows.event_column) > p.real("event_above");
+  };
+  artifact::Writer w(ctx.output, stats_layout());
+  const double widest = write_probabilities(w, rows, p, has_event);
+  double p_error = 0;
+  for (const auto& factor : split(p.text("factors")))
+    p_error = std::max(p_error, write_tests(w, rows, p, factor, has_event));
   double counted = 0;
-  for (const double n : runs) counted += n;
+  for (const auto& [group, members] : rows.of_group) counted += static_cast<double>(members.size());
   w.write_scalar("/summary/runs", counted);
-  w.write_scalar("/summary/excluded_rows", static_cast<double>(excluded));
+  w.write_scalar("/summary/excluded_rows", static_cast<double>(rows.excluded));
   w.commit(ctx.provenance(
       {{"interval_width_max", widest, "1", "widest confidence interval of a group's probability"},
        {"permutation_p_standard_error_max", p_error, "1", "largest Monte Carlo standard error of a permutation p"}}));
