@@ -452,7 +452,8 @@ stages:
 )");
   const auto run = box.tidepile("run wf.yaml --progress-every 0.5 2>&1");
   ASSERT_EQ(run.exit_code, 0) << run.output;
-  const std::regex line(R"(progress: slow (\d+)% ETA (\d+)s \| 1 waiting \| wall \d+s, ETA (>= )?(\d+)s)");
+  const std::regex line(
+      R"(progress: slow (\d+)% \([0-9.]+ of 3\.2 s simulated\) ETA (\d+)s \| 1 waiting \| wall \d+s, ETA (>= )?(\d+)s)");
   std::vector<int> percents;
   for (auto it = std::sregex_iterator(run.output.begin(), run.output.end(), line); it != std::sregex_iterator(); ++it) {
     percents.push_back(std::stoi((*it)[1]));
@@ -482,7 +483,9 @@ TEST(Runner, OnATerminalItsProgressIsOneLineRedrawnInPlace) {
   box.write("wf.yaml", "version: 1\nstages:\n  slow: {run: teststage, params: {steps: 6, step_s: 0.4}}\n");
   const auto run = box.tidepile_on_a_terminal("run wf.yaml");
   ASSERT_EQ(run.exit_code, 0) << run.output;
-  EXPECT_TRUE(std::regex_search(run.output, std::regex("\r\x1b\\[Kslow \\d+% ETA \\d+s \\| wall \\d+s, ETA \\d+s")))
+  EXPECT_TRUE(std::regex_search(
+      run.output,
+      std::regex("\r\x1b\\[Kslow \\d+% \\([0-9.]+ of 2\\.4 s simulated\\) ETA \\d+s \\| wall \\d+s, ETA \\d+s")))
       << run.output;
   EXPECT_EQ(run.output.find("progress: "), std::string::npos) << "no plain progress lines on a terminal";
   const auto ran = run.output.find("[info] ran slow");

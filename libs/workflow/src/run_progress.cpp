@@ -41,10 +41,10 @@ std::string RunSnapshot::summary() const {
   for (const auto& r : running) {
     if (!r.latest) {
       text += fmt::format("{} {} | ", r.label, format_duration(r.elapsed_s));
-    } else if (std::isfinite(r.latest->eta_s)) {
-      text += fmt::format("{} {:.0f}% ETA {} | ", r.label, r.latest->percent, format_duration(r.remaining_s()));
     } else {
-      text += fmt::format("{} {:.0f}% | ", r.label, r.latest->percent);
+      text += fmt::format("{} {:.0f}% ({:.4g} of {:.4g} s simulated)", r.label, r.latest->percent,
+                          r.latest->simulated_s, r.latest->total_s);
+      text += std::isfinite(r.latest->eta_s) ? fmt::format(" ETA {} | ", format_duration(r.remaining_s())) : " | ";
     }
   }
   if (waiting > 0) text += fmt::format("{} waiting | ", waiting);

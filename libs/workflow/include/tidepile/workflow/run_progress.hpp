@@ -36,7 +36,8 @@ struct RunSnapshot {
   /// no estimate (`complete()` false).
   [[nodiscard]] double eta_s() const;
   [[nodiscard]] bool complete() const;
-  /// "local 42% ETA 1m23s | flyby 3% | 2 waiting | wall 5m02s, ETA 3m10s" (">= 3m10s" when partial).
+  /// "local 42% (1080 of 2558 s simulated) ETA 1m23s | flyby 3s | 2 waiting | wall 5m02s, ETA 3m10s"
+  /// (">= 3m10s" when partial; a stage with no progress line yet shows how long it has run).
   [[nodiscard]] std::string summary() const;
   /// "ETA 3m10s", ">= 3m10s" or "?" when nothing is known.
   [[nodiscard]] std::string eta_text() const;
