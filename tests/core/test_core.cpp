@@ -12,10 +12,10 @@
 #include <iterator>
 #include <thread>
 
-#include "tidepile/core/machine.hpp"
 #include "tidepile/core/error.hpp"
 #include "tidepile/core/hash.hpp"
 #include "tidepile/core/json.hpp"
+#include "tidepile/core/machine.hpp"
 #include "tidepile/core/progress.hpp"
 #include "tidepile/core/rng.hpp"
 #include "tidepile/core/text_file.hpp"

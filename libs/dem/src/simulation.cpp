@@ -16,8 +16,8 @@
 
 #include "contact_lanes.hpp"
 #include "engine_state.hpp"
-#include "tidepile/core/machine.hpp"
 #include "tidepile/core/error.hpp"
+#include "tidepile/core/machine.hpp"
 #include "tidepile/dem/contact_params.hpp"
 #include "tidepile/dem/timestep.hpp"
 
