@@ -104,11 +104,12 @@ def pole_statements(forcing_path, trajectory):
         out.append(("the force stays above 90% of its peak for "
                     + ", ".join(f"{strong_min[p]:.0f} min at {p}" for p in poles),
                     "“the duration of strong perturbation … is tens of minutes long” (§3.2)",
-                    all(5 <= m <= 120 for m in strong_min.values())))
+                    all(10 <= m < 100 for m in strong_min.values())))
     if start:
         said = ", ".join(f"{name} {theta:.3f}°" for name, theta in start.items())
         out.append((f"the start slope θ₀ at the sites is {said}",
                     "“the effective gravity slope angle is near zero at these locations” (§3.2, of the poles)",
+                    # "near zero" as SPEC §3 reads it for a level site: a start slope of at most ~0.2°
                     all(abs(t) < 0.2 for t in start.values())))
     return out
 

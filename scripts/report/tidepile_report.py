@@ -8,7 +8,6 @@ Writes DIR/<figure>.png (and .svg with --svg) and DIR/index.html; prints one lin
 "<file>\t<caption>". A missing dataset is an error naming the file and the dataset (exit 2).
 """
 import argparse
-import html
 import math
 import os
 import sys
@@ -22,7 +21,7 @@ from matplotlib.collections import PatchCollection  # noqa: E402
 from matplotlib.patches import Circle  # noqa: E402
 import numpy as np  # noqa: E402
 
-from report_index import flyby_scene, run_label, write_index  # noqa: E402  (beside this script)
+from report_index import EARTH_RADIUS_M, flyby_scene, informative, run_label, text, write_index  # noqa: E402
 
 DEG = 180.0 / math.pi
 POLE_COLOURS = {"p_x": "tab:red", "p_y": "tab:green", "p_z": "tab:blue"}
@@ -85,7 +84,7 @@ def forcing_figures(figs, path, scene):
         ax.axvline(0, color="0.6", lw=0.8)
         ax.legend()
         twin = ax.twinx()
-        twin.plot(t, distance / 6.371e6, color="0.5", ls="--", lw=0.8)
+        twin.plot(t, distance / EARTH_RADIUS_M, color="0.5", ls="--", lw=0.8)
         twin.set_ylabel("planet distance [R_E]", color="0.4")
         fig.tight_layout()
         figs.save(fig, "forcing-poles-delta-slope", f"Δθ(t) at p_x, p_y, p_z, dashed: the planet distance; {scene} "
@@ -122,10 +121,6 @@ def forcing_figures(figs, path, scene):
             figs.save(fig, f"forcing-site-{key}", f"F, θ, α against time at {name}; {scene} (paper Fig. 7's quantities)")
 
 
-def text(value):
-    return value.decode() if isinstance(value, bytes) else str(value)
-
-
 def sandpile_figures(figs, piles):
     """Side view of each pile (paper Fig. 1), drawn by scripts/sandpile_side_view.py."""
     sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
@@ -136,7 +131,7 @@ def sandpile_figures(figs, piles):
             grains = int(dataset(f, "summary/free_grains"))
             slope = float(dataset(f, "summary/slope_angle_deg"))
         name = "sandpile-" + "".join(c if c.isalnum() else "-" for c in tag).strip("-")
-        tagged = f" [{tag}]" if "=" in tag else ""
+        tagged = f" [{tag}]" if informative(tag) else ""
         figs.save(draw_side_view(path), name, f"The settled {material} sandpile of {grains} grains{tagged} from the "
                   f"side: slope angle {slope:.1f}° (paper Fig. 1)")
 
@@ -171,7 +166,7 @@ def local_energy_figure(figs, runs, references, analyses, sandpiles, scene):
             ax.semilogy(t[in_window], np.maximum(energy[in_window], 1e-30), color=colour, lw=0.9, label=label)
             if twin is None:
                 twin = ax.twinx()
-                twin.plot(t[in_window], dataset(f, "series/planet_distance")[in_window] / 6.371e6, color="0.6",
+                twin.plot(t[in_window], dataset(f, "series/planet_distance")[in_window] / EARTH_RADIUS_M, color="0.6",
                           ls=":", lw=0.8)
                 twin.set_ylabel("planet distance [R_E]", color="0.45")
         for analysis_tag, analysis_path in analyses:

@@ -305,6 +305,11 @@ def verdict(rc, output, timed_out):
     return f"exit {rc}"
 
 
+def is_finding(result):
+    """Anything but an acceptance, a refusal with a message or the known HDF5 crash."""
+    return result not in ("ok", "refused") and not result.startswith("known")
+
+
 def run_case(number, target, seeds, work, rng_seed, timeout, wrapper=()):
     """Case `number` of `target`; rng_seed None runs the seed itself (it must be accepted)."""
     name, seed_file, _, template, placed_as = target
@@ -334,7 +339,7 @@ def run_case(number, target, seeds, work, rng_seed, timeout, wrapper=()):
     except subprocess.TimeoutExpired as e:
         rc, output, timed_out = -1, str(e.stdout or "") + str(e.stderr or ""), True
     result = verdict(rc, output, timed_out)
-    finding = result not in ("ok", "refused") and not result.startswith("known")
+    finding = is_finding(result)
     if not finding:
         shutil.rmtree(case_dir, ignore_errors=True)
     else:
@@ -396,7 +401,7 @@ def main():
             tally.setdefault(name, {}).setdefault(result, 0)
             tally[name][result] += 1
             log.append((number, f"{number}\t{name}\t{mutation}\t{result}\t{' '.join(last)}"))
-            if result not in ("ok", "refused") and not result.startswith("known"):
+            if is_finding(result):
                 findings.append((number, name, mutation, result, last, case_dir))
     if args.log:
         pathlib.Path(args.log).write_text("".join(line + "\n" for _, line in sorted(log)))

@@ -2,6 +2,7 @@
 #include "tidepile/dem/simulation.hpp"
 
 #include <omp.h>
+#include <strings.h>
 
 #include <algorithm>
 #include <chrono>
@@ -772,9 +773,8 @@ namespace {
 /// Whether OpenMP's waiting threads spin (its default) rather than sleep: OMP_WAIT_POLICY=passive
 /// or GOMP_SPINCOUNT=0 make them sleep.
 bool waits_spin() {
-  const char* policy = std::getenv("OMP_WAIT_POLICY");
-  if (policy != nullptr && (std::string_view(policy) == "passive" || std::string_view(policy) == "PASSIVE"))
-    return false;
+  const char* policy = std::getenv("OMP_WAIT_POLICY");  // its values are case-insensitive
+  if (policy != nullptr && ::strcasecmp(policy, "passive") == 0) return false;
   const char* spins = std::getenv("GOMP_SPINCOUNT");
   return spins == nullptr || std::string_view(spins) != "0";
 }

@@ -389,10 +389,7 @@ RunSnapshot Runner::snapshot(const std::vector<std::size_t>& waiting, std::size_
   }
   for (const std::size_t i : waiting) {
     ++snap.waiting;
-    // one whose last run's entry is still in the store will most likely be served from it
-    if (const auto it = previous_.find(graph_.instances[i].label());
-        it != previous_.end() && !it->second.key.empty() && store_.has(it->second.key))
-      continue;
+    if (likely_cached_.count(i)) continue;
     const double s = expected_s(i);
     std::isfinite(s) ? void(snap.waiting_s += s) : void(++snap.waiting_unknown);
   }
@@ -492,9 +489,14 @@ std::vector<Outcome> Runner::run(Executor& executor) {
   std::vector<Outcome> outcomes(n);
   std::vector<std::size_t> waiting(n);
   for (std::size_t i = 0; i < n; ++i) waiting[i] = i;
-  std::vector<bool> started(n, false);
   Progress clock("tidepile", 0.0);
   const auto interval = std::chrono::duration<double>(options_.progress_interval_s);
+  // for the ETA, looked up once: an instance whose last run's entry is still in the store will
+  // most likely be served from it
+  for (std::size_t i = 0; i < n; ++i)
+    if (const auto it = previous_.find(graph_.instances[i].label());
+        it != previous_.end() && !it->second.key.empty() && store_.has(it->second.key))
+      likely_cached_.insert(i);
   while (!waiting.empty() || executor.running() > 0) {
     bool progressed = false;
     for (auto it = waiting.begin(); it != waiting.end();) {

@@ -131,6 +131,7 @@ class Runner {
   std::map<std::size_t, Store::Lock> locks_;
   std::map<std::string, EntryMeta> previous_;     ///< last run's record per instance label
   std::map<std::string, double> stage_median_s_;  ///< per stage, the median of its recorded run times
+  std::set<std::size_t> likely_cached_;           ///< instances whose last entry was in the store when the run began
 };
 
 /// Set by SIGINT/SIGTERM while a run is in progress; the run stops its jobs and returns.
