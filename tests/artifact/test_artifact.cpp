@@ -287,3 +287,64 @@ TEST(Artifact, XdmfSidecarPointsAtTheSnapshotDatasets) {
   EXPECT_TRUE(r.has("/snapshots/000001/position"));
   EXPECT_TRUE(r.has("/particles/fixed"));
 }
+
+namespace {
+
+std::string read_bytes(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+void write_bytes(const fs::path& path, const std::string& bytes) {
+  std::ofstream(path, std::ios::binary | std::ios::trunc) << bytes;
+}
+
+}  // namespace
+
+// Issue 29: a flipped bit in a sandpile checkpoint crashed libhdf5 1.10 inside a reader (H5HG_read,
+// SIGSEGV). The seal in the user block is checked before HDF5 sees the file: one flipped bit at any
+// of these offsets, in the seal or in HDF5's metadata or data, is a damaged file (an InputError
+// naming it), never a crash and never a silently different value.
+TEST(Artifact, EveryFlippedBitIsADamagedFileBeforeHdf5ReadsIt) {
+  TempDir dir;
+  const fs::path good = dir.path / "good.h5";
+  const fs::path bad = dir.path / "bad.h5";
+  write_demo(good);
+  const std::string bytes = read_bytes(good);
+  ASSERT_EQ(bytes.rfind("tidepile-seal sha256 ", 0), 0u);
+  int flips = 0;
+  for (std::size_t offset = 0; offset < bytes.size(); offset += 1 + offset / 7) {
+    std::string flipped = bytes;
+    flipped[offset] = static_cast<char>(flipped[offset] ^ (1 << (offset % 8)));
+    write_bytes(bad, flipped);
+    const std::string message = message_of([&] { Reader(bad, demo_layout()); });
+    EXPECT_NE(message.find("found a damaged file"), std::string::npos) << "offset " << offset << ": " << message;
+    EXPECT_NE(message_of([&] { (void)content_hash(bad); }).find("damaged"), std::string::npos) << offset;
+    ++flips;
+  }
+  EXPECT_GT(flips, 60);
+  write_bytes(bad, bytes.substr(0, bytes.size() - 1));
+  EXPECT_NE(message_of([&] { Reader(bad, demo_layout()); }).find("found a damaged file"), std::string::npos);
+}
+
+// The seal is SHA-256 of every byte after the 512-byte user block, checked here by a second
+// implementation (Python's hashlib, scripts/artifact_seal.py); a file without a seal, as h5py
+// writes one, is read as it is, and a resealed edit reads again.
+TEST(Artifact, SealAgreesWithAnIndependentSha256AndUnsealedFilesStillRead) {
+  TempDir dir;
+  const fs::path file = dir.path / "demo.h5";
+  write_demo(file);
+  const std::string script = std::string(TIDEPILE_SOURCE_DIR) + "/scripts/artifact_seal.py";
+  EXPECT_EQ(std::system(("/usr/bin/python3 " + script + " check " + file.string()).c_str()), 0);
+  std::string bytes = read_bytes(file);
+  EXPECT_EQ(bytes.substr(21, 64), sha256_hex(std::string_view(bytes).substr(512)));
+  write_bytes(dir.path / "unsealed.h5", bytes.substr(512));  // HDF5 finds its superblock at 0 now
+  EXPECT_EQ(Reader(dir.path / "unsealed.h5", demo_layout()).scalar("/summary/gravity"), 1e-4);
+  const std::string edit = "/usr/bin/python3 -c \"import h5py; f = h5py.File('" + file.string() +
+                           "', 'r+'); f['summary/gravity'][()] = 2e-4; f.close()\"";
+  ASSERT_EQ(std::system(edit.c_str()), 0);
+  EXPECT_NE(std::system(("/usr/bin/python3 " + script + " check " + file.string() + " 2>/dev/null").c_str()), 0);
+  EXPECT_NE(message_of([&] { Reader(file, demo_layout()); }).find("found a damaged file"), std::string::npos);
+  EXPECT_EQ(std::system(("/usr/bin/python3 " + script + " reseal " + file.string()).c_str()), 0);
+  EXPECT_EQ(Reader(file, demo_layout()).scalar("/summary/gravity"), 2e-4);
+}

@@ -34,6 +34,9 @@ import time
 import h5py
 import numpy as np
 
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[2] / "scripts"))
+import artifact_seal  # noqa: E402  (the seal of tidepile's artifacts, scripts/artifact_seal.py)
+
 # --- seeds ------------------------------------------------------------------------------------
 
 BODY = ["--set", "sphere_count=50"]
@@ -188,12 +191,20 @@ def replace(f, name, data):
 
 
 def mutate_h5(path, rng):
-    """One structural mutation of an HDF5 file, in place (h5py); or a byte-level one."""
+    """One mutation of an HDF5 file, in place. A byte-level one models damage on disk, which the
+    seal catches; a structural one (h5py) models a writer that wrote wrong content, so the file is
+    sealed again and the readers' own checks must catch it."""
     kind = rng.choice(["bytes", "remove", "shape", "dtype", "nonfinite", "extreme", "attribute", "empty", "group",
                        "string", "scalar"])
     if kind == "bytes":
         path.write_bytes(mutate_bytes(path.read_bytes(), rng))
         return kind
+    kind = mutate_structure(path, kind, rng)
+    artifact_seal.reseal(str(path))
+    return kind
+
+
+def mutate_structure(path, kind, rng):
     with h5py.File(path, "r+") as f:
         names = datasets_of(f)
         name = rng.choice(names)
@@ -281,19 +292,9 @@ def mutate_yaml(text, rng):
 MEMORY_ERROR_EXIT = 99
 
 
-# A crash whose stack valgrind shows inside HDF5's own global-heap read: libhdf5 1.10.8 (Debian 12)
-# reads past a damaged heap when a bit flip hits the variable-length strings of an artifact's
-# attributes. Found by this batch under valgrind (issue 29, docs/reliability.md); tidepile cannot
-# catch it short of checking the file's bytes before HDF5 parses them, which is the open fix. It is
-# counted apart, never as a pass: any other crash stays a finding.
-KNOWN_HDF5_CRASH = "H5HG_read"
-
-
 def verdict(rc, output, timed_out):
     if timed_out:
         return "hang"
-    if rc < 0 and KNOWN_HDF5_CRASH in output:
-        return "known: HDF5 global-heap read"
     if rc == MEMORY_ERROR_EXIT:
         return "memory error"
     if rc < 0:
@@ -306,8 +307,8 @@ def verdict(rc, output, timed_out):
 
 
 def is_finding(result):
-    """Anything but an acceptance, a refusal with a message or the known HDF5 crash."""
-    return result not in ("ok", "refused") and not result.startswith("known")
+    """Anything but an acceptance or a refusal with a message."""
+    return result not in ("ok", "refused")
 
 
 def run_case(number, target, seeds, work, rng_seed, timeout, wrapper=()):

@@ -240,7 +240,8 @@ TEST_F(LocalStage, ACheckpointPastTheRunsEndIsRefused) {
   kill_at_first_checkpoint(args, "beyond.h5");
   ASSERT_TRUE(fs::exists(dir_ / "beyond.h5.checkpoint.h5"));
   ASSERT_EQ(sh("/usr/bin/python3 -c \"import h5py; f = h5py.File('beyond.h5.checkpoint.h5', 'r+'); "
-               "f['state/step'][0] = 10**12; f.close()\"")
+               "f['state/step'][0] = 10**12; f.close()\" && " +
+               tidepile::testing::reseal("beyond.h5.checkpoint.h5"))
                 .exit_code,
             0);
   tidepile::testing::expect_refused(
@@ -321,7 +322,7 @@ TEST_F(LocalStage, ATamperedPileIsRefusedNamingTheDataset) {
         "    for k, v in attrs.items(): f[path].attrs[k] = v\n" +
         edit + "\nf.close()\n";
     std::ofstream(dir_ / (name + ".py")) << script;
-    ASSERT_EQ(sh("/usr/bin/python3 " + name + ".py").exit_code, 0) << script;
+    ASSERT_EQ(sh("/usr/bin/python3 " + name + ".py && " + tidepile::testing::reseal(name)).exit_code, 0) << script;
   };
   tamper("short.h5", "replace('grains/mass', f['grains/mass'][:-1])");
   tamper("floor_only.h5", "replace('grains/fixed', f['grains/fixed'][:] * 0 + 1)");

@@ -112,7 +112,9 @@ TEST_F(ReportStage, TheImagesComeFromTheData) {
 
 TEST_F(ReportStage, AMissingDatasetIsNamed) {
   fs::copy_file(dir_ / "forcing1.h5", dir_ / "broken.h5", fs::copy_options::overwrite_existing);
-  ASSERT_EQ(sh("/usr/bin/python3 -c \"import h5py; f = h5py.File('broken.h5', 'a'); del f['map/latitude']\"").exit_code,
+  ASSERT_EQ(sh("/usr/bin/python3 -c \"import h5py; f = h5py.File('broken.h5', 'a'); del f['map/latitude']\" && " +
+               tidepile::testing::reseal("broken.h5"))
+                .exit_code,
             0);
   const auto r = report("broken.h5", "e");
   EXPECT_EQ(r.exit_code, 2);
@@ -126,7 +128,8 @@ TEST_F(ReportStage, ANonFiniteValueIsRefusedBeforeDrawing) {
   make_local_runs();
   fs::copy_file(dir_ / "local.h5", dir_ / "nan.h5", fs::copy_options::overwrite_existing);
   ASSERT_EQ(sh("/usr/bin/python3 -c \"import h5py; f = h5py.File('nan.h5', 'a'); "
-               "f['series/kinetic_translational'][2] = float('nan')\"")
+               "f['series/kinetic_translational'][2] = float('nan')\" && " +
+               tidepile::testing::reseal("nan.h5"))
                 .exit_code,
             0);
   tidepile::testing::expect_refused(

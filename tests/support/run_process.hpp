@@ -35,4 +35,11 @@ inline void expect_refused(const std::string& command, const std::string& messag
 
 inline std::string bin(const std::string& executable) { return std::string(TIDEPILE_BIN_DIR) + "/" + executable; }
 
+/// Shell command that seals `files` again after an h5py edit (scripts/artifact_seal.py): the test
+/// then models a writer that wrote wrong content, which the readers' own checks must catch,
+/// rather than damage on disk, which the seal catches first.
+inline std::string reseal(const std::string& files) {
+  return "/usr/bin/python3 " + std::string(TIDEPILE_SOURCE_DIR) + "/scripts/artifact_seal.py reseal " + files;
+}
+
 }  // namespace tidepile::testing

@@ -4,6 +4,7 @@
 #include <vector>
 
 #include "h5.hpp"
+#include "seal.hpp"
 #include "tidepile/artifact/reader.hpp"
 #include "tidepile/core/error.hpp"
 #include "tidepile/core/hash.hpp"
@@ -87,6 +88,7 @@ herr_t visit(hid_t, const char* name, const H5O_info_t* info, void* data) {
 
 std::string content_hash(const std::filesystem::path& path) {
   h5::silence_errors();
+  seal::check_file(path, "tidepile");
   const h5::Handle file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
   if (!file.valid()) throw InputError(InputProblem{path.string(), "", h5::why_unopenable(path), "an artifact"});
   Walk walk{file.get(), {}};

@@ -8,6 +8,7 @@
 #include <map>
 
 #include "h5.hpp"
+#include "seal.hpp"
 #include "tidepile/core/error.hpp"
 
 namespace tidepile::artifact {
@@ -173,6 +174,7 @@ void Reader::open(const std::string& expected_kind) {
   h5::silence_errors();
   if (!std::filesystem::exists(impl_->path))
     mismatch(impl_->path, "", "no such file", fmt::format("a {} artifact", expected_kind));
+  seal::check_file(impl_->path, expected_kind);
   impl_->file = h5::Handle(H5Fopen(impl_->path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
   if (!impl_->file.valid())
     mismatch(impl_->path, "", h5::why_unopenable(impl_->path), fmt::format("a {} artifact", expected_kind));

@@ -6,6 +6,7 @@
 #include <system_error>
 
 #include "h5.hpp"
+#include "seal.hpp"
 #include "tidepile/core/error.hpp"
 #include "tidepile/core/text_file.hpp"
 #include "tidepile/core/version.hpp"
@@ -188,6 +189,7 @@ Writer::Writer(std::filesystem::path final_path, const Layout& layout)
   h5::silence_errors();
   if (impl_->final_path.has_parent_path()) std::filesystem::create_directories(impl_->final_path.parent_path());
   const h5::Handle fcpl = untimed(H5P_FILE_CREATE);
+  H5Pset_userblock(fcpl.get(), seal::user_block_bytes);
   // Built in memory and written by write_binary_file at commit: HDF5 never touches the disk, so a
   // full disk is one checked write (exit 2, nothing published) and never a file HDF5 cannot close,
   // which crashed it at exit (H5F__close_cb from H5_term_library).
@@ -264,7 +266,7 @@ void Writer::commit(const Provenance& provenance) {
   require(H5Fget_file_image(impl_->file.get(), image.data(), image.size()) == bytes,
           "cannot take the image of " + impl_->final_path.string());
   impl_->file.reset();
-  write_binary_file(impl_->final_path, image);
+  write_binary_file(impl_->final_path, seal::sealed(image));
 }
 
 }  // namespace tidepile::artifact
