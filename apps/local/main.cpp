@@ -21,6 +21,7 @@
 #include "tidepile/local/checkpoint.hpp"
 #include "tidepile/local/local_artifact.hpp"
 #include "tidepile/local/local_run.hpp"
+#include "tidepile/local/quiet_start.hpp"
 #include "tidepile/restart/restart_state.hpp"
 
 using namespace tidepile;
@@ -45,6 +46,25 @@ cli::StageSpec make_spec() {
             "re-equilibration under the forcing at the window start, before the window (the default gravel pile "
             "relaxes for ~1000 s: docs/local.md)",
             cli::non_negative())
+      .real("quiet_damping", "1/s", 0.0,
+            "quiet start: before the hold, the pile is damped (free velocities and spins decay as exp(-rate t)) "
+            "under the forcing at the window start until its kinetic energy is at most quiet_kinetic_energy; "
+            "0: none, the hold starts from the build's state",
+            cli::non_negative())
+      .real("quiet_kinetic_energy", "J", 1e-14,
+            "the quiet start ends at this kinetic energy of the free grains (the paper's gravel pile: ~1e-14 J, §3.3)",
+            cli::positive())
+      .real("quiet_max_time", "s", 3000.0,
+            "a pile not that quiet after this much damped time cannot settle: exit 2 with the energy it reached",
+            cli::positive())
+      .real("quiescence_kinetic_energy", "J", 0.0,
+            "quiescence: a pile whose kinetic energy stayed at most this between two energy samples sleeps (its "
+            "steps are skipped) until the effective gravity at the site changes by wake_change; 0: off, every step "
+            "is integrated",
+            cli::non_negative())
+      .real("wake_change", "1", 1e-4,
+            "relative change of the effective gravity at the site since the pile fell asleep that wakes it",
+            cli::positive())
       .flag("no_flyby", false, "reference run: the forcing held at its start value for the same duration")
       .flag("loaded_contacts", true,
             "start the contacts with the build's springs (sandpile.h5 /contacts) instead of unloaded ones, so the "
@@ -215,6 +235,8 @@ void write_output(const cli::StageContext& ctx, const dem::Simulation& sim, cons
   w.write_scalar("/window/start_time", window.start_s);
   w.write_scalar("/window/end_time", window.end_s);
   w.write_scalar("/window/hold", hold_s);
+  w.write_scalar("/window/quiet_start_time", record.quiet.time_s);
+  w.write_scalar("/window/quiet_start_kinetic_energy", record.quiet.kinetic_energy_J);
   w.write_scalar("/window/dt", sim.config().dt_s);
   w.write_string("/window/mode", no_flyby ? "no_flyby" : "flyby");
   w.write_string("/terms", terms.describe());
@@ -227,7 +249,14 @@ void write_output(const cli::StageContext& ctx, const dem::Simulation& sim, cons
   const auto first = std::find_if(record.snapshots.begin(), record.snapshots.end(),
                                   [&](const local::Snapshot& s) { return in_window(s.time_s); });
   const local::Displacement moved = local::displacement(first->position_m, pos, p);
+  double hold_max_J = 0;
+  for (Eigen::Index i = 0; i < static_cast<Eigen::Index>(n_samples) && !in_window(t(i)); ++i)
+    hold_max_J = std::max(hold_max_J, kt(i) + kr(i));
+  w.write_scalar("/summary/hold_max_kinetic_energy", hold_max_J);
   w.write_scalar("/summary/max_kinetic_energy", kt(peak) + kr(peak));
+  const double all_steps = static_cast<double>(std::max<std::int64_t>(sim.step_count(), 1));
+  w.write_scalar("/summary/integrated_fraction", 1.0 - static_cast<double>(record.sleep.slept_steps) / all_steps);
+  w.write_scalar("/summary/naps", static_cast<double>(record.sleep.naps));
   w.write_scalar("/summary/forcing_time_of_max_kinetic_energy", tf(peak));
   w.write_scalar("/summary/final_kinetic_energy", kt(n_samples - 1) + kr(n_samples - 1));
   w.write_scalar("/summary/max_speed", vmax.tail(static_cast<Eigen::Index>(n_samples) - peak).maxCoeff());
@@ -244,6 +273,61 @@ void write_output(const cli::StageContext& ctx, const dem::Simulation& sim, cons
       "peak kinetic energy {:.3e} J at {:.1f} min from perigee; largest displacement {:.3f} radii ({} grains "
       "beyond 0.1 radius)",
       kt(peak) + kr(peak), tf(peak) / 60.0, moved.max_over_radius, moved.grains_beyond_tenth_radius);
+}
+
+/// The local scene: the pile on the floor plane, driven by the forcing of `site` on `clock`.
+std::unique_ptr<dem::Simulation> make_scene(const Pile& pile, const dem::SimulationConfig& config,
+                                            const frames::SiteRecord& site, const frames::LocalTerms& terms,
+                                            const frames::ForcingClock& clock) {
+  auto sim = std::make_unique<dem::Simulation>(pile.grains, std::vector<dem::Material>{pile.material, pile.ground},
+                                               config);  // pile, ground indices
+  sim->add_wall(dem::PlaneWall{Vec3::Zero(), Vec3::UnitZ(), granular::ground_material_index});
+  sim->add_force_term(frames::make_local_frame_force(site, terms, clock));
+  return sim;
+}
+
+/// The quiet start (local/quiet_start.hpp) in a scene of its own whose forcing stands at the window
+/// start; `scene` then starts at step 0 from the state it reached, springs and forces included.
+local::QuietStartOutcome start_quietly(const cli::Params& p, const Pile& pile, const dem::SimulationConfig& config,
+                                       const frames::SiteRecord& site, const frames::LocalTerms& terms,
+                                       double window_start_s, dem::Simulation& scene) {
+  const auto quiet = make_scene(pile, config, site, terms, frames::ForcingClock{window_start_s, 0.0, true});
+  if (p.flag("loaded_contacts") && !pile.contacts.pair_id_p.empty()) quiet->seed_pair_history(pile.contacts);
+  const local::QuietStartOutcome outcome = local::settle_quietly(
+      *quiet, {p.real("quiet_damping"), p.real("quiet_kinetic_energy"), p.real("quiet_max_time")});
+  dem::RestartState state = quiet->export_state();
+  state.step = 0;
+  scene.import_state(state);
+  spdlog::info("quiet start: {:.3g} J after {:.0f} s damped at {:.3g}/s", outcome.kinetic_energy_J, outcome.time_s,
+               p.real("quiet_damping"));
+  return outcome;
+}
+
+/// The scene's state at step 0: the build's, with its springs, or the quiet start's.
+local::QuietStartOutcome start_from_build(const cli::Params& p, const Pile& pile, const dem::SimulationConfig& config,
+                                          const frames::SiteRecord& site, const frames::LocalTerms& terms,
+                                          double window_start_s, dem::Simulation& scene) {
+  if (p.real("quiet_damping") > 0) return start_quietly(p, pile, config, site, terms, window_start_s, scene);
+  if (p.flag("loaded_contacts") && !pile.contacts.pair_id_p.empty()) {
+    scene.seed_pair_history(pile.contacts);
+    spdlog::info("{} contacts start with the build's springs", pile.contacts.pair_id_p.size());
+  }
+  return {};
+}
+
+/// Restores the scene and the record of a checkpoint of this run; returns the wall time already spent.
+double resume_from(cli::StageContext& ctx, const fs::path& checkpoint_file, const local::Schedule& schedule,
+                   dem::Simulation& scene, local::Record& record) {
+  local::Checkpoint c = local::read_checkpoint(checkpoint_file);
+  const double earlier_wall_s = ctx.resume(c.stamp, checkpoint_file);
+  // The stamp proves the parameters and inputs; the step must also lie within this run.
+  if (c.state.step < 0 || c.state.step > schedule.total_steps)
+    throw InputError(InputProblem{checkpoint_file.string(), "/state/step", std::to_string(c.state.step),
+                                  fmt::format("a step of this run, 0 to {}", schedule.total_steps)});
+  scene.import_state(c.state);
+  record = std::move(c.record);
+  spdlog::info("resuming at step {} of {}", c.state.step, schedule.total_steps);
+  return earlier_wall_s;
 }
 
 void run(cli::StageContext& ctx) {
@@ -263,42 +347,28 @@ void run(cli::StageContext& ctx) {
   config.overlap_limit_fraction = p.real("overlap_limit");
   if (p.real("critical_speed") > 0) config.critical_speed_m_s = p.real("critical_speed");
   config.rolling_model = dem::rolling_model_from_name(p.text("rolling_model"));
-  dem::Simulation sim(std::move(pile.grains), {pile.material, pile.ground}, config);  // pile, ground indices
-  sim.add_wall(dem::PlaneWall{Vec3::Zero(), Vec3::UnitZ(), granular::ground_material_index});
-  const frames::LocalTerms terms = terms_from(p);
-  sim.add_force_term(frames::make_local_frame_force(site, terms, clock));
-  const fs::path checkpoint_file = restart::checkpoint_path(ctx.output);
-  const bool resuming = ctx.extra.count("--resume") && fs::exists(checkpoint_file);
-  if (p.flag("loaded_contacts") && !resuming && !pile.contacts.pair_id_p.empty()) {
-    sim.seed_pair_history(pile.contacts);
-    spdlog::info("{} contacts start with the build's springs", pile.contacts.pair_id_p.size());
-  }
   const double duration = p.real("hold") + (window.end_s - window.start_s);
   const local::Schedule schedule = local::make_schedule(dt, duration, p.real("energy_interval"),
                                                         p.real("snapshot_interval"), p.real("dense_snapshot_interval"),
                                                         forcing.scalar("/perigee_time"), p.real("dense_window"), clock);
+  const frames::LocalTerms terms = terms_from(p);
+  const std::unique_ptr<dem::Simulation> sim = make_scene(pile, config, site, terms, clock);
+  dem::Simulation& scene = *sim;
+  const fs::path checkpoint_file = restart::checkpoint_path(ctx.output);
   local::Record record;
   double earlier_wall_s = 0;
-  if (resuming) {
-    local::Checkpoint c = local::read_checkpoint(checkpoint_file);
-    earlier_wall_s = ctx.resume(c.stamp, checkpoint_file);
-    // The stamp proves the parameters and inputs; the step must also lie within this run.
-    if (c.state.step < 0 || c.state.step > schedule.total_steps)
-      throw InputError(InputProblem{checkpoint_file.string(), "/state/step", std::to_string(c.state.step),
-                                    fmt::format("a step of this run, 0 to {}", schedule.total_steps)});
-    sim.import_state(c.state);
-    record = std::move(c.record);
-    spdlog::info("resuming at step {} of {}", c.state.step, schedule.total_steps);
-  }
-  spdlog::info("{} grains, {}, dt {:.4g} s, {} steps ({:.2f} h simulated, window {:.2f} h)", sim.particles().size(),
+  if (ctx.extra.count("--resume") && fs::exists(checkpoint_file))
+    earlier_wall_s = resume_from(ctx, checkpoint_file, schedule, scene, record);
+  else
+    record.quiet = start_from_build(p, pile, config, site, terms, window.start_s, scene);
+  spdlog::info("{} grains, {}, dt {:.4g} s, {} steps ({:.2f} h simulated, window {:.2f} h)", scene.particles().size(),
                terms.describe(), dt, schedule.total_steps, duration / 3600, (window.end_s - window.start_s) / 3600);
-  local::run(
-      sim, schedule, clock, interpolant, record, p.real("checkpoint_interval"),
-      [&](const local::Record& r) {
-        local::write_checkpoint(checkpoint_file, {sim.export_state(), r, ctx.checkpoint_stamp()});
-      },
-      earlier_wall_s);
-  write_output(ctx, sim, record, window, p.real("hold"), terms, p.flag("no_flyby"), interpolant, clock);
+  local::run(scene, schedule, clock, interpolant, record, p.real("checkpoint_interval"),
+             [&](const local::Record& r) {
+               local::write_checkpoint(checkpoint_file, {scene.export_state(), r, ctx.checkpoint_stamp()});
+             },
+             earlier_wall_s, {p.real("quiescence_kinetic_energy"), p.real("wake_change")});
+  write_output(ctx, scene, record, window, p.real("hold"), terms, p.flag("no_flyby"), interpolant, clock);
   fs::remove(checkpoint_file);
 }
 

@@ -98,7 +98,9 @@ void write_local(const fs::path& path, const VecX& kinetic, const std::string& m
   put("/final/position", snaps.back().second);
   put("/final/velocity", MatN3::Zero(n, 3));
   put("/final/spin", MatN3::Zero(n, 3));
-  for (const char* name : {"/window/start_time", "/window/end_time"}) w.write_scalar(name, 0.0);
+  for (const char* name :
+       {"/window/start_time", "/window/end_time", "/window/quiet_start_time", "/window/quiet_start_kinetic_energy"})
+    w.write_scalar(name, 0.0);
   w.write_scalar("/window/dt", dt_s);
   w.write_scalar("/window/hold", hold_s);
   w.write_string("/window/mode", mode);

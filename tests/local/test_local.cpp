@@ -16,6 +16,7 @@
 #include "tidepile/granular/layout.hpp"
 #include "tidepile/local/local_artifact.hpp"
 #include "tidepile/local/local_run.hpp"
+#include "tidepile/local/quiet_start.hpp"
 
 namespace fs = std::filesystem;
 using namespace tidepile;
@@ -36,6 +37,13 @@ class LocalStage : public ::testing::Test {
         sh(bin("tidepile-sandpile") +
            " --quiet --set free_grains=40 --set floor_radius=0.25 --set outlet_radius=0.08 --set top_radius=0.12"
            " --set gravity=1e-3 --set outlet_height=0.1 --set cone_height=0.1 --set material=gravel --out pile.h5")
+            .exit_code,
+        0);
+    // A 200-grain gravel pile, for the quiet start (issue 31).
+    ASSERT_EQ(
+        sh(bin("tidepile-sandpile") +
+           " --quiet --set free_grains=200 --set floor_radius=0.35 --set outlet_radius=0.08 --set top_radius=0.12"
+           " --set gravity=1e-3 --set outlet_height=0.1 --set cone_height=0.1 --set material=gravel --out pile200.h5")
             .exit_code,
         0);
     // The same with the frictionless material; its floor spheres are of the ground material (gravel).
@@ -63,11 +71,48 @@ class LocalStage : public ::testing::Test {
        ".checkpoint.h5 ] && [ $i -lt 400 ]; do sleep 0.025; i=$((i+1)); done; kill -KILL $pid; wait $pid; }");
   }
 
+  /// A field g (m/s²) along −z that tilts toward +x by `tilt_rad` from forcing time `switch_s` on
+  /// (the tidal term's −d²R_C/dt² carries the tilt; the planet's own pull is nil, GM = 0).
+  static frames::SiteRecord tilting_field(double g, double tilt_rad, double switch_s) {
+    // Samples either side of the switch so that the interpolant's three-point slopes keep the ramp
+    // within [switch − 0.5 s, switch + 1 s].
+    const VecX offsets = (VecX(9) << -switch_s, -switch_s / 2, -1.0, -0.5, 0.0, 0.5, 1.0, 50.0, 1e4).finished();
+    frames::SiteRecord rec;
+    rec.time_s = offsets.array() + switch_s;
+    const Eigen::Index n = rec.time_s.size();
+    rec.omega = rec.omega_dot = rec.com_acceleration = MatN3::Zero(n, 3);
+    rec.planet_position = MatN3::Constant(n, 3, 1e12);
+    rec.self_gravity = Vec3(0, 0, -g);
+    rec.self_gravity_gradient = Mat3::Zero();
+    rec.site_position = Vec3::Zero();
+    rec.effective_gravity = MatN3::Zero(n, 3);
+    for (Eigen::Index k = 0; k < n; ++k) {
+      const double on = offsets(k) < 0 ? 0.0 : offsets(k) == 0 ? 0.5 : 1.0;
+      rec.com_acceleration(k, 0) = -on * g * std::tan(tilt_rad);
+      rec.effective_gravity.row(k) = rec.self_gravity - rec.com_acceleration.row(k).transpose();
+    }
+    return rec;
+  }
+
   /// A simulation of the pile under a uniform field g (m/s²) tilted by `tilt_rad` from −z.
   static std::unique_ptr<dem::Simulation> pile_under_field(
       double g, double tilt_rad, dem::RollingModel rolling = dem::RollingModel::constant_torque, double mu_t = 0.0,
-      bool loaded = false) {
-    const artifact::Reader r(dir_ / "pile.h5", granular::sandpile_layout());
+      bool loaded = false, const std::string& pile = "pile.h5") {
+    frames::SiteRecord rec;
+    rec.time_s = VecX::LinSpaced(3, 0.0, 1e4);
+    rec.effective_gravity = MatN3::Zero(3, 3);
+    rec.omega = rec.omega_dot = rec.com_acceleration = MatN3::Zero(3, 3);
+    rec.planet_position = MatN3::Constant(3, 3, 1e12);
+    rec.self_gravity = g * Vec3(std::sin(tilt_rad), 0.0, -std::cos(tilt_rad));
+    rec.self_gravity_gradient = Mat3::Zero();
+    rec.site_position = Vec3::Zero();
+    return pile_in_field(rec, rolling, mu_t, loaded, pile);
+  }
+
+  static std::unique_ptr<dem::Simulation> pile_in_field(const frames::SiteRecord& rec, dem::RollingModel rolling,
+                                                        double mu_t, bool loaded, const std::string& pile,
+                                                        const frames::ForcingClock& clock = {}) {
+    const artifact::Reader r(dir_ / pile, granular::sandpile_layout());
     dem::Particles grains;
     const auto x = r.matrix("/grains/position");
     const auto radius = r.vector("/grains/radius");
@@ -85,15 +130,7 @@ class LocalStage : public ::testing::Test {
     gravel.mu_t = mu_t;
     auto sim = std::make_unique<dem::Simulation>(std::move(grains), std::vector<dem::Material>{gravel}, config);
     sim->add_wall(dem::PlaneWall{Vec3(0, 0, r.vector("/floor/plane_point").z()), Vec3::UnitZ(), 0});
-    frames::SiteRecord rec;
-    rec.time_s = VecX::LinSpaced(3, 0.0, 1e4);
-    rec.effective_gravity = MatN3::Zero(3, 3);
-    rec.omega = rec.omega_dot = rec.com_acceleration = MatN3::Zero(3, 3);
-    rec.planet_position = MatN3::Constant(3, 3, 1e12);
-    rec.self_gravity = g * Vec3(std::sin(tilt_rad), 0.0, -std::cos(tilt_rad));
-    rec.self_gravity_gradient = Mat3::Zero();
-    rec.site_position = Vec3::Zero();
-    sim->add_force_term(frames::make_local_frame_force(rec, frames::LocalTerms{}, {}));
+    sim->add_force_term(frames::make_local_frame_force(rec, frames::LocalTerms{}, clock));
     if (loaded) sim->seed_pair_history(granular::pile_contacts(r));  // as the stage does (loaded_contacts)
     return sim;
   }
@@ -192,6 +229,99 @@ TEST_F(LocalStage, FieldTiltedBeyondTheCriticalSlopeAvalanches) {
   EXPECT_GT(d.max_over_radius, 1.0);
 }
 
+// Issue 31, lever 1: the quiet start brings a 200-grain gravel pile, built under gravity along −z,
+// to rest under a field tilted by 5°, with the stage's rolling model and the paper's μ_t = 0
+// (free twists, which only the damping stops). Its kinetic energy stays at most the level for a
+// whole check interval; the energy ledger books what the damping took, so the balance stays
+// constant (within the 2 % of the ledger test above, of the energy dissipated); and left undamped
+// afterwards the pile stays at rest (no grain moves by 0.01 radius in 60 s).
+TEST_F(LocalStage, QuietStartBringsA200GrainPileToRestUnderATiltedField) {
+  auto sim = pile_under_field(pile_gravity_m_s2, 5.0 * rad_per_deg, dem::RollingModel::constant_torque_held, 0.0, true,
+                              "pile200.h5");
+  sim->step(1);
+  const dem::Energies before = sim->energies();
+  const local::QuietStart level{0.3, 1e-14, 600.0, 1.0};
+  const local::QuietStartOutcome q = local::settle_quietly(*sim, level);
+  const dem::Energies after = sim->energies();
+  EXPECT_GT(q.time_s, level.check_interval_s);
+  EXPECT_LE(q.kinetic_energy_J, level.kinetic_energy_J);
+  EXPECT_EQ(q.steps, sim->step_count() - 1);
+  const double dissipated_J = after.dissipated_J - before.dissipated_J;
+  ASSERT_GT(dissipated_J, 0);
+  EXPECT_NEAR(after.balance(), before.balance(), 0.02 * dissipated_J) << "dissipated " << dissipated_J << " J";
+  const local::Displacement d = moved_after(*sim, 60.0);
+  EXPECT_LT(d.max_over_radius, 0.01);
+}
+
+// A pile that cannot settle (tilted beyond gravel's critical slope, it slides on) is stopped at
+// quiet_max_time with the energy it reached, not run for ever.
+TEST_F(LocalStage, APileThatCannotSettleIsStoppedWithTheEnergyItReached) {
+  auto sim = pile_under_field(pile_gravity_m_s2, 70.0 * rad_per_deg, dem::RollingModel::constant_torque_held);
+  try {
+    (void)local::settle_quietly(*sim, {0.3, 1e-14, 20.0, 1.0});
+    ADD_FAILURE() << "a sliding pile was called quiet";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("cannot settle"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("after a quiet start of 20 s"), std::string::npos) << e.what();
+  }
+  EXPECT_NEAR(sim->time_s(), 20.0, 1.0);
+}
+
+// Issue 31, lever 2: with quiescence, the quiet pile under a constant field sleeps (its steps are
+// skipped), and the field tilted to 58° at t = 100 s, beyond gravel's critical slope (atan 1.31 =
+// 52.6°, paper Eq. 8), wakes it within the wake probe (1 s) and it slides. Over the slide the same
+// grains are displaced (> 0.1 radius) as in the run that integrates every step, up to 10 % of them,
+// and its front runs as far downslope within 10 %. (Grain by grain the slide is chaotic: single
+// paths differ by radii between the two runs, as they would from any change in the last bit.)
+TEST_F(LocalStage, QuiescencePutsAQuietPileToSleepAndASlopeStepWakesIt) {
+  const frames::SiteRecord field = tilting_field(pile_gravity_m_s2, 58.0 * rad_per_deg, 100.0);
+  const frames::SiteInterpolant forcing(field);
+  const frames::ForcingClock clock{};
+  const auto run = [&](const local::Quiescence& q, local::Record& record) {
+    // the quiet start under the field of t = 0, as the stage's (a frozen clock)
+    auto sim = pile_in_field(field, dem::RollingModel::constant_torque_held, 0.0, true, "pile.h5", {0.0, 0.0, true});
+    (void)local::settle_quietly(*sim, {0.3, 1e-14, 600.0, 1.0});
+    dem::RestartState state = sim->export_state();
+    state.step = 0;
+    auto scene = pile_in_field(field, dem::RollingModel::constant_torque_held, 0.0, false, "pile.h5");
+    scene->import_state(state);
+    const local::Schedule schedule = local::make_schedule(1e-3, 130.0, 5.0, 10.0, 10.0, 0.0, 0.0, clock);
+    local::run(
+        *scene, schedule, clock, forcing, record, 1e9, [](const local::Record&) {}, 0, q);
+    return to_rows(scene->particles().position_m);
+  };
+  local::Record every_step, sleeping;
+  const MatN3 exact = run({}, every_step);
+  const MatN3 slept = run({1e-14, 1e-4}, sleeping);
+  EXPECT_EQ(every_step.sleep.slept_steps, 0);
+  EXPECT_GT(sleeping.sleep.naps, 0);
+  EXPECT_GT(sleeping.sleep.slept_steps, 90000) << "asleep for most of the 100 s before the step";
+  const auto kinetic_at = [](const local::Record& r, double t) {
+    for (const auto& e : r.energy)
+      if (e.time_s >= t) return e.kinetic_translational_J + e.kinetic_rotational_J;
+    return 0.0;
+  };
+  EXPECT_GT(kinetic_at(sleeping, 105.0), 1e3 * 1e-14) << "awake and sliding 5 s after the step";
+  const MatN3& start = every_step.snapshots.front().position_m;
+  const VecX radius = artifact::Reader(dir_ / "pile.h5", granular::sandpile_layout()).vector("/grains/radius");
+  const auto displaced = [&](const MatN3& end) {
+    std::vector<double> over_radius;
+    for (Eigen::Index i = 0; i < end.rows(); ++i) over_radius.push_back((end.row(i) - start.row(i)).norm() / radius(i));
+    return over_radius;
+  };
+  const std::vector<double> a = displaced(exact), b = displaced(slept);
+  const auto count = [](const std::vector<double>& d) {
+    return std::count_if(d.begin(), d.end(), [](double x) { return x > 0.1; });
+  };
+  EXPECT_GT(count(a), 10);
+  EXPECT_NEAR(static_cast<double>(count(b)), static_cast<double>(count(a)), 0.1 * static_cast<double>(count(a)));
+  int differ = 0;  // grains displaced in one run and not in the other
+  for (std::size_t i = 0; i < a.size(); ++i) differ += (a[i] > 0.1) != (b[i] > 0.1);
+  EXPECT_LE(differ, 0.1 * static_cast<double>(count(a)));
+  const auto front_m = [&](const MatN3& end) { return (end - start).col(0).maxCoeff(); };  // downslope: +x
+  EXPECT_NEAR(front_m(slept), front_m(exact), 0.1 * front_m(exact));
+}
+
 TEST_F(LocalStage, ResumeAfterAKillIsBitIdentical) {
   const std::string args = bin("tidepile-local") +
                            " --quiet --in sandpile=pile.h5 --in forcing=forcing.h5 --set start_distance=5.605"
@@ -229,6 +359,26 @@ TEST_F(LocalStage, ResumeAfterAKillIsBitIdentical) {
   const double expected = fslope(k) + (fslope(k + 1) - fslope(k)) * (start - ft(k)) / (ft(k + 1) - ft(k));
   EXPECT_NEAR(out.vector("/series/slope_angle")(0), expected, 1e-5);
   EXPECT_TRUE(fs::exists(dir_ / "reference.xdmf"));
+}
+
+// Issue 31: a run with the quiet start and quiescence resumes after a kill to the same artifact:
+// the checkpoint carries the quiet start's outcome and where the pile sleeps.
+TEST_F(LocalStage, ResumeWithAQuietStartAndQuiescenceIsBitIdentical) {
+  const std::string args = bin("tidepile-local") +
+                           " --quiet --in sandpile=pile.h5 --in forcing=forcing.h5 --set start_distance=5.62"
+                           " --set end_distance=5.62 --set hold=5 --set checkpoint_interval=0.2"
+                           " --set quiet_damping=0.1 --set quiescence_kinetic_energy=1e-14";
+  ASSERT_EQ(sh(args + " --out quiet_reference.h5").exit_code, 0);
+  kill_at_first_checkpoint(args, "quiet_resumed.h5");
+  ASSERT_FALSE(fs::exists(dir_ / "quiet_resumed.h5")) << "the killed run should not have finished";
+  ASSERT_TRUE(fs::exists(dir_ / "quiet_resumed.h5.checkpoint.h5"));
+  ASSERT_EQ(sh(args + " --out quiet_resumed.h5 --resume").exit_code, 0);
+  EXPECT_EQ(artifact::content_hash(dir_ / "quiet_reference.h5"), artifact::content_hash(dir_ / "quiet_resumed.h5"));
+  const artifact::Reader out(dir_ / "quiet_reference.h5", local::local_layout());
+  EXPECT_GT(out.scalar("/window/quiet_start_time"), 0.0);
+  EXPECT_LE(out.scalar("/window/quiet_start_kinetic_energy"), 1e-14);
+  EXPECT_LT(out.scalar("/summary/integrated_fraction"), 1.0);
+  EXPECT_GT(out.scalar("/summary/naps"), 0.0);
 }
 
 // Issue 29, item 12: a checkpoint whose step lies beyond the run's end (its stamp matches: the

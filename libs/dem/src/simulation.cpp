@@ -859,7 +859,37 @@ void Simulation::run_steps(std::int64_t steps) {
   }
 }
 
-Energies Simulation::energies() const {
+void Simulation::damp_motion(double factor) {
+  if (!(factor >= 0 && factor <= 1)) throw Error(ExitCode::internal, "damp_motion: a factor outside [0, 1]");
+  if (!state_) start();
+  EngineState& s = *state_;
+  Particles& p = particles_;
+  const double kept = factor * factor;
+  for (const int k : s.moving) {
+    const auto i = static_cast<std::size_t>(k);
+    const double kinetic_J =
+        0.5 * (p.mass_kg[i] * p.velocity_m_s[i].squaredNorm() + p.inertia_kg_m2[i] * p.spin_rad_s[i].squaredNorm());
+    p.velocity_m_s[i] *= factor;
+    p.spin_rad_s[i] *= factor;
+    s.dissipated_J[i] += (1 - kept) * kinetic_J;
+  }
+}
+
+void Simulation::sleep_steps(std::int64_t steps) {
+  damp_motion(0.0);
+  EngineState& s = *state_;
+  s.step += steps;
+  // The forces at the new time now, not at the next step: a checkpoint taken while asleep then
+  // holds the forces its resume will use (RestartState carries forces, not whether they are stale).
+  // at rest: the velocities the force pass reads (its dashpots) are those of a resumed import
+  for (auto* zeroed :
+       {&s.contact_force_N, &s.torque_Nm, &s.external_force_N, &s.friction_torque_Nm, &s.velocity_pred, &s.spin_pred})
+    std::fill(zeroed->begin(), zeroed->end(), Vec3::Zero());
+  evaluate_forces(s, *pass_, {0.0, false});
+  guard(s);
+}
+
+Energies Simulation::kinetic_energies() const {
   Energies e;
   const Particles& p = particles_;
   for (std::size_t i = 0; i < p.size(); ++i) {
@@ -867,6 +897,12 @@ Energies Simulation::energies() const {
     e.kinetic_translational_J += 0.5 * p.mass_kg[i] * p.velocity_m_s[i].squaredNorm();
     e.kinetic_rotational_J += 0.5 * p.inertia_kg_m2[i] * p.spin_rad_s[i].squaredNorm();
   }
+  return e;
+}
+
+Energies Simulation::energies() const {
+  Energies e = kinetic_energies();
+  const Particles& p = particles_;
   if (!state_) return e;
   const EngineState& s = *state_;
   for (std::size_t i = 0; i < p.size(); ++i) {

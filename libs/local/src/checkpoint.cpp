@@ -33,16 +33,23 @@ std::vector<EnergySample> energy_samples(const Eigen::MatrixXd& m) {
 const artifact::Layout& checkpoint_layout() {
   static const artifact::Layout layout = [] {
     artifact::Layout l{"tidepile.local_checkpoint",
-                       1,
+                       2,
                        "Exact checkpoint of a tidepile-local run (removed when the run completes)",
                        {restart::stamp_dataset()}};
     for (auto& spec : restart::state_datasets("/state")) l.datasets.push_back(std::move(spec));
-    l.datasets.insert(l.datasets.end(),
-                      {{"/record/energy", DType::f64, {-1, energy_sample_fields}, "mixed", "EnergySample rows"},
-                       {"/record/snapshot_step", DType::i64, {-1}, "1", ""},
-                       {"/record/snapshot_time", DType::f64, {-1, 2}, "s", "simulation and forcing time"},
-                       {"/snapshots/*/position", DType::f64, {-1, 3}, "m", "", false},
-                       {"/snapshots/*/velocity", DType::f64, {-1, 3}, "m/s", "", false}});
+    l.datasets.insert(
+        l.datasets.end(),
+        {{"/record/quiet_start", DType::f64, {3}, "mixed", "QuietStartOutcome: time (s), kinetic energy (J), steps"},
+         {"/record/sleep",
+          DType::f64,
+          {4},
+          "mixed",
+          "SleepState: asleep (0/1), since (forcing time, s), slept steps, naps"},
+         {"/record/energy", DType::f64, {-1, energy_sample_fields}, "mixed", "EnergySample rows"},
+         {"/record/snapshot_step", DType::i64, {-1}, "1", ""},
+         {"/record/snapshot_time", DType::f64, {-1, 2}, "s", "simulation and forcing time"},
+         {"/snapshots/*/position", DType::f64, {-1, 3}, "m", "", false},
+         {"/snapshots/*/velocity", DType::f64, {-1, 3}, "m/s", "", false}});
     return artifact::with_rows(l, {{"/record/snapshot_step", "snapshots"}, {"/record/snapshot_time", "snapshots"}});
   }();
   return layout;
@@ -51,6 +58,11 @@ const artifact::Layout& checkpoint_layout() {
 void write_checkpoint(const std::filesystem::path& path, const Checkpoint& c) {
   artifact::Writer w(path, checkpoint_layout());
   restart::write_state(w, "/state", c.state);
+  const QuietStartOutcome& q = c.record.quiet;
+  w.write("/record/quiet_start", Eigen::Vector3d(q.time_s, q.kinetic_energy_J, static_cast<double>(q.steps)));
+  const SleepState& z = c.record.sleep;
+  w.write("/record/sleep", Eigen::Vector4d(z.asleep ? 1.0 : 0.0, z.asleep_since_forcing_time_s,
+                                           static_cast<double>(z.slept_steps), static_cast<double>(z.naps)));
   w.write("/record/energy", energy_matrix(c.record.energy));
   Ids steps(static_cast<Eigen::Index>(c.record.snapshots.size()));
   Eigen::MatrixXd times(static_cast<Eigen::Index>(c.record.snapshots.size()), 2);
@@ -71,6 +83,10 @@ Checkpoint read_checkpoint(const std::filesystem::path& path) {
   Checkpoint c;
   c.stamp = restart::read_stamp(r);
   c.state = restart::read_state(r, "/state");
+  const Eigen::VectorXd q = r.vector("/record/quiet_start");
+  c.record.quiet = {q(0), q(1), static_cast<std::int64_t>(q(2))};
+  const Eigen::VectorXd z = r.vector("/record/sleep");
+  c.record.sleep = {z(0) != 0, z(1), static_cast<std::int64_t>(z(2)), static_cast<std::int64_t>(z(3))};
   c.record.energy = energy_samples(r.matrix("/record/energy"));
   const auto steps = r.vector<std::int64_t>("/record/snapshot_step");
   const auto times = r.matrix("/record/snapshot_time");

@@ -143,6 +143,16 @@ class Simulation {
 
   /// Advances `steps` kick–drift–kick steps. Throws NumericalError from the stability guard.
   void step(std::int64_t steps = 1);
+  /// Between steps: multiplies every moving grain's velocity and spin by `factor` (0 to 1) and
+  /// books the kinetic energy taken as dissipated. A global viscous damping, applied by the caller
+  /// as a pass of its own (the local stage's quiet start), so a run that never calls it steps
+  /// exactly as it did. Starts the engine if it has not stepped yet.
+  void damp_motion(double factor);
+  /// Whole-scene quiescence: advances the clock by `steps` without integrating. The scene stands
+  /// still through them (velocities and spins are zeroed first, their kinetic energy booked as
+  /// dissipated), and its forces are evaluated afresh at the new time. Its caller
+  /// decides when a scene is quiet enough to sleep (the local stage's quiescence, docs/local.md).
+  void sleep_steps(std::int64_t steps);
 
   [[nodiscard]] const Particles& particles() const { return particles_; }
   /// Mutable access (e.g. to set initial velocities) before the first step.
@@ -151,6 +161,8 @@ class Simulation {
   [[nodiscard]] double time_s() const;
   [[nodiscard]] const SimulationConfig& config() const { return config_; }
   [[nodiscard]] Energies energies() const;
+  /// The kinetic parts of energies() alone: a pass over the grains, not over the contacts.
+  [[nodiscard]] Energies kinetic_energies() const;
   [[nodiscard]] NeighbourStats neighbour_stats() const;
   /// The compiled contact-model variant in use, e.g. "tangential=spring rolling=srm12 twisting=none".
   [[nodiscard]] std::string variant() const;

@@ -8,6 +8,7 @@
 #include "tidepile/core/vec.hpp"
 #include "tidepile/dem/simulation.hpp"
 #include "tidepile/frames/local_frame_force.hpp"
+#include "tidepile/local/quiet_start.hpp"
 
 namespace tidepile::local {
 
@@ -55,8 +56,33 @@ struct Snapshot {
   MatN3 position_m, velocity_m_s;
 };
 
+/// Whole-pile quiescence (issue 31, lever 2). A pile whose kinetic energy stayed at most
+/// kinetic_energy_J over a whole interval between two energy samples falls asleep: its steps are
+/// skipped (dem::Simulation::sleep_steps), until the effective gravity at the site has changed by
+/// more than wake_change of its magnitude since it fell asleep. Then it is integrated again from
+/// where it stood, under the forcing of that time. kinetic_energy_J = 0: off, every step is
+/// integrated exactly as without it.
+struct Quiescence {
+  double kinetic_energy_J = 0;
+  double wake_change = 0;
+  /// forcing time between two looks at the forcing while asleep: a pile wakes up to this late
+  double wake_probe_s = 1.0;
+  /// steps between two looks at the kinetic energy while awake
+  std::int64_t sample_every_steps = 1024;
+};
+
+/// Where quiescence stands (part of a checkpoint, so a resume sleeps and wakes as the run would).
+struct SleepState {
+  bool asleep = false;
+  double asleep_since_forcing_time_s = 0;  ///< the forcing time at which it fell asleep
+  std::int64_t slept_steps = 0;            ///< steps skipped so far
+  std::int64_t naps = 0;                   ///< times it fell asleep
+};
+
 /// What a run records; with the engine's RestartState it is everything a resume needs.
 struct Record {
+  QuietStartOutcome quiet;  ///< of the quiet start before step 0 (zeros when there was none)
+  SleepState sleep;
   std::vector<EnergySample> energy;
   std::vector<Snapshot> snapshots;
 };
@@ -65,9 +91,11 @@ struct Record {
 /// `checkpoint(record)` is called at recording points once `checkpoint_interval_s` of wall time has
 /// passed since the last one (its result cannot depend on when: the steps are the same). A resumed
 /// run passes the wall time of its earlier segments, which its progress line counts.
+/// With `quiescence` on, a quiet pile sleeps between the recording points (Quiescence).
 void run(dem::Simulation& sim, const Schedule& schedule, const frames::ForcingClock& clock,
          const frames::SiteInterpolant& forcing, Record& record, double checkpoint_interval_s,
-         const std::function<void(const Record&)>& checkpoint, double earlier_wall_s = 0);
+         const std::function<void(const Record&)>& checkpoint, double earlier_wall_s = 0,
+         const Quiescence& quiescence = {});
 
 /// Largest displacement of a free grain between two snapshots, in metres and in its radii.
 struct Displacement {
