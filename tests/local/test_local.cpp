@@ -361,6 +361,26 @@ TEST_F(LocalStage, ResumeAfterAKillIsBitIdentical) {
   EXPECT_TRUE(fs::exists(dir_ / "reference.xdmf"));
 }
 
+// Issue 31: quiescence that never finds the pile quiet enough steps it in the chunks it looks
+// between, and the run is bit-identical to the run without quiescence.
+TEST_F(LocalStage, QuiescenceThatNeverSleepsIsBitIdenticalToNone) {
+  const frames::SiteRecord field = tilting_field(pile_gravity_m_s2, 20.0 * rad_per_deg, 10.0);
+  const frames::SiteInterpolant forcing(field);
+  const local::Schedule schedule = local::make_schedule(1e-3, 30.0, 5.0, 10.0, 10.0, 0.0, 0.0, {});
+  const auto final_state = [&](const local::Quiescence& q) {
+    auto sim = pile_in_field(field, dem::RollingModel::constant_torque_held, 0.0, true, "pile.h5");
+    local::Record record;
+    local::run(
+        *sim, schedule, {}, forcing, record, 1e9, [](const local::Record&) {}, 0, q);
+    EXPECT_EQ(record.sleep.naps, 0);
+    return sim->export_state();
+  };
+  const dem::RestartState none = final_state({}), never = final_state({1e-300, 1e-4});
+  EXPECT_EQ(none.position_m, never.position_m);
+  EXPECT_EQ(none.velocity_m_s, never.velocity_m_s);
+  EXPECT_EQ(none.spin_rad_s, never.spin_rad_s);
+}
+
 // Issue 31: a run with the quiet start and quiescence resumes after a kill to the same artifact:
 // the checkpoint carries the quiet start's outcome and where the pile sleeps.
 TEST_F(LocalStage, ResumeWithAQuietStartAndQuiescenceIsBitIdentical) {

@@ -3,7 +3,6 @@
 #include <fmt/format.h>
 
 #include <algorithm>
-#include <array>
 #include <fstream>
 #include <string_view>
 
@@ -58,13 +57,7 @@ std::string read_head(std::ifstream& in) {
 std::string hash_after_user_block(std::ifstream& in) {
   in.clear();
   in.seekg(static_cast<std::streamoff>(user_block_bytes));
-  Sha256 hash;
-  std::array<char, 1 << 16> buffer{};
-  while (in) {
-    in.read(buffer.data(), buffer.size());
-    hash.update(buffer.data(), static_cast<std::size_t>(in.gcount()));
-  }
-  return hash.hex();
+  return sha256_rest(in);
 }
 
 }  // namespace

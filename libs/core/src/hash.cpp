@@ -40,9 +40,7 @@ std::string Sha256::hex() {
 
 std::string sha256_hex(std::string_view text) { return Sha256().update(text).hex(); }
 
-std::string sha256_file(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(InputProblem{path.string(), "", "", "a readable file"});
+std::string sha256_rest(std::istream& in) {
   Sha256 hash;
   std::array<char, 1 << 16> buffer{};
   while (in) {
@@ -50,6 +48,12 @@ std::string sha256_file(const std::filesystem::path& path) {
     hash.update(buffer.data(), static_cast<std::size_t>(in.gcount()));
   }
   return hash.hex();
+}
+
+std::string sha256_file(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(InputProblem{path.string(), "", "", "a readable file"});
+  return sha256_rest(in);
 }
 
 }  // namespace tidepile

@@ -7,6 +7,7 @@
 #include <cmath>
 
 #include "tidepile/core/error.hpp"
+#include "tidepile/core/progress.hpp"
 
 namespace tidepile::local {
 
@@ -25,6 +26,8 @@ QuietStartOutcome settle_quietly(dem::Simulation& sim, const QuietStart& q) {
   // viscous damping F = −γ m v (and its torque −γ I ω) over one application: v ← v exp(−γ Δt)
   const double factor = std::exp(-q.damping_rate_1_s * dt * damping_every_steps);
   const std::int64_t first = sim.step_count();
+  // percent and ETA of the longest it may take: most piles are quiet well before
+  Progress progress("tidepile-local quiet start (at most)", q.max_time_s);
   for (;;) {
     // A pile placed at rest is quiet only until its unbalanced forces move it: the level must hold
     // at every application over a whole check interval, not at one instant.
@@ -37,6 +40,7 @@ QuietStartOutcome settle_quietly(dem::Simulation& sim, const QuietStart& q) {
     const double elapsed_s = static_cast<double>(sim.step_count() - first) * dt;
     spdlog::debug("quiet start: {:.0f} s, kinetic energy at most {:.3g} J over the last {:.3g} s", elapsed_s, loudest_J,
                   q.check_interval_s);
+    progress.update(elapsed_s);
     if (loudest_J <= q.kinetic_energy_J) return {elapsed_s, sim.kinetic_energies().kinetic(), sim.step_count() - first};
     if (elapsed_s >= q.max_time_s)
       throw InputError(InputProblem{

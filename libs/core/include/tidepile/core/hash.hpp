@@ -1,6 +1,7 @@
 #pragma once
 #include <cstddef>
 #include <filesystem>
+#include <istream>
 #include <memory>
 #include <string>
 #include <string_view>
@@ -26,6 +27,8 @@ class Sha256 {
 };
 
 std::string sha256_hex(std::string_view text);
+/// Hash of what is left of a stream, from where it stands to its end.
+std::string sha256_rest(std::istream& in);
 /// Hash of a file's bytes; throws InputError naming the file when it cannot be read.
 std::string sha256_file(const std::filesystem::path& path);
 
