@@ -1,9 +1,19 @@
+# The main of every test executable (tests/support/test_main.cpp): a test whose fixture failed to
+# set up fails, where gtest_main would have it skipped and ctest count it as passed.
+add_library(tidepile_test_main STATIC support/test_main.cpp)
+target_link_libraries(tidepile_test_main PUBLIC GTest::gtest tidepile_flags)
+add_executable(test_harness_broken_fixture support/broken_fixture.cpp)
+target_link_libraries(test_harness_broken_fixture PRIVATE tidepile_test_main)
+add_test(NAME harness.a-broken-fixture-fails COMMAND test_harness_broken_fixture --gtest_filter=BrokenFixture.NeverRuns)
+set_tests_properties(harness.a-broken-fixture-fails PROPERTIES LABELS unit
+  PASS_REGULAR_EXPRESSION "NeverRuns: its fixture's SetUpTestSuite failed" FAIL_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
+
 # tidepile_add_test(name LABELS unit|physics|workflow|slow... SOURCES ... DEPS ...)
 # One GoogleTest executable per call; every TEST is a CTest test carrying the labels.
 function(tidepile_add_test name)
   cmake_parse_arguments(ARG "" "" "LABELS;SOURCES;DEPS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
-  target_link_libraries(${name} PRIVATE ${ARG_DEPS} GTest::gtest_main tidepile_flags)
+  target_link_libraries(${name} PRIVATE ${ARG_DEPS} tidepile_test_main tidepile_flags)
   target_include_directories(${name} PRIVATE ${CMAKE_SOURCE_DIR}/tests/support)
   target_compile_definitions(${name} PRIVATE TIDEPILE_BIN_DIR="${CMAKE_BINARY_DIR}/bin"
     TIDEPILE_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
