@@ -39,13 +39,6 @@ class LocalStage : public ::testing::Test {
            " --set gravity=1e-3 --set outlet_height=0.1 --set cone_height=0.1 --set material=gravel --out pile.h5")
             .exit_code,
         0);
-    // A 200-grain gravel pile, for the quiet start (issue 31).
-    ASSERT_EQ(
-        sh(bin("tidepile-sandpile") +
-           " --quiet --set free_grains=200 --set floor_radius=0.35 --set outlet_radius=0.08 --set top_radius=0.12"
-           " --set gravity=1e-3 --set outlet_height=0.1 --set cone_height=0.1 --set material=gravel --out pile200.h5")
-            .exit_code,
-        0);
     // The same with the frictionless material; its floor spheres are of the ground material (gravel).
     ASSERT_EQ(
         sh(bin("tidepile-sandpile") +
@@ -236,6 +229,13 @@ TEST_F(LocalStage, FieldTiltedBeyondTheCriticalSlopeAvalanches) {
 // constant (within the 2 % of the ledger test above, of the energy dissipated); and left undamped
 // afterwards the pile stays at rest (no grain moves by 0.01 radius in 60 s).
 TEST_F(LocalStage, QuietStartBringsA200GrainPileToRestUnderATiltedField) {
+  // built here, not in the fixture: each test runs in a process of its own, with its own fixture
+  ASSERT_EQ(
+      sh(bin("tidepile-sandpile") +
+         " --quiet --set free_grains=200 --set floor_radius=0.35 --set outlet_radius=0.08 --set top_radius=0.12"
+         " --set gravity=1e-3 --set outlet_height=0.1 --set cone_height=0.1 --set material=gravel --out pile200.h5")
+          .exit_code,
+      0);
   auto sim = pile_under_field(pile_gravity_m_s2, 5.0 * rad_per_deg, dem::RollingModel::constant_torque_held, 0.0, true,
                               "pile200.h5");
   sim->step(1);
