@@ -58,13 +58,21 @@ cli::StageSpec make_spec() {
             "a pile not that quiet after this much damped time cannot settle: exit 2 with the energy it reached",
             cli::positive())
       .real("quiescence_kinetic_energy", "J", 0.0,
-            "quiescence: a pile whose kinetic energy stayed at most this between two energy samples sleeps (its "
-            "steps are skipped) until the effective gravity at the site changes by wake_change; 0: off, every step "
-            "is integrated",
+            "quiescence: a pile whose kinetic energy stayed at most this for sleep_after sleeps (its steps are "
+            "skipped) until the effective gravity at the site changes by wake_change; 0: off, every step is "
+            "integrated",
             cli::non_negative())
       .real("wake_change", "1", 1e-4,
             "relative change of the effective gravity at the site since the pile fell asleep that wakes it",
             cli::positive())
+      .real("sleep_after", "s", 3.0,
+            "quiescence: the pile (or a grain) must stay that quiet at every look (each 1024 steps) for this long "
+            "before it counts as at rest",
+            cli::positive())
+      .flag("grain_quiescence", false,
+            "quiescence of grains: when the motion sits in a few grains, those and two rings of their neighbours "
+            "are integrated alone and the rest of the pile is held still (springs kept) until the motion reaches "
+            "the rim or the forcing changes by wake_change (needs quiescence_kinetic_energy > 0)")
       .flag("no_flyby", false, "reference run: the forcing held at its start value for the same duration")
       .flag("loaded_contacts", true,
             "start the contacts with the build's springs (sandpile.h5 /contacts) instead of unloaded ones, so the "
@@ -257,6 +265,10 @@ void write_output(const cli::StageContext& ctx, const dem::Simulation& sim, cons
   const double all_steps = static_cast<double>(std::max<std::int64_t>(sim.step_count(), 1));
   w.write_scalar("/summary/integrated_fraction", 1.0 - static_cast<double>(record.sleep.slept_steps) / all_steps);
   w.write_scalar("/summary/naps", static_cast<double>(record.sleep.naps));
+  w.write_scalar(
+      "/summary/integrated_grain_fraction",
+      record.sleep.moving_grain_steps /
+          (all_steps * static_cast<double>(std::count(sim.particles().fixed.begin(), sim.particles().fixed.end(), 0))));
   w.write_scalar("/summary/forcing_time_of_max_kinetic_energy", tf(peak));
   w.write_scalar("/summary/final_kinetic_energy", kt(n_samples - 1) + kr(n_samples - 1));
   w.write_scalar("/summary/max_speed", vmax.tail(static_cast<Eigen::Index>(n_samples) - peak).maxCoeff());
@@ -330,6 +342,26 @@ double resume_from(cli::StageContext& ctx, const fs::path& checkpoint_file, cons
   return earlier_wall_s;
 }
 
+local::Quiescence quiescence_from(const cli::Params& p, const Pile& pile, const dem::SimulationConfig& config,
+                                  const frames::SiteRecord& site, const frames::LocalTerms& terms,
+                                  const frames::ForcingClock& clock) {
+  local::Quiescence q;
+  q.kinetic_energy_J = p.real("quiescence_kinetic_energy");
+  q.wake_change = p.real("wake_change");
+  const double look_s = static_cast<double>(q.sample_every_steps) * config.dt_s;
+  q.quiet_looks = std::max(1, static_cast<int>(std::ceil(p.real("sleep_after") / look_s - 1e-9)));
+  if (p.flag("grain_quiescence")) {
+    if (q.kinetic_energy_J <= 0)
+      throw InputError(InputProblem{"parameters", "grain_quiescence", "true", "quiescence_kinetic_energy > 0"});
+    q.make_scene = [&pile, config, &site, terms, clock](dem::Particles part) {
+      Pile sub = pile;
+      sub.grains = std::move(part);
+      return make_scene(sub, config, site, terms, clock);
+    };
+  }
+  return q;
+}
+
 void run(cli::StageContext& ctx) {
   const auto& p = ctx.params;
   Pile pile = read_pile(ctx.input("sandpile"), p.flag("start_at_rest"));
@@ -363,11 +395,12 @@ void run(cli::StageContext& ctx) {
     record.quiet = start_from_build(p, pile, config, site, terms, window.start_s, scene);
   spdlog::info("{} grains, {}, dt {:.4g} s, {} steps ({:.2f} h simulated, window {:.2f} h)", scene.particles().size(),
                terms.describe(), dt, schedule.total_steps, duration / 3600, (window.end_s - window.start_s) / 3600);
-  local::run(scene, schedule, clock, interpolant, record, p.real("checkpoint_interval"),
-             [&](const local::Record& r) {
-               local::write_checkpoint(checkpoint_file, {scene.export_state(), r, ctx.checkpoint_stamp()});
-             },
-             earlier_wall_s, {p.real("quiescence_kinetic_energy"), p.real("wake_change")});
+  local::run(
+      scene, schedule, clock, interpolant, record, p.real("checkpoint_interval"),
+      [&](const local::Record& r) {
+        local::write_checkpoint(checkpoint_file, {scene.export_state(), r, ctx.checkpoint_stamp()});
+      },
+      earlier_wall_s, quiescence_from(p, pile, config, site, terms, clock));
   write_output(ctx, scene, record, window, p.real("hold"), terms, p.flag("no_flyby"), interpolant, clock);
   fs::remove(checkpoint_file);
 }

@@ -1,17 +1,20 @@
 # Issue 29: a fixed-seed fuzz batch over every reader and parser (HDF5 artifacts by kind,
 # checkpoints, stage and workflow YAML), through the real stages: each case must end in exit 0, or
 # exit 2 with a message; never a crash, a hang or exit 1. Figures: docs/reliability.md.
-# Under ASan (scripts/sanitize.sh) a case takes several times longer: a longer bound before a hang.
+# Under ASan (scripts/sanitize.sh) a case takes several times longer: a longer bound before a hang,
+# and fewer cases (2000 had not finished after 34 min; every target still gets its seed and mutations).
 if(TIDEPILE_SANITIZE)
   set(case_timeout_s 600)
   set(batch_timeout_s 7200)
+  set(fuzz_cases 300)
 else()
   set(case_timeout_s 60)
   set(batch_timeout_s 1200)
+  set(fuzz_cases 2000)
 endif()
 add_test(NAME fuzz.readers-and-parsers
   COMMAND ${TIDEPILE_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_stages.py --bin ${CMAKE_BINARY_DIR}/bin
-          --source ${CMAKE_SOURCE_DIR} --cases 2000 --seed 1 --jobs 2 --timeout ${case_timeout_s})
+          --source ${CMAKE_SOURCE_DIR} --cases ${fuzz_cases} --seed 1 --jobs 2 --timeout ${case_timeout_s})
 set_tests_properties(fuzz.readers-and-parsers PROPERTIES LABELS "workflow;slow" TIMEOUT ${batch_timeout_s}
                      ENVIRONMENT "OMP_WAIT_POLICY=passive")
 

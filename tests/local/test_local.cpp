@@ -8,12 +8,15 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <functional>
+#include <optional>
 
 #include "run_process.hpp"
 #include "tidepile/artifact/reader.hpp"
 #include "tidepile/core/constants.hpp"
 #include "tidepile/core/error.hpp"
 #include "tidepile/granular/layout.hpp"
+#include "tidepile/local/checkpoint.hpp"
 #include "tidepile/local/local_artifact.hpp"
 #include "tidepile/local/local_run.hpp"
 #include "tidepile/local/quiet_start.hpp"
@@ -26,6 +29,13 @@ using tidepile::testing::run_process;
 namespace {
 
 constexpr double pile_gravity_m_s2 = 1e-3;
+
+local::Quiescence quiescence(double kinetic_energy_J, double wake_change) {
+  local::Quiescence q;
+  q.kinetic_energy_J = kinetic_energy_J;
+  q.wake_change = wake_change;
+  return q;
+}
 
 class LocalStage : public ::testing::Test {
  protected:
@@ -114,6 +124,15 @@ class LocalStage : public ::testing::Test {
     const auto id = r.vector<std::int64_t>("/grains/id");
     for (Eigen::Index i = 0; i < x.rows(); ++i)
       grains.add(id(i), x.row(i).transpose(), radius(i), mass(i), 0, fixed(i) != 0);
+    auto sim = scene_over(std::move(grains), rec, rolling, mu_t, r.vector("/floor/plane_point").z(), clock);
+    if (loaded) sim->seed_pair_history(granular::pile_contacts(r));  // as the stage does (loaded_contacts)
+    return sim;
+  }
+
+  /// The scene of pile_in_field over any particles: what grain quiescence makes its sub-scenes with.
+  static std::unique_ptr<dem::Simulation> scene_over(dem::Particles grains, const frames::SiteRecord& rec,
+                                                     dem::RollingModel rolling, double mu_t, double floor_z_m,
+                                                     const frames::ForcingClock& clock) {
     dem::SimulationConfig config;
     config.dt_s = 1e-3;
     config.skin_m = 0.003;
@@ -122,10 +141,65 @@ class LocalStage : public ::testing::Test {
     dem::Material gravel = dem::material_by_name("gravel");
     gravel.mu_t = mu_t;
     auto sim = std::make_unique<dem::Simulation>(std::move(grains), std::vector<dem::Material>{gravel}, config);
-    sim->add_wall(dem::PlaneWall{Vec3(0, 0, r.vector("/floor/plane_point").z()), Vec3::UnitZ(), 0});
+    sim->add_wall(dem::PlaneWall{Vec3(0, 0, floor_z_m), Vec3::UnitZ(), 0});
     sim->add_force_term(frames::make_local_frame_force(rec, frames::LocalTerms{}, clock));
-    if (loaded) sim->seed_pair_history(granular::pile_contacts(r));  // as the stage does (loaded_contacts)
     return sim;
+  }
+
+  /// The grain-quiescence tests' scene: the 40-grain pile settled quietly under a constant field
+  /// tilted 5°, its outermost grain then pushed outward at 1 cm/s, run for 60 s.
+  struct Twist {
+    frames::SiteRecord field;
+    double floor_z_m = 0;
+    dem::Particles pile;
+    dem::RestartState start;
+    local::Quiescence grains;  ///< grain quiescence over the scene of scene_over
+    [[nodiscard]] double free_grains() const {
+      return static_cast<double>(std::count(pile.fixed.begin(), pile.fixed.end(), 0));
+    }
+    [[nodiscard]] static double steps() { return 60.0 / 1e-3; }
+  };
+  static Twist twist_after_a_push() {
+    Twist t;
+    t.field = tilting_field(pile_gravity_m_s2, 5.0 * rad_per_deg, 1e3);  // constant over the run
+    t.floor_z_m = artifact::Reader(dir_ / "pile.h5", granular::sandpile_layout()).vector("/floor/plane_point").z();
+    auto settled = pile_in_field(t.field, dem::RollingModel::constant_torque_held, 0.0, true, "pile.h5");
+    (void)local::settle_quietly(*settled, {0.3, 1e-14, 600.0, 1.0});
+    t.start = settled->export_state();
+    t.start.step = 0;
+    t.pile = settled->particles();
+    const dem::Particles& p = t.pile;
+    std::size_t pushed = 0;
+    const auto off_axis = [&](std::size_t i) { return p.position_m[i].head<2>().norm(); };
+    for (std::size_t i = 0; i < p.size(); ++i)
+      if (!p.fixed[i] && (p.fixed[pushed] || off_axis(i) > off_axis(pushed))) pushed = i;
+    const Vec3 outward(p.position_m[pushed].x(), p.position_m[pushed].y(), 0.0);
+    t.start.velocity_m_s.row(static_cast<Eigen::Index>(pushed)) = 1e-2 * outward.normalized().transpose();
+    t.grains = quiescence(1e-14, 1e-4);
+    const frames::SiteRecord field = t.field;
+    const double floor_z = t.floor_z_m;
+    t.grains.make_scene = [field, floor_z](dem::Particles part) {
+      return scene_over(std::move(part), field, dem::RollingModel::constant_torque_held, 0.0, floor_z, {});
+    };
+    t.grains.max_moving_fraction = 0.6;  // a 40-grain pile: a grain's two rings are a third of it
+    return t;
+  }
+  /// Runs the twist from its start (or from `from`) to the end; `checkpoint` sees the scene and the
+  /// record at every recording point. Returns the final positions.
+  static MatN3 run_twist(const Twist& t, const local::Quiescence& q, local::Record& record,
+                         const std::function<void(dem::Simulation&, const local::Record&)>& checkpoint = {},
+                         const dem::RestartState* from = nullptr) {
+    auto scene = pile_in_field(t.field, dem::RollingModel::constant_torque_held, 0.0, false, "pile.h5");
+    scene->import_state(from ? *from : t.start);
+    const frames::SiteInterpolant forcing(t.field);
+    const local::Schedule schedule = local::make_schedule(1e-3, 60.0, 5.0, 10.0, 10.0, 0.0, 0.0, {});
+    local::run(
+        *scene, schedule, {}, forcing, record, 0.0,
+        [&](const local::Record& r) {
+          if (checkpoint) checkpoint(*scene, r);
+        },
+        0, q);
+    return to_rows(scene->particles().position_m);
   }
 
   static local::Displacement moved_after(dem::Simulation& sim, double seconds) {
@@ -292,7 +366,7 @@ TEST_F(LocalStage, QuiescencePutsAQuietPileToSleepAndASlopeStepWakesIt) {
   };
   local::Record every_step, sleeping;
   const MatN3 exact = run({}, every_step);
-  const MatN3 slept = run({1e-14, 1e-4}, sleeping);
+  const MatN3 slept = run(quiescence(1e-14, 1e-4), sleeping);
   EXPECT_EQ(every_step.sleep.slept_steps, 0);
   EXPECT_GT(sleeping.sleep.naps, 0);
   EXPECT_GT(sleeping.sleep.slept_steps, 90000) << "asleep for most of the 100 s before the step";
@@ -320,6 +394,53 @@ TEST_F(LocalStage, QuiescencePutsAQuietPileToSleepAndASlopeStepWakesIt) {
   EXPECT_LE(differ, 0.1 * static_cast<double>(count(a)));
   const auto front_m = [&](const MatN3& end) { return (end - start).col(0).maxCoeff(); };  // downslope: +x
   EXPECT_NEAR(front_m(slept), front_m(exact), 0.1 * front_m(exact));
+}
+
+// Issue 31, grain quiescence: a push sets the outermost grain of a pile at rest moving, and the pile
+// turns the push into a twist about a contact that never dies (mu_t = 0): the full window's
+// post-perigee swing in small (docs/local.md). The run that integrates the twisting grain with two
+// rings of neighbours alone, the rest held still, ends with every grain within the issue's
+// 0.05 radius of the run that integrates every grain, the same kinetic energy within 1 %, and
+// integrates at most 0.7 of the grain-steps.
+TEST_F(LocalStage, GrainQuiescenceIntegratesALastingTwistAloneAndAgreesWithTheExactRun) {
+  const Twist twist = twist_after_a_push();
+  local::Record exact_record, grain_record;
+  const MatN3 exact = run_twist(twist, {}, exact_record), held = run_twist(twist, twist.grains, grain_record);
+  const auto kinetic = [](const local::Record& r) {
+    return r.energy.back().kinetic_translational_J + r.energy.back().kinetic_rotational_J;
+  };
+  ASSERT_GT(kinetic(exact_record), 1e3 * 1e-14) << "the twist lasts";
+  EXPECT_NEAR(kinetic(grain_record), kinetic(exact_record), 0.01 * kinetic(exact_record));
+  const std::vector<double>& radius = twist.pile.radius_m;
+  for (std::size_t i = 0; i < radius.size(); ++i)
+    EXPECT_LT((held.row(static_cast<Eigen::Index>(i)) - exact.row(static_cast<Eigen::Index>(i))).norm() / radius[i],
+              0.05)
+        << "grain " << i;
+  const double grain_steps = grain_record.sleep.moving_grain_steps / (twist.free_grains() * twist.steps());
+  EXPECT_LT(grain_steps, 0.7) << "the twisting grain's neighbourhood alone, once the pile is quiet";
+  EXPECT_EQ(grain_record.sleep.slept_steps, 0) << "never quiet as a whole";
+}
+
+// Issue 31: a run with grain quiescence resumed from a checkpoint taken while grains are held (its
+// record written and read back) ends bit-identical to the run that went on.
+TEST_F(LocalStage, GrainQuiescenceResumesBitIdenticallyFromACheckpointWithGrainsHeld) {
+  const Twist twist = twist_after_a_push();
+  std::optional<local::Checkpoint> taken;
+  local::Record whole_run;
+  const MatN3 went_on = run_twist(twist, twist.grains, whole_run, [&](dem::Simulation& sim, const local::Record& r) {
+    if (!taken && !r.sleep.frozen.empty()) taken = local::Checkpoint{sim.export_state(), r, {}};
+  });
+  ASSERT_TRUE(taken) << "grains were held at a recording point";
+  local::write_checkpoint(dir_ / "held.checkpoint.h5", *taken);
+  const local::Checkpoint back = local::read_checkpoint(dir_ / "held.checkpoint.h5");
+  EXPECT_EQ(back.record.sleep.frozen, taken->record.sleep.frozen);
+  EXPECT_EQ(back.record.sleep.grain_quiet_looks, taken->record.sleep.grain_quiet_looks);
+  local::Record resumed = back.record;
+  const MatN3 again = run_twist(twist, twist.grains, resumed, {}, &back.state);
+  EXPECT_EQ(again, went_on);
+  EXPECT_EQ(resumed.sleep.moving_grain_steps, whole_run.sleep.moving_grain_steps);
+  ASSERT_EQ(resumed.energy.size(), whole_run.energy.size());
+  EXPECT_EQ(resumed.energy.back().energy_balance_J, whole_run.energy.back().energy_balance_J);
 }
 
 TEST_F(LocalStage, ResumeAfterAKillIsBitIdentical) {
@@ -375,7 +496,7 @@ TEST_F(LocalStage, QuiescenceThatNeverSleepsIsBitIdenticalToNone) {
     EXPECT_EQ(record.sleep.naps, 0);
     return sim->export_state();
   };
-  const dem::RestartState none = final_state({}), never = final_state({1e-300, 1e-4});
+  const dem::RestartState none = final_state({}), never = final_state(quiescence(1e-300, 1e-4));
   EXPECT_EQ(none.position_m, never.position_m);
   EXPECT_EQ(none.velocity_m_s, never.velocity_m_s);
   EXPECT_EQ(none.spin_rad_s, never.spin_rad_s);
@@ -387,7 +508,7 @@ TEST_F(LocalStage, ResumeWithAQuietStartAndQuiescenceIsBitIdentical) {
   const std::string args = bin("tidepile-local") +
                            " --quiet --in sandpile=pile.h5 --in forcing=forcing.h5 --set start_distance=5.62"
                            " --set end_distance=5.62 --set hold=5 --set checkpoint_interval=0.2"
-                           " --set quiet_damping=0.1 --set quiescence_kinetic_energy=1e-14";
+                           " --set quiet_damping=0.1 --set quiescence_kinetic_energy=1e-14 --set grain_quiescence=true";
   ASSERT_EQ(sh(args + " --out quiet_reference.h5").exit_code, 0);
   kill_at_first_checkpoint(args, "quiet_resumed.h5");
   ASSERT_FALSE(fs::exists(dir_ / "quiet_resumed.h5")) << "the killed run should not have finished";

@@ -877,14 +877,20 @@ void Simulation::damp_motion(double factor) {
 
 void Simulation::sleep_steps(std::int64_t steps) {
   damp_motion(0.0);
-  EngineState& s = *state_;
-  s.step += steps;
+  state_->step += steps;
   // The forces at the new time now, not at the next step: a checkpoint taken while asleep then
   // holds the forces its resume will use (RestartState carries forces, not whether they are stale).
-  // at rest: the velocities the force pass reads (its dashpots) are those of a resumed import
-  for (auto* zeroed :
-       {&s.contact_force_N, &s.torque_Nm, &s.external_force_N, &s.friction_torque_Nm, &s.velocity_pred, &s.spin_pred})
+  refresh_forces();
+}
+
+void Simulation::refresh_forces() {
+  start();
+  EngineState& s = *state_;
+  for (auto* zeroed : {&s.contact_force_N, &s.torque_Nm, &s.external_force_N, &s.friction_torque_Nm})
     std::fill(zeroed->begin(), zeroed->end(), Vec3::Zero());
+  // the dashpots read the predicted velocities: those a resumed import starts from
+  s.velocity_pred = particles_.velocity_m_s;
+  s.spin_pred = particles_.spin_rad_s;
   evaluate_forces(s, *pass_, {0.0, false});
   guard(s);
 }

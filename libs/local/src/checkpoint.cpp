@@ -33,7 +33,7 @@ std::vector<EnergySample> energy_samples(const Eigen::MatrixXd& m) {
 const artifact::Layout& checkpoint_layout() {
   static const artifact::Layout layout = [] {
     artifact::Layout l{"tidepile.local_checkpoint",
-                       2,
+                       3,
                        "Exact checkpoint of a tidepile-local run (removed when the run completes)",
                        {restart::stamp_dataset()}};
     for (auto& spec : restart::state_datasets("/state")) l.datasets.push_back(std::move(spec));
@@ -42,9 +42,11 @@ const artifact::Layout& checkpoint_layout() {
         {{"/record/quiet_start", DType::f64, {3}, "mixed", "QuietStartOutcome: time (s), kinetic energy (J), steps"},
          {"/record/sleep",
           DType::f64,
-          {4},
+          {6},
           "mixed",
-          "SleepState: asleep (0/1), since (forcing time, s), slept steps, naps"},
+          "SleepState: asleep (0/1), since (forcing time, s), slept steps, naps, pile quiet looks, moving grain-steps"},
+         {"/record/grain_quiet_looks", DType::i64, {-1}, "1", "SleepState: per particle, quiet looks in a row"},
+         {"/record/frozen", DType::i64, {-1}, "1", "SleepState: per particle, 1 when grain quiescence holds it"},
          {"/record/energy", DType::f64, {-1, energy_sample_fields}, "mixed", "EnergySample rows"},
          {"/record/snapshot_step", DType::i64, {-1}, "1", ""},
          {"/record/snapshot_time", DType::f64, {-1, 2}, "s", "simulation and forcing time"},
@@ -61,8 +63,12 @@ void write_checkpoint(const std::filesystem::path& path, const Checkpoint& c) {
   const QuietStartOutcome& q = c.record.quiet;
   w.write("/record/quiet_start", Eigen::Vector3d(q.time_s, q.kinetic_energy_J, static_cast<double>(q.steps)));
   const SleepState& z = c.record.sleep;
-  w.write("/record/sleep", Eigen::Vector4d(z.asleep ? 1.0 : 0.0, z.asleep_since_forcing_time_s,
-                                           static_cast<double>(z.slept_steps), static_cast<double>(z.naps)));
+  Eigen::VectorXd sleep(6);
+  sleep << (z.asleep ? 1.0 : 0.0), z.asleep_since_forcing_time_s, static_cast<double>(z.slept_steps),
+      static_cast<double>(z.naps), static_cast<double>(z.pile_quiet_looks), z.moving_grain_steps;
+  w.write("/record/sleep", sleep);
+  w.write("/record/grain_quiet_looks", to_id_vector(z.grain_quiet_looks));
+  w.write("/record/frozen", to_id_vector(std::vector<std::int64_t>(z.frozen.begin(), z.frozen.end())));
   w.write("/record/energy", energy_matrix(c.record.energy));
   Ids steps(static_cast<Eigen::Index>(c.record.snapshots.size()));
   Eigen::MatrixXd times(static_cast<Eigen::Index>(c.record.snapshots.size()), 2);
@@ -86,7 +92,17 @@ Checkpoint read_checkpoint(const std::filesystem::path& path) {
   const Eigen::VectorXd q = r.vector("/record/quiet_start");
   c.record.quiet = {q(0), q(1), static_cast<std::int64_t>(q(2))};
   const Eigen::VectorXd z = r.vector("/record/sleep");
-  c.record.sleep = {z(0) != 0, z(1), static_cast<std::int64_t>(z(2)), static_cast<std::int64_t>(z(3))};
+  SleepState& sleep = c.record.sleep;
+  sleep.asleep = z(0) != 0;
+  sleep.asleep_since_forcing_time_s = z(1);
+  sleep.slept_steps = static_cast<std::int64_t>(z(2));
+  sleep.naps = static_cast<std::int64_t>(z(3));
+  sleep.pile_quiet_looks = static_cast<std::int64_t>(z(4));
+  sleep.moving_grain_steps = z(5);
+  const auto quiet = r.vector<std::int64_t>("/record/grain_quiet_looks");
+  sleep.grain_quiet_looks.assign(quiet.data(), quiet.data() + quiet.size());
+  const auto frozen = r.vector<std::int64_t>("/record/frozen");
+  for (Eigen::Index i = 0; i < frozen.size(); ++i) sleep.frozen.push_back(frozen(i) != 0 ? 1 : 0);
   c.record.energy = energy_samples(r.matrix("/record/energy"));
   const auto steps = r.vector<std::int64_t>("/record/snapshot_step");
   const auto times = r.matrix("/record/snapshot_time");

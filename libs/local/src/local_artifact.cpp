@@ -8,7 +8,7 @@ const artifact::Layout& local_layout() {
   static const artifact::Layout layout = artifact::with_rows(
       artifact::Layout{
           "tidepile.local",
-          2,
+          3,
           "A sandpile driven through the encounter in the LOC frame of a site (paper §3.3). Positions in LOC with the "
           "floor plane at z = 0 under the pile's axis; simulation time t = 0 at the start of the re-equilibration, "
           "forcing time = the flyby record's (0 at perigee).",
@@ -75,6 +75,12 @@ const artifact::Layout& local_layout() {
                "1",
                "fraction of the run's steps integrated (1 without quiescence; the rest the pile slept)"},
               {"/summary/naps", DType::f64, {}, "1", "times the pile fell asleep (quiescence)"},
+              {"/summary/integrated_grain_fraction",
+               DType::f64,
+               {},
+               "1",
+               "grain-steps integrated over free grains x steps (1 without quiescence; below integrated_fraction "
+               "where grain quiescence held grains still)"},
               {"/summary/forcing_time_of_max_kinetic_energy", DType::f64, {}, "s", "its forcing time"},
               {"/summary/final_kinetic_energy", DType::f64, {}, "J", "at the end"},
               {"/summary/max_speed", DType::f64, {}, "m/s", "largest grain speed in the window"},

@@ -8,6 +8,7 @@
 
 #include "tidepile/core/error.hpp"
 #include "tidepile/core/progress.hpp"
+#include "quiescence.hpp"
 
 namespace tidepile::local {
 
@@ -107,52 +108,6 @@ Schedule make_schedule(double dt_s, double duration_s, double energy_interval_s,
   return s;
 }
 
-namespace {
-
-/// The first step after `from`, looking every q.wake_probe_s of forcing time up to `until`, at
-/// which the effective gravity at the site differs from its value when the pile fell asleep by
-/// more than q.wake_change of that value's magnitude; `until` when there is none.
-std::int64_t wake_step(std::int64_t from, std::int64_t until, double dt_s, const Quiescence& q, const SleepState& sleep,
-                       const frames::ForcingClock& clock, const frames::SiteInterpolant& forcing) {
-  const Vec3 asleep_at = forcing.at(sleep.asleep_since_forcing_time_s).effective;
-  const double tolerance = q.wake_change * asleep_at.norm();
-  const std::int64_t probe = std::max<std::int64_t>(1, std::llround(q.wake_probe_s / dt_s));
-  for (std::int64_t step = from + probe; step < until; step += probe) {
-    const double tf = clock.forcing_time(static_cast<double>(step) * dt_s);
-    if ((forcing.at(tf).effective - asleep_at).norm() > tolerance) return step;
-  }
-  return until;
-}
-
-/// Advances `sim` to `target` (the next recording point): integrating while the pile is awake,
-/// skipping while it sleeps, and deciding at `target` whether it falls asleep.
-void advance(dem::Simulation& sim, std::int64_t target, const Quiescence& q, SleepState& sleep,
-             const frames::ForcingClock& clock, const frames::SiteInterpolant& forcing) {
-  if (q.kinetic_energy_J <= 0) return sim.step(target - sim.step_count());
-  const double dt = sim.config().dt_s;
-  bool awake_throughout = !sleep.asleep;
-  double loudest_J = 0;
-  while (sim.step_count() < target) {
-    const std::int64_t now = sim.step_count();
-    if (sleep.asleep) {
-      const std::int64_t wake = wake_step(now, target, dt, q, sleep, clock, forcing);
-      sim.sleep_steps(wake - now);
-      sleep.slept_steps += wake - now;
-      sleep.asleep = wake == target;
-      continue;
-    }
-    sim.step(std::min(q.sample_every_steps, target - now));
-    loudest_J = std::max(loudest_J, sim.kinetic_energies().kinetic());
-  }
-  if (awake_throughout && loudest_J <= q.kinetic_energy_J) {
-    sleep.asleep = true;
-    sleep.asleep_since_forcing_time_s = clock.forcing_time(sim.time_s());
-    ++sleep.naps;
-  }
-}
-
-}  // namespace
-
 void run(dem::Simulation& sim, const Schedule& schedule, const frames::ForcingClock& clock,
          const frames::SiteInterpolant& forcing, Record& record, double checkpoint_interval_s,
          const std::function<void(const Record&)>& checkpoint, double earlier_wall_s, const Quiescence& quiescence) {
@@ -184,7 +139,7 @@ void run(dem::Simulation& sim, const Schedule& schedule, const frames::ForcingCl
     std::int64_t next =
         std::min(schedule.total_steps, (now / schedule.energy_every_steps + 1) * schedule.energy_every_steps);
     if (next_snapshot != schedule.snapshot_steps.end()) next = std::min(next, *next_snapshot);
-    advance(sim, next, quiescence, record.sleep, clock, forcing);
+    detail::advance_quiescent(sim, next, quiescence, record.sleep, clock, forcing);
   }
   progress.finish(sim.time_s());
 }

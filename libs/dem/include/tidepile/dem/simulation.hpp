@@ -153,6 +153,11 @@ class Simulation {
   /// dissipated), and its forces are evaluated afresh at the new time. Its caller
   /// decides when a scene is quiet enough to sleep (the local stage's quiescence, docs/local.md).
   void sleep_steps(std::int64_t steps);
+  /// Evaluates every force afresh at the current time and state (springs not advanced, nothing
+  /// booked), the predicted velocities being the current ones: after a caller replaced part of the
+  /// state (the local stage's grain quiescence merges a sub-scene back), so no grain kicks with
+  /// forces of a configuration it no longer has.
+  void refresh_forces();
 
   [[nodiscard]] const Particles& particles() const { return particles_; }
   /// Mutable access (e.g. to set initial velocities) before the first step.

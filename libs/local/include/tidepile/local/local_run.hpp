@@ -3,6 +3,7 @@
 // frame of a surface site. The driver, its schedule of outputs and its exact checkpoints.
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <vector>
 
 #include "tidepile/core/vec.hpp"
@@ -56,12 +57,20 @@ struct Snapshot {
   MatN3 position_m, velocity_m_s;
 };
 
-/// Whole-pile quiescence (issue 31, lever 2). A pile whose kinetic energy stayed at most
-/// kinetic_energy_J over a whole interval between two energy samples falls asleep: its steps are
-/// skipped (dem::Simulation::sleep_steps), until the effective gravity at the site has changed by
-/// more than wake_change of its magnitude since it fell asleep. Then it is integrated again from
-/// where it stood, under the forcing of that time. kinetic_energy_J = 0: off, every step is
-/// integrated exactly as without it.
+/// Quiescence (issue 31, lever 2). The pile is looked at every sample_every_steps. A pile whose
+/// kinetic energy stayed at most kinetic_energy_J at quiet_looks looks in a row falls asleep: its
+/// steps are skipped (dem::Simulation::sleep_steps) until the effective gravity at the site has
+/// changed by more than wake_change of its magnitude since it fell asleep; then it is integrated
+/// again from where it stood, under the forcing of that time. kinetic_energy_J = 0: off, every step
+/// is integrated exactly as without it.
+///
+/// Grain quiescence (make_scene given): a pile that is not quiet as a whole but whose motion sits
+/// in a few grains holds the rest still. The grains louder than kinetic_energy_J / (free grains) at
+/// one of the last quiet_looks looks, with halo_rings rings of their neighbours, are integrated in
+/// a scene of their own (made by make_scene) in which the particles they can touch stand fixed;
+/// all others are frozen, their springs kept. The pile is merged back at every recording point,
+/// when a grain of the moving set's rim (one that touches a frozen grain) grows loud (the set
+/// grows around it), or when the forcing changed by wake_change (all thaw).
 struct Quiescence {
   double kinetic_energy_J = 0;
   double wake_change = 0;
@@ -69,14 +78,29 @@ struct Quiescence {
   double wake_probe_s = 1.0;
   /// steps between two looks at the kinetic energy while awake
   std::int64_t sample_every_steps = 1024;
+  /// looks in a row at most that quiet before the pile (or a grain) counts as at rest
+  int quiet_looks = 3;
+  /// makes the local scene over these particles (the stage's own scene factory); empty: whole-pile
+  /// quiescence only
+  std::function<std::unique_ptr<dem::Simulation>(dem::Particles)> make_scene;
+  int halo_rings = 2;
+  /// a moving set larger than this fraction of the free grains is integrated in the whole scene
+  double max_moving_fraction = 0.25;
 };
 
 /// Where quiescence stands (part of a checkpoint, so a resume sleeps and wakes as the run would).
 struct SleepState {
   bool asleep = false;
-  double asleep_since_forcing_time_s = 0;  ///< the forcing time at which it fell asleep
-  std::int64_t slept_steps = 0;            ///< steps skipped so far
-  std::int64_t naps = 0;                   ///< times it fell asleep
+  /// the forcing time at which it fell asleep, or at which grains were last frozen
+  double asleep_since_forcing_time_s = 0;
+  std::int64_t slept_steps = 0;       ///< steps skipped so far
+  std::int64_t naps = 0;              ///< times it fell asleep
+  std::int64_t pile_quiet_looks = 0;  ///< looks in a row at which the pile was quiet
+  /// per particle of the scene: looks in a row at which the grain was quiet (empty before the first)
+  std::vector<std::int64_t> grain_quiet_looks;
+  /// per particle of the scene: 1 when grain quiescence holds it still (empty when none is)
+  std::vector<std::uint8_t> frozen;
+  double moving_grain_steps = 0;  ///< Σ over integrated steps of the grains integrated in it
 };
 
 /// What a run records; with the engine's RestartState it is everything a resume needs.
