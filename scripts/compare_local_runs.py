@@ -1,9 +1,11 @@
 #!/usr/bin/env python3
 """The error of one tidepile-local run against another of the same pile and forcing (issue 31):
 the window's kinetic-energy peak and its time, the grains displaced by more than 0.1 radius over
-the window (ids and displacements), and the fraction of steps each integrated.
+the window (ids and displacements), the fraction of steps and of grain-steps each integrated, and
+with their tidepile-avalanche artifacts, each event of EXACT beside the nearest of OTHER.
 
-    compare_local_runs.py EXACT.h5 OTHER.h5      one line per measure, EXACT | OTHER
+    compare_local_runs.py EXACT.h5 OTHER.h5 [EXACT_AVALANCHE.h5 OTHER_AVALANCHE.h5]
+                                                 one line per measure, EXACT | OTHER
 """
 import sys
 
@@ -24,10 +26,30 @@ def window_summary(path):
         return {"over_radius": over_radius, "peak_J": kinetic_J[peak],
                 "peak_min": f["series/forcing_time"][peak] / 60.0,
                 "fraction": f["summary/integrated_fraction"][()], "naps": f["summary/naps"][()],
+                "grain_fraction": f["summary/integrated_grain_fraction"][()]
+                if "summary/integrated_grain_fraction" in f else f["summary/integrated_fraction"][()],
                 "floor_J": f["summary/hold_max_kinetic_energy"][()]}
 
 
-def main(exact_path, other_path):
+def events(path):
+    """(peak forcing time in min, peak kinetic energy in J) of each event of an avalanche artifact."""
+    with h5py.File(path, "r") as f:
+        return list(zip(f["events/peak_forcing_time"][:] / 60.0, f["events/peak_kinetic_energy"][:]))
+
+
+def compare_events(exact_path, other_path):
+    a, b = events(exact_path), events(other_path)
+    print(f"events {len(a)} | {len(b)}")
+    for t, peak in a:
+        if not b:
+            print(f"  {t:+.1f} min {peak:.2g} J | none")
+            continue
+        u, other_peak = min(b, key=lambda e: abs(e[0] - t))
+        print(f"  {t:+.1f} min {peak:.2g} J | {u:+.1f} min {other_peak:.2g} J "
+              f"({u - t:+.1f} min, peak x{other_peak / peak:.2f})")
+
+
+def main(exact_path, other_path, avalanche_paths=()):
     a, b = window_summary(exact_path), window_summary(other_path)
     da, db = a["over_radius"], b["over_radius"]
     ids_a, ids_b = set(np.flatnonzero(da > 0.1)), set(np.flatnonzero(db > 0.1))
@@ -35,11 +57,14 @@ def main(exact_path, other_path):
     print(f"displaced > 0.1 r: {len(ids_a)} | {len(ids_b)}; same ids: {ids_a == ids_b}; "
           f"largest difference of a displacement: {np.max(np.abs(da - db)):.3g} r")
     print(f"largest displacement {da.max():.3f} r | {db.max():.3f} r")
-    print(f"steps integrated {a['fraction']:.3f} | {b['fraction']:.3f}; naps {a['naps']:.0f} | {b['naps']:.0f}")
+    print(f"steps integrated {a['fraction']:.3f} | {b['fraction']:.3f}; grain-steps {a['grain_fraction']:.3f} | "
+          f"{b['grain_fraction']:.3f}; naps {a['naps']:.0f} | {b['naps']:.0f}")
     print(f"largest kinetic energy of the hold {a['floor_J']:.3g} J | {b['floor_J']:.3g} J")
+    if avalanche_paths:
+        compare_events(*avalanche_paths)
 
 
 if __name__ == "__main__":
-    if len(sys.argv) != 3:
+    if len(sys.argv) not in (3, 5):
         raise SystemExit(__doc__)
-    main(sys.argv[1], sys.argv[2])
+    main(sys.argv[1], sys.argv[2], tuple(sys.argv[3:]))

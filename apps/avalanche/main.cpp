@@ -39,6 +39,10 @@ cli::StageSpec make_spec() {
       .real("relative_prominence", "1", 1.0,
             "an event's peak exceeds (1 + this) x max(its key col, the baseline) (docs/avalanche.md)", cli::positive())
       .real("energy_floor", "J", 0.0, "the baseline is at least this (0: none)", cli::non_negative())
+      .real("noise_floor_factor", "1", 1.0,
+            "after a quiet start (local's quiet_damping > 0), the baseline is at least this x the largest kinetic "
+            "energy of the local run's hold, the pile's noise floor (/summary/hold_max_kinetic_energy); 0: not used",
+            cli::non_negative())
       .real("reference_window", "s", 60.0,
             "with a reference run: its level at t is its largest kinetic energy within this of t", cli::non_negative())
       .real_list("slope_fit_band", "1", {0.2, 0.8},
@@ -77,6 +81,7 @@ avalanche::Settings settings_from(const cli::Params& p) {
   avalanche::Settings s;
   s.mad_factor = p.real("mad_factor");
   s.reference_window_s = p.real("reference_window");
+  s.noise_floor_factor = p.real("noise_floor_factor");
   s.events = {p.real("relative_prominence"), p.real("energy_floor")};
   s.motion = {p.real("displacement_threshold"), p.real("surface_depth")};
   s.slope_fit_band = {band[0], band[1]};
@@ -128,6 +133,7 @@ avalanche::LocalRun read_local(const fs::path& path, bool with_rotation) {
                 read_series(r, "/series/planet_distance", n),
                 r.has("/series/slope_angle") ? read_series(r, "/series/slope_angle", n) : VecX()};
   run.window_start_s = r.scalar("/window/hold") - 0.5 * r.scalar("/window/dt");
+  if (r.scalar("/window/quiet_start_time") > 0) run.noise_floor_J = r.scalar("/summary/hold_max_kinetic_energy");
   run.snapshots = read_snapshots(r, run.grains.size());
   return run;
 }

@@ -64,9 +64,11 @@ std::vector<std::pair<double, MatN3>> snapshots() {
 /// A local.h5 in the local layout; `skip`: a dataset left out (the layout is told it is absent).
 /// `spin_J`: a constant rotational energy added (grains spinning freely, as on the plane with mu_t = 0);
 /// `sample_shift_s`: the energy samples taken that much later (another schedule); `still`: a grain
-/// that does not move in this run (its moves left out of every snapshot).
+/// that does not move in this run (its moves left out of every snapshot); `hold_max_J`: the hold's
+/// largest kinetic energy, after a quiet start when `quiet_start`.
 void write_local(const fs::path& path, const VecX& kinetic, const std::string& mode, const std::string& skip = "",
-                 double spin_J = 0.0, double sample_shift_s = 0.0, Eigen::Index still = -1) {
+                 double spin_J = 0.0, double sample_shift_s = 0.0, Eigen::Index still = -1, double hold_max_J = 0.0,
+                 bool quiet_start = false) {
   artifact::Layout layout = local::local_layout();
   std::erase_if(layout.datasets, [&](const artifact::DatasetSpec& d) { return d.path == skip; });
   artifact::Writer w(path, layout);
@@ -98,15 +100,16 @@ void write_local(const fs::path& path, const VecX& kinetic, const std::string& m
   put("/final/position", snaps.back().second);
   put("/final/velocity", MatN3::Zero(n, 3));
   put("/final/spin", MatN3::Zero(n, 3));
-  for (const char* name :
-       {"/window/start_time", "/window/end_time", "/window/quiet_start_time", "/window/quiet_start_kinetic_energy"})
+  for (const char* name : {"/window/start_time", "/window/end_time", "/window/quiet_start_kinetic_energy"})
     w.write_scalar(name, 0.0);
+  w.write_scalar("/window/quiet_start_time", quiet_start ? 400.0 : 0.0);
   w.write_scalar("/window/dt", dt_s);
   w.write_scalar("/window/hold", hold_s);
   w.write_string("/window/mode", mode);
   w.write_string("/terms", "synthetic");
   for (const auto& spec : layout.datasets)
-    if (spec.path.rfind("/summary/", 0) == 0) w.write_scalar(spec.path, 0.0);
+    if (spec.path.rfind("/summary/", 0) == 0)
+      w.write_scalar(spec.path, spec.path == "/summary/hold_max_kinetic_energy" ? hold_max_J : 0.0);
   w.commit(artifact::Provenance{"test_avalanche_stage", "", "", {}, 0.0, 1, {}});
 }
 
@@ -244,6 +247,32 @@ TEST_F(AvalancheStage, TheReferenceRunSuppressesPeaksWithinItsLevelAtTheirTime) 
       avalanche("--in local=local.h5 --in reference=reference.h5 --set reference_window=0 --out narrow.h5").exit_code,
       0);
   EXPECT_EQ(artifact::Reader(dir_ / "narrow.h5", avalanche::avalanche_layout()).vector("/events/peak_time").size(), 1);
+}
+
+// Issue 31: after a quiet start, the hold's largest kinetic energy is the pile's noise floor and the
+// level is at least that: a 5e-10 J floor hides the 3e-10 J peak at 3000 s, not the 1e-9 J one at
+// 1000 s. noise_floor_factor = 0 leaves it out, and a hold without a quiet start (the build's own
+// settling) sets no floor.
+TEST_F(AvalancheStage, AfterAQuietStartTheHoldsNoiseFloorRaisesTheLevel) {
+  write_local(dir_ / "quiet.h5", kinetic_J(3e-10), "flyby", "", 0.0, 0.0, -1, 5e-10, true);
+  write_local(dir_ / "unquiet.h5", kinetic_J(3e-10), "flyby", "", 0.0, 0.0, -1, 5e-10, false);
+  const auto events = [&](const std::string& local, const std::string& settings, const std::string& out) {
+    const auto result = avalanche("--in local=" + local + " " + settings + " --out " + out);
+    EXPECT_EQ(result.exit_code, 0) << result.output;
+    const artifact::Reader a(dir_ / out, avalanche::avalanche_layout());
+    return std::pair{a.vector("/events/peak_time"), a.string("/detection/baseline_source")};
+  };
+  const auto [floored, source] = events("quiet.h5", "", "quiet-floor.h5");
+  ASSERT_EQ(floored.size(), 1);
+  EXPECT_DOUBLE_EQ(floored(0), 1000.0);
+  EXPECT_EQ(source, "robust+noise_floor");
+  const VecX level =
+      artifact::Reader(dir_ / "quiet-floor.h5", avalanche::avalanche_layout()).vector("/detection/level");
+  EXPECT_GE(level.minCoeff(), 5e-10);
+  EXPECT_EQ(events("quiet.h5", "--set noise_floor_factor=0", "quiet-nofloor.h5").first.size(), 2);
+  const auto [unfloored, robust] = events("unquiet.h5", "", "unquiet.h5.out.h5");
+  EXPECT_EQ(unfloored.size(), 2);
+  EXPECT_EQ(robust, "robust");
 }
 
 // With a reference run the outcome rests on where the grains end with and without the planet: the

@@ -98,6 +98,10 @@ Analysis analyse(const LocalRun& run, const Settings& s, const std::optional<Ref
   a.baseline_J = robust_baseline_J(window.kinetic_J, s.mad_factor);
   a.level_J = VecX::Constant(window.kinetic_J.size(), a.baseline_J);
   if (reference) a.level_J = a.level_J.cwiseMax(reference->level_J);
+  if (run.noise_floor_J && s.noise_floor_factor > 0) {
+    a.level_J = a.level_J.cwiseMax(s.noise_floor_factor * *run.noise_floor_J);
+    a.baseline_source += "+noise_floor";
+  }
   Eigen::Index peak = 0;
   a.peak_J = window.kinetic_J.maxCoeff(&peak);
   a.peak_forcing_time_s = window.forcing_time_s(peak);

@@ -110,7 +110,12 @@ const artifact::Layout& avalanche_layout() {
   static const artifact::Layout layout = [] {
     std::vector<artifact::DatasetSpec> d{
         {"/classification", DType::str, {}, "", "none, local_slides or avalanche (docs/avalanche.md)"},
-        {"/detection/baseline_source", DType::str, {}, "", "robust (median + k MAD) or reference (a no_flyby run)"},
+        {"/detection/baseline_source",
+         DType::str,
+         {},
+         "",
+         "robust (median + k MAD) or reference (a no_flyby run), +noise_floor when the local run's noise floor "
+         "raised it"},
         {"/detection/time", DType::f64, {-1}, "s", "simulation time of each energy sample of the window"},
         {"/detection/level",
          DType::f64,

@@ -36,6 +36,9 @@ struct LocalRun {
   /// snapshot lies at the nearest step, which may be just before it).
   double window_start_s = 0;
   std::optional<double> pile_mu_s;  ///< the pile's static friction, when its sandpile.h5 is given
+  /// The pile's noise floor: the largest kinetic energy of the hold after a quiet start (none
+  /// without one: the hold then holds the build's own settling, not noise).
+  std::optional<double> noise_floor_J;
 };
 
 /// What a reference run of the same pile (local.h5 written with no_flyby) gives the analysis.
@@ -47,6 +50,7 @@ struct Reference {
 struct Settings {
   double mad_factor = 5.0;
   double reference_window_s = 60.0;  ///< a reference run's level at t: its largest energy within ±this of t
+  double noise_floor_factor = 1.0;   ///< the level is at least this × the run's noise floor (0: not used)
   EventRule events;
   MotionRule motion;
   granular::ConeFitBand slope_fit_band;
