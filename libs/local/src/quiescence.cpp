@@ -351,10 +351,13 @@ class Stepper {
     quiet = kinetic > grain_level_J_ ? 0 : quiet + 1;
     return quiet < q_.quiet_looks;
   }
-  /// Counts the pile's quiet looks; true once it has been quiet at quiet_looks looks in a row.
-  bool pile_at_rest(double kinetic) {
+  /// Counts the pile's quiet looks; true once it has been quiet at quiet_looks looks in a row. With
+  /// grain quiescence a loud grain keeps the pile awake however quiet the rest: it moves on alone,
+  /// so that a slide starting below the pile's level (an instability growing from 1e-19 J) is not
+  /// paused by naps.
+  bool pile_at_rest(double kinetic, bool a_grain_is_loud) {
     sleep_.pile_quiet_looks = kinetic > q_.kinetic_energy_J ? 0 : sleep_.pile_quiet_looks + 1;
-    return sleep_.pile_quiet_looks >= q_.quiet_looks;
+    return sleep_.pile_quiet_looks >= q_.quiet_looks && !(q_.make_scene && a_grain_is_loud);
   }
   void start_counting_again() {
     std::fill(sleep_.grain_quiet_looks.begin(), sleep_.grain_quiet_looks.end(), 0);
@@ -371,7 +374,7 @@ class Stepper {
       kinetic += k;
       if (count(i, k)) loud.push_back(i);
     }
-    if (pile_at_rest(kinetic)) return fall_asleep();
+    if (pile_at_rest(kinetic, !loud.empty())) return fall_asleep();
     if (!q_.make_scene || loud.empty() || static_cast<double>(loud.size()) > max_moving()) return;
     const Mask moving = with_rings(p, loud, q_.halo_rings, whole_.config().skin_m, Mask(p.size(), 0));
     if (static_cast<double>(std::count(moving.begin(), moving.end(), 1)) > max_moving()) return;
@@ -384,14 +387,15 @@ class Stepper {
     const dem::Particles& p = sub_->sim().particles();
     double kinetic = 0;
     std::vector<Index> loud_rim;  // loud grains that touch a frozen one
+    bool a_grain_is_loud = false;
     for (const Index k : sub_->moving_here()) {
       const Index i = sub_->whole_of()[k];
       const double e = kinetic_J(p, k);
       kinetic += e;
-      count(i, e);
+      a_grain_is_loud = count(i, e) || a_grain_is_loud;
       if (e > grain_level_J_ && sub_->touches_frozen(k)) loud_rim.push_back(i);
     }
-    if (pile_at_rest(kinetic)) {
+    if (pile_at_rest(kinetic, a_grain_is_loud)) {
       merge();
       return fall_asleep();
     }
