@@ -73,6 +73,10 @@ cli::StageSpec make_spec() {
             "quiescence of grains: when the motion sits in a few grains, those and two rings of their neighbours "
             "are integrated alone and the rest of the pile is held still (springs kept) until the motion reaches "
             "the rim or the forcing changes by wake_change (needs quiescence_kinetic_energy > 0)")
+      .real("grain_quiescence_fraction", "1", 0.25,
+            "grain quiescence: a moving set (loud grains and their rings) larger than this fraction of the free "
+            "grains is integrated in the whole scene instead",
+            {0.0, 1.0, true, false})
       .flag("no_flyby", false, "reference run: the forcing held at its start value for the same duration")
       .flag("loaded_contacts", true,
             "start the contacts with the build's springs (sandpile.h5 /contacts) instead of unloaded ones, so the "
@@ -353,6 +357,7 @@ local::Quiescence quiescence_from(const cli::Params& p, const Pile& pile, const 
   if (p.flag("grain_quiescence")) {
     if (q.kinetic_energy_J <= 0)
       throw InputError(InputProblem{"parameters", "grain_quiescence", "true", "quiescence_kinetic_energy > 0"});
+    q.max_moving_fraction = p.real("grain_quiescence_fraction");
     q.make_scene = [&pile, config, &site, terms, clock](dem::Particles part) {
       Pile sub = pile;
       sub.grains = std::move(part);

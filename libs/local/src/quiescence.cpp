@@ -1,5 +1,7 @@
 #include "quiescence.hpp"
 
+#include <spdlog/spdlog.h>
+
 #include <algorithm>
 #include <initializer_list>
 #include <memory>
@@ -351,13 +353,12 @@ class Stepper {
     quiet = kinetic > grain_level_J_ ? 0 : quiet + 1;
     return quiet < q_.quiet_looks;
   }
-  /// Counts the pile's quiet looks; true once it has been quiet at quiet_looks looks in a row. With
-  /// grain quiescence a loud grain keeps the pile awake however quiet the rest: it moves on alone,
-  /// so that a slide starting below the pile's level (an instability growing from 1e-19 J) is not
-  /// paused by naps.
-  bool pile_at_rest(double kinetic, bool a_grain_is_loud) {
+  /// Counts the pile's quiet looks; true once it has been quiet at quiet_looks looks in a row. (A
+  /// loud grain does not keep a quiet pile awake: tried, it kept a quarter of the pile moving in
+  /// sub-scenes after every wake and cost 1.4x the wall time for no better events, docs/local.md.)
+  bool pile_at_rest(double kinetic) {
     sleep_.pile_quiet_looks = kinetic > q_.kinetic_energy_J ? 0 : sleep_.pile_quiet_looks + 1;
-    return sleep_.pile_quiet_looks >= q_.quiet_looks && !(q_.make_scene && a_grain_is_loud);
+    return sleep_.pile_quiet_looks >= q_.quiet_looks;
   }
   void start_counting_again() {
     std::fill(sleep_.grain_quiet_looks.begin(), sleep_.grain_quiet_looks.end(), 0);
@@ -374,7 +375,7 @@ class Stepper {
       kinetic += k;
       if (count(i, k)) loud.push_back(i);
     }
-    if (pile_at_rest(kinetic, !loud.empty())) return fall_asleep();
+    if (pile_at_rest(kinetic)) return fall_asleep();
     if (!q_.make_scene || loud.empty() || static_cast<double>(loud.size()) > max_moving()) return;
     const Mask moving = with_rings(p, loud, q_.halo_rings, whole_.config().skin_m, Mask(p.size(), 0));
     if (static_cast<double>(std::count(moving.begin(), moving.end(), 1)) > max_moving()) return;
@@ -387,15 +388,14 @@ class Stepper {
     const dem::Particles& p = sub_->sim().particles();
     double kinetic = 0;
     std::vector<Index> loud_rim;  // loud grains that touch a frozen one
-    bool a_grain_is_loud = false;
     for (const Index k : sub_->moving_here()) {
       const Index i = sub_->whole_of()[k];
       const double e = kinetic_J(p, k);
       kinetic += e;
-      a_grain_is_loud = count(i, e) || a_grain_is_loud;
+      count(i, e);
       if (e > grain_level_J_ && sub_->touches_frozen(k)) loud_rim.push_back(i);
     }
-    if (pile_at_rest(kinetic, a_grain_is_loud)) {
+    if (pile_at_rest(kinetic)) {
       merge();
       return fall_asleep();
     }
@@ -405,6 +405,7 @@ class Stepper {
 
   /// The same grains move in a scene made afresh around where they are now.
   void remake() {
+    spdlog::debug("grain quiescence: a grain strayed at step {}", now());
     const Mask frozen = sleep_.frozen;
     sub_->merge_into(whole_);
     sub_ = std::make_unique<SubScene>(whole_, frozen, q_);
@@ -414,6 +415,7 @@ class Stepper {
 
   void freeze_all_but(const Mask& moving) {
     const dem::Particles& p = whole_.particles();
+    spdlog::debug("grain quiescence: {} grains move at step {}", std::count(moving.begin(), moving.end(), 1), now());
     sleep_.frozen.assign(p.size(), 0);
     for (Index i = 0; i < p.size(); ++i) sleep_.frozen[i] = !p.fixed[i] && !moving[i];
     sub_ = std::make_unique<SubScene>(whole_, sleep_.frozen, q_);
@@ -429,10 +431,14 @@ class Stepper {
     const Mask before = sub_->moving_mask();
     merge();
     const Mask moving = with_rings(whole_.particles(), loud_rim, q_.halo_rings, whole_.config().skin_m, before);
-    if (static_cast<double>(std::count(moving.begin(), moving.end(), 1)) > max_moving()) return start_counting_again();
+    if (static_cast<double>(std::count(moving.begin(), moving.end(), 1)) > max_moving()) {
+      spdlog::debug("grain quiescence: the moving set outgrew its bound at step {}", now());
+      return start_counting_again();
+    }
     freeze_all_but(moving);
   }
   void thaw() {
+    spdlog::debug("grain quiescence: the pile thaws at step {}", now());
     merge();
     start_counting_again();
   }
