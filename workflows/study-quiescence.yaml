@@ -5,12 +5,15 @@
 # between the piles is what an error must stay within.
 #   build/bin/tidepile run workflows/study-quiescence.yaml -j 2
 #   /usr/bin/python3 scripts/study_quiescence.py workflows/.tidepile/runs/study-quiescence/outputs > table.md
-# gives the table of docs/local.md ("Grain quiescence").
+# gives the table of docs/local.md ("Grain quiescence"). Shards: seed 1 (the store's piles of 06d6e84)
+# was run by hand (docs/local.md gives its commands); seed 2 is the shard in `seed:` below, run
+# 2026-12-24 (docs/results/study-quiescence-seed2.md); add 3 to it for the third pile (the runs of
+# seed 2 stay cached).
 version: 1
 description: Quiescence study - three materials x three piles, exact and grain-quiescent runs near perigee
 matrix:
   material: [gravel, glass_beads, smooth]
-  seed: [1, 2, 3]
+  seed: [2]
 stages:
   body: {run: rubblepile}
   flyby:
