@@ -7,7 +7,8 @@ steps and of grain-steps the quiescent run integrated, and its error against the
 exact event beside the nearest quiescent one (time difference, peak ratio), the grains displaced by
 more than 0.1 radius (the same ids?, the largest difference of a displacement) and the
 classification. Then per material the spread between its piles' exact runs, which an error must
-stay within.
+stay within, and, where the study's no-flyby reference ran, the exact run's classification against
+it (what the planet did, not the pile on its own).
 
     study_quiescence.py OUTPUTS_DIR     (OUTPUTS_DIR = .../runs/study-quiescence/outputs)
 
@@ -60,6 +61,11 @@ def main(outputs):
         ids_a, ids_b = set(np.flatnonzero(da > 0.1)), set(np.flatnonzero(db > 0.1))
         errors = event_errors(a["events"], b["events"])
         rows.append((point, a, b, ids_a == ids_b, len(ids_a), len(ids_b), float(np.max(np.abs(da - db))), errors))
+        against = os.path.join(outputs, "events_against_reference", name)
+        if os.path.exists(against):
+            with h5py.File(against, "r") as f:
+                a["against_reference"] = (f["classification"][()].decode(),
+                                          int(f["summary/displaced_grains_against_reference"][()]))
         by_material.setdefault(point["material"], []).append(a)
     print("| material | seed | exact: wall (threads) | quiescent: wall | steps / grain-steps integrated | "
           "events exact / quiescent | largest event time error | peak ratio | grains > 0.1 r (same ids) | "
@@ -73,8 +79,9 @@ def main(outputs):
               f"{len(a['events'])} / {len(b['events'])} | {dt} | {ratio} | {na} / {nb} ({'yes' if same else 'no'}) | "
               f"{worst:.3f} r | {a['class']} / {b['class']} |")
     print()
-    print("| material | exact runs over its piles: events | largest event peak | grains > 0.1 r | largest displacement | classifications |")
-    print("|---|---|---|---|---|---|")
+    print("| material | exact runs over its piles: events | largest event peak | grains > 0.1 r | largest displacement | "
+          "classifications | against the no-flyby reference: classification (grains the planet displaced) |")
+    print("|---|---|---|---|---|---|---|")
     for material, runs in by_material.items():
         counts = [len(r["events"]) for r in runs]
         peaks = [max((p for _, p in r["events"]), default=0.0) for r in runs]
@@ -82,7 +89,8 @@ def main(outputs):
         largest = [float(np.max(r["summary"]["over_radius"])) for r in runs]
         print(f"| {material} | {min(counts)}–{max(counts)} | {min(peaks):.2g}–{max(peaks):.2g} J | "
               f"{min(moved)}–{max(moved)} | {min(largest):.3f}–{max(largest):.3f} r | "
-              f"{', '.join(sorted(set(r['class'] for r in runs)))} |")
+              f"{', '.join(sorted(set(r['class'] for r in runs)))} | "
+              f"{'; '.join(f'{c} ({g})' for c, g in (r['against_reference'] for r in runs if 'against_reference' in r)) or '—'} |")
 
 
 if __name__ == "__main__":

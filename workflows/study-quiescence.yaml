@@ -4,7 +4,7 @@
 # quiet start. The exact run of a pile is the truth its quiescent run is measured against; the spread
 # between the piles is what an error must stay within.
 #   build/bin/tidepile run workflows/study-quiescence.yaml -j 2
-#   /usr/bin/python3 scripts/study_quiescence.py workflows/.tidepile/runs/study-quiescence/outputs > table.md
+#   /usr/bin/python3 scripts/study_quiescence.py .tidepile/runs/study-quiescence/outputs > table.md
 # gives the table of docs/local.md ("Grain quiescence"). Shards: seed 1 (the store's piles of 06d6e84)
 # was run by hand (docs/local.md gives its commands); seed 2 is the shard in `seed:` below, run
 # 2026-12-24 (docs/results/study-quiescence-seed2.md); add 3 to it for the third pile (the runs of
@@ -39,9 +39,20 @@ stages:
              quiescence_kinetic_energy: 1.0e-16, grain_quiescence: true}
     inputs: {sandpile: pile, forcing: forcing}
     threads: 1
+  # the paper's reference (§3.3: "Simulations of sandpiles without a flyby were carried out first"):
+  # what the pile does on its own over the same time, so that a move is the planet's only if the
+  # reference does not make it
+  reference:
+    run: local
+    params: {site: p_y, start_distance: 5.97, end_distance: 5.97, hold: 300, quiet_damping: 0.1, no_flyby: true}
+    inputs: {sandpile: pile, forcing: forcing}
+    threads: 1
   events_exact:
     run: avalanche
     inputs: {local: exact, sandpile: pile}
+  events_against_reference:
+    run: avalanche
+    inputs: {local: exact, reference: reference, sandpile: pile}
   events_quiescent:
     run: avalanche
     inputs: {local: quiescent, sandpile: pile}
