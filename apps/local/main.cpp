@@ -291,12 +291,13 @@ void write_output(const cli::StageContext& ctx, const dem::Simulation& sim, cons
       kt(peak) + kr(peak), tf(peak) / 60.0, moved.max_over_radius, moved.grains_beyond_tenth_radius);
 }
 
-/// The local scene: the pile on the floor plane, driven by the forcing of `site` on `clock`.
-std::unique_ptr<dem::Simulation> make_scene(const Pile& pile, const dem::SimulationConfig& config,
-                                            const frames::SiteRecord& site, const frames::LocalTerms& terms,
-                                            const frames::ForcingClock& clock) {
-  auto sim = std::make_unique<dem::Simulation>(pile.grains, std::vector<dem::Material>{pile.material, pile.ground},
-                                               config);  // pile, ground indices
+/// The local scene: `grains` (the pile's, or grain quiescence's part of them) on the floor plane, in
+/// the pile's materials, driven by the forcing of `site` on `clock`.
+std::unique_ptr<dem::Simulation> make_scene(dem::Particles grains, const Pile& pile,
+                                            const dem::SimulationConfig& config, const frames::SiteRecord& site,
+                                            const frames::LocalTerms& terms, const frames::ForcingClock& clock) {
+  auto sim = std::make_unique<dem::Simulation>(
+      std::move(grains), std::vector<dem::Material>{pile.material, pile.ground}, config);  // pile, ground indices
   sim->add_wall(dem::PlaneWall{Vec3::Zero(), Vec3::UnitZ(), granular::ground_material_index});
   sim->add_force_term(frames::make_local_frame_force(site, terms, clock));
   return sim;
@@ -307,7 +308,8 @@ std::unique_ptr<dem::Simulation> make_scene(const Pile& pile, const dem::Simulat
 local::QuietStartOutcome start_quietly(const cli::Params& p, const Pile& pile, const dem::SimulationConfig& config,
                                        const frames::SiteRecord& site, const frames::LocalTerms& terms,
                                        double window_start_s, dem::Simulation& scene) {
-  const auto quiet = make_scene(pile, config, site, terms, frames::ForcingClock{window_start_s, 0.0, true});
+  const auto quiet =
+      make_scene(pile.grains, pile, config, site, terms, frames::ForcingClock{window_start_s, 0.0, true});
   if (p.flag("loaded_contacts") && !pile.contacts.pair_id_p.empty()) quiet->seed_pair_history(pile.contacts);
   const local::QuietStartOutcome outcome = local::settle_quietly(
       *quiet, {p.real("quiet_damping"), p.real("quiet_kinetic_energy"), p.real("quiet_max_time")});
@@ -359,9 +361,7 @@ local::Quiescence quiescence_from(const cli::Params& p, const Pile& pile, const 
       throw InputError(InputProblem{"parameters", "grain_quiescence", "true", "quiescence_kinetic_energy > 0"});
     q.max_moving_fraction = p.real("grain_quiescence_fraction");
     q.make_scene = [&pile, config, &site, terms, clock](dem::Particles part) {
-      Pile sub = pile;
-      sub.grains = std::move(part);
-      return make_scene(sub, config, site, terms, clock);
+      return make_scene(std::move(part), pile, config, site, terms, clock);
     };
   }
   return q;
@@ -389,7 +389,7 @@ void run(cli::StageContext& ctx) {
                                                         p.real("snapshot_interval"), p.real("dense_snapshot_interval"),
                                                         forcing.scalar("/perigee_time"), p.real("dense_window"), clock);
   const frames::LocalTerms terms = terms_from(p);
-  const std::unique_ptr<dem::Simulation> sim = make_scene(pile, config, site, terms, clock);
+  const std::unique_ptr<dem::Simulation> sim = make_scene(pile.grains, pile, config, site, terms, clock);
   dem::Simulation& scene = *sim;
   const fs::path checkpoint_file = restart::checkpoint_path(ctx.output);
   local::Record record;

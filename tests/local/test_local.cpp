@@ -157,7 +157,11 @@ class LocalStage : public ::testing::Test {
     [[nodiscard]] double free_grains() const {
       return static_cast<double>(std::count(pile.fixed.begin(), pile.fixed.end(), 0));
     }
-    [[nodiscard]] static double steps() { return 60.0 / 1e-3; }
+    /// 60 s at the 1 ms step of scene_over
+    [[nodiscard]] static local::Schedule schedule() {
+      return local::make_schedule(1e-3, 60.0, 5.0, 10.0, 10.0, 0.0, 0.0, {});
+    }
+    [[nodiscard]] static double steps() { return static_cast<double>(schedule().total_steps); }
   };
   static Twist twist_after_a_push() {
     Twist t;
@@ -192,9 +196,8 @@ class LocalStage : public ::testing::Test {
     auto scene = pile_in_field(t.field, dem::RollingModel::constant_torque_held, 0.0, false, "pile.h5");
     scene->import_state(from ? *from : t.start);
     const frames::SiteInterpolant forcing(t.field);
-    const local::Schedule schedule = local::make_schedule(1e-3, 60.0, 5.0, 10.0, 10.0, 0.0, 0.0, {});
     local::run(
-        *scene, schedule, {}, forcing, record, 0.0,
+        *scene, Twist::schedule(), {}, forcing, record, 0.0,
         [&](const local::Record& r) {
           if (checkpoint) checkpoint(*scene, r);
         },

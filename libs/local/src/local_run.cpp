@@ -6,9 +6,9 @@
 #include <chrono>
 #include <cmath>
 
+#include "quiescence.hpp"
 #include "tidepile/core/error.hpp"
 #include "tidepile/core/progress.hpp"
-#include "quiescence.hpp"
 
 namespace tidepile::local {
 

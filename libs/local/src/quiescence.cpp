@@ -130,12 +130,13 @@ class SubScene {
     const dem::Particles& p = whole.particles();
     moving_.assign(p.size(), 0);
     for (Index i = 0; i < p.size(); ++i) {
-      if (frozen[i]) bring_to_rest(p, i);
+      if (frozen[i]) bring_to_rest(kinetic_J(p, i), i);
       moving_[i] = !p.fixed[i] && !frozen[i];
     }
     const std::vector<Index> moving = indices_of(moving_);
     // every particle a moving grain can reach before it strays (strayed()) stands in this scene
-    const std::vector<Index> held = reached_from(p, moving, moving_, false, reach_margin_m(p));
+    margin_m_ = reach_margin_m(p);
+    const std::vector<Index> held = reached_from(p, moving, moving_, false, margin_m_);
     std::vector<Index> order = moving;
     order.insert(order.end(), held.begin(), held.end());
     dem::Particles part = dem::reordered(p, order);
@@ -160,7 +161,6 @@ class SubScene {
       if (frozen[whole_of_[k]]) frozen_here_.push_back(k);
     }
     for (const Index k : moving_here_) start_m_.push_back(own.position_m[k]);
-    margin_m_ = reach_margin_m(p);
   }
 
   /// This scene's indices of its moving grains, ascending.
@@ -182,11 +182,7 @@ class SubScene {
   [[nodiscard]] dem::Simulation& sim() const { return *sim_; }
   /// The whole scene's index of each of this scene's particles.
   [[nodiscard]] const std::vector<Index>& whole_of() const { return whole_of_; }
-  [[nodiscard]] bool moving(Index whole) const { return moving_[whole] != 0; }
   [[nodiscard]] const Mask& moving_mask() const { return moving_; }
-  [[nodiscard]] std::size_t moving_count() const {
-    return static_cast<std::size_t>(std::count(moving_.begin(), moving_.end(), 1));
-  }
 
   /// The whole scene takes this scene's grains, their springs and ledgers; its forces are
   /// evaluated afresh (a frozen grain's changed with its moving neighbours).
@@ -222,11 +218,10 @@ class SubScene {
     return r;
   }
 
-  void bring_to_rest(const dem::Particles& p, Index i) {
+  /// A frozen grain's motion (the whole scene's, which base_ holds) is booked as dissipated.
+  void bring_to_rest(double kinetic_J, Index i) {
     const auto row = static_cast<Eigen::Index>(i);
-    const double kinetic = 0.5 * (p.mass_kg[i] * base_.velocity_m_s.row(row).squaredNorm() +
-                                  p.inertia_kg_m2[i] * base_.spin_rad_s.row(row).squaredNorm());
-    base_.dissipated_J(row) += kinetic;
+    base_.dissipated_J(row) += kinetic_J;
     base_.velocity_m_s.row(row).setZero();
     base_.spin_rad_s.row(row).setZero();
   }
@@ -307,7 +302,7 @@ class Stepper {
       const std::int64_t n = std::min(q_.sample_every_steps, target - now());
       if (sub_) {
         sub_->sim().step(n);
-        sleep_.moving_grain_steps += static_cast<double>(n * static_cast<std::int64_t>(sub_->moving_count()));
+        sleep_.moving_grain_steps += static_cast<double>(n * static_cast<std::int64_t>(sub_->moving_here().size()));
         look_at_moving_grains();
       } else {
         whole_.step(n);
