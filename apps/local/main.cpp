@@ -69,6 +69,11 @@ cli::StageSpec make_spec() {
             "quiescence: the pile (or a grain) must stay that quiet at every look (each 1024 steps) for this long "
             "before it counts as at rest",
             cli::positive())
+      .real("wake_damping", "1/s", 0.0,
+            "quiescence's settle: in the first look after the pile wakes (or its frozen grains thaw), the grains "
+            "that stood still are damped at this rate so that they take up the forcing they slept through without "
+            "ringing; 0: no settle",
+            cli::non_negative())
       .flag("grain_quiescence", false,
             "quiescence of grains: when the motion sits in a few grains, those and two rings of their neighbours "
             "are integrated alone and the rest of the pile is held still (springs kept) until the motion reaches "
@@ -356,6 +361,7 @@ local::Quiescence quiescence_from(const cli::Params& p, const Pile& pile, const 
   q.wake_change = p.real("wake_change");
   const double look_s = static_cast<double>(q.sample_every_steps) * config.dt_s;
   q.quiet_looks = std::max(1, static_cast<int>(std::ceil(p.real("sleep_after") / look_s - 1e-9)));
+  q.wake_damping_1_s = p.real("wake_damping");
   if (p.flag("grain_quiescence")) {
     if (q.kinetic_energy_J <= 0)
       throw InputError(InputProblem{"parameters", "grain_quiescence", "true", "quiescence_kinetic_energy > 0"});

@@ -97,6 +97,27 @@ class LocalStage : public ::testing::Test {
     return rec;
   }
 
+  /// A field g (m/s²) that tilts from −z towards +x at a steady rate, to `tilt_rad` at `ramp_s`, then
+  /// stays (the slow turn of a flyby's forcing, far from perigee).
+  static frames::SiteRecord ramping_field(double g, double tilt_rad, double ramp_s) {
+    constexpr Eigen::Index samples = 41;
+    frames::SiteRecord rec;
+    rec.time_s = VecX::LinSpaced(samples, 0.0, ramp_s);
+    rec.time_s(samples - 1) = 1e4;  // past the ramp: constant
+    rec.omega = rec.omega_dot = rec.com_acceleration = MatN3::Zero(samples, 3);
+    rec.planet_position = MatN3::Constant(samples, 3, 1e12);
+    rec.self_gravity = Vec3(0, 0, -g);
+    rec.self_gravity_gradient = Mat3::Zero();
+    rec.site_position = Vec3::Zero();
+    rec.effective_gravity = MatN3::Zero(samples, 3);
+    for (Eigen::Index k = 0; k < samples; ++k) {
+      const double tilt = tilt_rad * std::min(1.0, rec.time_s(k) / ramp_s);
+      rec.com_acceleration(k, 0) = -g * std::tan(tilt);
+      rec.effective_gravity.row(k) = rec.self_gravity - rec.com_acceleration.row(k).transpose();
+    }
+    return rec;
+  }
+
   /// A simulation of the pile under a uniform field g (m/s²) tilted by `tilt_rad` from −z.
   static std::unique_ptr<dem::Simulation> pile_under_field(
       double g, double tilt_rad, dem::RollingModel rolling = dem::RollingModel::constant_torque, double mu_t = 0.0,
@@ -367,9 +388,12 @@ TEST_F(LocalStage, QuiescencePutsAQuietPileToSleepAndASlopeStepWakesIt) {
         *scene, schedule, clock, forcing, record, 1e9, [](const local::Record&) {}, 0, q);
     return to_rows(scene->particles().position_m);
   };
-  local::Record every_step, sleeping;
+  local::Record every_step, sleeping, settling;
   const MatN3 exact = run({}, every_step);
   const MatN3 slept = run(quiescence(1e-14, 1e-4), sleeping);
+  local::Quiescence with_settle = quiescence(1e-14, 1e-4);
+  with_settle.wake_damping_1_s = 20.0;  // the step's wake settles the pile for a look: the slide follows
+  const MatN3 settled = run(with_settle, settling);
   EXPECT_EQ(every_step.sleep.slept_steps, 0);
   EXPECT_GT(sleeping.sleep.naps, 0);
   EXPECT_GT(sleeping.sleep.slept_steps, 90000) << "asleep for most of the 100 s before the step";
@@ -386,17 +410,58 @@ TEST_F(LocalStage, QuiescencePutsAQuietPileToSleepAndASlopeStepWakesIt) {
     for (Eigen::Index i = 0; i < end.rows(); ++i) over_radius.push_back((end.row(i) - start.row(i)).norm() / radius(i));
     return over_radius;
   };
-  const std::vector<double> a = displaced(exact), b = displaced(slept);
+  const std::vector<double> a = displaced(exact);
   const auto count = [](const std::vector<double>& d) {
     return std::count_if(d.begin(), d.end(), [](double x) { return x > 0.1; });
   };
   EXPECT_GT(count(a), 10);
-  EXPECT_NEAR(static_cast<double>(count(b)), static_cast<double>(count(a)), 0.1 * static_cast<double>(count(a)));
-  int differ = 0;  // grains displaced in one run and not in the other
-  for (std::size_t i = 0; i < a.size(); ++i) differ += (a[i] > 0.1) != (b[i] > 0.1);
-  EXPECT_LE(differ, 0.1 * static_cast<double>(count(a)));
   const auto front_m = [&](const MatN3& end) { return (end - start).col(0).maxCoeff(); };  // downslope: +x
-  EXPECT_NEAR(front_m(slept), front_m(exact), 0.1 * front_m(exact));
+  for (const MatN3* other : {&slept, &settled}) {
+    const std::vector<double> b = displaced(*other);
+    EXPECT_NEAR(static_cast<double>(count(b)), static_cast<double>(count(a)), 0.1 * static_cast<double>(count(a)));
+    int differ = 0;  // grains displaced in one run and not in the other
+    for (std::size_t i = 0; i < a.size(); ++i) differ += (a[i] > 0.1) != (b[i] > 0.1);
+    EXPECT_LE(differ, 0.1 * static_cast<double>(count(a)));
+    EXPECT_NEAR(front_m(*other), front_m(exact), 0.1 * front_m(exact));
+  }
+}
+
+// Issue 31, the settle after a wake: under a field that tilts slowly (6° over 100 s, far below the
+// critical slope), a quiet pile sleeps and is woken at every wake_change of the field. A wake steps
+// the forcing the pile slept through, and the step sets it ringing; the run that damps the grains
+// that slept for the look after each wake (wake_damping) falls asleep again sooner, so it skips
+// more of the ramp, and it ends within the issue's 0.05 radius of the run that integrates every step.
+TEST_F(LocalStage, TheSettleAfterAWakeLetsThePileSleepSoonerAndEndsWhereTheExactRunDoes) {
+  const frames::SiteRecord field = ramping_field(pile_gravity_m_s2, 6.0 * rad_per_deg, 100.0);
+  const frames::SiteInterpolant forcing(field);
+  const frames::ForcingClock clock{};
+  const auto run = [&](const local::Quiescence& q, local::Record& record) {
+    auto sim = pile_in_field(field, dem::RollingModel::constant_torque_held, 0.0, true, "pile.h5", {0.0, 0.0, true});
+    (void)local::settle_quietly(*sim, {0.3, 1e-14, 600.0, 1.0});
+    dem::RestartState state = sim->export_state();
+    state.step = 0;
+    auto scene = pile_in_field(field, dem::RollingModel::constant_torque_held, 0.0, false, "pile.h5");
+    scene->import_state(state);
+    const local::Schedule schedule = local::make_schedule(1e-3, 110.0, 5.0, 10.0, 10.0, 0.0, 0.0, clock);
+    local::run(
+        *scene, schedule, clock, forcing, record, 1e9, [](const local::Record&) {}, 0, q);
+    return to_rows(scene->particles().position_m);
+  };
+  local::Record exact_record, plain_record, settled_record;
+  local::Quiescence settling = quiescence(1e-14, 1e-3);
+  settling.wake_damping_1_s = 20.0;
+  const MatN3 exact = run({}, exact_record), plain = run(quiescence(1e-14, 1e-3), plain_record),
+              settled = run(settling, settled_record);
+  ASSERT_GT(plain_record.sleep.naps, 5) << "woken again and again by the ramp";
+  EXPECT_GT(static_cast<double>(settled_record.sleep.slept_steps),
+            1.5 * static_cast<double>(plain_record.sleep.slept_steps))
+      << "asleep again sooner after each wake: " << settled_record.sleep.slept_steps << " against "
+      << plain_record.sleep.slept_steps << " steps skipped";
+  const VecX radius = artifact::Reader(dir_ / "pile.h5", granular::sandpile_layout()).vector("/grains/radius");
+  for (Eigen::Index i = 0; i < exact.rows(); ++i) {
+    EXPECT_LT((settled.row(i) - exact.row(i)).norm() / radius(i), 0.05) << "grain " << i << ", settled";
+    EXPECT_LT((plain.row(i) - exact.row(i)).norm() / radius(i), 0.05) << "grain " << i << ", without the settle";
+  }
 }
 
 // Issue 31, grain quiescence: a push sets the outermost grain of a pile at rest moving, and the pile
@@ -507,11 +572,12 @@ TEST_F(LocalStage, QuiescenceThatNeverSleepsIsBitIdenticalToNone) {
 
 // Issue 31: a run with the quiet start and quiescence resumes after a kill to the same artifact:
 // the checkpoint carries the quiet start's outcome and where the pile sleeps.
-TEST_F(LocalStage, ResumeWithAQuietStartAndQuiescenceIsBitIdentical) {
+TEST_F(LocalStage, ResumeWithAQuietStartQuiescenceAndTheSettleIsBitIdentical) {
   const std::string args = bin("tidepile-local") +
                            " --quiet --in sandpile=pile.h5 --in forcing=forcing.h5 --set start_distance=5.62"
                            " --set end_distance=5.62 --set hold=5 --set checkpoint_interval=0.2"
-                           " --set quiet_damping=0.1 --set quiescence_kinetic_energy=1e-14 --set grain_quiescence=true";
+                           " --set quiet_damping=0.1 --set quiescence_kinetic_energy=1e-14 --set grain_quiescence=true"
+                           " --set wake_damping=20";
   ASSERT_EQ(sh(args + " --out quiet_reference.h5").exit_code, 0);
   kill_at_first_checkpoint(args, "quiet_resumed.h5");
   ASSERT_FALSE(fs::exists(dir_ / "quiet_resumed.h5")) << "the killed run should not have finished";

@@ -859,14 +859,17 @@ void Simulation::run_steps(std::int64_t steps) {
   }
 }
 
-void Simulation::damp_motion(double factor) {
+void Simulation::damp_motion(double factor, const std::vector<std::uint8_t>& only) {
   if (!(factor >= 0 && factor <= 1)) throw Error(ExitCode::internal, "damp_motion: a factor outside [0, 1]");
+  if (!only.empty() && only.size() != particles_.size())
+    throw Error(ExitCode::internal, "damp_motion: a mask of another scene's size");
   if (!state_) start();
   EngineState& s = *state_;
   Particles& p = particles_;
   const double kept = factor * factor;
   for (const int k : s.moving) {
     const auto i = static_cast<std::size_t>(k);
+    if (!only.empty() && !only[i]) continue;
     const double kinetic_J =
         0.5 * (p.mass_kg[i] * p.velocity_m_s[i].squaredNorm() + p.inertia_kg_m2[i] * p.spin_rad_s[i].squaredNorm());
     p.velocity_m_s[i] *= factor;

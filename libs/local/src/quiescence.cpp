@@ -3,6 +3,7 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
+#include <cmath>
 #include <initializer_list>
 #include <memory>
 #include <unordered_map>
@@ -17,6 +18,9 @@ namespace {
 using Index = std::size_t;
 using Mask = std::vector<std::uint8_t>;
 using RowCopy = std::pair<MatN3*, const MatN3*>;  ///< rows to set, rows to take them from
+
+/// Steps between two applications of the settle's damping after a wake (γ dt per application ≪ 1).
+constexpr std::int64_t settle_damping_every_steps = 16;
 
 double kinetic_J(const dem::Particles& p, Index i) {
   return 0.5 * (p.mass_kg[i] * p.velocity_m_s[i].squaredNorm() + p.inertia_kg_m2[i] * p.spin_rad_s[i].squaredNorm());
@@ -305,7 +309,7 @@ class Stepper {
         sleep_.moving_grain_steps += static_cast<double>(n * static_cast<std::int64_t>(sub_->moving_here().size()));
         look_at_moving_grains();
       } else {
-        whole_.step(n);
+        step_whole(n);
         sleep_.moving_grain_steps += static_cast<double>(n * static_cast<std::int64_t>(free_));
         look_at_pile();
       }
@@ -314,6 +318,21 @@ class Stepper {
   }
 
  private:
+  /// Integrates the whole pile n steps; the look after a wake settles the grains that stood still.
+  void step_whole(std::int64_t n) {
+    if (settling_.empty()) return whole_.step(n);
+    const double factor = std::exp(-q_.wake_damping_1_s * whole_.config().dt_s * settle_damping_every_steps);
+    for (std::int64_t done = 0; done < n; done += settle_damping_every_steps) {
+      whole_.step(std::min(settle_damping_every_steps, n - done));
+      whole_.damp_motion(factor, settling_);
+    }
+    settling_.clear();
+  }
+  /// The grains that stood still (`still`, per particle) are settled in the next look.
+  void settle(Mask still) {
+    if (q_.wake_damping_1_s > 0) settling_ = std::move(still);
+  }
+
   [[nodiscard]] std::int64_t now() const { return sub_ ? sub_->sim().step_count() : whole_.step_count(); }
   [[nodiscard]] double forcing_time() const {
     return clock_.forcing_time(static_cast<double>(now()) * whole_.config().dt_s);
@@ -337,7 +356,14 @@ class Stepper {
     whole_.sleep_steps(wake - from);
     sleep_.slept_steps += wake - from;
     if (wake < target) {
+      spdlog::debug("quiescence: the pile wakes at step {}", wake);
       sleep_.asleep = false;
+      // a grain still loud when the pile fell asleep (an instability below the pile's level) is not
+      // settled: its growth goes on from where the nap paused it
+      const dem::Particles& p = whole_.particles();
+      Mask still(p.size(), 0);
+      for (Index i = 0; i < p.size(); ++i) still[i] = !p.fixed[i] && sleep_.grain_quiet_looks[i] >= q_.quiet_looks;
+      settle(std::move(still));
       start_counting_again();
     }
   }
@@ -370,6 +396,7 @@ class Stepper {
       kinetic += k;
       if (count(i, k)) loud.push_back(i);
     }
+    spdlog::trace("quiescence: look at step {}: the pile {:.3g} J, {} grains loud", now(), kinetic, loud.size());
     if (pile_at_rest(kinetic)) return fall_asleep();
     if (!q_.make_scene || loud.empty() || static_cast<double>(loud.size()) > max_moving()) return;
     const Mask moving = with_rings(p, loud, q_.halo_rings, whole_.config().skin_m, Mask(p.size(), 0));
@@ -434,10 +461,13 @@ class Stepper {
   }
   void thaw() {
     spdlog::debug("grain quiescence: the pile thaws at step {}", now());
+    Mask still = sleep_.frozen;
     merge();
+    settle(std::move(still));
     start_counting_again();
   }
   void fall_asleep() {
+    spdlog::debug("quiescence: the pile falls asleep at step {}", now());
     sleep_.asleep = true;
     sleep_.asleep_since_forcing_time_s = forcing_time();
     ++sleep_.naps;
@@ -451,6 +481,7 @@ class Stepper {
   std::size_t free_ = 0;
   double grain_level_J_ = 0;
   std::unique_ptr<SubScene> sub_;
+  Mask settling_;  ///< the grains the next whole-pile look settles (empty: none)
 };
 
 }  // namespace

@@ -146,8 +146,10 @@ class Simulation {
   /// Between steps: multiplies every moving grain's velocity and spin by `factor` (0 to 1) and
   /// books the kinetic energy taken as dissipated. A global viscous damping, applied by the caller
   /// as a pass of its own (the local stage's quiet start), so a run that never calls it steps
-  /// exactly as it did. Starts the engine if it has not stepped yet.
-  void damp_motion(double factor);
+  /// exactly as it did. Starts the engine if it has not stepped yet. `only` (per particle, when
+  /// not empty): the grains it damps, the others keep their motion (quiescence's settle after a
+  /// wake damps the grains that stood still).
+  void damp_motion(double factor, const std::vector<std::uint8_t>& only = {});
   /// Whole-scene quiescence: advances the clock by `steps` without integrating. The scene stands
   /// still through them (velocities and spins are zeroed first, their kinetic energy booked as
   /// dissipated), and its forces are evaluated afresh at the new time. Its caller

@@ -86,6 +86,11 @@ struct Quiescence {
   int halo_rings = 2;
   /// a moving set larger than this fraction of the free grains is integrated in the whole scene
   double max_moving_fraction = 0.25;
+  /// The settle after a wake: during the first look after the pile woke (or thawed), the grains
+  /// that stood still are damped at this rate (their velocities and spins decay as exp(−rate t)),
+  /// so that they take up the forcing they slept through without ringing (the exact run's forcing
+  /// rises smoothly, a wake's is a step). 0: no settle.
+  double wake_damping_1_s = 0;
 };
 
 /// Where quiescence stands (part of a checkpoint, so a resume sleeps and wakes as the run would).
