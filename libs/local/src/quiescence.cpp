@@ -328,9 +328,15 @@ class Stepper {
     }
     settling_.clear();
   }
-  /// The grains that stood still (`still`, per particle) are settled in the next look.
-  void settle(Mask still) {
-    if (q_.wake_damping_1_s > 0) settling_ = std::move(still);
+  /// The grains that stood still (`still`, per particle) are settled in the next look, but for
+  /// those within `rings` of a grain that moved (`moved`). (At a thaw, rings = halo_rings: a
+  /// swing's energy sits in its neighbours' springs at its turning points, and damping them there
+  /// ended the full window's post-perigee swing, docs/local.md.)
+  void settle(Mask still, const std::vector<Index>& moved, int rings) {
+    if (q_.wake_damping_1_s <= 0) return;
+    const Mask near = with_rings(whole_.particles(), moved, rings, whole_.config().skin_m, Mask(still.size(), 0));
+    for (Index i = 0; i < still.size(); ++i) still[i] = still[i] && !near[i];
+    settling_ = std::move(still);
   }
 
   [[nodiscard]] std::int64_t now() const { return sub_ ? sub_->sim().step_count() : whole_.step_count(); }
@@ -362,8 +368,12 @@ class Stepper {
       // settled: its growth goes on from where the nap paused it
       const dem::Particles& p = whole_.particles();
       Mask still(p.size(), 0);
-      for (Index i = 0; i < p.size(); ++i) still[i] = !p.fixed[i] && sleep_.grain_quiet_looks[i] >= q_.quiet_looks;
-      settle(std::move(still));
+      std::vector<Index> loud;
+      for (Index i = 0; i < p.size(); ++i) {
+        still[i] = !p.fixed[i] && sleep_.grain_quiet_looks[i] >= q_.quiet_looks;
+        if (!p.fixed[i] && !still[i]) loud.push_back(i);
+      }
+      settle(std::move(still), loud, 0);
       start_counting_again();
     }
   }
@@ -462,8 +472,9 @@ class Stepper {
   void thaw() {
     spdlog::debug("grain quiescence: the pile thaws at step {}", now());
     Mask still = sleep_.frozen;
+    const std::vector<Index> moved = indices_of(sub_->moving_mask());
     merge();
-    settle(std::move(still));
+    settle(std::move(still), moved, q_.halo_rings);
     start_counting_again();
   }
   void fall_asleep() {
