@@ -6,14 +6,15 @@
 #   build/bin/tidepile run workflows/study-quiescence.yaml -j 2
 #   /usr/bin/python3 scripts/study_quiescence.py .tidepile/runs/study-quiescence/outputs > table.md
 # gives the table of docs/local.md ("Grain quiescence"). Shards: seed 1 (the store's piles of 06d6e84)
-# was run by hand (docs/local.md gives its commands); seed 2 is the shard in `seed:` below, run
-# 2026-12-24 (docs/results/study-quiescence-seed2.md); add 3 to it for the third pile (the runs of
-# seed 2 stay cached).
+# was run by hand (docs/local.md gives its commands); seed 2 was a shard of its own (2026-12-24, code
+# 1252f0b, the quiescent run without the settle: docs/results/study-quiescence-seed2.md); seed 3 is the
+# shard in `seed:` below, its quiescent run with the settle after a wake (wake_damping 20/s,
+# docs/results/study-quiescence-seed3.md).
 version: 1
 description: Quiescence study - three materials x three piles, exact and grain-quiescent runs near perigee
 matrix:
   material: [gravel, glass_beads, smooth]
-  seed: [2]
+  seed: [3]
 stages:
   body: {run: rubblepile}
   flyby:
@@ -36,7 +37,7 @@ stages:
   quiescent:
     run: local
     params: {site: p_y, start_distance: 5.97, end_distance: 5.97, hold: 300, quiet_damping: 0.1,
-             quiescence_kinetic_energy: 1.0e-16, grain_quiescence: true}
+             quiescence_kinetic_energy: 1.0e-16, grain_quiescence: true, wake_damping: 20}
     inputs: {sandpile: pile, forcing: forcing}
     threads: 1
   # the paper's reference (§3.3: "Simulations of sandpiles without a flyby were carried out first"):
