@@ -329,9 +329,9 @@ class Stepper {
     settling_.clear();
   }
   /// The grains that stood still (`still`, per particle) are settled in the next look, but for
-  /// those within `rings` of a grain that moved (`moved`). (At a thaw, rings = halo_rings: a
-  /// swing's energy sits in its neighbours' springs at its turning points, and damping them there
-  /// ended the full window's post-perigee swing, docs/local.md.)
+  /// those within `rings` of a grain that moved (`moved`). (At a thaw, the moving set with
+  /// halo_rings: damping the grains just outside it ended the full window's post-perigee swing at
+  /// +82 min, docs/local.md.)
   void settle(Mask still, const std::vector<Index>& moved, int rings) {
     if (q_.wake_damping_1_s <= 0) return;
     const Mask near = with_rings(whole_.particles(), moved, rings, whole_.config().skin_m, Mask(still.size(), 0));
@@ -368,12 +368,8 @@ class Stepper {
       // settled: its growth goes on from where the nap paused it
       const dem::Particles& p = whole_.particles();
       Mask still(p.size(), 0);
-      std::vector<Index> loud;
-      for (Index i = 0; i < p.size(); ++i) {
-        still[i] = !p.fixed[i] && sleep_.grain_quiet_looks[i] >= q_.quiet_looks;
-        if (!p.fixed[i] && !still[i]) loud.push_back(i);
-      }
-      settle(std::move(still), loud, 0);
+      for (Index i = 0; i < p.size(); ++i) still[i] = !p.fixed[i] && sleep_.grain_quiet_looks[i] >= q_.quiet_looks;
+      settle(std::move(still), {}, 0);
       start_counting_again();
     }
   }
