@@ -1,0 +1,52 @@
+# Apophis 2029 at full size, the faster setting (issue 31): workflows/apophis-2029.yaml's stages with
+# the local runs after a quiet start (0.1/s) and with quiescence (1e-16 J), grain quiescence and the
+# settle after a wake (20/s). The defaults of the local stage stay the exact run's; this preset trades
+# a stated error for time:
+# - cost: the gravel pile's whole window (18 -> 18 R_E) took 544 s alone on 2 cores against 1661 s for
+#   the exact run (docs/BENCHMARKS.md, "Local stage: the settle after a wake"); a smooth pile is never
+#   quiet at 1e-16 J near perigee and costs what the exact run costs;
+# - error, measured at p_y of trajectory 2 against the exact run of the same quiet start
+#   (docs/local.md, "The settle after a wake"): gravel's post-perigee swing starts 0.8 min late and its
+#   131 events fall within 1.5 min (median 0.0), the same displaced grain within 0.005 r, the same
+#   classification; on the perigee window glass beads' events within 0.2 min, gravel's within 0.3 min.
+#   Third-pile checks: workflows/study-quiescence.yaml.
+#   build/bin/tidepile run workflows/apophis-2029-quiescent.yaml -j 2
+version: 1
+description: Apophis 2029 - three materials at p_y of trajectory 6, full size, quiet start and quiescence (the faster setting, error in docs/local.md)
+matrix:
+  material: [gravel, glass_beads, smooth]
+stages:
+  body:
+    run: rubblepile
+  flyby:
+    run: flyby
+    params: {trajectory: 6}
+    inputs: {body: body}
+  forcing:
+    run: forcing
+    params: {sites: "p_x,p_y,p_z"}
+    inputs: {flyby: flyby, body: body}
+  pile:
+    run: sandpile
+    params: {material: "${material}", seed: 1}
+    threads: 1
+  local:
+    run: local
+    params: {site: p_y, quiet_damping: 0.1, quiescence_kinetic_energy: 1.0e-16, grain_quiescence: true,
+             wake_damping: 20}
+    inputs: {sandpile: pile, forcing: forcing}
+    threads: 1
+  reference:
+    run: local
+    params: {site: p_y, no_flyby: true, quiet_damping: 0.1, quiescence_kinetic_energy: 1.0e-16,
+             grain_quiescence: true, wake_damping: 20}
+    inputs: {sandpile: pile, forcing: forcing}
+    threads: 1
+  avalanche:
+    run: avalanche
+    inputs: {local: local, reference: reference, sandpile: pile}
+  report:
+    run: report
+    params: {title: "Apophis 2029 at p_y of trajectory 6, quiet start and quiescence"}
+    inputs: {body: body, forcing: forcing, sandpile: {gather: pile}, local: {gather: local}, reference: {gather: reference},
+             avalanche: {gather: avalanche}}
