@@ -1,5 +1,5 @@
 # Error against cost of quiescence (issue 31): the three materials on three piles each (seeds 1-3),
-# at p_y of trajectory 2 (the strongest fiducial flyby) over its perigee window (+-5.97 R_E, where the
+# at p_y of trajectory 2 (the paper's strongest case, §3.3) over its perigee window (+-5.97 R_E, where the
 # forcing changes fastest), each pile run exactly and with grain quiescence, both after the same
 # quiet start. The exact run of a pile is the truth its quiescent run is measured against; the spread
 # between the piles is what an error must stay within.
