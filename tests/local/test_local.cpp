@@ -118,6 +118,25 @@ class LocalStage : public ::testing::Test {
     return rec;
   }
 
+  /// The quiescence tests' run: the pile brought to rest by a quiet start under `field` at t = 0 (a
+  /// frozen clock, as the stage's), then run for `duration_s` under `field` with `q`; its final
+  /// positions.
+  static MatN3 run_after_a_quiet_start(const frames::SiteRecord& field, double duration_s, const local::Quiescence& q,
+                                       local::Record& record) {
+    const frames::SiteInterpolant forcing(field);
+    const frames::ForcingClock clock{};
+    auto sim = pile_in_field(field, dem::RollingModel::constant_torque_held, 0.0, true, "pile.h5", {0.0, 0.0, true});
+    (void)local::settle_quietly(*sim, {0.3, 1e-14, 600.0, 1.0});
+    dem::RestartState state = sim->export_state();
+    state.step = 0;
+    auto scene = pile_in_field(field, dem::RollingModel::constant_torque_held, 0.0, false, "pile.h5");
+    scene->import_state(state);
+    const local::Schedule schedule = local::make_schedule(1e-3, duration_s, 5.0, 10.0, 10.0, 0.0, 0.0, clock);
+    local::run(
+        *scene, schedule, clock, forcing, record, 1e9, [](const local::Record&) {}, 0, q);
+    return to_rows(scene->particles().position_m);
+  }
+
   /// A simulation of the pile under a uniform field g (m/s²) tilted by `tilt_rad` from −z.
   static std::unique_ptr<dem::Simulation> pile_under_field(
       double g, double tilt_rad, dem::RollingModel rolling = dem::RollingModel::constant_torque, double mu_t = 0.0,
@@ -373,20 +392,8 @@ TEST_F(LocalStage, APileThatCannotSettleIsStoppedWithTheEnergyItReached) {
 // paths differ by radii between the two runs, as they would from any change in the last bit.)
 TEST_F(LocalStage, QuiescencePutsAQuietPileToSleepAndASlopeStepWakesIt) {
   const frames::SiteRecord field = tilting_field(pile_gravity_m_s2, 58.0 * rad_per_deg, 100.0);
-  const frames::SiteInterpolant forcing(field);
-  const frames::ForcingClock clock{};
   const auto run = [&](const local::Quiescence& q, local::Record& record) {
-    // the quiet start under the field of t = 0, as the stage's (a frozen clock)
-    auto sim = pile_in_field(field, dem::RollingModel::constant_torque_held, 0.0, true, "pile.h5", {0.0, 0.0, true});
-    (void)local::settle_quietly(*sim, {0.3, 1e-14, 600.0, 1.0});
-    dem::RestartState state = sim->export_state();
-    state.step = 0;
-    auto scene = pile_in_field(field, dem::RollingModel::constant_torque_held, 0.0, false, "pile.h5");
-    scene->import_state(state);
-    const local::Schedule schedule = local::make_schedule(1e-3, 130.0, 5.0, 10.0, 10.0, 0.0, 0.0, clock);
-    local::run(
-        *scene, schedule, clock, forcing, record, 1e9, [](const local::Record&) {}, 0, q);
-    return to_rows(scene->particles().position_m);
+    return run_after_a_quiet_start(field, 130.0, q, record);
   };
   local::Record every_step, sleeping, settling;
   const MatN3 exact = run({}, every_step);
@@ -433,19 +440,8 @@ TEST_F(LocalStage, QuiescencePutsAQuietPileToSleepAndASlopeStepWakesIt) {
 // more of the ramp, and it ends within the issue's 0.05 radius of the run that integrates every step.
 TEST_F(LocalStage, TheSettleAfterAWakeLetsThePileSleepSoonerAndEndsWhereTheExactRunDoes) {
   const frames::SiteRecord field = ramping_field(pile_gravity_m_s2, 6.0 * rad_per_deg, 100.0);
-  const frames::SiteInterpolant forcing(field);
-  const frames::ForcingClock clock{};
   const auto run = [&](const local::Quiescence& q, local::Record& record) {
-    auto sim = pile_in_field(field, dem::RollingModel::constant_torque_held, 0.0, true, "pile.h5", {0.0, 0.0, true});
-    (void)local::settle_quietly(*sim, {0.3, 1e-14, 600.0, 1.0});
-    dem::RestartState state = sim->export_state();
-    state.step = 0;
-    auto scene = pile_in_field(field, dem::RollingModel::constant_torque_held, 0.0, false, "pile.h5");
-    scene->import_state(state);
-    const local::Schedule schedule = local::make_schedule(1e-3, 110.0, 5.0, 10.0, 10.0, 0.0, 0.0, clock);
-    local::run(
-        *scene, schedule, clock, forcing, record, 1e9, [](const local::Record&) {}, 0, q);
-    return to_rows(scene->particles().position_m);
+    return run_after_a_quiet_start(field, 110.0, q, record);
   };
   local::Record exact_record, plain_record, settled_record;
   local::Quiescence settling = quiescence(1e-14, 1e-3);
@@ -617,6 +613,15 @@ TEST_F(LocalStage, ARunTooLongToRecordIsRefusedAtOnce) {
                                         " --quiet --in sandpile=pile.h5 --in forcing=forcing.h5 --set hold=1e15"
                                         " --out endless.h5",
                                     "'hold, start_distance, end_distance': found a run of 1e+15 s");
+}
+
+// Issue 31: the settle after a wake needs a pile that can sleep; without quiescence it is refused
+// (exit 2, naming the key), not silently ignored.
+TEST_F(LocalStage, ASettleWithoutQuiescenceIsRefused) {
+  tidepile::testing::expect_refused("cd " + dir_.string() + " && " + bin("tidepile-local") +
+                                        " --quiet --in sandpile=pile.h5 --in forcing=forcing.h5 --set wake_damping=20"
+                                        " --out settled.h5",
+                                    "'wake_damping': found 20");
 }
 
 // The pile starts with the springs its build left (sandpile.h5 /contacts), not unloaded ones.

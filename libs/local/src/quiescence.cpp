@@ -321,10 +321,10 @@ class Stepper {
   /// Integrates the whole pile n steps; the look after a wake settles the grains that stood still.
   void step_whole(std::int64_t n) {
     if (settling_.empty()) return whole_.step(n);
-    const double factor = std::exp(-q_.wake_damping_1_s * whole_.config().dt_s * settle_damping_every_steps);
     for (std::int64_t done = 0; done < n; done += settle_damping_every_steps) {
-      whole_.step(std::min(settle_damping_every_steps, n - done));
-      whole_.damp_motion(factor, settling_);
+      const std::int64_t chunk = std::min(settle_damping_every_steps, n - done);
+      whole_.step(chunk);
+      whole_.damp_motion(std::exp(-q_.wake_damping_1_s * whole_.config().dt_s * static_cast<double>(chunk)), settling_);
     }
     settling_.clear();
   }
