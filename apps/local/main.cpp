@@ -69,6 +69,11 @@ cli::StageSpec make_spec() {
             "quiescence: the pile (or a grain) must stay that quiet at every look (each 1024 steps) for this long "
             "before it counts as at rest",
             cli::positive())
+      .real("grain_kinetic_energy", "J", 0.0,
+            "quiescence: a grain whose kinetic energy is above this is loud: the settle spares it, and with "
+            "grain_quiescence it and two rings of its neighbours are integrated while the rest is held; 0: "
+            "quiescence_kinetic_energy / free grains",
+            cli::non_negative())
       .real("wake_damping", "1/s", 0.0,
             "quiescence's settle: in the first look after the pile wakes (or its frozen grains thaw), the grains "
             "that stood still are damped at this rate so that they take up the forcing they slept through without "
@@ -365,6 +370,10 @@ local::Quiescence quiescence_from(const cli::Params& p, const Pile& pile, const 
   if (q.wake_damping_1_s > 0 && q.kinetic_energy_J <= 0)
     throw InputError(InputProblem{"parameters", "wake_damping", fmt::format("{}", q.wake_damping_1_s),
                                   "0, or quiescence_kinetic_energy > 0 (a pile that never sleeps never wakes)"});
+  q.grain_kinetic_energy_J = p.real("grain_kinetic_energy");
+  if (q.grain_kinetic_energy_J > 0 && q.kinetic_energy_J <= 0)
+    throw InputError(InputProblem{"parameters", "grain_kinetic_energy", fmt::format("{}", q.grain_kinetic_energy_J),
+                                  "0, or quiescence_kinetic_energy > 0 (a grain level without quiescence is unused)"});
   if (p.flag("grain_quiescence")) {
     if (q.kinetic_energy_J <= 0)
       throw InputError(InputProblem{"parameters", "grain_quiescence", "true", "quiescence_kinetic_energy > 0"});

@@ -485,6 +485,31 @@ TEST_F(LocalStage, GrainQuiescenceIntegratesALastingTwistAloneAndAgreesWithTheEx
   EXPECT_EQ(grain_record.sleep.slept_steps, 0) << "never quiet as a whole";
 }
 
+// Issue 31, the grain level: with a level of its own above the pile's share (kinetic_energy_J /
+// free grains), grain quiescence integrates fewer neighbours of the twisting grain (at 100x the
+// share: 236 736 grain-steps against 1 204 512, so asserted below half), and still ends within the
+// issue's 0.05 radius of the exact run with its kinetic energy within 1 %.
+TEST_F(LocalStage, AGrainLevelAboveThePilesShareIntegratesFewerGrainsAndStillAgrees) {
+  const Twist twist = twist_after_a_push();
+  local::Quiescence own_level = twist.grains;
+  own_level.grain_kinetic_energy_J = 100.0 * twist.grains.kinetic_energy_J / twist.free_grains();
+  local::Record exact_record, share_record, own_record;
+  const MatN3 exact = run_twist(twist, {}, exact_record);
+  (void)run_twist(twist, twist.grains, share_record);
+  const MatN3 held = run_twist(twist, own_level, own_record);
+  EXPECT_LT(own_record.sleep.moving_grain_steps, 0.5 * share_record.sleep.moving_grain_steps)
+      << own_record.sleep.moving_grain_steps << " grain-steps against " << share_record.sleep.moving_grain_steps;
+  const auto kinetic = [](const local::Record& r) {
+    return r.energy.back().kinetic_translational_J + r.energy.back().kinetic_rotational_J;
+  };
+  EXPECT_NEAR(kinetic(own_record), kinetic(exact_record), 0.01 * kinetic(exact_record));
+  const std::vector<double>& radius = twist.pile.radius_m;
+  for (std::size_t i = 0; i < radius.size(); ++i)
+    EXPECT_LT((held.row(static_cast<Eigen::Index>(i)) - exact.row(static_cast<Eigen::Index>(i))).norm() / radius[i],
+              0.05)
+        << "grain " << i;
+}
+
 // Issue 31: a run with grain quiescence resumed from a checkpoint taken while grains are held (its
 // record written and read back) ends bit-identical to the run that went on.
 TEST_F(LocalStage, GrainQuiescenceResumesBitIdenticallyFromACheckpointWithGrainsHeld) {
@@ -615,13 +640,15 @@ TEST_F(LocalStage, ARunTooLongToRecordIsRefusedAtOnce) {
                                     "'hold, start_distance, end_distance': found a run of 1e+15 s");
 }
 
-// Issue 31: the settle after a wake needs a pile that can sleep; without quiescence it is refused
-// (exit 2, naming the key), not silently ignored.
-TEST_F(LocalStage, ASettleWithoutQuiescenceIsRefused) {
-  tidepile::testing::expect_refused("cd " + dir_.string() + " && " + bin("tidepile-local") +
-                                        " --quiet --in sandpile=pile.h5 --in forcing=forcing.h5 --set wake_damping=20"
-                                        " --out settled.h5",
-                                    "'wake_damping': found 20");
+// Issue 31: the settle after a wake and a grain level need a pile that can sleep; without
+// quiescence they are refused (exit 2, naming the key), not silently ignored.
+TEST_F(LocalStage, ASettleOrAGrainLevelWithoutQuiescenceIsRefused) {
+  for (const auto& [setting, found] : {std::pair{"wake_damping=20", "'wake_damping': found 20"},
+                                       std::pair{"grain_kinetic_energy=1e-18", "'grain_kinetic_energy': found 1e-18"}})
+    tidepile::testing::expect_refused("cd " + dir_.string() + " && " + bin("tidepile-local") +
+                                          " --quiet --in sandpile=pile.h5 --in forcing=forcing.h5 --set " + setting +
+                                          " --out refused.h5",
+                                      found);
 }
 
 // The pile starts with the springs its build left (sandpile.h5 /contacts), not unloaded ones.

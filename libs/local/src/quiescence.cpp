@@ -292,7 +292,9 @@ class Stepper {
       : whole_(whole), q_(q), sleep_(sleep), clock_(clock), forcing_(forcing) {
     const dem::Particles& p = whole.particles();
     for (Index i = 0; i < p.size(); ++i) free_ += p.fixed[i] ? 0 : 1;
-    grain_level_J_ = q.kinetic_energy_J / static_cast<double>(std::max<std::size_t>(free_, 1));
+    grain_level_J_ = q.grain_kinetic_energy_J > 0
+                         ? q.grain_kinetic_energy_J
+                         : q.kinetic_energy_J / static_cast<double>(std::max<std::size_t>(free_, 1));
     if (sleep_.grain_quiet_looks.size() != p.size()) sleep_.grain_quiet_looks.assign(p.size(), 0);
   }
 

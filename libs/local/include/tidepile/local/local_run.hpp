@@ -65,14 +65,19 @@ struct Snapshot {
 /// is integrated exactly as without it.
 ///
 /// Grain quiescence (make_scene given): a pile that is not quiet as a whole but whose motion sits
-/// in a few grains holds the rest still. The grains louder than kinetic_energy_J / (free grains) at
-/// one of the last quiet_looks looks, with halo_rings rings of their neighbours, are integrated in
+/// in a few grains holds the rest still. The grains louder than the grain level (grain_kinetic_energy_J)
+/// at one of the last quiet_looks looks, with halo_rings rings of their neighbours, are integrated in
 /// a scene of their own (made by make_scene) in which the particles they can touch stand fixed;
 /// all others are frozen, their springs kept. The pile is merged back at every recording point,
 /// when a grain of the moving set's rim (one that touches a frozen grain) grows loud (the set
 /// grows around it), or when the forcing changed by wake_change (all thaw).
 struct Quiescence {
   double kinetic_energy_J = 0;
+  /// The grain level: a grain above it is loud. 0: kinetic_energy_J / (free grains), the pile's
+  /// level shared out. A wake's step in the forcing rings a hundred grains just above that share
+  /// while the exact run keeps all but the moving few below it, so grain quiescence pays more at
+  /// a level of its own (docs/local.md, "The grain level").
+  double grain_kinetic_energy_J = 0;
   double wake_change = 0;
   /// forcing time between two looks at the forcing while asleep: a pile wakes up to this late
   double wake_probe_s = 1.0;
