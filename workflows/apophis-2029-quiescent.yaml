@@ -10,6 +10,10 @@
 #   131 events fall within 1.5 min (median 0.0), the same displaced grain within 0.005 r, the same
 #   classification; on the perigee window glass beads' events within 0.2 min, gravel's within 0.3 min.
 #   Third-pile checks: workflows/study-quiescence.yaml.
+# - faster for gravel and glass beads: add grain_kinetic_energy: 1.0e-17 to the local and reference
+#   params (the gravel window in 208 s alone on 2 cores, the swing's start 0.2 min early, 131 events
+#   within 0.3 min; perigee windows of both on two piles each at the exact run's answer); not for
+#   smooth piles, whose slide it changes (seed 3: 64 grains for 73): docs/local.md, "The grain level".
 #   build/bin/tidepile run workflows/apophis-2029-quiescent.yaml -j 2
 version: 1
 description: Apophis 2029 - three materials at p_y of trajectory 6, full size, quiet start and quiescence (the faster setting, error in docs/local.md)
