@@ -367,13 +367,13 @@ local::Quiescence quiescence_from(const cli::Params& p, const Pile& pile, const 
   const double look_s = static_cast<double>(q.sample_every_steps) * config.dt_s;
   q.quiet_looks = std::max(1, static_cast<int>(std::ceil(p.real("sleep_after") / look_s - 1e-9)));
   q.wake_damping_1_s = p.real("wake_damping");
-  if (q.wake_damping_1_s > 0 && q.kinetic_energy_J <= 0)
-    throw InputError(InputProblem{"parameters", "wake_damping", fmt::format("{}", q.wake_damping_1_s),
-                                  "0, or quiescence_kinetic_energy > 0 (a pile that never sleeps never wakes)"});
   q.grain_kinetic_energy_J = p.real("grain_kinetic_energy");
-  if (q.grain_kinetic_energy_J > 0 && q.kinetic_energy_J <= 0)
-    throw InputError(InputProblem{"parameters", "grain_kinetic_energy", fmt::format("{}", q.grain_kinetic_energy_J),
-                                  "0, or quiescence_kinetic_energy > 0 (a grain level without quiescence is unused)"});
+  // settings that only a pile that can sleep uses are refused without quiescence, not ignored
+  for (const auto& [key, value] :
+       {std::pair{"wake_damping", q.wake_damping_1_s}, std::pair{"grain_kinetic_energy", q.grain_kinetic_energy_J}})
+    if (value > 0 && q.kinetic_energy_J <= 0)
+      throw InputError(InputProblem{"parameters", key, fmt::format("{}", value),
+                                    "0, or quiescence_kinetic_energy > 0 (a pile that never sleeps never uses it)"});
   if (p.flag("grain_quiescence")) {
     if (q.kinetic_energy_J <= 0)
       throw InputError(InputProblem{"parameters", "grain_quiescence", "true", "quiescence_kinetic_energy > 0"});

@@ -245,6 +245,21 @@ class LocalStage : public ::testing::Test {
     return to_rows(scene->particles().position_m);
   }
 
+  static double final_kinetic_J(const local::Record& r) {
+    return r.energy.back().kinetic_translational_J + r.energy.back().kinetic_rotational_J;
+  }
+  /// A quiescent twist agrees with the exact one: its kinetic energy at the end within 1 %, every
+  /// grain within the issue's 0.05 radius.
+  static void expect_twist_agrees(const Twist& twist, const MatN3& held, const local::Record& held_record,
+                                  const MatN3& exact, const local::Record& exact_record) {
+    EXPECT_NEAR(final_kinetic_J(held_record), final_kinetic_J(exact_record), 0.01 * final_kinetic_J(exact_record));
+    const std::vector<double>& radius = twist.pile.radius_m;
+    for (std::size_t i = 0; i < radius.size(); ++i)
+      EXPECT_LT((held.row(static_cast<Eigen::Index>(i)) - exact.row(static_cast<Eigen::Index>(i))).norm() / radius[i],
+                0.05)
+          << "grain " << i;
+  }
+
   static local::Displacement moved_after(dem::Simulation& sim, double seconds) {
     MatN3 before(sim.particles().size(), 3), after(sim.particles().size(), 3);
     for (std::size_t i = 0; i < sim.particles().size(); ++i)
@@ -470,16 +485,8 @@ TEST_F(LocalStage, GrainQuiescenceIntegratesALastingTwistAloneAndAgreesWithTheEx
   const Twist twist = twist_after_a_push();
   local::Record exact_record, grain_record;
   const MatN3 exact = run_twist(twist, {}, exact_record), held = run_twist(twist, twist.grains, grain_record);
-  const auto kinetic = [](const local::Record& r) {
-    return r.energy.back().kinetic_translational_J + r.energy.back().kinetic_rotational_J;
-  };
-  ASSERT_GT(kinetic(exact_record), 1e3 * 1e-14) << "the twist lasts";
-  EXPECT_NEAR(kinetic(grain_record), kinetic(exact_record), 0.01 * kinetic(exact_record));
-  const std::vector<double>& radius = twist.pile.radius_m;
-  for (std::size_t i = 0; i < radius.size(); ++i)
-    EXPECT_LT((held.row(static_cast<Eigen::Index>(i)) - exact.row(static_cast<Eigen::Index>(i))).norm() / radius[i],
-              0.05)
-        << "grain " << i;
+  ASSERT_GT(final_kinetic_J(exact_record), 1e3 * 1e-14) << "the twist lasts";
+  expect_twist_agrees(twist, held, grain_record, exact, exact_record);
   const double grain_steps = grain_record.sleep.moving_grain_steps / (twist.free_grains() * twist.steps());
   EXPECT_LT(grain_steps, 0.7) << "the twisting grain's neighbourhood alone, once the pile is quiet";
   EXPECT_EQ(grain_record.sleep.slept_steps, 0) << "never quiet as a whole";
@@ -499,15 +506,7 @@ TEST_F(LocalStage, AGrainLevelAboveThePilesShareIntegratesFewerGrainsAndStillAgr
   const MatN3 held = run_twist(twist, own_level, own_record);
   EXPECT_LT(own_record.sleep.moving_grain_steps, 0.5 * share_record.sleep.moving_grain_steps)
       << own_record.sleep.moving_grain_steps << " grain-steps against " << share_record.sleep.moving_grain_steps;
-  const auto kinetic = [](const local::Record& r) {
-    return r.energy.back().kinetic_translational_J + r.energy.back().kinetic_rotational_J;
-  };
-  EXPECT_NEAR(kinetic(own_record), kinetic(exact_record), 0.01 * kinetic(exact_record));
-  const std::vector<double>& radius = twist.pile.radius_m;
-  for (std::size_t i = 0; i < radius.size(); ++i)
-    EXPECT_LT((held.row(static_cast<Eigen::Index>(i)) - exact.row(static_cast<Eigen::Index>(i))).norm() / radius[i],
-              0.05)
-        << "grain " << i;
+  expect_twist_agrees(twist, held, own_record, exact, exact_record);
 }
 
 // Issue 31: a run with grain quiescence resumed from a checkpoint taken while grains are held (its
