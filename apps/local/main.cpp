@@ -57,6 +57,11 @@ cli::StageSpec make_spec() {
       .real("quiet_max_time", "s", 3000.0,
             "a pile not that quiet after this much damped time cannot settle: exit 2 with the energy it reached",
             cli::positive())
+      .real("quiet_grain_kinetic_energy", "J", 0.0,
+            "grain quiescence in the quiet start: a grain at most this loud at every look for 3 s is held still "
+            "while the loud grains and two rings of their neighbours are damped and integrated (at most a quarter "
+            "of the pile; docs/local.md); 0: off, the whole pile is damped",
+            cli::non_negative())
       .real("quiescence_kinetic_energy", "J", 0.0,
             "quiescence: a pile whose kinetic energy stayed at most this for sleep_after sleeps (its steps are "
             "skipped) until the effective gravity at the site changes by wake_change; 0: off, every step is "
@@ -199,6 +204,14 @@ double time_step(const cli::Params& p, const Pile& pile, double gravity_m_s2) {
   return dt;
 }
 
+/// The share of its grain-steps a quiet start integrated (1 without grain quiescence, 0 without a quiet start).
+double quiet_grain_fraction(const local::QuietStartOutcome& q, const dem::Particles& grains) {
+  if (q.steps == 0) return 0.0;
+  if (q.moving_grain_steps <= 0) return 1.0;
+  const auto free = static_cast<double>(std::count(grains.fixed.begin(), grains.fixed.end(), 0));
+  return q.moving_grain_steps / (static_cast<double>(q.steps) * free);
+}
+
 void write_output(const cli::StageContext& ctx, const dem::Simulation& sim, const local::Record& record,
                   const local::Window& window, double hold_s, const frames::LocalTerms& terms, bool no_flyby,
                   const frames::SiteInterpolant& interpolant, const frames::ForcingClock& clock) {
@@ -259,6 +272,7 @@ void write_output(const cli::StageContext& ctx, const dem::Simulation& sim, cons
   w.write_scalar("/window/hold", hold_s);
   w.write_scalar("/window/quiet_start_time", record.quiet.time_s);
   w.write_scalar("/window/quiet_start_kinetic_energy", record.quiet.kinetic_energy_J);
+  w.write_scalar("/window/quiet_start_integrated_grain_fraction", quiet_grain_fraction(record.quiet, sim.particles()));
   w.write_scalar("/window/dt", sim.config().dt_s);
   w.write_string("/window/mode", no_flyby ? "no_flyby" : "flyby");
   w.write_string("/terms", terms.describe());
@@ -321,13 +335,23 @@ local::QuietStartOutcome start_quietly(const cli::Params& p, const Pile& pile, c
   const auto quiet =
       make_scene(pile.grains, pile, config, site, terms, frames::ForcingClock{window_start_s, 0.0, true});
   if (p.flag("loaded_contacts") && !pile.contacts.pair_id_p.empty()) quiet->seed_pair_history(pile.contacts);
-  const local::QuietStartOutcome outcome = local::settle_quietly(
-      *quiet, {p.real("quiet_damping"), p.real("quiet_kinetic_energy"), p.real("quiet_max_time")});
+  local::QuietStart q;
+  q.damping_rate_1_s = p.real("quiet_damping");
+  q.kinetic_energy_J = p.real("quiet_kinetic_energy");
+  q.max_time_s = p.real("quiet_max_time");
+  q.grains.grain_kinetic_energy_J = p.real("quiet_grain_kinetic_energy");
+  q.grains.make_scene = [&pile, config, &site, terms, window_start_s](dem::Particles part) {
+    return make_scene(std::move(part), pile, config, site, terms, frames::ForcingClock{window_start_s, 0.0, true});
+  };
+  const local::QuietStartOutcome outcome = local::settle_quietly(*quiet, q);
   dem::RestartState state = quiet->export_state();
   state.step = 0;
   scene.import_state(state);
-  spdlog::info("quiet start: {:.3g} J after {:.0f} s damped at {:.3g}/s", outcome.kinetic_energy_J, outcome.time_s,
-               p.real("quiet_damping"));
+  spdlog::info("quiet start: {:.3g} J after {:.0f} s damped at {:.3g}/s{}", outcome.kinetic_energy_J, outcome.time_s,
+               p.real("quiet_damping"),
+               q.grains.grain_kinetic_energy_J > 0
+                   ? fmt::format(", {:.3f} of its grain-steps integrated", quiet_grain_fraction(outcome, pile.grains))
+                   : "");
   return outcome;
 }
 

@@ -126,7 +126,7 @@ class LocalStage : public ::testing::Test {
     const frames::SiteInterpolant forcing(field);
     const frames::ForcingClock clock{};
     auto sim = pile_in_field(field, dem::RollingModel::constant_torque_held, 0.0, true, "pile.h5", {0.0, 0.0, true});
-    (void)local::settle_quietly(*sim, {0.3, 1e-14, 600.0, 1.0});
+    (void)local::settle_quietly(*sim, {0.3, 1e-14, 600.0, 1.0, {}});
     dem::RestartState state = sim->export_state();
     state.step = 0;
     auto scene = pile_in_field(field, dem::RollingModel::constant_torque_held, 0.0, false, "pile.h5");
@@ -208,7 +208,7 @@ class LocalStage : public ::testing::Test {
     t.field = tilting_field(pile_gravity_m_s2, 5.0 * rad_per_deg, 1e3);  // constant over the run
     t.floor_z_m = artifact::Reader(dir_ / "pile.h5", granular::sandpile_layout()).vector("/floor/plane_point").z();
     auto settled = pile_in_field(t.field, dem::RollingModel::constant_torque_held, 0.0, true, "pile.h5");
-    (void)local::settle_quietly(*settled, {0.3, 1e-14, 600.0, 1.0});
+    (void)local::settle_quietly(*settled, {0.3, 1e-14, 600.0, 1.0, {}});
     t.start = settled->export_state();
     t.start.step = 0;
     t.pile = settled->particles();
@@ -372,7 +372,7 @@ TEST_F(LocalStage, QuietStartBringsA200GrainPileToRestUnderATiltedField) {
                               "pile200.h5");
   sim->step(1);
   const dem::Energies before = sim->energies();
-  const local::QuietStart level{0.3, 1e-14, 600.0, 1.0};
+  const local::QuietStart level{0.3, 1e-14, 600.0, 1.0, {}};
   const local::QuietStartOutcome q = local::settle_quietly(*sim, level);
   const dem::Energies after = sim->energies();
   EXPECT_GT(q.time_s, level.check_interval_s);
@@ -385,12 +385,43 @@ TEST_F(LocalStage, QuietStartBringsA200GrainPileToRestUnderATiltedField) {
   EXPECT_LT(d.max_over_radius, 0.01);
 }
 
+// The quiet start with grain quiescence (quiet_grain_kinetic_energy): a grain at most that loud
+// for 3 s is held while the loud grains and their rings are damped. On the twist's pile (at rest,
+// its outermost grain pushed at 1 cm/s) it ends at the level integrating at most half the grain-
+// steps of the whole pile's quiet start, and the pile it leaves stands under its own forces:
+// undamped, every grain free, no grain moves by 0.01 radius in 60 s (a grain held out of balance
+// would start to move).
+TEST_F(LocalStage, AQuietStartWithGrainQuiescenceHoldsQuietGrainsAndLeavesThePileAtRest) {
+  const Twist t = twist_after_a_push();
+  const frames::ForcingClock frozen_clock{0.0, 0.0, true};
+  const auto pushed_pile = [&] {
+    auto sim = pile_in_field(t.field, dem::RollingModel::constant_torque_held, 0.0, false, "pile.h5", frozen_clock);
+    sim->import_state(t.start);
+    return sim;
+  };
+  const local::QuietStart whole{0.3, 1e-14, 600.0, 1.0, {}};
+  local::QuietStart held = whole;
+  held.grains.grain_kinetic_energy_J = whole.kinetic_energy_J / t.free_grains();  // the level shared out
+  held.grains.max_moving_fraction = t.grains.max_moving_fraction;
+  held.grains.make_scene = t.grains.make_scene;
+  auto exact = pushed_pile();
+  const local::QuietStartOutcome e = local::settle_quietly(*exact, whole);
+  auto sim = pushed_pile();
+  const local::QuietStartOutcome q = local::settle_quietly(*sim, held);
+  EXPECT_LE(q.kinetic_energy_J, whole.kinetic_energy_J);
+  EXPECT_GT(q.moving_grain_steps, 0.0);
+  EXPECT_LT(q.moving_grain_steps, 0.5 * static_cast<double>(e.steps) * t.free_grains())
+      << "the whole pile's quiet start took " << e.steps << " steps";
+  const local::Displacement d = moved_after(*sim, 60.0);
+  EXPECT_LT(d.max_over_radius, 0.01);
+}
+
 // A pile that cannot settle (tilted beyond gravel's critical slope, it slides on) is stopped at
 // quiet_max_time with the energy it reached, not run for ever.
 TEST_F(LocalStage, APileThatCannotSettleIsStoppedWithTheEnergyItReached) {
   auto sim = pile_under_field(pile_gravity_m_s2, 70.0 * rad_per_deg, dem::RollingModel::constant_torque_held);
   try {
-    (void)local::settle_quietly(*sim, {0.3, 1e-14, 20.0, 1.0});
+    (void)local::settle_quietly(*sim, {0.3, 1e-14, 20.0, 1.0, {}});
     ADD_FAILURE() << "a sliding pile was called quiet";
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("cannot settle"), std::string::npos) << e.what();

@@ -39,7 +39,11 @@ const artifact::Layout& checkpoint_layout() {
     for (auto& spec : restart::state_datasets("/state")) l.datasets.push_back(std::move(spec));
     l.datasets.insert(
         l.datasets.end(),
-        {{"/record/quiet_start", DType::f64, {3}, "mixed", "QuietStartOutcome: time (s), kinetic energy (J), steps"},
+        {{"/record/quiet_start",
+          DType::f64,
+          {4},
+          "mixed",
+          "QuietStartOutcome: time (s), kinetic energy (J), steps, grain-steps integrated"},
          {"/record/sleep",
           DType::f64,
           {6},
@@ -61,7 +65,8 @@ void write_checkpoint(const std::filesystem::path& path, const Checkpoint& c) {
   artifact::Writer w(path, checkpoint_layout());
   restart::write_state(w, "/state", c.state);
   const QuietStartOutcome& q = c.record.quiet;
-  w.write("/record/quiet_start", Eigen::Vector3d(q.time_s, q.kinetic_energy_J, static_cast<double>(q.steps)));
+  w.write("/record/quiet_start",
+          Eigen::Vector4d(q.time_s, q.kinetic_energy_J, static_cast<double>(q.steps), q.moving_grain_steps));
   const SleepState& z = c.record.sleep;
   Eigen::VectorXd sleep(6);
   sleep << (z.asleep ? 1.0 : 0.0), z.asleep_since_forcing_time_s, static_cast<double>(z.slept_steps),
@@ -90,7 +95,7 @@ Checkpoint read_checkpoint(const std::filesystem::path& path) {
   c.stamp = restart::read_stamp(r);
   c.state = restart::read_state(r, "/state");
   const Eigen::VectorXd q = r.vector("/record/quiet_start");
-  c.record.quiet = {q(0), q(1), static_cast<std::int64_t>(q(2))};
+  c.record.quiet = {q(0), q(1), static_cast<std::int64_t>(q(2)), q(3)};
   const Eigen::VectorXd z = r.vector("/record/sleep");
   SleepState& sleep = c.record.sleep;
   sleep.asleep = z(0) != 0;

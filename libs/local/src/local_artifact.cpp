@@ -60,6 +60,13 @@ const artifact::Layout& local_layout() {
                {},
                "J",
                "free grains' kinetic energy at the end of the quiet start"},
+              {"/window/quiet_start_integrated_grain_fraction",
+               DType::f64,
+               {},
+               "1",
+               "grain-steps the quiet start integrated over its steps x free grains (below 1 with "
+               "quiet_grain_kinetic_energy > 0)",
+               false},
               {"/window/dt", DType::f64, {}, "s", "time step"},
               {"/window/mode", DType::str, {}, "", "'flyby', or 'no_flyby' (forcing held at its start value)"},
               {"/terms", DType::str, {}, "", "the form and the terms of the equation of motion that act"},

@@ -9,280 +9,21 @@
 #include <unordered_map>
 #include <vector>
 
-#include "tidepile/dem/particles.hpp"
+#include "tidepile/dem/grain_sleep.hpp"
 
 namespace tidepile::local::detail {
 
 namespace {
 
 using Index = std::size_t;
-using Mask = std::vector<std::uint8_t>;
-using RowCopy = std::pair<MatN3*, const MatN3*>;  ///< rows to set, rows to take them from
-
+using Mask = dem::Mask;
 /// Steps between two applications of the settle's damping after a wake (γ dt per application ≪ 1).
 constexpr std::int64_t settle_damping_every_steps = 16;
 
-double kinetic_J(const dem::Particles& p, Index i) {
-  return 0.5 * (p.mass_kg[i] * p.velocity_m_s[i].squaredNorm() + p.inertia_kg_m2[i] * p.spin_rad_s[i].squaredNorm());
-}
-
-bool within_reach(const dem::Particles& p, Index i, Index j, double gap_m) {
-  const double reach = p.radius_m[i] + p.radius_m[j] + gap_m;
-  return (p.position_m[j] - p.position_m[i]).squaredNorm() < reach * reach;
-}
-
-/// The particles outside `member` (free grains only, or any) within touching reach (r_i + r_j +
-/// gap) of one of `of`, ascending. The local scene is not periodic: plain distances.
-std::vector<Index> reached_from(const dem::Particles& p, const std::vector<Index>& of, const Mask& member,
-                                bool free_only, double gap_m) {
-  Mask found(p.size(), 0);
-  for (const Index i : of)
-    for (Index j = 0; j < p.size(); ++j)
-      if (!member[j] && !found[j] && !(free_only && p.fixed[j]) && within_reach(p, i, j, gap_m)) found[j] = 1;
-  std::vector<Index> out;
-  for (Index j = 0; j < p.size(); ++j)
-    if (found[j]) out.push_back(j);
-  return out;
-}
-
-/// `seeds` with `rings` rings of their free neighbours, as a mask over the scene.
-Mask with_rings(const dem::Particles& p, const std::vector<Index>& seeds, int rings, double gap_m, Mask in) {
-  std::vector<Index> frontier = seeds;
-  for (const Index i : seeds) in[i] = 1;
-  for (int r = 0; r < rings && !frontier.empty(); ++r) {
-    frontier = reached_from(p, frontier, in, true, gap_m);
-    for (const Index j : frontier) in[j] = 1;
-  }
-  return in;
-}
-
-std::vector<Index> indices_of(const Mask& m) {
-  std::vector<Index> out;
-  for (Index i = 0; i < m.size(); ++i)
-    if (m[i]) out.push_back(i);
-  return out;
-}
-
-void set_row(MatN3& m, Index row, const MatN3& from, Index from_row) {
-  if (m.rows() > 0) m.row(static_cast<Eigen::Index>(row)) = from.row(static_cast<Eigen::Index>(from_row));
-}
-
-/// Contact histories of a restart state, row by row (pairs or walls alike).
-struct Histories {
-  std::vector<std::int64_t> a, b;  ///< pair: ids p, q; wall: wall index, particle id
-  std::vector<Vec3> spring, rolling;
-  void add(std::int64_t x, std::int64_t y, const MatN3& s, const MatN3& r, Eigen::Index row) {
-    a.push_back(x);
-    b.push_back(y);
-    spring.emplace_back(s.row(row).transpose());
-    rolling.emplace_back(r.rows() == s.rows() ? Vec3(r.row(row).transpose()) : Vec3::Zero());
-  }
-  static MatN3 rows(const std::vector<Vec3>& v) {
-    MatN3 m(static_cast<Eigen::Index>(v.size()), 3);
-    for (Index k = 0; k < v.size(); ++k) m.row(static_cast<Eigen::Index>(k)) = v[k].transpose();
-    return m;
-  }
-};
-
-Histories pairs_of(const dem::RestartState& r, const auto& keep) {
-  Histories h;
-  for (Index c = 0; c < r.pair_id_p.size(); ++c)
-    if (keep(r.pair_id_p[c], r.pair_id_q[c]))
-      h.add(r.pair_id_p[c], r.pair_id_q[c], r.pair_tangential_spring_m, r.pair_rolling_spring_rad,
-            static_cast<Eigen::Index>(c));
-  return h;
-}
-
-Histories walls_of(const dem::RestartState& r, const auto& keep) {
-  Histories h;
-  for (Index c = 0; c < r.wall_index.size(); ++c)
-    if (keep(r.wall_particle_id[c]))
-      h.add(r.wall_index[c], r.wall_particle_id[c], r.wall_tangential_spring_m, r.wall_rolling_spring_rad,
-            static_cast<Eigen::Index>(c));
-  return h;
-}
-
-void set_pairs(dem::RestartState& r, Histories h) {
-  r.pair_id_p = std::move(h.a);
-  r.pair_id_q = std::move(h.b);
-  r.pair_tangential_spring_m = Histories::rows(h.spring);
-  r.pair_rolling_spring_rad = Histories::rows(h.rolling);
-}
-
-void set_walls(dem::RestartState& r, Histories h) {
-  r.wall_index = std::move(h.a);
-  r.wall_particle_id = std::move(h.b);
-  r.wall_tangential_spring_m = Histories::rows(h.spring);
-  r.wall_rolling_spring_rad = Histories::rows(h.rolling);
-}
-
-Histories joined(Histories x, const Histories& y) {
-  x.a.insert(x.a.end(), y.a.begin(), y.a.end());
-  x.b.insert(x.b.end(), y.b.begin(), y.b.end());
-  x.spring.insert(x.spring.end(), y.spring.begin(), y.spring.end());
-  x.rolling.insert(x.rolling.end(), y.rolling.begin(), y.rolling.end());
-  return x;
-}
-
-/// Grain quiescence's scene: the moving grains, and every particle they can touch held fixed
-/// (frozen grains as if infinitely heavy, like the floor). Made from the whole scene's state, in
-/// which the frozen grains are first brought to rest (their kinetic energy, below the grain level,
-/// booked as dissipated), and merged back into it.
-class SubScene {
- public:
-  SubScene(const dem::Simulation& whole, const Mask& frozen, const Quiescence& q) : base_(whole.export_state()) {
-    const dem::Particles& p = whole.particles();
-    moving_.assign(p.size(), 0);
-    for (Index i = 0; i < p.size(); ++i) {
-      if (frozen[i]) bring_to_rest(kinetic_J(p, i), i);
-      moving_[i] = !p.fixed[i] && !frozen[i];
-    }
-    const std::vector<Index> moving = indices_of(moving_);
-    // every particle a moving grain can reach before it strays (strayed()) stands in this scene
-    margin_m_ = reach_margin_m(p);
-    const std::vector<Index> held = reached_from(p, moving, moving_, false, margin_m_);
-    std::vector<Index> order = moving;
-    order.insert(order.end(), held.begin(), held.end());
-    dem::Particles part = dem::reordered(p, order);
-    for (Index k = moving.size(); k < order.size(); ++k) {
-      part.fixed[k] = 1;
-      part.inv_mass_1_kg[k] = 0;
-      part.inv_inertia_1_kg_m2[k] = 0;
-    }
-    const std::vector<Index> engine = dem::engine_order(part);
-    part = dem::reordered(part, engine);
-    for (const Index k : engine) whole_of_.push_back(order[k]);
-    for (Index k = 0; k < whole_of_.size(); ++k) {
-      part.velocity_m_s[k] = base_.velocity_m_s.row(static_cast<Eigen::Index>(whole_of_[k])).transpose();
-      part.spin_rad_s[k] = base_.spin_rad_s.row(static_cast<Eigen::Index>(whole_of_[k])).transpose();
-    }
-    sim_ = q.make_scene(std::move(part));
-    sim_->import_state(own_state());
-    sim_->refresh_forces();
-    const dem::Particles& own = sim_->particles();
-    for (Index k = 0; k < whole_of_.size(); ++k) {
-      if (moving_[whole_of_[k]]) moving_here_.push_back(k);
-      if (frozen[whole_of_[k]]) frozen_here_.push_back(k);
-    }
-    for (const Index k : moving_here_) start_m_.push_back(own.position_m[k]);
-  }
-
-  /// This scene's indices of its moving grains, ascending.
-  [[nodiscard]] const std::vector<Index>& moving_here() const { return moving_here_; }
-  /// Whether moving grain k (this scene's index) touches a frozen grain now.
-  [[nodiscard]] bool touches_frozen(Index k) const {
-    const dem::Particles& own = sim_->particles();
-    return std::any_of(frozen_here_.begin(), frozen_here_.end(),
-                       [&](Index h) { return within_reach(own, k, h, sim_->config().skin_m); });
-  }
-  /// Whether a moving grain has moved so far that it could reach a particle this scene lacks.
-  [[nodiscard]] bool strayed() const {
-    const dem::Particles& own = sim_->particles();
-    for (Index n = 0; n < moving_here_.size(); ++n)
-      if ((own.position_m[moving_here_[n]] - start_m_[n]).norm() > 0.5 * margin_m_) return true;
-    return false;
-  }
-
-  [[nodiscard]] dem::Simulation& sim() const { return *sim_; }
-  /// The whole scene's index of each of this scene's particles.
-  [[nodiscard]] const std::vector<Index>& whole_of() const { return whole_of_; }
-  [[nodiscard]] const Mask& moving_mask() const { return moving_; }
-
-  /// The whole scene takes this scene's grains, their springs and ledgers; its forces are
-  /// evaluated afresh (a frozen grain's changed with its moving neighbours).
-  void merge_into(dem::Simulation& whole) const {
-    const dem::RestartState s = sim_->export_state();
-    dem::RestartState m = base_;
-    m.step = s.step;
-    for (Index k = 0; k < whole_of_.size(); ++k) {
-      const Index i = whole_of_[k];
-      if (moving_[i]) {
-        for (auto [to, from] : std::initializer_list<RowCopy>{
-                 {&m.position_m, &s.position_m}, {&m.velocity_m_s, &s.velocity_m_s}, {&m.spin_rad_s, &s.spin_rad_s}})
-          set_row(*to, i, *from, k);
-      }
-      m.dissipated_J(static_cast<Eigen::Index>(i)) = s.dissipated_J(static_cast<Eigen::Index>(k));
-      m.external_work_J(static_cast<Eigen::Index>(i)) = s.external_work_J(static_cast<Eigen::Index>(k));
-    }
-    const auto& index = index_of_id();
-    const auto still = [&](std::int64_t id) { return !moving_[index.at(id)]; };
-    set_pairs(m, joined(pairs_of(base_, [&](std::int64_t a, std::int64_t b) { return still(a) && still(b); }),
-                        pairs_of(s, [](std::int64_t, std::int64_t) { return true; })));
-    set_walls(m, joined(walls_of(base_, still), walls_of(s, [](std::int64_t) { return true; })));
-    whole.import_state(m);
-    whole.refresh_forces();
-  }
-
- private:
-  /// The gap within which particles join the scene: the largest free grain's radius.
-  static double reach_margin_m(const dem::Particles& p) {
-    double r = 0;
-    for (Index i = 0; i < p.size(); ++i)
-      if (!p.fixed[i]) r = std::max(r, p.radius_m[i]);
-    return r;
-  }
-
-  /// A frozen grain's motion (the whole scene's, which base_ holds) is booked as dissipated.
-  void bring_to_rest(double kinetic_J, Index i) {
-    const auto row = static_cast<Eigen::Index>(i);
-    base_.dissipated_J(row) += kinetic_J;
-    base_.velocity_m_s.row(row).setZero();
-    base_.spin_rad_s.row(row).setZero();
-  }
-
-  const std::unordered_map<std::int64_t, Index>& index_of_id() const {
-    if (index_.empty())
-      for (Index i = 0; i < base_.id.size(); ++i) index_.emplace(base_.id[i], i);
-    return index_;
-  }
-
-  /// The whole state restricted to this scene: its particles' rows, the springs of its pairs that
-  /// hold a moving grain (those it lists) and of its moving grains' walls.
-  [[nodiscard]] dem::RestartState own_state() const {
-    const dem::RestartState& b = base_;
-    dem::RestartState r;
-    r.step = b.step;
-    const auto n = static_cast<Eigen::Index>(whole_of_.size());
-    for (MatN3* m :
-         {&r.position_m, &r.velocity_m_s, &r.spin_rad_s, &r.contact_force_N, &r.torque_Nm, &r.external_force_N})
-      m->resize(n, 3);
-    r.friction_torque_Nm.resize(b.friction_torque_Nm.rows() > 0 ? n : 0, 3);
-    r.dissipated_J.resize(n);
-    r.external_work_J.resize(n);
-    for (Index k = 0; k < whole_of_.size(); ++k) {
-      const Index i = whole_of_[k];
-      r.id.push_back(b.id[i]);
-      for (auto [to, from] : std::initializer_list<RowCopy>{{&r.position_m, &b.position_m},
-                                                            {&r.velocity_m_s, &b.velocity_m_s},
-                                                            {&r.spin_rad_s, &b.spin_rad_s},
-                                                            {&r.contact_force_N, &b.contact_force_N},
-                                                            {&r.torque_Nm, &b.torque_Nm},
-                                                            {&r.external_force_N, &b.external_force_N},
-                                                            {&r.friction_torque_Nm, &b.friction_torque_Nm}})
-        set_row(*to, k, *from, i);
-      r.dissipated_J(static_cast<Eigen::Index>(k)) = b.dissipated_J(static_cast<Eigen::Index>(i));
-      r.external_work_J(static_cast<Eigen::Index>(k)) = b.external_work_J(static_cast<Eigen::Index>(i));
-    }
-    Mask here(base_.id.size(), 0);
-    for (const Index i : whole_of_) here[i] = 1;
-    const auto& index = index_of_id();
-    set_pairs(r, pairs_of(b, [&](std::int64_t a, std::int64_t c) {
-                const Index i = index.at(a), j = index.at(c);
-                return here[i] && here[j] && (moving_[i] || moving_[j]);
-              }));
-    set_walls(r, walls_of(b, [&](std::int64_t id) { return moving_[index.at(id)] != 0; }));
-    return r;
-  }
-
-  dem::RestartState base_;
-  Mask moving_;                                   ///< per whole-scene particle
-  std::vector<Index> whole_of_;                   ///< this scene's particle k is the whole scene's whole_of_[k]
-  std::vector<Index> moving_here_, frozen_here_;  ///< this scene's indices of its moving and held frozen grains
-  std::vector<Vec3> start_m_;                     ///< the moving grains' positions when this scene was made
-  double margin_m_ = 0;
-  std::unique_ptr<dem::Simulation> sim_;
-  mutable std::unordered_map<std::int64_t, Index> index_;
-};
+using dem::indices_of;
+using dem::kinetic_J;
+using dem::SubScene;
+using dem::with_rings;
 
 /// The stepping of one call of advance_quiescent.
 class Stepper {
@@ -299,7 +40,7 @@ class Stepper {
   }
 
   void advance_to(std::int64_t target) {
-    if (!sleep_.frozen.empty()) sub_ = std::make_unique<SubScene>(whole_, sleep_.frozen, q_);
+    if (!sleep_.frozen.empty()) sub_ = std::make_unique<SubScene>(whole_, sleep_.frozen, q_.make_scene);
     while (now() < target) {
       if (sleep_.asleep) {
         doze(target);
@@ -438,7 +179,7 @@ class Stepper {
     spdlog::debug("grain quiescence: a grain strayed at step {}", now());
     const Mask frozen = sleep_.frozen;
     sub_->merge_into(whole_);
-    sub_ = std::make_unique<SubScene>(whole_, frozen, q_);
+    sub_ = std::make_unique<SubScene>(whole_, frozen, q_.make_scene);
   }
 
   [[nodiscard]] double max_moving() const { return q_.max_moving_fraction * static_cast<double>(free_); }
@@ -448,7 +189,7 @@ class Stepper {
     spdlog::debug("grain quiescence: {} grains move at step {}", std::count(moving.begin(), moving.end(), 1), now());
     sleep_.frozen.assign(p.size(), 0);
     for (Index i = 0; i < p.size(); ++i) sleep_.frozen[i] = !p.fixed[i] && !moving[i];
-    sub_ = std::make_unique<SubScene>(whole_, sleep_.frozen, q_);
+    sub_ = std::make_unique<SubScene>(whole_, sleep_.frozen, q_.make_scene);
   }
   /// Merges the moving grains back: the whole scene alone again.
   void merge() {

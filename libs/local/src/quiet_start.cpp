@@ -26,22 +26,33 @@ QuietStartOutcome settle_quietly(dem::Simulation& sim, const QuietStart& q) {
   // viscous damping F = −γ m v (and its torque −γ I ω) over one application: v ← v exp(−γ Δt)
   const double factor = std::exp(-q.damping_rate_1_s * dt * damping_every_steps);
   const std::int64_t first = sim.step_count();
+  dem::GrainSleepState grains;
   // percent and ETA of the longest it may take: most piles are quiet well before
   Progress progress("tidepile-local quiet start (at most)", q.max_time_s);
   for (;;) {
     // A pile placed at rest is quiet only until its unbalanced forces move it: the level must hold
     // at every application over a whole check interval, not at one instant.
     double loudest_J = 0;
-    for (std::int64_t k = 0; k < applications_per_check; ++k) {
-      sim.step(damping_every_steps);
-      loudest_J = std::max(loudest_J, sim.kinetic_energies().kinetic());
-      sim.damp_motion(factor);
+    const auto damp = [&](dem::Simulation& stepped, std::int64_t steps) {
+      loudest_J = std::max(loudest_J, stepped.kinetic_energies().kinetic());
+      stepped.damp_motion(
+          steps == damping_every_steps ? factor : std::exp(-q.damping_rate_1_s * dt * static_cast<double>(steps)));
+    };
+    if (q.grains.grain_kinetic_energy_J > 0) {
+      dem::advance_with_grain_sleep(sim, applications_per_check * damping_every_steps, q.grains, grains,
+                                    damping_every_steps, damp);
+    } else {
+      for (std::int64_t k = 0; k < applications_per_check; ++k) {
+        sim.step(damping_every_steps);
+        damp(sim, damping_every_steps);
+      }
     }
     const double elapsed_s = static_cast<double>(sim.step_count() - first) * dt;
     spdlog::debug("quiet start: {:.0f} s, kinetic energy at most {:.3g} J over the last {:.3g} s", elapsed_s, loudest_J,
                   q.check_interval_s);
     progress.update(elapsed_s);
-    if (loudest_J <= q.kinetic_energy_J) return {elapsed_s, sim.kinetic_energies().kinetic(), sim.step_count() - first};
+    if (loudest_J <= q.kinetic_energy_J)
+      return {elapsed_s, sim.kinetic_energies().kinetic(), sim.step_count() - first, grains.moving_grain_steps};
     if (elapsed_s >= q.max_time_s)
       throw InputError(InputProblem{
           "parameters", "quiet_kinetic_energy",

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "tidepile/core/vec.hpp"
+#include "tidepile/dem/grain_sleep.hpp"
 #include "tidepile/dem/simulation.hpp"
 #include "tidepile/frames/local_frame_force.hpp"
 #include "tidepile/local/quiet_start.hpp"
@@ -87,7 +88,7 @@ struct Quiescence {
   int quiet_looks = 3;
   /// makes the local scene over these particles (the stage's own scene factory); empty: whole-pile
   /// quiescence only
-  std::function<std::unique_ptr<dem::Simulation>(dem::Particles)> make_scene;
+  dem::SceneFactory make_scene;
   int halo_rings = 2;
   /// a moving set larger than this fraction of the free grains is integrated in the whole scene
   double max_moving_fraction = 0.25;

@@ -5,6 +5,7 @@
 // very small (~1e-14 J)", §3.3), not from the ~1e-8 J a build under uniform gravity leaves.
 #include <cstdint>
 
+#include "tidepile/dem/grain_sleep.hpp"
 #include "tidepile/dem/simulation.hpp"
 
 namespace tidepile::local {
@@ -14,6 +15,9 @@ struct QuietStart {
   double kinetic_energy_J = 0;    ///< it ends once the free grains' kinetic energy is at most this
   double max_time_s = 0;          ///< a pile not that quiet by then cannot settle: InputError
   double check_interval_s = 1.0;  ///< simulated time between two looks at the kinetic energy
+  /// Grain quiescence during the quiet start (grain_kinetic_energy_J > 0): the grains that stay
+  /// below that level are held while the loud ones and their rings are damped and integrated.
+  dem::SteadyGrainSleep grains;
 };
 
 /// What a quiet start reached (all zero when there was none).
@@ -21,6 +25,7 @@ struct QuietStartOutcome {
   double time_s = 0;            ///< simulated time it took
   double kinetic_energy_J = 0;  ///< the free grains' kinetic energy at its end
   std::int64_t steps = 0;
+  double moving_grain_steps = 0;  ///< with grain quiescence: Σ over its steps of the grains integrated
 };
 
 /// Damps `sim` (a scene whose forcing stands still) from its current state until its kinetic
