@@ -38,6 +38,8 @@ def main(log_path, dt_s, free_grains, steps, bins=20):
     def book(begin, end, grains):
         while begin < end:
             k = min(int(begin // width), bins - 1)
+            if k < bins - 1 and (k + 1) * width <= begin:  # begin on a bin's edge, rounded below it
+                k += 1
             stop = end if k == bins - 1 else min(end, (k + 1) * width)
             cost[k] += (stop - begin) * grains
             begin = stop

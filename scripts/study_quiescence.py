@@ -10,7 +10,11 @@ classification. Then per material the spread between its piles' exact runs, whic
 stay within, and, where the study's no-flyby reference ran, the exact run's classification against
 it (what the planet did, not the pile on its own).
 
-    study_quiescence.py OUTPUTS_DIR     (OUTPUTS_DIR = .../runs/study-quiescence/outputs)
+    study_quiescence.py OUTPUTS_DIR [STAGE]
+
+OUTPUTS_DIR = .../runs/study-quiescence/outputs; STAGE: the stage measured against `exact`
+(`quiescent` unless named; `fast` in workflows/study-quiescence-window.yaml), its events in
+`events_<STAGE>`.
 
 Prints markdown; needs h5py and numpy.
 """
@@ -50,13 +54,13 @@ def event_errors(exact, other):
     return dt, min(ratios), max(ratios)
 
 
-def main(outputs):
+def main(outputs, stage="quiescent"):
     rows, by_material = [], {}
     for path in sorted(glob.glob(os.path.join(outputs, "exact", "*.h5"))):
         name = os.path.basename(path)
         point = matrix_point(path)
         a = run_facts(outputs, "exact", "events_exact", name)
-        b = run_facts(outputs, "quiescent", "events_quiescent", name)
+        b = run_facts(outputs, stage, f"events_{stage}", name)
         da, db = a["summary"]["over_radius"], b["summary"]["over_radius"]
         ids_a, ids_b = set(np.flatnonzero(da > 0.1)), set(np.flatnonzero(db > 0.1))
         errors = event_errors(a["events"], b["events"])
@@ -67,9 +71,9 @@ def main(outputs):
                 a["against_reference"] = (f["classification"][()].decode(),
                                           int(f["summary/displaced_grains_against_reference"][()]))
         by_material.setdefault(point["material"], []).append(a)
-    print("| material | seed | exact: wall (threads) | quiescent: wall | steps / grain-steps integrated | "
-          "events exact / quiescent | largest event time error | peak ratio | grains > 0.1 r (same ids) | "
-          "largest displacement difference | classification exact / quiescent |")
+    print(f"| material | seed | exact: wall (threads) | {stage}: wall | steps / grain-steps integrated | "
+          f"events exact / {stage} | largest event time error | peak ratio | grains > 0.1 r (same ids) | "
+          f"largest displacement difference | classification exact / {stage} |")
     print("|---|---|---|---|---|---|---|---|---|---|---|")
     for point, a, b, same, na, nb, worst, errors in rows:
         dt = f"{errors[0]:.1f} min" if errors else "—"
@@ -94,6 +98,6 @@ def main(outputs):
 
 
 if __name__ == "__main__":
-    if len(sys.argv) != 2:
+    if len(sys.argv) not in (2, 3):
         raise SystemExit(__doc__)
-    main(sys.argv[1])
+    main(*sys.argv[1:])
