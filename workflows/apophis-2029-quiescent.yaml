@@ -14,6 +14,11 @@
 #   params (the gravel window in 208 s alone on 2 cores, the swing's start 0.2 min early, 131 events
 #   within 0.3 min; perigee windows of both on two piles each at the exact run's answer); not for
 #   smooth piles, whose slide it changes (seed 3: 64 grains for 73): docs/local.md, "The grain level".
+#   With quiet_kinetic_energy: 1.0e-16 as well the hold sleeps from its first look: gravel seed 1 in
+#   162 s, gravel and glass beads seed 3 in 264 s and 227 s alone on 2 cores, against exact runs of that
+#   start: gravel's one event 0.2 min late, glass beads' up to 1.2 min late and a displaced grain 0.064 r
+#   off (docs/results/quiescence-window-seed3.md). A deeper quiet start is another starting state: its
+#   answer is to be compared with the exact run of the same start, not with this preset's.
 #   build/bin/tidepile run workflows/apophis-2029-quiescent.yaml -j 2
 version: 1
 description: Apophis 2029 - three materials at p_y of trajectory 6, full size, quiet start and quiescence (the faster setting, error in docs/local.md)
