@@ -30,7 +30,7 @@ cli::StageSpec make_spec() {
   t.choice("kinetic_energy", "total", {"total", "translational"},
            "series the events are found in: total (paper Figs. 12-14) or translational (leaves out free spins)")
       .real("displacement_threshold", "grain_radius", 0.1,
-            "a grain is displaced when it moved more than this (paper Fig. 14: 0.1 of a radius)", cli::positive())
+            "a grain is displaced when it moved more than this (paper Fig. 12: 0.1 of a radius)", cli::positive())
       .real("surface_depth", "grain_radius", 1.0,
             "a displaced grain is at the surface when its top lies less than this below the surface above it",
             cli::positive())

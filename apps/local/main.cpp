@@ -207,7 +207,6 @@ double time_step(const cli::Params& p, const Pile& pile, double gravity_m_s2) {
 /// The share of its grain-steps a quiet start integrated (1 without grain quiescence, 0 without a quiet start).
 double quiet_grain_fraction(const local::QuietStartOutcome& q, const dem::Particles& grains) {
   if (q.steps == 0) return 0.0;
-  if (q.moving_grain_steps <= 0) return 1.0;
   const auto free = static_cast<double>(std::count(grains.fixed.begin(), grains.fixed.end(), 0));
   return q.moving_grain_steps / (static_cast<double>(q.steps) * free);
 }

@@ -53,9 +53,10 @@ class Bins {
   std::unordered_map<std::int64_t, std::vector<Index>> cells_;
 };
 
-double largest_radius_m(const Particles& p) {
+double largest_radius_m(const Particles& p, bool free_only) {
   double r = 0;
-  for (Index i = 0; i < p.size(); ++i) r = std::max(r, p.radius_m[i]);
+  for (Index i = 0; i < p.size(); ++i)
+    if (!(free_only && p.fixed[i])) r = std::max(r, p.radius_m[i]);
   return r;
 }
 
@@ -75,7 +76,7 @@ std::vector<Index> reached_from(const Particles& p, const std::vector<Index>& of
   Mask found(p.size(), 0);
   if (!of.empty()) {
     // two largest radii and the gap: every pair within reach shares a cube or touches a neighbour's
-    const Bins bins(p, 2.0 * largest_radius_m(p) + gap_m);
+    const Bins bins(p, 2.0 * largest_radius_m(p, false) + gap_m);
     for (const Index i : of)
       bins.around(p.position_m[i], [&](Index j) {
         if (!member[j] && !found[j] && !(free_only && p.fixed[j]) && within_reach(p, i, j, gap_m)) found[j] = 1;
@@ -175,8 +176,9 @@ SubScene::SubScene(const Simulation& whole, const Mask& frozen, const SceneFacto
     moving_[i] = !p.fixed[i] && !frozen[i];
   }
   const std::vector<Index> moving = indices_of(moving_);
-  // every particle a moving grain can reach before it strays (strayed()) stands in this scene
-  margin_m_ = reach_margin_m(p);
+  // every particle a moving grain can reach before it strays (strayed()) stands in this scene: the
+  // gap within which they join is the largest free grain's radius
+  margin_m_ = largest_radius_m(p, true);
   const std::vector<Index> held = reached_from(p, moving, moving_, false, margin_m_);
   std::vector<Index> order = moving;
   order.insert(order.end(), held.begin(), held.end());
@@ -240,14 +242,6 @@ void SubScene::merge_into(Simulation& whole) const {
   whole.refresh_forces();
 }
 
-/// The gap within which particles join the scene: the largest free grain's radius.
-double SubScene::reach_margin_m(const Particles& p) {
-  double r = 0;
-  for (Index i = 0; i < p.size(); ++i)
-    if (!p.fixed[i]) r = std::max(r, p.radius_m[i]);
-  return r;
-}
-
 /// A frozen grain's motion (the whole scene's, which base_ holds) is booked as dissipated.
 void SubScene::bring_to_rest(double kinetic_J, Index i) {
   const auto row = static_cast<Eigen::Index>(i);
@@ -298,11 +292,6 @@ RestartState SubScene::own_state() const {
             }));
   set_walls(r, walls_of(b, [&](std::int64_t id) { return moving_[index.at(id)] != 0; }));
   return r;
-}
-
-void GrainSleepState::wake(Index i) {
-  if (i < quiet_looks.size()) quiet_looks[i] = 0;
-  if (i < frozen.size()) frozen[i] = 0;
 }
 
 namespace {

@@ -27,6 +27,7 @@ QuietStartOutcome settle_quietly(dem::Simulation& sim, const QuietStart& q) {
   const double factor = std::exp(-q.damping_rate_1_s * dt * damping_every_steps);
   const std::int64_t first = sim.step_count();
   dem::GrainSleepState grains;
+  const auto free = static_cast<double>(std::count(sim.particles().fixed.begin(), sim.particles().fixed.end(), 0));
   // percent and ETA of the longest it may take: most piles are quiet well before
   Progress progress("tidepile-local quiet start (at most)", q.max_time_s);
   for (;;) {
@@ -46,6 +47,7 @@ QuietStartOutcome settle_quietly(dem::Simulation& sim, const QuietStart& q) {
         sim.step(damping_every_steps);
         damp(sim, damping_every_steps);
       }
+      grains.moving_grain_steps += static_cast<double>(applications_per_check * damping_every_steps) * free;
     }
     const double elapsed_s = static_cast<double>(sim.step_count() - first) * dt;
     spdlog::debug("quiet start: {:.0f} s, kinetic energy at most {:.3g} J over the last {:.3g} s", elapsed_s, loudest_J,

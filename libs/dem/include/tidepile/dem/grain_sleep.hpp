@@ -2,8 +2,8 @@
 // Grain quiescence (issue 31): when the motion of a scene sits in a few grains, those and rings of
 // their neighbours are integrated in a scene of their own (a SubScene) while every other grain is
 // held still, its contacts keeping their springs. The local stage's quiescence (libs/local, where the
-// forcing changes and wakes the pile) and the steady stepping below (a constant field: the sandpile
-// build, the local stage's quiet start) both step through it.
+// forcing changes and wakes the pile) and the steady stepping below (a constant field: the local
+// stage's quiet start) both step through it.
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -55,7 +55,6 @@ class SubScene {
   void merge_into(Simulation& whole) const;
 
  private:
-  static double reach_margin_m(const Particles& p);
   void bring_to_rest(double kinetic_J, std::size_t i);
   const std::unordered_map<std::int64_t, std::size_t>& index_of_id() const;
   [[nodiscard]] RestartState own_state() const;
@@ -80,14 +79,11 @@ struct SteadyGrainSleep {
   SceneFactory make_scene;
 };
 
-/// Where steady grain quiescence stands between two calls (a checkpoint holds it for a bit-identical
-/// resume).
+/// Where steady grain quiescence stands between two calls.
 struct GrainSleepState {
   std::vector<std::int64_t> quiet_looks;  ///< per particle: looks in a row at which it was quiet
   Mask frozen;                            ///< per particle: 1 while held (empty: none is)
   double moving_grain_steps = 0;          ///< Σ over integrated steps of the grains integrated in it
-  /// A grain that starts to move for a reason the looks cannot see (released, lifted) is loud again.
-  void wake(std::size_t i);
 };
 
 /// Advances `whole` by `steps` under `rule`: while the loud grains with their rings are at most

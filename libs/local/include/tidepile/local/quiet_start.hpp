@@ -25,7 +25,7 @@ struct QuietStartOutcome {
   double time_s = 0;            ///< simulated time it took
   double kinetic_energy_J = 0;  ///< the free grains' kinetic energy at its end
   std::int64_t steps = 0;
-  double moving_grain_steps = 0;  ///< with grain quiescence: Σ over its steps of the grains integrated
+  double moving_grain_steps = 0;  ///< Σ over its steps of the free grains integrated (all, without grain quiescence)
 };
 
 /// Damps `sim` (a scene whose forcing stands still) from its current state until its kinetic
