@@ -38,7 +38,12 @@ cli::StageSpec make_spec() {
             cli::non_negative())
       .real("relative_prominence", "1", 1.0,
             "an event's peak exceeds (1 + this) x max(its key col, the baseline) (docs/avalanche.md)", cli::positive())
-      .real("energy_floor", "J", 0.0, "the baseline is at least this (0: none)", cli::non_negative())
+      // The paper's unaffected gravel pile "remains very small (~10^-14 J)" (§3.3, Fig. 12a): a locked
+      // pile rings at that level under the changing tide, so the default floor stands 10x above it.
+      .real("energy_floor", "J", 1e-13,
+            "the baseline is at least this: 10x the paper's ~1e-14 J of a pile the encounter leaves unaffected "
+            "(paper 3.3), under which a locked pile rings as the tide changes (docs/avalanche.md); 0: none",
+            cli::non_negative())
       .real("noise_floor_factor", "1", 1.0,
             "after a quiet start (local's quiet_damping > 0), the baseline is at least this x the largest kinetic "
             "energy of the local run's hold, the pile's noise floor (/summary/hold_max_kinetic_energy); 0: not used",
