@@ -275,6 +275,28 @@ TEST_F(AvalancheStage, AfterAQuietStartTheHoldsNoiseFloorRaisesTheLevel) {
   EXPECT_EQ(robust, "robust");
 }
 
+// Issue 31: a pile the encounter leaves alone still rings as the tide changes, at the paper's
+// "~10^-14 J" of its unaffected gravel pile (§3.3); the exact gravel run of seed 3 peaks five times at
+// 2.7e-14 to 7.1e-14 J near perigee without moving a grain 0.1 r. The default floor (1e-13 J) leaves
+// that ringing out and keeps the slip (2.4e-11 J) that run also has; with no floor each ring counts.
+TEST_F(AvalancheStage, TheDefaultFloorLeavesALockedPilesTidalRingingOut) {
+  const VecX t = times_s();
+  VecX kinetic = noisy_baseline(t.size(), 1e-16, 0.3, 11) + bump(t, 3200, 2.4e-11, 20);
+  for (const auto& [at_s, peak_J] :
+       {std::pair{800.0, 2.7e-14}, std::pair{1100.0, 4.2e-14}, std::pair{1950.0, 7.1e-14}, std::pair{2800.0, 4.2e-14}})
+    kinetic += bump(t, at_s, peak_J, 20);
+  write_local(dir_ / "ringing.h5", kinetic, "flyby");
+  const auto events = [&](const std::string& settings, const std::string& out) {
+    const auto result = avalanche("--in local=ringing.h5 " + settings + " --out " + out);
+    EXPECT_EQ(result.exit_code, 0) << result.output;
+    return artifact::Reader(dir_ / out, avalanche::avalanche_layout()).vector("/events/peak_time");
+  };
+  const VecX by_default = events("", "ringing-default.h5");
+  ASSERT_EQ(by_default.size(), 1);
+  EXPECT_DOUBLE_EQ(by_default(0), 3200.0);
+  EXPECT_EQ(events("--set energy_floor=0", "ringing-nofloor.h5").size(), 5);
+}
+
 // With a reference run the outcome rests on where the grains end with and without the planet: the
 // moves both runs make (the pile's own relaxation after the hold, say) are not the planet's.
 TEST_F(AvalancheStage, AgainstAReferenceOnlyTheMovesItDidNotMakeCount) {
