@@ -19,6 +19,8 @@
 #   start: gravel's one event 0.2 min late, glass beads' up to 1.2 min late and a displaced grain 0.064 r
 #   off (docs/results/quiescence-window-seed3.md). A deeper quiet start is another starting state: its
 #   answer is to be compared with the exact run of the same start, not with this preset's.
+# - each flyby run starts from its reference's quiet start (--in quiet_start, bit-identical to damping
+#   its own): a site's pair costs one quiet start; the reference then sleeps through its window.
 #   build/bin/tidepile run workflows/apophis-2029-quiescent.yaml -j 2
 version: 1
 description: Apophis 2029 - three materials at p_y of trajectory 6, full size, quiet start and quiescence (the faster setting, error in docs/local.md)
@@ -43,7 +45,8 @@ stages:
     run: local
     params: {site: p_y, quiet_damping: 0.1, quiescence_kinetic_energy: 1.0e-16, grain_quiescence: true,
              wake_damping: 20}
-    inputs: {sandpile: pile, forcing: forcing}
+    # the reference's quiet start is this run's (the same pile, forcing and start; docs/local.md)
+    inputs: {sandpile: pile, forcing: forcing, quiet_start: reference}
     threads: 1
   reference:
     run: local

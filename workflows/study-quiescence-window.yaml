@@ -32,7 +32,9 @@ stages:
   exact:
     run: local
     params: {site: p_y, hold: 1500, quiet_damping: 0.1, quiet_kinetic_energy: 1.0e-16}
-    inputs: {sandpile: pile, forcing: forcing}
+    # the fast run's quiet start, to the bit the one this run would damp itself (the shards of
+    # 2026-12-24 each damped their own: the same start, docs/local.md)
+    inputs: {sandpile: pile, forcing: forcing, quiet_start: fast}
     threads: 1
   fast:
     run: local

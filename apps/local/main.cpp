@@ -5,6 +5,8 @@
 
 #include <cmath>
 #include <filesystem>
+#include <set>
+#include <sstream>
 
 #include "tidepile/artifact/reader.hpp"
 #include "tidepile/artifact/writer.hpp"
@@ -12,6 +14,7 @@
 #include "tidepile/cli/stage.hpp"
 #include "tidepile/core/default_scene.hpp"
 #include "tidepile/core/error.hpp"
+#include "tidepile/core/version.hpp"
 #include "tidepile/dem/timestep.hpp"
 #include "tidepile/frames/forcing.hpp"
 #include "tidepile/frames/forcing_artifact.hpp"
@@ -124,7 +127,12 @@ cli::StageSpec make_spec() {
           "checkpoint_interval of wall time; --resume continues from the last checkpoint to a bit-identical result.",
           std::move(t),
           {{"sandpile", "tidepile.sandpile", "the settled pile (tidepile-sandpile)"},
-           {"forcing", "tidepile.forcing", "the forcing at the site (tidepile-forcing)"}},
+           {"forcing", "tidepile.forcing", "the forcing at the site (tidepile-forcing)"},
+           {"quiet_start", "tidepile.local",
+            "a local run of the same pile, forcing and parameters before step 0 (its /quiet_start/fingerprint) "
+            "whose quiet start this run takes over instead of damping its own: a no-flyby reference and its flyby "
+            "run, or two settings of quiescence, share one",
+            false}},
           &local::local_layout(),
           "local.h5",
           {{"--resume", "", "Continue from <out>.checkpoint.h5 if it exists (same parameters and inputs)", true}}};
@@ -226,6 +234,7 @@ void write_output(const cli::StageContext& ctx, const dem::Simulation& sim, cons
     slope(i) = frames::slope_angles(interpolant.at(clock.forcing_time(e.time_s)).effective).slope_rad;
   }
   artifact::Writer w(ctx.output, local::local_layout());
+  if (record.quiet_state) local::write_quiet_start(w, record.quiet, *record.quiet_state);
   w.write("/series/time", t);
   w.write("/series/forcing_time", tf);
   w.write("/series/kinetic_translational", kt);
@@ -326,11 +335,77 @@ std::unique_ptr<dem::Simulation> make_scene(dem::Particles grains, const Pile& p
   return sim;
 }
 
+/// The parameters that act only from step 0 on (the window's end, the hold, the recording,
+/// quiescence): runs that differ in nothing else start from the same quiet start.
+bool acts_after_the_quiet_start(const std::string& key) {
+  static const std::set<std::string> keys = {"end_distance",
+                                             "hold",
+                                             "no_flyby",
+                                             "energy_interval",
+                                             "snapshot_interval",
+                                             "dense_snapshot_interval",
+                                             "dense_window",
+                                             "checkpoint_interval",
+                                             "quiescence_kinetic_energy",
+                                             "wake_change",
+                                             "sleep_after",
+                                             "grain_kinetic_energy",
+                                             "wake_damping",
+                                             "grain_quiescence",
+                                             "grain_quiescence_fraction"};
+  return keys.contains(key);
+}
+
+/// What a quiet start depends on, one "key: value" line each: the code, the pile and forcing
+/// records (content hashes) and every parameter but those.
+std::string quiet_start_fingerprint(const cli::StageContext& ctx) {
+  std::string text = fmt::format("code: {}\n", tidepile::version());
+  const auto hashes = ctx.provenance({}).input_hashes;
+  for (const char* input : {"sandpile", "forcing"}) text += fmt::format("{}: {}\n", input, hashes.at(input));
+  for (const auto& spec : ctx.params.table().specs())
+    if (!acts_after_the_quiet_start(spec.key))
+      text += fmt::format("{}: {}\n", spec.key, ctx.params.value_text(spec.key));
+  return text;
+}
+
+/// The lines of `theirs` that `ours` lacks and the other way round, for the refusal.
+std::string fingerprint_difference(const std::string& theirs, const std::string& ours) {
+  const auto lines = [](const std::string& text) {
+    std::set<std::string> out;
+    std::istringstream in(text);
+    for (std::string line; std::getline(in, line);) out.insert(line);
+    return out;
+  };
+  const std::set<std::string> a = lines(theirs), b = lines(ours);
+  std::string found, wanted;
+  for (const auto& line : a) found += b.contains(line) ? "" : (found.empty() ? "" : "; ") + line;
+  for (const auto& line : b) wanted += a.contains(line) ? "" : (wanted.empty() ? "" : "; ") + line;
+  return found + " (this run: " + wanted + ")";
+}
+
+/// Takes over the quiet start of the run at `from`: `scene` starts from the state it left.
+local::QuietStartOutcome take_quiet_start(const cli::StageContext& ctx, const fs::path& from, dem::Simulation& scene,
+                                          local::Record& record) {
+  auto [outcome, kept] = local::read_quiet_start(artifact::Reader(from, local::local_layout()));
+  const std::string ours = quiet_start_fingerprint(ctx);
+  if (kept.fingerprint != ours)
+    throw InputError(InputProblem{from.string(), "/quiet_start/fingerprint",
+                                  fingerprint_difference(kept.fingerprint, ours),
+                                  "the quiet start of this run's pile, forcing, code and parameters before step 0"});
+  scene.import_state(kept.state);
+  spdlog::info("quiet start taken over from {}: {:.3g} J after {:.0f} s damped", from.string(),
+               outcome.kinetic_energy_J, outcome.time_s);
+  record.quiet_state = std::move(kept);
+  return outcome;
+}
+
 /// The quiet start (local/quiet_start.hpp) in a scene of its own whose forcing stands at the window
 /// start; `scene` then starts at step 0 from the state it reached, springs and forces included.
-local::QuietStartOutcome start_quietly(const cli::Params& p, const Pile& pile, const dem::SimulationConfig& config,
-                                       const frames::SiteRecord& site, const frames::LocalTerms& terms,
-                                       double window_start_s, dem::Simulation& scene) {
+local::QuietStartOutcome start_quietly(const cli::StageContext& ctx, const Pile& pile,
+                                       const dem::SimulationConfig& config, const frames::SiteRecord& site,
+                                       const frames::LocalTerms& terms, double window_start_s, dem::Simulation& scene,
+                                       local::Record& record) {
+  const cli::Params& p = ctx.params;
   const auto quiet =
       make_scene(pile.grains, pile, config, site, terms, frames::ForcingClock{window_start_s, 0.0, true});
   if (p.flag("loaded_contacts") && !pile.contacts.pair_id_p.empty()) quiet->seed_pair_history(pile.contacts);
@@ -346,6 +421,7 @@ local::QuietStartOutcome start_quietly(const cli::Params& p, const Pile& pile, c
   dem::RestartState state = quiet->export_state();
   state.step = 0;
   scene.import_state(state);
+  record.quiet_state = local::QuietStartState{std::move(state), quiet_start_fingerprint(ctx)};
   spdlog::info("quiet start: {:.3g} J after {:.0f} s damped at {:.3g}/s{}", outcome.kinetic_energy_J, outcome.time_s,
                p.real("quiet_damping"),
                q.grains.grain_kinetic_energy_J > 0
@@ -354,11 +430,16 @@ local::QuietStartOutcome start_quietly(const cli::Params& p, const Pile& pile, c
   return outcome;
 }
 
-/// The scene's state at step 0: the build's, with its springs, or the quiet start's.
-local::QuietStartOutcome start_from_build(const cli::Params& p, const Pile& pile, const dem::SimulationConfig& config,
-                                          const frames::SiteRecord& site, const frames::LocalTerms& terms,
-                                          double window_start_s, dem::Simulation& scene) {
-  if (p.real("quiet_damping") > 0) return start_quietly(p, pile, config, site, terms, window_start_s, scene);
+/// The scene's state at step 0: the build's, with its springs, or the quiet start's (its own, or
+/// the one another run left).
+local::QuietStartOutcome start_from_build(const cli::StageContext& ctx, const Pile& pile,
+                                          const dem::SimulationConfig& config, const frames::SiteRecord& site,
+                                          const frames::LocalTerms& terms, double window_start_s,
+                                          dem::Simulation& scene, local::Record& record) {
+  const cli::Params& p = ctx.params;
+  if (const auto from = ctx.inputs.find("quiet_start"); from != ctx.inputs.end())
+    return take_quiet_start(ctx, from->second, scene, record);
+  if (p.real("quiet_damping") > 0) return start_quietly(ctx, pile, config, site, terms, window_start_s, scene, record);
   if (p.flag("loaded_contacts") && !pile.contacts.pair_id_p.empty()) {
     scene.seed_pair_history(pile.contacts);
     spdlog::info("{} contacts start with the build's springs", pile.contacts.pair_id_p.size());
@@ -438,7 +519,7 @@ void run(cli::StageContext& ctx) {
   if (ctx.extra.count("--resume") && fs::exists(checkpoint_file))
     earlier_wall_s = resume_from(ctx, checkpoint_file, schedule, scene, record);
   else
-    record.quiet = start_from_build(p, pile, config, site, terms, window.start_s, scene);
+    record.quiet = start_from_build(ctx, pile, config, site, terms, window.start_s, scene, record);
   spdlog::info("{} grains, {}, dt {:.4g} s, {} steps ({:.2f} h simulated, window {:.2f} h)", scene.particles().size(),
                terms.describe(), dt, schedule.total_steps, duration / 3600, (window.end_s - window.start_s) / 3600);
   local::run(

@@ -642,6 +642,47 @@ TEST_F(LocalStage, ResumeWithAQuietStartQuiescenceAndTheSettleIsBitIdentical) {
   EXPECT_GT(out.scalar("/summary/naps"), 0.0);
 }
 
+// Issue 31: a no-flyby reference is its flyby run until the forcings part, quiet start included;
+// taking the flyby run's quiet start over (--in quiet_start) gives the reference that damps its
+// own, to the bit, and a quiet start of other parameters before step 0 is refused naming them.
+TEST_F(LocalStage, AReferenceTakesOverItsFlybyRunsQuietStartBitIdentically) {
+  const std::string args = bin("tidepile-local") +
+                           " --quiet --in sandpile=pile.h5 --in forcing=forcing.h5 --set start_distance=5.62"
+                           " --set end_distance=5.62 --set hold=5 --set quiet_damping=0.1";
+  ASSERT_EQ(sh(args + " --out shared_flyby.h5").exit_code, 0);
+  ASSERT_EQ(sh(args + " --set no_flyby=true --out own_reference.h5").exit_code, 0);
+  // without --quiet: the log says which start it took (it damps nothing of its own)
+  std::string loud = args;
+  loud.erase(loud.find(" --quiet"), 8);
+  const auto took = sh(loud + " --set no_flyby=true --in quiet_start=shared_flyby.h5 --out taken_reference.h5");
+  ASSERT_EQ(took.exit_code, 0) << took.output;
+  EXPECT_NE(took.output.find("quiet start taken over from shared_flyby.h5"), std::string::npos) << took.output;
+  EXPECT_EQ(took.output.find("damped at"), std::string::npos) << took.output;
+  const artifact::Reader own(dir_ / "own_reference.h5", local::local_layout()),
+      taken(dir_ / "taken_reference.h5", local::local_layout());
+  EXPECT_GT(own.scalar("/window/quiet_start_time"), 0.0);
+  for (const std::string path : {"/final/position", "/final/velocity", "/final/spin", "/quiet_start/state/position",
+                                 "/quiet_start/state/pair_tangential_spring"})
+    EXPECT_EQ(own.matrix(path), taken.matrix(path)) << path;
+  for (const std::string path : {"/series/kinetic_translational", "/series/kinetic_rotational",
+                                 "/series/energy_balance", "/quiet_start/outcome"})
+    EXPECT_EQ(own.vector(path), taken.vector(path)) << path;
+  for (const std::string path : {"/window/quiet_start_time", "/window/quiet_start_kinetic_energy",
+                                 "/summary/hold_max_kinetic_energy", "/summary/max_displacement"})
+    EXPECT_EQ(own.scalar(path), taken.scalar(path)) << path;
+  // the flyby run and its reference part after the quiet start: their windows differ
+  EXPECT_NE(artifact::Reader(dir_ / "shared_flyby.h5", local::local_layout()).matrix("/final/position"),
+            own.matrix("/final/position"));
+  const auto refused = sh(args + " --set quiet_kinetic_energy=1e-15 --in quiet_start=shared_flyby.h5 --out other.h5");
+  EXPECT_EQ(refused.exit_code, 2) << refused.output;
+  EXPECT_NE(refused.output.find("shared_flyby.h5"), std::string::npos) << refused.output;
+  EXPECT_NE(refused.output.find("quiet_kinetic_energy: 1.0e-15"), std::string::npos) << refused.output;
+  const auto without = sh(args +
+                          " --set quiet_damping=0 --set no_flyby=true --in quiet_start=own_reference.h5"
+                          " --out none.h5");
+  EXPECT_EQ(without.exit_code, 2) << without.output;
+}
+
 // Issue 29, item 12: a checkpoint whose step lies beyond the run's end (its stamp matches: the
 // parameters and inputs are the run's) is refused, not resumed into a truncated output.
 TEST_F(LocalStage, ACheckpointPastTheRunsEndIsRefused) {

@@ -290,7 +290,7 @@ void Params::require_selected(const std::vector<std::string>& keys, const std::s
   for (const auto& key : keys)
     if (!is_default(key))
       throw InputError(InputProblem{"parameters", key,
-                                    value_text(values_.at(key)) + " with " + selector + "=" + text(selector),
+                                    cli::value_text(values_.at(key)) + " with " + selector + "=" + text(selector),
                                     selector + "=" + value + " to use it (it is ignored otherwise), or leave it out"});
 }
 
@@ -313,11 +313,16 @@ std::string value_text(const Value& value) {
   return std::visit(Visitor{}, value);
 }
 
+std::string Params::value_text(const std::string& key) const {
+  if (table_.find(key) == nullptr) throw Error(ExitCode::internal, "value_text: no parameter " + key);
+  return cli::value_text(values_.at(key));
+}
+
 std::string Params::to_yaml() const {
   std::string out;
   for (const auto& spec : table_.specs()) {
     const std::string unit = spec.unit.empty() ? "" : "[" + spec.unit + "] ";
-    out += fmt::format("{}: {}  # {}{}\n", spec.key, value_text(values_.at(spec.key)), unit, spec.doc);
+    out += fmt::format("{}: {}  # {}{}\n", spec.key, cli::value_text(values_.at(spec.key)), unit, spec.doc);
   }
   return out;
 }

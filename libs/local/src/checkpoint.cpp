@@ -4,6 +4,7 @@
 
 #include "tidepile/artifact/reader.hpp"
 #include "tidepile/artifact/writer.hpp"
+#include "tidepile/local/local_artifact.hpp"
 #include "tidepile/restart/restart_state.hpp"
 
 namespace tidepile::local {
@@ -37,6 +38,7 @@ const artifact::Layout& checkpoint_layout() {
                        "Exact checkpoint of a tidepile-local run (removed when the run completes)",
                        {restart::stamp_dataset()}};
     for (auto& spec : restart::state_datasets("/state")) l.datasets.push_back(std::move(spec));
+    for (auto& spec : quiet_start_datasets()) l.datasets.push_back(std::move(spec));
     l.datasets.insert(
         l.datasets.end(),
         {{"/record/quiet_start",
@@ -74,6 +76,7 @@ void write_checkpoint(const std::filesystem::path& path, const Checkpoint& c) {
   w.write("/record/sleep", sleep);
   w.write("/record/grain_quiet_looks", to_id_vector(z.grain_quiet_looks));
   w.write("/record/frozen", to_id_vector(std::vector<std::int64_t>(z.frozen.begin(), z.frozen.end())));
+  if (c.record.quiet_state) write_quiet_start(w, c.record.quiet, *c.record.quiet_state);
   w.write("/record/energy", energy_matrix(c.record.energy));
   Ids steps(static_cast<Eigen::Index>(c.record.snapshots.size()));
   Eigen::MatrixXd times(static_cast<Eigen::Index>(c.record.snapshots.size()), 2);
@@ -108,6 +111,7 @@ Checkpoint read_checkpoint(const std::filesystem::path& path) {
   sleep.grain_quiet_looks.assign(quiet.data(), quiet.data() + quiet.size());
   const auto frozen = r.vector<std::int64_t>("/record/frozen");
   for (Eigen::Index i = 0; i < frozen.size(); ++i) sleep.frozen.push_back(frozen(i) != 0 ? 1 : 0);
+  if (has_quiet_start(r)) c.record.quiet_state = read_quiet_start(r).second;
   c.record.energy = energy_samples(r.matrix("/record/energy"));
   const auto steps = r.vector<std::int64_t>("/record/snapshot_step");
   const auto times = r.matrix("/record/snapshot_time");

@@ -1,12 +1,22 @@
 #include "tidepile/local/local_artifact.hpp"
 
+#include "tidepile/core/error.hpp"
+#include "tidepile/restart/restart_state.hpp"
+
 namespace tidepile::local {
 
 using artifact::DType;
 
+namespace {
+artifact::Layout with_quiet_start(artifact::Layout layout) {
+  for (auto& spec : quiet_start_datasets()) layout.datasets.push_back(std::move(spec));
+  return layout;
+}
+}  // namespace
+
 const artifact::Layout& local_layout() {
   static const artifact::Layout layout = artifact::with_rows(
-      artifact::Layout{
+      with_quiet_start(artifact::Layout{
           "tidepile.local",
           3,
           "A sandpile driven through the encounter in the LOC frame of a site (paper §3.3). Positions in LOC with the "
@@ -94,9 +104,54 @@ const artifact::Layout& local_layout() {
               {"/summary/max_displacement", DType::f64, {}, "m", "largest free-grain displacement over the window"},
               {"/summary/max_displacement_over_radius", DType::f64, {}, "1", "the same in grain radii"},
               {"/summary/displaced_grains", DType::f64, {}, "1", "free grains displaced by more than 0.1 radius"},
-          }},
+          }}),
       {{"/series/", "series_samples"}, {"/grains/", "grains"}, {"/final/", "grains"}, {"/snapshots/*/", "grains"}});
   return layout;
+}
+
+namespace {
+constexpr const char* quiet_state_group = "/quiet_start/state";
+}
+
+std::vector<artifact::DatasetSpec> quiet_start_datasets() {
+  std::vector<artifact::DatasetSpec> specs = restart::state_datasets(quiet_state_group);
+  for (auto& spec : specs) {
+    spec.required = false;
+    spec.compressed = true;
+    // its own row groups: the quiet start's contacts are not those of a checkpoint's /state
+    if (!spec.rows.empty()) spec.rows = "quiet_start_" + spec.rows;
+  }
+  specs.push_back({"/quiet_start/outcome",
+                   DType::f64,
+                   {4},
+                   "mixed",
+                   "QuietStartOutcome: time (s), kinetic energy (J), steps, grain-steps integrated",
+                   false});
+  specs.push_back({"/quiet_start/fingerprint",
+                   DType::str,
+                   {},
+                   "",
+                   "what the quiet start depended on: a run with the same one may take it over (--in quiet_start)",
+                   false});
+  return specs;
+}
+
+void write_quiet_start(artifact::Writer& w, const QuietStartOutcome& q, const QuietStartState& kept) {
+  restart::write_state(w, quiet_state_group, kept.state);
+  w.write("/quiet_start/outcome",
+          Eigen::Vector4d(q.time_s, q.kinetic_energy_J, static_cast<double>(q.steps), q.moving_grain_steps));
+  w.write_string("/quiet_start/fingerprint", kept.fingerprint);
+}
+
+bool has_quiet_start(const artifact::Reader& r) { return r.has("/quiet_start/fingerprint"); }
+
+std::pair<QuietStartOutcome, QuietStartState> read_quiet_start(const artifact::Reader& r) {
+  if (!has_quiet_start(r))
+    throw InputError(InputProblem{r.path().string(), "/quiet_start/fingerprint", "absent",
+                                  "a local run with a quiet start (quiet_damping > 0)"});
+  const Eigen::VectorXd q = r.vector("/quiet_start/outcome");
+  return {QuietStartOutcome{q(0), q(1), static_cast<std::int64_t>(q(2)), q(3)},
+          QuietStartState{restart::read_state(r, quiet_state_group), r.string("/quiet_start/fingerprint")}};
 }
 
 }  // namespace tidepile::local

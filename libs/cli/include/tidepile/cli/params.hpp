@@ -77,6 +77,8 @@ class Params {
   [[nodiscard]] const std::string& text(const std::string& key) const;  ///< text and choice
   [[nodiscard]] const std::vector<double>& real_list(const std::string& key) const;
   [[nodiscard]] bool is_default(const std::string& key) const;
+  /// The value of `key` as YAML writes it (value_text).
+  [[nodiscard]] std::string value_text(const std::string& key) const;
   /// InputError when one of `keys` was given although it is read only when `selector` is
   /// `value` (a custom material's constants with a named material: silently ignored before).
   void require_selected(const std::vector<std::string>& keys, const std::string& selector,

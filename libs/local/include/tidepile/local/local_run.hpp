@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <vector>
 
 #include "tidepile/core/vec.hpp"
@@ -116,7 +117,8 @@ struct SleepState {
 
 /// What a run records; with the engine's RestartState it is everything a resume needs.
 struct Record {
-  QuietStartOutcome quiet;  ///< of the quiet start before step 0 (zeros when there was none)
+  QuietStartOutcome quiet;                     ///< of the quiet start before step 0 (zeros when there was none)
+  std::optional<QuietStartState> quiet_state;  ///< what it left at step 0 (none without a quiet start)
   SleepState sleep;
   std::vector<EnergySample> energy;
   std::vector<Snapshot> snapshots;

@@ -4,6 +4,7 @@
 // starts from a kinetic-energy floor the tide can rise above (the paper's gravel pile "remains
 // very small (~1e-14 J)", §3.3), not from the ~1e-8 J a build under uniform gravity leaves.
 #include <cstdint>
+#include <string>
 
 #include "tidepile/dem/grain_sleep.hpp"
 #include "tidepile/dem/simulation.hpp"
@@ -26,6 +27,15 @@ struct QuietStartOutcome {
   double kinetic_energy_J = 0;  ///< the free grains' kinetic energy at its end
   std::int64_t steps = 0;
   double moving_grain_steps = 0;  ///< Σ over its steps of the free grains integrated (all, without grain quiescence)
+};
+
+/// The scene a quiet start left at step 0 and the fingerprint of everything it depended on (the
+/// pile, the forcing, the code, the parameters that act before step 0), kept so that another run
+/// from the same start takes it over instead of damping its own: a no-flyby reference and its
+/// flyby run are the same run until their forcings part, quiet start included.
+struct QuietStartState {
+  dem::RestartState state;
+  std::string fingerprint;
 };
 
 /// Damps `sim` (a scene whose forcing stands still) from its current state until its kinetic
