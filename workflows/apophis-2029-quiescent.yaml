@@ -17,7 +17,9 @@
 #   With quiet_kinetic_energy: 1.0e-16 as well the hold sleeps from its first look: gravel seed 1 in
 #   162 s, gravel and glass beads seed 3 in 264 s and 227 s alone on 2 cores, against exact runs of that
 #   start: gravel's one event 0.2 min late, glass beads' up to 1.2 min late and a displaced grain 0.064 r
-#   off (docs/results/quiescence-window-seed3.md). A deeper quiet start is another starting state: its
+#   off (docs/results/quiescence-window-seed3.md); on the seed-1 and seed-2 piles 185-268 s alone, glass
+#   beads seed 1 within every measure, gravel seed 1's first slip 9 min late (the same displaced grain and
+#   classification; docs/results/quiescence-window-seed1-2.md). A deeper quiet start is another starting state: its
 #   answer is to be compared with the exact run of the same start, not with this preset's.
 # - each flyby run starts from its reference's quiet start (--in quiet_start, bit-identical to damping
 #   its own): a site's pair costs one quiet start; the reference then sleeps through its window.
