@@ -66,9 +66,7 @@ const artifact::Layout& checkpoint_layout() {
 void write_checkpoint(const std::filesystem::path& path, const Checkpoint& c) {
   artifact::Writer w(path, checkpoint_layout());
   restart::write_state(w, "/state", c.state);
-  const QuietStartOutcome& q = c.record.quiet;
-  w.write("/record/quiet_start",
-          Eigen::Vector4d(q.time_s, q.kinetic_energy_J, static_cast<double>(q.steps), q.moving_grain_steps));
+  w.write("/record/quiet_start", outcome_vector(c.record.quiet));
   const SleepState& z = c.record.sleep;
   Eigen::VectorXd sleep(6);
   sleep << (z.asleep ? 1.0 : 0.0), z.asleep_since_forcing_time_s, static_cast<double>(z.slept_steps),
@@ -97,8 +95,7 @@ Checkpoint read_checkpoint(const std::filesystem::path& path) {
   Checkpoint c;
   c.stamp = restart::read_stamp(r);
   c.state = restart::read_state(r, "/state");
-  const Eigen::VectorXd q = r.vector("/record/quiet_start");
-  c.record.quiet = {q(0), q(1), static_cast<std::int64_t>(q(2)), q(3)};
+  c.record.quiet = outcome_from(r.vector("/record/quiet_start"));
   const Eigen::VectorXd z = r.vector("/record/sleep");
   SleepState& sleep = c.record.sleep;
   sleep.asleep = z(0) != 0;

@@ -113,6 +113,12 @@ namespace {
 constexpr const char* quiet_state_group = "/quiet_start/state";
 }
 
+Eigen::Vector4d outcome_vector(const QuietStartOutcome& q) {
+  return {q.time_s, q.kinetic_energy_J, static_cast<double>(q.steps), q.moving_grain_steps};
+}
+
+QuietStartOutcome outcome_from(const Eigen::VectorXd& v) { return {v(0), v(1), static_cast<std::int64_t>(v(2)), v(3)}; }
+
 std::vector<artifact::DatasetSpec> quiet_start_datasets() {
   std::vector<artifact::DatasetSpec> specs = restart::state_datasets(quiet_state_group);
   for (auto& spec : specs) {
@@ -138,8 +144,7 @@ std::vector<artifact::DatasetSpec> quiet_start_datasets() {
 
 void write_quiet_start(artifact::Writer& w, const QuietStartOutcome& q, const QuietStartState& kept) {
   restart::write_state(w, quiet_state_group, kept.state);
-  w.write("/quiet_start/outcome",
-          Eigen::Vector4d(q.time_s, q.kinetic_energy_J, static_cast<double>(q.steps), q.moving_grain_steps));
+  w.write("/quiet_start/outcome", outcome_vector(q));
   w.write_string("/quiet_start/fingerprint", kept.fingerprint);
 }
 
@@ -149,8 +154,7 @@ std::pair<QuietStartOutcome, QuietStartState> read_quiet_start(const artifact::R
   if (!has_quiet_start(r))
     throw InputError(InputProblem{r.path().string(), "/quiet_start/fingerprint", "absent",
                                   "a local run with a quiet start (quiet_damping > 0)"});
-  const Eigen::VectorXd q = r.vector("/quiet_start/outcome");
-  return {QuietStartOutcome{q(0), q(1), static_cast<std::int64_t>(q(2)), q(3)},
+  return {outcome_from(r.vector("/quiet_start/outcome")),
           QuietStartState{restart::read_state(r, quiet_state_group), r.string("/quiet_start/fingerprint")}};
 }
 
