@@ -6,7 +6,16 @@ with their tidepile-avalanche artifacts, each event of EXACT beside the nearest 
 
     compare_local_runs.py EXACT.h5 OTHER.h5 [EXACT_AVALANCHE.h5 OTHER_AVALANCHE.h5]
                                                  one line per measure, EXACT | OTHER
+    compare_local_runs.py --keep EXACT.h5 EXACT_AVALANCHE.h5 KEPT.json
+                                                 keeps what the comparison reads of a run (a few
+                                                 tens of kB, for docs/results/exact/), so that a
+                                                 later session compares against it without its
+                                                 artifacts (hours of exact run): KEPT.json then
+                                                 stands for EXACT.h5, and for EXACT_AVALANCHE.h5
+                                                 when that is given as "-"
 """
+import json
+import os
 import sys
 
 import h5py
@@ -14,6 +23,10 @@ import numpy as np
 
 
 def window_summary(path):
+    if path.endswith(".json"):
+        with open(path) as f:
+            kept = json.load(f)
+        return dict(kept["summary"], over_radius=np.array(kept["summary"]["over_radius"]))
     with h5py.File(path, "r") as f:
         hold_s = f["window/hold"][()]
         times = f["snapshot_times"][:]
@@ -26,13 +39,17 @@ def window_summary(path):
         return {"over_radius": over_radius, "peak_J": kinetic_J[peak],
                 "peak_min": f["series/forcing_time"][peak] / 60.0,
                 "fraction": f["summary/integrated_fraction"][()], "naps": f["summary/naps"][()],
+                # an exact run before 2026-12-24 (seventh session) wrote 0 grain-steps: it integrated all
                 "grain_fraction": f["summary/integrated_grain_fraction"][()]
-                if "summary/integrated_grain_fraction" in f else f["summary/integrated_fraction"][()],
+                if f["summary/integrated_grain_fraction"][()] > 0 else f["summary/integrated_fraction"][()],
                 "floor_J": f["summary/hold_max_kinetic_energy"][()]}
 
 
 def events(path):
     """(peak forcing time in min, peak kinetic energy in J) of each event of an avalanche artifact."""
+    if path.endswith(".json"):
+        with open(path) as f:
+            return [tuple(e) for e in json.load(f)["events"]]
     with h5py.File(path, "r") as f:
         return list(zip(f["events/peak_forcing_time"][:] / 60.0, f["events/peak_kinetic_energy"][:]))
 
@@ -64,7 +81,25 @@ def main(exact_path, other_path, avalanche_paths=()):
         compare_events(*avalanche_paths)
 
 
+def keep(run_path, avalanche_path, out_path):
+    summary = window_summary(run_path)
+    with h5py.File(avalanche_path, "r") as f:
+        classification = f["classification"][()].decode()
+    with h5py.File(run_path, "r") as f:
+        provenance = {k: (f.attrs[k].item() if hasattr(f.attrs[k], "item") else f.attrs[k])
+                      for k in ("producer_version", "input_hashes_yaml", "threads", "wall_time_s")}
+    kept = {"provenance": provenance, "classification": classification, "events": [list(map(float, e)) for e in events(avalanche_path)],
+            "summary": {k: (np.round(v, 6).tolist() if k == "over_radius" else float(v)) for k, v in summary.items()}}
+    with open(out_path + ".tmp", "w") as f:
+        json.dump(kept, f, indent=0)
+    os.replace(out_path + ".tmp", out_path)
+
+
 if __name__ == "__main__":
-    if len(sys.argv) not in (3, 5):
+    if len(sys.argv) == 5 and sys.argv[1] == "--keep":
+        keep(*sys.argv[2:])
+    elif len(sys.argv) in (3, 5):
+        avalanche = tuple(sys.argv[1] if a == "-" else a for a in sys.argv[3:])
+        main(sys.argv[1], sys.argv[2], avalanche)
+    else:
         raise SystemExit(__doc__)
-    main(sys.argv[1], sys.argv[2], tuple(sys.argv[3:]))

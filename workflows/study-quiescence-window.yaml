@@ -43,6 +43,15 @@ stages:
              grain_kinetic_energy: 1.0e-17}
     inputs: {sandpile: pile, forcing: forcing}
     threads: 1
+  fastest:
+    run: local
+    # the fast setting whose naps of the whole pile end when the effective gravity moved by 1e-3 of
+    # itself instead of 1e-4 (nap_wake_change; a moving set's frozen grains still thaw at 1e-4)
+    params: {site: p_y, hold: 1500, quiet_damping: 0.1, quiet_kinetic_energy: 1.0e-16,
+             quiescence_kinetic_energy: 1.0e-16, grain_quiescence: true, wake_damping: 20,
+             grain_kinetic_energy: 1.0e-17, nap_wake_change: 1.0e-3}
+    inputs: {sandpile: pile, forcing: forcing, quiet_start: fast}
+    threads: 1
   events_exact:
     run: avalanche
     params: {energy_floor: 1.0e-12}
@@ -51,3 +60,7 @@ stages:
     run: avalanche
     params: {energy_floor: 1.0e-12}
     inputs: {local: fast, sandpile: pile}
+  events_fastest:
+    run: avalanche
+    params: {energy_floor: 1.0e-12}
+    inputs: {local: fastest, sandpile: pile}

@@ -71,8 +71,13 @@ cli::StageSpec make_spec() {
             "integrated",
             cli::non_negative())
       .real("wake_change", "1", 1e-4,
-            "relative change of the effective gravity at the site since the pile fell asleep that wakes it",
+            "relative change of the effective gravity at the site since the pile fell asleep (or grain "
+            "quiescence froze grains) that wakes it",
             cli::positive())
+      .real("nap_wake_change", "1", 0.0,
+            "quiescence: a nap of the whole pile ends at this relative change of the effective gravity instead; "
+            "a moving set's frozen grains still thaw at wake_change (docs/local.md); 0: wake_change",
+            cli::non_negative())
       .real("sleep_after", "s", 3.0,
             "quiescence: the pile (or a grain) must stay that quiet at every look (each 1024 steps) for this long "
             "before it counts as at rest",
@@ -348,6 +353,7 @@ bool acts_after_the_quiet_start(const std::string& key) {
                                              "checkpoint_interval",
                                              "quiescence_kinetic_energy",
                                              "wake_change",
+                                             "nap_wake_change",
                                              "sleep_after",
                                              "grain_kinetic_energy",
                                              "wake_damping",
@@ -468,13 +474,15 @@ local::Quiescence quiescence_from(const cli::Params& p, const Pile& pile, const 
   local::Quiescence q;
   q.kinetic_energy_J = p.real("quiescence_kinetic_energy");
   q.wake_change = p.real("wake_change");
+  q.nap_wake_change = p.real("nap_wake_change");
   const double look_s = static_cast<double>(q.sample_every_steps) * config.dt_s;
   q.quiet_looks = std::max(1, static_cast<int>(std::ceil(p.real("sleep_after") / look_s - 1e-9)));
   q.wake_damping_1_s = p.real("wake_damping");
   q.grain_kinetic_energy_J = p.real("grain_kinetic_energy");
   // settings that only a pile that can sleep uses are refused without quiescence, not ignored
   for (const auto& [key, value] :
-       {std::pair{"wake_damping", q.wake_damping_1_s}, std::pair{"grain_kinetic_energy", q.grain_kinetic_energy_J}})
+       {std::pair{"wake_damping", q.wake_damping_1_s}, std::pair{"grain_kinetic_energy", q.grain_kinetic_energy_J},
+        std::pair{"nap_wake_change", q.nap_wake_change}})
     if (value > 0 && q.kinetic_energy_J <= 0)
       throw InputError(InputProblem{"parameters", key, fmt::format("{}", value),
                                     "0, or quiescence_kinetic_energy > 0 (a pile that never sleeps never uses it)"});

@@ -506,6 +506,38 @@ TEST_F(LocalStage, TheSettleAfterAWakeLetsThePileSleepSoonerAndEndsWhereTheExact
   }
 }
 
+// Issue 31, the nap's own wake: under the same slowly tilting field, a nap of the whole pile that
+// ends at ten times the wake_change (nap_wake_change) is longer: fewer naps, each skipping several
+// times the steps of one that ends at wake_change (the pile's larger step up at each wake then
+// rings longer, so the steps skipped in all need not grow: gravel's windows, docs/local.md), and
+// the run still ends within the issue's 0.05 radius of the run that integrates every step.
+TEST_F(LocalStage, ANapThatEndsAtItsOwnLargerChangeIsLongerAndEndsWhereTheExactRunDoes) {
+  const frames::SiteRecord field = ramping_field(pile_gravity_m_s2, 6.0 * rad_per_deg, 100.0);
+  const auto run = [&](const local::Quiescence& q, local::Record& record) {
+    return run_after_a_quiet_start(field, 110.0, q, record);
+  };
+  local::Quiescence short_naps = quiescence(1e-14, 1e-3);
+  short_naps.wake_damping_1_s = 20.0;
+  local::Quiescence long_naps = short_naps;
+  long_naps.nap_wake_change = 1e-2;
+  local::Record exact_record, short_record, long_record;
+  const MatN3 exact = run({}, exact_record);
+  (void)run(short_naps, short_record);
+  const MatN3 longer = run(long_naps, long_record);
+  ASSERT_GT(short_record.sleep.naps, 5) << "woken again and again by the ramp";
+  EXPECT_LT(long_record.sleep.naps, short_record.sleep.naps)
+      << long_record.sleep.naps << " naps against " << short_record.sleep.naps;
+  const auto steps_per_nap = [](const local::Record& r) {
+    return static_cast<double>(r.sleep.slept_steps) / static_cast<double>(r.sleep.naps);
+  };
+  EXPECT_GT(steps_per_nap(long_record), 3.0 * steps_per_nap(short_record))
+      << steps_per_nap(long_record) << " steps skipped per nap (" << long_record.sleep.naps << " naps) against "
+      << steps_per_nap(short_record) << " (" << short_record.sleep.naps << " naps)";
+  const VecX radius = artifact::Reader(dir_ / "pile.h5", granular::sandpile_layout()).vector("/grains/radius");
+  for (Eigen::Index i = 0; i < exact.rows(); ++i)
+    EXPECT_LT((longer.row(i) - exact.row(i)).norm() / radius(i), 0.05) << "grain " << i;
+}
+
 // Issue 31, grain quiescence: a push sets the outermost grain of a pile at rest moving, and the pile
 // turns the push into a twist about a contact that never dies (mu_t = 0): the full window's
 // post-perigee swing in small (docs/local.md). The run that integrates the twisting grain with two

@@ -87,11 +87,12 @@ class Stepper {
     return clock_.forcing_time(static_cast<double>(now()) * whole_.config().dt_s);
   }
   /// Whether the effective gravity at forcing time tf differs from its value when the pile fell
-  /// asleep, or grains were frozen, by more than wake_change of that value's magnitude.
-  [[nodiscard]] bool forcing_moved(double tf) const {
+  /// asleep, or grains were frozen, by more than `change` of that value's magnitude.
+  [[nodiscard]] bool forcing_moved(double tf, double change) const {
     const Vec3 then = forcing_.at(sleep_.asleep_since_forcing_time_s).effective;
-    return (forcing_.at(tf).effective - then).norm() > q_.wake_change * then.norm();
+    return (forcing_.at(tf).effective - then).norm() > change * then.norm();
   }
+  [[nodiscard]] double nap_change() const { return q_.nap_wake_change > 0 ? q_.nap_wake_change : q_.wake_change; }
 
   /// Skips steps, looking at the forcing every wake_probe_s, up to the first that wakes the pile or
   /// `target`.
@@ -100,7 +101,8 @@ class Stepper {
     const std::int64_t from = now();
     const std::int64_t probe = std::max<std::int64_t>(1, std::llround(q_.wake_probe_s / dt));
     std::int64_t wake = from + probe;
-    while (wake < target && !forcing_moved(clock_.forcing_time(static_cast<double>(wake) * dt))) wake += probe;
+    while (wake < target && !forcing_moved(clock_.forcing_time(static_cast<double>(wake) * dt), nap_change()))
+      wake += probe;
     wake = std::min(wake, target);
     whole_.sleep_steps(wake - from);
     sleep_.slept_steps += wake - from;
@@ -155,7 +157,7 @@ class Stepper {
   }
 
   void look_at_moving_grains() {
-    if (forcing_moved(forcing_time())) return thaw();
+    if (forcing_moved(forcing_time(), q_.wake_change)) return thaw();
     const dem::Particles& p = sub_->sim().particles();
     double kinetic = 0;
     std::vector<Index> loud_rim;  // loud grains that touch a frozen one
@@ -238,7 +240,12 @@ class Stepper {
 
 void advance_quiescent(dem::Simulation& sim, std::int64_t target, const Quiescence& q, SleepState& sleep,
                        const frames::ForcingClock& clock, const frames::SiteInterpolant& forcing) {
-  if (q.kinetic_energy_J <= 0) return sim.step(target - sim.step_count());
+  if (q.kinetic_energy_J <= 0) {  // every grain integrated: /summary/integrated_grain_fraction is 1
+    const auto& fixed = sim.particles().fixed;
+    const auto free = static_cast<double>(std::count(fixed.begin(), fixed.end(), 0));
+    sleep.moving_grain_steps += static_cast<double>(target - sim.step_count()) * free;
+    return sim.step(target - sim.step_count());
+  }
   Stepper(sim, q, sleep, clock, forcing).advance_to(target);
 }
 

@@ -81,6 +81,11 @@ struct Quiescence {
   /// a level of its own (docs/local.md, "The grain level").
   double grain_kinetic_energy_J = 0;
   double wake_change = 0;
+  /// A nap of the whole pile ends at this relative change instead (0: wake_change). A sleeping pile
+  /// is behind the forcing as a whole and takes a larger step up at once; a moving set's frozen
+  /// rim falls behind the grains it holds, which feel the forcing all along, so a thaw stays at
+  /// wake_change (docs/local.md, "The nap's own wake").
+  double nap_wake_change = 0;
   /// forcing time between two looks at the forcing while asleep: a pile wakes up to this late
   double wake_probe_s = 1.0;
   /// steps between two looks at the kinetic energy while awake
