@@ -21,6 +21,11 @@
 #   beads seed 1 within every measure, gravel seed 1's first slip 9 min late (the same displaced grain and
 #   classification; docs/results/quiescence-window-seed1-2.md). A deeper quiet start is another starting state: its
 #   answer is to be compared with the exact run of the same start, not with this preset's.
+# - fastest for glass beads: nap_wake_change: 1.0e-3 as well (naps of the whole pile end at 1e-3 of the
+#   effective gravity; a moving set still thaws at 1e-4): the whole site encounter of the three glass-bead
+#   piles in 61-112 s alone on 2 cores, the same displaced grains and classification, events up to
+#   2.2 min late and a grain up to 0.18 r off on seed 3 (docs/results/quiescence-window-nap-wake.md);
+#   not for gravel, which it slows (seed 2: 324 s against 264 s).
 # - each flyby run starts from its reference's quiet start (--in quiet_start, bit-identical to damping
 #   its own): a site's pair costs one quiet start; the reference then sleeps through its window.
 #   build/bin/tidepile run workflows/apophis-2029-quiescent.yaml -j 2
