@@ -24,7 +24,7 @@
 # - fastest for glass beads: nap_wake_change: 1.0e-3 as well (naps of the whole pile end at 1e-3 of the
 #   effective gravity; a moving set still thaws at 1e-4): the whole site encounter of the three glass-bead
 #   piles in 61-112 s alone on 2 cores, the same displaced grains and classification, events up to
-#   2.2 min late and a grain up to 0.18 r off on seed 3 (docs/results/quiescence-window-nap-wake.md);
+#   2.2 min late and a grain 0.078 r off on seed 3 (docs/results/quiescence-window-nap-wake.md);
 #   not for gravel, which it slows (seed 2: 324 s against 264 s).
 # - each flyby run starts from its reference's quiet start (--in quiet_start, bit-identical to damping
 #   its own): a site's pair costs one quiet start; the reference then sleeps through its window.
