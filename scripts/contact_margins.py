@@ -11,10 +11,14 @@ at rest (the dashpots carry nothing): 1 is the Coulomb limit. Prints how many fr
 within 5 %, 1 % and 0.1 % of it, by part, and the rank of the grains displaced most over the window.
 Needs h5py and numpy.
 """
+import os
 import sys
 
 import h5py
 import numpy as np
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from compare_local_runs import window_summary  # noqa: E402
 
 
 def utilisation(pile_path, run_path):
@@ -46,20 +50,12 @@ def utilisation(pile_path, run_path):
     return per_grain, free
 
 
-def displacement_over_radius(run_path):
-    with h5py.File(run_path, "r") as f:
-        hold_s, times = f["window/hold"][()], f["snapshot_times"][:]
-        first = next(k for k in range(len(times)) if times[k, 0] >= hold_s - 1e-6)
-        moved = np.linalg.norm(f["final/position"][:] - f[f"snapshots/{first:06d}/position"][:], axis=1)
-        return moved / f["grains/radius"][:]
-
-
 def main(pile_path, run_path):
     per_grain, free = utilisation(pile_path, run_path)
     for name, g in per_grain.items():
         counts = ", ".join(f"{(g[free] >= 1 - d).sum()} within {d:g}" for d in (0.05, 0.01, 0.001))
         print(f"{name}: {counts} of {free.sum()} free grains")
-    moved = displacement_over_radius(run_path)
+    moved = window_summary(run_path)["over_radius"]  # fixed grains 0
     either = per_grain["either"]
     for i in np.argsort(-np.where(free, moved, -1))[:5]:
         print(f"grain {i}: displaced {moved[i]:.3f} r, utilisation {either[i]:.4f} (sliding "

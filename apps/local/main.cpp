@@ -220,7 +220,7 @@ double time_step(const cli::Params& p, const Pile& pile, double gravity_m_s2) {
 /// The share of its grain-steps a quiet start integrated (1 without grain quiescence, 0 without a quiet start).
 double quiet_grain_fraction(const local::QuietStartOutcome& q, const dem::Particles& grains) {
   if (q.steps == 0) return 0.0;
-  const auto free = static_cast<double>(std::count(grains.fixed.begin(), grains.fixed.end(), 0));
+  const auto free = static_cast<double>(dem::free_grain_count(grains));
   return q.moving_grain_steps / (static_cast<double>(q.steps) * free);
 }
 
@@ -308,8 +308,7 @@ void write_output(const cli::StageContext& ctx, const dem::Simulation& sim, cons
   w.write_scalar("/summary/naps", static_cast<double>(record.sleep.naps));
   w.write_scalar(
       "/summary/integrated_grain_fraction",
-      record.sleep.moving_grain_steps /
-          (all_steps * static_cast<double>(std::count(sim.particles().fixed.begin(), sim.particles().fixed.end(), 0))));
+      record.sleep.moving_grain_steps / (all_steps * static_cast<double>(dem::free_grain_count(sim.particles()))));
   w.write_scalar("/summary/forcing_time_of_max_kinetic_energy", tf(peak));
   w.write_scalar("/summary/final_kinetic_energy", kt(n_samples - 1) + kr(n_samples - 1));
   w.write_scalar("/summary/max_speed", vmax.tail(static_cast<Eigen::Index>(n_samples) - peak).maxCoeff());

@@ -62,6 +62,10 @@ double largest_radius_m(const Particles& p, bool free_only) {
 
 }  // namespace
 
+std::size_t free_grain_count(const Particles& p) {
+  return static_cast<std::size_t>(std::count(p.fixed.begin(), p.fixed.end(), 0));
+}
+
 double kinetic_J(const Particles& p, Index i) {
   return 0.5 * (p.mass_kg[i] * p.velocity_m_s[i].squaredNorm() + p.inertia_kg_m2[i] * p.spin_rad_s[i].squaredNorm());
 }

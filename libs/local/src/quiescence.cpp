@@ -32,7 +32,7 @@ class Stepper {
           const frames::SiteInterpolant& forcing)
       : whole_(whole), q_(q), sleep_(sleep), clock_(clock), forcing_(forcing) {
     const dem::Particles& p = whole.particles();
-    for (Index i = 0; i < p.size(); ++i) free_ += p.fixed[i] ? 0 : 1;
+    free_ = dem::free_grain_count(p);
     grain_level_J_ = q.grain_kinetic_energy_J > 0
                          ? q.grain_kinetic_energy_J
                          : q.kinetic_energy_J / static_cast<double>(std::max<std::size_t>(free_, 1));
@@ -241,8 +241,7 @@ class Stepper {
 void advance_quiescent(dem::Simulation& sim, std::int64_t target, const Quiescence& q, SleepState& sleep,
                        const frames::ForcingClock& clock, const frames::SiteInterpolant& forcing) {
   if (q.kinetic_energy_J <= 0) {  // every grain integrated: /summary/integrated_grain_fraction is 1
-    const auto& fixed = sim.particles().fixed;
-    const auto free = static_cast<double>(std::count(fixed.begin(), fixed.end(), 0));
+    const auto free = static_cast<double>(dem::free_grain_count(sim.particles()));
     sleep.moving_grain_steps += static_cast<double>(target - sim.step_count()) * free;
     return sim.step(target - sim.step_count());
   }

@@ -27,7 +27,7 @@ QuietStartOutcome settle_quietly(dem::Simulation& sim, const QuietStart& q) {
   const double factor = std::exp(-q.damping_rate_1_s * dt * damping_every_steps);
   const std::int64_t first = sim.step_count();
   dem::GrainSleepState grains;
-  const auto free = static_cast<double>(std::count(sim.particles().fixed.begin(), sim.particles().fixed.end(), 0));
+  const auto free = static_cast<double>(dem::free_grain_count(sim.particles()));
   // percent and ETA of the longest it may take: most piles are quiet well before
   Progress progress("tidepile-local quiet start (at most)", q.max_time_s);
   for (;;) {

@@ -20,6 +20,8 @@ using SceneFactory = std::function<std::unique_ptr<Simulation>(Particles)>;
 
 /// ½ m v² + ½ I ω² of particle i.
 double kinetic_J(const Particles& p, std::size_t i);
+/// How many of the particles are free grains (not fixed).
+std::size_t free_grain_count(const Particles& p);
 /// Whether particles i and j are within r_i + r_j + gap of each other.
 bool within_reach(const Particles& p, std::size_t i, std::size_t j, double gap_m);
 /// The particles outside `member` (free grains only, or any) within touching reach (r_i + r_j +
