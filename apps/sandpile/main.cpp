@@ -276,7 +276,7 @@ void write_build(artifact::Writer& w, const granular::Sandpile& pile, const gran
 }
 
 void write_summary(artifact::Writer& w, const granular::Sandpile& pile, const granular::PileMetrics& m,
-                   std::size_t free_grains) {
+                   double solid_fraction, std::size_t free_grains) {
   w.write_scalar("/summary/free_grains", static_cast<double>(free_grains));
   w.write_scalar("/summary/floor_grains", static_cast<double>(pile.floor.centre_m.size()));
   w.write_scalar("/summary/height", m.height_m);
@@ -287,6 +287,7 @@ void write_summary(artifact::Writer& w, const granular::Sandpile& pile, const gr
   w.write_scalar("/summary/surface_grains", static_cast<double>(m.surface_grains));
   w.write_scalar("/summary/fitted_grains", static_cast<double>(m.fitted_grains));
   w.write_scalar("/summary/coordination_number", m.coordination_number);
+  w.write_scalar("/summary/solid_fraction", solid_fraction);
   w.write_scalar("/summary/max_overlap_fraction", m.max_overlap_fraction);
   w.write_scalar("/summary/max_distance_from_centre", m.max_distance_from_centre_m);
   w.write_scalar("/summary/kinetic_energy_per_grain", pile.final_kinetic_per_grain_J);
@@ -344,12 +345,13 @@ void run(cli::StageContext& ctx) {
   const granular::Sandpile pile = granular::build_sandpile(c, report_progress, checkpoints);
   progress.finish(pile.settled_time_s);
   const granular::PileMetrics m = granular::measure_pile(pile.particles, pile.floor.mean_top_m(), {band[0], band[1]});
+  const double solid = granular::core_solid_fraction(pile.particles, m, pile.floor.mean_top_m());
   spdlog::info(
       "pile: height {:.4f} m, base radius {:.4f} m, theta_S {:.2f} +- {:.2f} deg, coordination {:.2f}, "
-      "largest overlap {:.3f}% ; pour ended at {:.1f} s ({}), settled at {:.1f} s, {} steps",
+      "solid fraction {:.3f}, largest overlap {:.3f}% ; pour ended at {:.1f} s ({}), settled at {:.1f} s, {} steps",
       m.height_m, m.base_radius_m, m.slope_angle_rad * deg_per_rad, m.slope_angle_stderr_rad * deg_per_rad,
-      m.coordination_number, 100.0 * m.max_overlap_fraction, pile.pour_end_time_s, pile.pour_end, pile.settled_time_s,
-      pile.steps);
+      m.coordination_number, solid, 100.0 * m.max_overlap_fraction, pile.pour_end_time_s, pile.pour_end,
+      pile.settled_time_s, pile.steps);
 
   artifact::Writer w(ctx.output, granular::sandpile_layout());
   // stored in the order the engine runs fastest in (ids keep the release order)
@@ -370,7 +372,7 @@ void run(cli::StageContext& ctx) {
   w.write_scalar("/floor/coverage", pile.floor.coverage);
   w.write_scalar("/floor/mean_top", pile.floor.mean_top_m());
   write_build(w, pile, c, report);
-  write_summary(w, pile, m, c.free_grains);
+  write_summary(w, pile, m, solid, c.free_grains);
   const double relative_balance = pile.energy_balance_error_J / std::max(pile.energy_turnover_J, 1e-300);
   w.commit(ctx.provenance({
       {"energy_balance_relative", relative_balance, "1",

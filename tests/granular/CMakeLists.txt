@@ -6,3 +6,4 @@ add_dependencies(test_sandpile_stage tidepile-sandpile)
 tidepile_add_test(test_small_scene LABELS physics SOURCES test_small_scene.cpp
                   DEPS tidepile::granular tidepile::artifact yaml-cpp)
 add_dependencies(test_small_scene tidepile-sandpile)
+tidepile_add_test(test_pile_metrics LABELS unit SOURCES test_pile_metrics.cpp DEPS tidepile::granular)

@@ -59,6 +59,13 @@ Contacts count_contacts(const dem::Particles& p, std::size_t free_count) {
   return out;
 }
 
+/// The van der Corput radical inverse of k in the base: k's digits mirrored about the point.
+double radical_inverse(long long k, int base) {
+  double inverse = 0, scale = 1.0 / base;
+  for (; k > 0; k /= base, scale /= base) inverse += static_cast<double>(k % base) * scale;
+  return inverse;
+}
+
 /// A grain is on the surface when the vertical ray up from its centre meets no other free grain.
 std::vector<std::size_t> surface_grains(const dem::Particles& p, const std::vector<std::size_t>& free) {
   std::vector<std::size_t> surface;
@@ -134,11 +141,74 @@ PileMetrics measure_pile(const dem::Particles& p, double floor_top_m, ConeFitBan
     const double slope_se = std::sqrt(residual2 / (n - 2.0) / sxx_centred);
     m.slope_angle_stderr_rad = slope_se / (1.0 + c1 * c1);
     m.cone_base_radius_m = c1 < 0 ? -c0 / c1 : 0.0;
+    m.cone_apex_height_m = c0;
   }
   const Contacts contacts = count_contacts(p, free.size());
   m.coordination_number = contacts.coordination;
   m.max_overlap_fraction = contacts.max_overlap_fraction;
   return m;
+}
+
+double solid_fraction(const dem::Particles& p, const Vec3& low_m, const Vec3& high_m, double spacing_m,
+                      const std::function<bool(const Vec3&)>& inside) {
+  double r_max = 0;
+  for (std::size_t i = 0; i < p.size(); ++i)
+    if (!p.fixed[i]) r_max = std::max(r_max, p.radius_m[i]);
+  const double cell = 2.0 * r_max;
+  const auto cell_of = [&](const Vec3& x) {
+    return Eigen::Vector3i(static_cast<int>(std::floor(x.x() / cell)), static_cast<int>(std::floor(x.y() / cell)),
+                           static_cast<int>(std::floor(x.z() / cell)));
+  };
+  const auto key = [](const Eigen::Vector3i& c) {
+    return (static_cast<long long>(c.x()) * 1000003LL + c.y()) * 1000033LL + c.z();
+  };
+  std::unordered_map<long long, std::vector<std::size_t>> cells;
+  for (std::size_t i = 0; i < p.size(); ++i)
+    if (!p.fixed[i]) cells[key(cell_of(p.position_m[i]))].push_back(i);
+  const auto in_a_grain = [&](const Vec3& x) {
+    const Eigen::Vector3i c = cell_of(x);
+    for (int dx = -1; dx <= 1; ++dx)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dz = -1; dz <= 1; ++dz) {
+          const auto it = cells.find(key(c + Eigen::Vector3i(dx, dy, dz)));
+          if (it == cells.end()) continue;
+          for (const std::size_t j : it->second)
+            if ((x - p.position_m[j]).squaredNorm() < p.radius_m[j] * p.radius_m[j]) return true;
+        }
+    return false;
+  };
+  // Halton points (bases 2, 3, 5), one per spacing³: a regular grid aliases with a regular packing
+  const Vec3 extent = high_m - low_m;
+  const auto count = static_cast<long long>(std::ceil(extent.prod() / std::pow(spacing_m, 3)));
+  long long points = 0, solid = 0;
+  for (long long k = 1; k <= count; ++k) {
+    const Vec3 x =
+        low_m + Vec3(radical_inverse(k, 2), radical_inverse(k, 3), radical_inverse(k, 5)).cwiseProduct(extent);
+    if (!inside(x)) continue;
+    ++points;
+    solid += in_a_grain(x) ? 1 : 0;
+  }
+  return points == 0 ? std::numeric_limits<double>::quiet_NaN()
+                     : static_cast<double>(solid) / static_cast<double>(points);
+}
+
+double core_solid_fraction(const dem::Particles& p, const PileMetrics& m, double floor_top_m) {
+  double r_min = std::numeric_limits<double>::infinity(), r_max = 0;
+  for (std::size_t i = 0; i < p.size(); ++i)
+    if (!p.fixed[i]) r_min = std::min(r_min, p.radius_m[i]), r_max = std::max(r_max, p.radius_m[i]);
+  if (!(m.cone_base_radius_m > 0) || !(m.slope_angle_rad > 0)) return std::numeric_limits<double>::quiet_NaN();
+  const double core_radius = 0.5 * m.cone_base_radius_m, depth = 2.0 * r_max;
+  const double bottom = floor_top_m + depth;
+  // below the cone surface by `depth` along its normal: depth / cos(θ) along the vertical
+  const double top_on_axis = floor_top_m + m.cone_apex_height_m - depth / std::cos(m.slope_angle_rad);
+  const double tan_theta = std::tan(m.slope_angle_rad);
+  const auto inside = [&](const Vec3& x) {
+    const double rho = std::hypot(x.x() - m.axis_x_m, x.y() - m.axis_y_m);
+    return rho <= core_radius && x.z() >= bottom && x.z() <= top_on_axis - tan_theta * rho;
+  };
+  const Vec3 low(m.axis_x_m - core_radius, m.axis_y_m - core_radius, bottom);
+  const Vec3 high(m.axis_x_m + core_radius, m.axis_y_m + core_radius, std::max(bottom, top_on_axis));
+  return solid_fraction(p, low, high, 0.5 * r_min, inside);
 }
 
 }  // namespace tidepile::granular
