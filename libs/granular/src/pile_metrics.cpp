@@ -16,23 +16,48 @@ struct Contacts {
   double max_overlap_fraction = 0;
 };
 
+/// Particles binned in cubes of side 2 r_max: every sphere that can touch a point or a grain lies in
+/// the 27 cubes around it.
+class Cells {
+ public:
+  Cells(const dem::Particles& p, double r_max_m, const std::function<bool(std::size_t)>& take)
+      : cell_m_(2.0 * r_max_m) {
+    for (std::size_t i = 0; i < p.size(); ++i)
+      if (take(i)) cells_[key(cell_of(p.position_m[i]))].push_back(i);
+  }
+  /// Calls visit(j) for the particles near x until it returns true; true if one did.
+  template <class F>
+  bool any_near(const Vec3& x, F&& visit) const {
+    const Eigen::Vector3i c = cell_of(x);
+    for (int dx = -1; dx <= 1; ++dx)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dz = -1; dz <= 1; ++dz) {
+          const auto it = cells_.find(key(c + Eigen::Vector3i(dx, dy, dz)));
+          if (it == cells_.end()) continue;
+          for (const std::size_t j : it->second)
+            if (visit(j)) return true;
+        }
+    return false;
+  }
+
+ private:
+  [[nodiscard]] Eigen::Vector3i cell_of(const Vec3& x) const {
+    return Eigen::Vector3i(static_cast<int>(std::floor(x.x() / cell_m_)), static_cast<int>(std::floor(x.y() / cell_m_)),
+                           static_cast<int>(std::floor(x.z() / cell_m_)));
+  }
+  static long long key(const Eigen::Vector3i& c) {
+    return (static_cast<long long>(c.x()) * 1000003LL + c.y()) * 1000033LL + c.z();
+  }
+  double cell_m_;
+  std::unordered_map<long long, std::vector<std::size_t>> cells_;
+};
+
 /// Contacts from exact distances on a cell grid (cell = 2 r_max): pairs with at least one free grain.
 Contacts count_contacts(const dem::Particles& p, std::size_t free_count) {
-  const double r_max = *std::max_element(p.radius_m.begin(), p.radius_m.end());
-  const double cell = 2.0 * r_max;
-  const auto cell_of = [&](const Vec3& x) {
-    return Eigen::Vector3i(static_cast<int>(std::floor(x.x() / cell)), static_cast<int>(std::floor(x.y() / cell)),
-                           static_cast<int>(std::floor(x.z() / cell)));
-  };
-  const auto key = [](const Eigen::Vector3i& c) {
-    return (static_cast<long long>(c.x()) * 1000003LL + c.y()) * 1000033LL + c.z();
-  };
-  std::unordered_map<long long, std::vector<std::size_t>> cells;
-  for (std::size_t i = 0; i < p.size(); ++i) cells[key(cell_of(p.position_m[i]))].push_back(i);
+  const Cells cells(p, *std::max_element(p.radius_m.begin(), p.radius_m.end()), [](std::size_t) { return true; });
   Contacts out;
   long long ends = 0;  // contact ends on free grains
   for (std::size_t i = 0; i < p.size(); ++i) {
-    const Eigen::Vector3i ci = cell_of(p.position_m[i]);
     if (!p.fixed[i]) {
       const double plane_overlap = p.radius_m[i] - p.position_m[i].z();
       if (plane_overlap > 0) {
@@ -40,20 +65,14 @@ Contacts count_contacts(const dem::Particles& p, std::size_t free_count) {
         out.max_overlap_fraction = std::max(out.max_overlap_fraction, plane_overlap / p.radius_m[i]);
       }
     }
-    for (int dx = -1; dx <= 1; ++dx)
-      for (int dy = -1; dy <= 1; ++dy)
-        for (int dz = -1; dz <= 1; ++dz) {
-          const auto it = cells.find(key(ci + Eigen::Vector3i(dx, dy, dz)));
-          if (it == cells.end()) continue;
-          for (const std::size_t j : it->second) {
-            if (j <= i || (p.fixed[i] && p.fixed[j])) continue;
-            const double overlap = p.radius_m[i] + p.radius_m[j] - (p.position_m[j] - p.position_m[i]).norm();
-            if (overlap <= 0) continue;
-            ends += (p.fixed[i] ? 0 : 1) + (p.fixed[j] ? 0 : 1);
-            out.max_overlap_fraction =
-                std::max(out.max_overlap_fraction, overlap / std::min(p.radius_m[i], p.radius_m[j]));
-          }
-        }
+    cells.any_near(p.position_m[i], [&](std::size_t j) {
+      if (j <= i || (p.fixed[i] && p.fixed[j])) return false;
+      const double overlap = p.radius_m[i] + p.radius_m[j] - (p.position_m[j] - p.position_m[i]).norm();
+      if (overlap <= 0) return false;
+      ends += (p.fixed[i] ? 0 : 1) + (p.fixed[j] ? 0 : 1);
+      out.max_overlap_fraction = std::max(out.max_overlap_fraction, overlap / std::min(p.radius_m[i], p.radius_m[j]));
+      return false;
+    });
   }
   out.coordination = free_count == 0 ? 0.0 : static_cast<double>(ends) / static_cast<double>(free_count);
   return out;
@@ -154,28 +173,10 @@ double solid_fraction(const dem::Particles& p, const Vec3& low_m, const Vec3& hi
   double r_max = 0;
   for (std::size_t i = 0; i < p.size(); ++i)
     if (!p.fixed[i]) r_max = std::max(r_max, p.radius_m[i]);
-  const double cell = 2.0 * r_max;
-  const auto cell_of = [&](const Vec3& x) {
-    return Eigen::Vector3i(static_cast<int>(std::floor(x.x() / cell)), static_cast<int>(std::floor(x.y() / cell)),
-                           static_cast<int>(std::floor(x.z() / cell)));
-  };
-  const auto key = [](const Eigen::Vector3i& c) {
-    return (static_cast<long long>(c.x()) * 1000003LL + c.y()) * 1000033LL + c.z();
-  };
-  std::unordered_map<long long, std::vector<std::size_t>> cells;
-  for (std::size_t i = 0; i < p.size(); ++i)
-    if (!p.fixed[i]) cells[key(cell_of(p.position_m[i]))].push_back(i);
+  const Cells cells(p, r_max, [&](std::size_t i) { return !p.fixed[i]; });
   const auto in_a_grain = [&](const Vec3& x) {
-    const Eigen::Vector3i c = cell_of(x);
-    for (int dx = -1; dx <= 1; ++dx)
-      for (int dy = -1; dy <= 1; ++dy)
-        for (int dz = -1; dz <= 1; ++dz) {
-          const auto it = cells.find(key(c + Eigen::Vector3i(dx, dy, dz)));
-          if (it == cells.end()) continue;
-          for (const std::size_t j : it->second)
-            if ((x - p.position_m[j]).squaredNorm() < p.radius_m[j] * p.radius_m[j]) return true;
-        }
-    return false;
+    return cells.any_near(
+        x, [&](std::size_t j) { return (x - p.position_m[j]).squaredNorm() < p.radius_m[j] * p.radius_m[j]; });
   };
   // Halton points (bases 2, 3, 5), one per spacing³: a regular grid aliases with a regular packing
   const Vec3 extent = high_m - low_m;
