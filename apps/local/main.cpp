@@ -78,11 +78,6 @@ cli::StageSpec make_spec() {
             "quiescence: a nap of the whole pile ends at this relative change of the effective gravity instead; "
             "a moving set's frozen grains still thaw at wake_change (docs/local.md); 0: wake_change",
             cli::non_negative())
-      .real("thaw_wake_change", "1", 0.0,
-            "grain quiescence: a moving set's frozen grains all thaw at this relative change of the effective "
-            "gravity since they were frozen instead; at each wake_change before it only those near the loud grains "
-            "thaw (docs/local.md, \"The rim's own thaw\"); 0: wake_change, every thaw thaws the whole pile",
-            cli::non_negative())
       .real("sleep_after", "s", 3.0,
             "quiescence: the pile (or a grain) must stay that quiet at every look (each 1024 steps) for this long "
             "before it counts as at rest",
@@ -358,7 +353,6 @@ bool acts_after_the_quiet_start(const std::string& key) {
                                              "quiescence_kinetic_energy",
                                              "wake_change",
                                              "nap_wake_change",
-                                             "thaw_wake_change",
                                              "sleep_after",
                                              "grain_kinetic_energy",
                                              "wake_damping",
@@ -480,7 +474,6 @@ local::Quiescence quiescence_from(const cli::Params& p, const Pile& pile, const 
   q.kinetic_energy_J = p.real("quiescence_kinetic_energy");
   q.wake_change = p.real("wake_change");
   q.nap_wake_change = p.real("nap_wake_change");
-  q.thaw_wake_change = p.real("thaw_wake_change");
   const double look_s = static_cast<double>(q.sample_every_steps) * config.dt_s;
   q.quiet_looks = std::max(1, static_cast<int>(std::ceil(p.real("sleep_after") / look_s - 1e-9)));
   q.wake_damping_1_s = p.real("wake_damping");
@@ -488,20 +481,14 @@ local::Quiescence quiescence_from(const cli::Params& p, const Pile& pile, const 
   // settings that only a pile that can sleep uses are refused without quiescence, not ignored
   for (const auto& [key, value] :
        {std::pair{"wake_damping", q.wake_damping_1_s}, std::pair{"grain_kinetic_energy", q.grain_kinetic_energy_J},
-        std::pair{"nap_wake_change", q.nap_wake_change}, std::pair{"thaw_wake_change", q.thaw_wake_change}})
+        std::pair{"nap_wake_change", q.nap_wake_change}})
     if (value > 0 && q.kinetic_energy_J <= 0)
       throw InputError(InputProblem{"parameters", key, fmt::format("{}", value),
                                     "0, or quiescence_kinetic_energy > 0 (a pile that never sleeps never uses it)"});
-  if (q.thaw_wake_change > 0 && !p.flag("grain_quiescence"))
-    throw InputError(InputProblem{"parameters", "thaw_wake_change", fmt::format("{}", q.thaw_wake_change),
-                                  "0, or grain_quiescence true (only a moving set's frozen grains thaw)"});
   if (p.flag("grain_quiescence")) {
     if (q.kinetic_energy_J <= 0)
       throw InputError(InputProblem{"parameters", "grain_quiescence", "true", "quiescence_kinetic_energy > 0"});
     q.max_moving_fraction = p.real("grain_quiescence_fraction");
-    if (q.thaw_wake_change > 0 && q.thaw_wake_change <= q.wake_change)
-      throw InputError(InputProblem{"parameters", "thaw_wake_change", fmt::format("{}", q.thaw_wake_change),
-                                    fmt::format("0, or more than wake_change ({})", q.wake_change)});
     q.make_scene = [&pile, config, &site, terms, clock](dem::Particles part) {
       return make_scene(std::move(part), pile, config, site, terms, clock);
     };

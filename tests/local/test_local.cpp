@@ -572,30 +572,6 @@ TEST_F(LocalStage, AGrainLevelAboveThePilesShareIntegratesFewerGrainsAndStillAgr
   expect_twist_agrees(twist, held, own_record, exact, exact_record);
 }
 
-// Issue 31, the rim's own thaw: under a field that tilts 0.1° over the twist's 60 s, the held grains
-// thaw at every wake_change (1e-4) of it, the whole pile integrated for a look each time. With
-// thaw_wake_change 1e-3 only the frozen grains near the twisting one thaw at each wake_change, the
-// rest at every 1e-3: fewer grain-steps (0.67 of them when written), and the run still ends within
-// the issue's 0.05 radius of the exact run, its kinetic energy within 1 %.
-TEST_F(LocalStage, ARimThawBetweenWholeThawsIntegratesFewerGrainsAndStillAgrees) {
-  Twist twist = twist_after_a_push();
-  const frames::SiteRecord field = ramping_field(pile_gravity_m_s2, 0.1 * rad_per_deg, 60.0);
-  const double floor_z = twist.floor_z_m;
-  twist.field = field;
-  twist.grains.make_scene = [field, floor_z](dem::Particles part) {
-    return scene_over(std::move(part), field, dem::RollingModel::constant_torque_held, 0.0, floor_z, {});
-  };
-  local::Quiescence rim = twist.grains;
-  rim.thaw_wake_change = 1e-3;
-  local::Record exact_record, whole_record, rim_record;
-  const MatN3 exact = run_twist(twist, {}, exact_record);
-  (void)run_twist(twist, twist.grains, whole_record);
-  const MatN3 held = run_twist(twist, rim, rim_record);
-  EXPECT_LT(rim_record.sleep.moving_grain_steps, 0.8 * whole_record.sleep.moving_grain_steps)
-      << rim_record.sleep.moving_grain_steps << " grain-steps against " << whole_record.sleep.moving_grain_steps;
-  expect_twist_agrees(twist, held, rim_record, exact, exact_record);
-}
-
 // Issue 31: a run with grain quiescence resumed from a checkpoint taken while grains are held (its
 // record written and read back) ends bit-identical to the run that went on.
 TEST_F(LocalStage, GrainQuiescenceResumesBitIdenticallyFromACheckpointWithGrainsHeld) {
@@ -610,8 +586,6 @@ TEST_F(LocalStage, GrainQuiescenceResumesBitIdenticallyFromACheckpointWithGrains
   const local::Checkpoint back = local::read_checkpoint(dir_ / "held.checkpoint.h5");
   EXPECT_EQ(back.record.sleep.frozen, taken->record.sleep.frozen);
   EXPECT_EQ(back.record.sleep.grain_quiet_looks, taken->record.sleep.grain_quiet_looks);
-  EXPECT_EQ(back.record.sleep.rim_since_forcing_time_s, taken->record.sleep.rim_since_forcing_time_s);
-  EXPECT_GT(back.record.sleep.rim_since_forcing_time_s, 0.0) << "set when the grains were frozen";
   local::Record resumed = back.record;
   const MatN3 again = run_twist(twist, twist.grains, resumed, {}, &back.state);
   EXPECT_EQ(again, went_on);

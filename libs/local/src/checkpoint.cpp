@@ -34,7 +34,7 @@ std::vector<EnergySample> energy_samples(const Eigen::MatrixXd& m) {
 const artifact::Layout& checkpoint_layout() {
   static const artifact::Layout layout = [] {
     artifact::Layout l{"tidepile.local_checkpoint",
-                       4,
+                       3,
                        "Exact checkpoint of a tidepile-local run (removed when the run completes)",
                        {restart::stamp_dataset()}};
     for (auto& spec : restart::state_datasets("/state")) l.datasets.push_back(std::move(spec));
@@ -48,10 +48,9 @@ const artifact::Layout& checkpoint_layout() {
           "QuietStartOutcome: time (s), kinetic energy (J), steps, grain-steps integrated"},
          {"/record/sleep",
           DType::f64,
-          {7},
+          {6},
           "mixed",
-          "SleepState: asleep (0/1), since (forcing time, s), slept steps, naps, pile quiet looks, moving grain-steps, "
-          "rim since (forcing time, s)"},
+          "SleepState: asleep (0/1), since (forcing time, s), slept steps, naps, pile quiet looks, moving grain-steps"},
          {"/record/grain_quiet_looks", DType::i64, {-1}, "1", "SleepState: per particle, quiet looks in a row"},
          {"/record/frozen", DType::i64, {-1}, "1", "SleepState: per particle, 1 when grain quiescence holds it"},
          {"/record/energy", DType::f64, {-1, energy_sample_fields}, "mixed", "EnergySample rows"},
@@ -69,10 +68,9 @@ void write_checkpoint(const std::filesystem::path& path, const Checkpoint& c) {
   restart::write_state(w, "/state", c.state);
   w.write("/record/quiet_start", outcome_vector(c.record.quiet));
   const SleepState& z = c.record.sleep;
-  Eigen::VectorXd sleep(7);
+  Eigen::VectorXd sleep(6);
   sleep << (z.asleep ? 1.0 : 0.0), z.asleep_since_forcing_time_s, static_cast<double>(z.slept_steps),
-      static_cast<double>(z.naps), static_cast<double>(z.pile_quiet_looks), z.moving_grain_steps,
-      z.rim_since_forcing_time_s;
+      static_cast<double>(z.naps), static_cast<double>(z.pile_quiet_looks), z.moving_grain_steps;
   w.write("/record/sleep", sleep);
   w.write("/record/grain_quiet_looks", to_id_vector(z.grain_quiet_looks));
   w.write("/record/frozen", to_id_vector(std::vector<std::int64_t>(z.frozen.begin(), z.frozen.end())));
@@ -106,7 +104,6 @@ Checkpoint read_checkpoint(const std::filesystem::path& path) {
   sleep.naps = static_cast<std::int64_t>(z(3));
   sleep.pile_quiet_looks = static_cast<std::int64_t>(z(4));
   sleep.moving_grain_steps = z(5);
-  sleep.rim_since_forcing_time_s = z(6);
   const auto quiet = r.vector<std::int64_t>("/record/grain_quiet_looks");
   sleep.grain_quiet_looks.assign(quiet.data(), quiet.data() + quiet.size());
   const auto frozen = r.vector<std::int64_t>("/record/frozen");

@@ -86,19 +86,13 @@ class Stepper {
   [[nodiscard]] double forcing_time() const {
     return clock_.forcing_time(static_cast<double>(now()) * whole_.config().dt_s);
   }
-  /// Whether the effective gravity at forcing time tf differs from its value at forcing time `since`
-  /// (by default when the pile fell asleep, or grains were frozen) by more than `change` of that
-  /// value's magnitude.
+  /// Whether the effective gravity at forcing time tf differs from its value when the pile fell
+  /// asleep, or grains were frozen, by more than `change` of that value's magnitude.
   [[nodiscard]] bool forcing_moved(double tf, double change) const {
-    return forcing_moved(tf, change, sleep_.asleep_since_forcing_time_s);
-  }
-  [[nodiscard]] bool forcing_moved(double tf, double change, double since) const {
-    const Vec3 then = forcing_.at(since).effective;
+    const Vec3 then = forcing_.at(sleep_.asleep_since_forcing_time_s).effective;
     return (forcing_.at(tf).effective - then).norm() > change * then.norm();
   }
   [[nodiscard]] double nap_change() const { return q_.nap_wake_change > 0 ? q_.nap_wake_change : q_.wake_change; }
-  [[nodiscard]] bool rim_thaws() const { return q_.thaw_wake_change > 0; }
-  [[nodiscard]] double thaw_change() const { return rim_thaws() ? q_.thaw_wake_change : q_.wake_change; }
 
   /// Skips steps, looking at the forcing every wake_probe_s, up to the first that wakes the pile or
   /// `target`.
@@ -158,20 +152,20 @@ class Stepper {
     if (!q_.make_scene || loud.empty() || static_cast<double>(loud.size()) > max_moving()) return;
     const Mask moving = with_rings(p, loud, q_.halo_rings, whole_.config().skin_m, Mask(p.size(), 0));
     if (static_cast<double>(std::count(moving.begin(), moving.end(), 1)) > max_moving()) return;
-    sleep_.asleep_since_forcing_time_s = sleep_.rim_since_forcing_time_s = forcing_time();
+    sleep_.asleep_since_forcing_time_s = forcing_time();
     freeze_all_but(moving);
   }
 
   void look_at_moving_grains() {
-    if (forcing_moved(forcing_time(), thaw_change())) return thaw();
+    if (forcing_moved(forcing_time(), q_.wake_change)) return thaw();
     const dem::Particles& p = sub_->sim().particles();
     double kinetic = 0;
-    std::vector<Index> loud, loud_rim;  // loud grains, and those that touch a frozen one
+    std::vector<Index> loud_rim;  // loud grains that touch a frozen one
     for (const Index k : sub_->moving_here()) {
       const Index i = sub_->whole_of()[k];
       const double e = kinetic_J(p, k);
       kinetic += e;
-      if (count(i, e)) loud.push_back(i);
+      count(i, e);
       if (e > grain_level_J_ && sub_->touches_frozen(k)) loud_rim.push_back(i);
     }
     if (pile_at_rest(kinetic)) {
@@ -179,8 +173,6 @@ class Stepper {
       return fall_asleep();
     }
     if (!loud_rim.empty()) return grow_around(loud_rim);
-    if (rim_thaws() && forcing_moved(forcing_time(), q_.wake_change, sleep_.rim_since_forcing_time_s))
-      return thaw_rim(loud);
     if (sub_->strayed()) remake();
   }
 
@@ -225,22 +217,6 @@ class Stepper {
     merge();
     settle(std::move(still), moved, q_.halo_rings);
     start_counting_again();
-  }
-  /// The forcing moved by wake_change since the rim last thawed: the frozen grains near the loud
-  /// ones take it up (they are integrated from here, counted afresh), the moving set's quiet grains
-  /// away from them stand still, and the bulk stays frozen until thaw_change.
-  void thaw_rim(const std::vector<Index>& loud) {
-    if (loud.empty()) return thaw();
-    const Mask before = sub_->moving_mask();
-    merge();
-    const Mask moving =
-        with_rings(whole_.particles(), loud, q_.halo_rings, whole_.config().skin_m, Mask(before.size(), 0));
-    if (static_cast<double>(std::count(moving.begin(), moving.end(), 1)) > max_moving()) return start_counting_again();
-    spdlog::debug("grain quiescence: the rim thaws at step {}", now());
-    for (Index i = 0; i < moving.size(); ++i)
-      if (moving[i] && !before[i]) sleep_.grain_quiet_looks[i] = 0;
-    sleep_.rim_since_forcing_time_s = forcing_time();
-    freeze_all_but(moving);
   }
   void fall_asleep() {
     spdlog::debug("quiescence: the pile falls asleep at step {}", now());

@@ -86,13 +86,6 @@ struct Quiescence {
   /// rim falls behind the grains it holds, which feel the forcing all along, so a thaw stays at
   /// wake_change (docs/local.md, "The nap's own wake").
   double nap_wake_change = 0;
-  /// A moving set's frozen grains all thaw (the whole pile is integrated again) at this relative
-  /// change since they were frozen instead (0: wake_change). At each wake_change before it only
-  /// the rim thaws: the moving set is made afresh as the loud grains with halo_rings rings, the
-  /// frozen grains among them thawed and its quiet grains outside them frozen. A gravel pile holds
-  /// no grain within 1 % of its friction limits, so its bulk can stand a larger change unmoved
-  /// (docs/local.md, "The rim's own thaw").
-  double thaw_wake_change = 0;
   /// forcing time between two looks at the forcing while asleep: a pile wakes up to this late
   double wake_probe_s = 1.0;
   /// steps between two looks at the kinetic energy while awake
@@ -117,8 +110,6 @@ struct SleepState {
   bool asleep = false;
   /// the forcing time at which it fell asleep, or at which grains were last frozen
   double asleep_since_forcing_time_s = 0;
-  /// the forcing time at which a moving set's rim last thawed (or its grains were frozen)
-  double rim_since_forcing_time_s = 0;
   std::int64_t slept_steps = 0;       ///< steps skipped so far
   std::int64_t naps = 0;              ///< times it fell asleep
   std::int64_t pile_quiet_looks = 0;  ///< looks in a row at which the pile was quiet
