@@ -87,8 +87,9 @@ std::string usage() {
   const Options d;
   std::ostringstream u;
   u << "tidepile-bench-dem: DEM particle-steps per second (docs/BENCHMARKS.md)\n"
-    << "  --scene pile2000|bed20000     shared/bench/pile-2000.csv, or it tiled 5 x 2 (20000 grains) [" << d.scene
-    << "]\n"
+    << "  --scene pile2000|bed20000|open  shared/bench/pile-2000.csv, or it tiled 5 x 2 (20000 grains), or the\n"
+    << "                                --csv bed as it stands in an open (not periodic) box, e.g. a sandpile\n"
+    << "                                exported by scripts/sandpile_bench_csv.py [" << d.scene << "]\n"
     << "  --threads LIST                comma-separated thread counts, one run each [";
   for (std::size_t k = 0; k < d.threads.size(); ++k) u << (k ? "," : "") << d.threads[k];
   u << "]\n"
@@ -128,6 +129,8 @@ Options parse(int argc, char** argv) {
   for (int a = 1; a + 1 < argc; a += 2) {
     const std::string key = argv[a], value = argv[a + 1];
     if (key == "--scene") {
+      if (value != "pile2000" && value != "bed20000" && value != "open")
+        throw InputError(InputProblem{"command line", key, value, "pile2000, bed20000 or open"});
       o.scene = value;
     } else if (key == "--material") {
       o.material = value;
@@ -203,7 +206,8 @@ std::unique_ptr<Simulation> make_scene(const std::vector<Grain>& grains, const O
                       : o.isa == "avx2"   ? KernelIsa::avx2
                       : o.isa == "avx512" ? KernelIsa::avx512
                                           : KernelIsa::best_available;
-  config.box = Box{true, true, Vec3::Zero(), Vec3(length_x, length_y, 0)};
+  // an open scene (length 0) has no box: its grains lie where the bed put them
+  if (length_x > 0) config.box = Box{true, true, Vec3::Zero(), Vec3(length_x, length_y, 0)};
   auto sim = std::make_unique<Simulation>(std::move(p), std::vector<Material>{material_by_name(o.material)}, config);
   if (o.walls) sim->add_wall(PlaneWall{Vec3::Zero(), Vec3::UnitZ(), 0});
   if (o.gravity_m_s2 != 0) sim->add_force_term(std::make_unique<UniformGravity>(Vec3(0, 0, -o.gravity_m_s2)));
@@ -288,6 +292,7 @@ int main(int argc, char** argv) {
     const Options o = parse(argc, argv);
     std::vector<Grain> grains = read_pile(o.csv);
     double lx = box_length_m, ly = box_length_m;
+    if (o.scene == "open") lx = ly = 0;
     if (o.scene == "bed20000") {
       grains = tile(grains, 5, 2);
       lx = 5 * box_length_m;
