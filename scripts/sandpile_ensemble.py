@@ -15,13 +15,11 @@ from collections import defaultdict
 import h5py
 import numpy as np
 
+from sandpile_table import text
+
 FIGURES = [("slope_angle_deg", "θ_S (°)", 1.0, 2), ("height", "height (cm)", 100.0, 1),
            ("base_radius", "base radius (cm)", 100.0, 1), ("solid_fraction", "solid fraction", 1.0, 3),
            ("coordination_number", "coordination", 1.0, 2)]
-
-
-def text(value):
-    return value.decode() if isinstance(value, bytes) else str(value)
 
 
 def figures(path):

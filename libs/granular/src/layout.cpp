@@ -158,7 +158,8 @@ const artifact::Layout& sandpile_layout() {
                DType::f64,
                {},
                "1",
-               "solid (packing) fraction of the pile's core, sampled on a grid (docs/sandpile.md); NaN: no core (a "
+               "solid (packing) fraction of the pile's core, sampled at Halton points (docs/sandpile.md); NaN: no core "
+               "(a "
                "mound lower than four radii); absent in piles built before it",
                false,
                false,

@@ -160,7 +160,6 @@ PileMetrics measure_pile(const dem::Particles& p, double floor_top_m, ConeFitBan
     const double slope_se = std::sqrt(residual2 / (n - 2.0) / sxx_centred);
     m.slope_angle_stderr_rad = slope_se / (1.0 + c1 * c1);
     m.cone_base_radius_m = c1 < 0 ? -c0 / c1 : 0.0;
-    m.cone_apex_height_m = c0;
   }
   const Contacts contacts = count_contacts(p, free.size());
   m.coordination_number = contacts.coordination;
@@ -200,9 +199,10 @@ double core_solid_fraction(const dem::Particles& p, const PileMetrics& m, double
   if (!(m.cone_base_radius_m > 0) || !(m.slope_angle_rad > 0)) return std::numeric_limits<double>::quiet_NaN();
   const double core_radius = 0.5 * m.cone_base_radius_m, depth = 2.0 * r_max;
   const double bottom = floor_top_m + depth;
-  // below the cone surface by `depth` along its normal: depth / cos(θ) along the vertical
-  const double top_on_axis = floor_top_m + m.cone_apex_height_m - depth / std::cos(m.slope_angle_rad);
   const double tan_theta = std::tan(m.slope_angle_rad);
+  const double apex_height = tan_theta * m.cone_base_radius_m;  // the fitted cone on the axis
+  // below the cone surface by `depth` along its normal: depth / cos(θ) along the vertical
+  const double top_on_axis = floor_top_m + apex_height - depth / std::cos(m.slope_angle_rad);
   const auto inside = [&](const Vec3& x) {
     const double rho = std::hypot(x.x() - m.axis_x_m, x.y() - m.axis_y_m);
     return rho <= core_radius && x.z() >= bottom && x.z() <= top_on_axis - tan_theta * rho;

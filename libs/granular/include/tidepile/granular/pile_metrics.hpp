@@ -29,21 +29,20 @@ struct PileMetrics {
   double max_overlap_fraction = 0;        ///< largest overlap / smaller radius (pairs) or / radius (plane)
   double min_bottom_height_m = 0;         ///< lowest free-grain bottom z - r (>= 0 when above the plane)
   double max_distance_from_centre_m = 0;  ///< largest horizontal distance of a free-grain centre from the origin
-  double cone_apex_height_m = 0;          ///< the fitted cone's height on the axis above the floor top
 };
 
 /// `floor_top_m`: the level heights are measured from (mean top of the floor spheres).
 PileMetrics measure_pile(const dem::Particles& particles, double floor_top_m, ConeFitBand band = {});
 
-/// The share of a region that free grains fill, sampled on a cubic grid of points `spacing_m` apart
-/// over the box [low, high]: of the grid points for which `inside` holds, those within a free grain.
-/// NaN when no grid point is inside.
+/// The share of a region that free grains fill, sampled at Halton points (bases 2, 3, 5), one per
+/// spacing³ of the box [low, high]: of the points for which `inside` holds, those within a free
+/// grain. NaN when no point is inside.
 double solid_fraction(const dem::Particles& particles, const Vec3& low_m, const Vec3& high_m, double spacing_m,
                       const std::function<bool(const Vec3&)>& inside);
 
 /// The solid fraction of a pile's core (docs/sandpile.md): within half the fitted cone's base radius
 /// of the axis, at least two largest radii above the floor top and below the fitted cone's surface
-/// (measured along its normal), on a grid of half the smallest radius. NaN when no cone was fitted
+/// (measured along its normal), one sample per (half the smallest radius)³. NaN when no cone was fitted
 /// or the core is empty (a mound lower than four radii).
 double core_solid_fraction(const dem::Particles& particles, const PileMetrics& metrics, double floor_top_m);
 
