@@ -41,6 +41,7 @@ struct Options {
   int threads = 0;
   bool dry_run = false;
   std::vector<std::string> force;
+  std::vector<std::string> only;
   std::vector<std::string> stage_path;
   std::string format = "text";
   std::string stage;
@@ -57,6 +58,7 @@ Workflow load(const Options& o) {
                                      "apophis-2029-quick", fs::current_path())
                     : load_workflow(o.workflow);
   if (!o.store.empty()) wf.store = fs::absolute(o.store);
+  for (const auto& restriction : o.only) restrict_matrix(wf, restriction);
   for (const auto& stage : o.force)
     if (wf.find(stage) == nullptr)
       throw InputError(InputProblem{"command line", "--force", "'" + stage + "'", "a stage of " + wf.source});
@@ -231,6 +233,10 @@ void add_workflow_options(CLI::App* cmd, Options& o) {
       "Content-addressed store (default: the workflow's `store:`, else ./.tidepile of the current directory, "
       "for a workflow file as for the embedded default)");
   cmd->add_option("--stage-path", o.stage_path, "Directory searched first for tidepile-<stage> executables");
+  cmd->add_option("--only", o.only,
+                  "Keep only these values of a matrix axis, AXIS=VALUE[,VALUE...] (repeatable; a campaign's shard: "
+                  "its run is named WORKFLOW.AXIS-VALUE..., its instances keep their cache keys)")
+      ->allow_extra_args(false);
 }
 
 }  // namespace

@@ -155,3 +155,77 @@ TEST(Graph, GatherOfAnUnknownStageIsADanglingInput) {
   EXPECT_NE(error_of("version: 1\nstages:\n  a: {run: report, inputs: {x: {gather: nowhere}}}\n").find("dangling"),
             std::string::npos);
 }
+
+// A lookup writes a setting that belongs to one axis value once (a material's quiescence level):
+// the stage that uses it varies along that axis alone and gets each value's text.
+TEST(Graph, LookupGivesEachAxisValueItsSettingAndVariesAlongThatAxis) {
+  const Graph g = build_graph(parse(R"(version: 1
+matrix:
+  material: [gravel, smooth]
+  site: [p_x, p_y]
+lookup:
+  level: {by: material, values: {gravel: 1.0e-17, smooth: 0}}
+stages:
+  pile: {run: teststage, params: {value: "${material}"}}
+  tuned: {run: teststage, params: {value: "${level}"}}
+  local: {run: teststage, params: {value: "${site}", level: "${level}"}, inputs: {a: pile}}
+)"));
+  ASSERT_EQ(g.axes.at("tuned"), (std::vector<std::string>{"material"}));
+  ASSERT_EQ(g.instances_of("local").size(), 4u);
+  const auto param = [&](const std::string& stage, const Binding& point, const std::string& key) {
+    for (const auto& [k, v] : g.instances[g.instance_for(stage, point)].params)
+      if (k == key) return v;
+    return std::string("none");
+  };
+  EXPECT_EQ(param("tuned", {{"material", "gravel"}, {"site", "p_x"}}, "value"), "1.0e-17");
+  EXPECT_EQ(param("tuned", {{"material", "smooth"}, {"site", "p_x"}}, "value"), "0");
+  EXPECT_EQ(param("local", {{"material", "smooth"}, {"site", "p_y"}}, "level"), "0");
+  EXPECT_EQ(param("local", {{"material", "smooth"}, {"site", "p_y"}}, "value"), "p_y");
+  // the binding (and so the label and the output's file name) holds the axes, not the lookup
+  EXPECT_EQ(g.instances[g.instance_for("tuned", {{"material", "gravel"}})].label(), "tuned[material=gravel]");
+}
+
+TEST(Graph, LookupErrorsNameTheKeyAndTheMissingValue) {
+  const auto expect = [](const std::string& lookup, const std::string& where) {
+    const std::string msg =
+        error_of("version: 1\nmatrix: {m: [a, b]}\nlookup:\n  " + lookup + "\nstages: {s: {run: x}}\n");
+    EXPECT_NE(msg.find(where), std::string::npos) << msg;
+  };
+  expect("l: {by: m, values: {a: 1}}", "'lookup.l.values': found no entry for 'b', expected one per value of matrix.m");
+  expect("l: {by: m, values: {a: 1, b: 2, c: 3}}", "'lookup.l.values': found 'c', expected a value of matrix.m");
+  expect("l: {by: q, values: {a: 1, b: 2}}", "'lookup.l.by': found 'q', expected a matrix axis");
+  expect("m: {by: m, values: {a: 1, b: 2}}", "'lookup.m': found 'm', expected a name that is not a matrix axis");
+  expect("l: {by: m, value: {a: 1}}", "'lookup.l.value': found an unknown key");
+}
+
+// A shard keeps some values of an axis; its instances are the whole campaign's, with the same
+// parameters and inputs (so the same cache keys), and its run gets a name of its own.
+TEST(Graph, ShardKeepsTheCampaignsInstancesForItsValues) {
+  Workflow shard = parse(campaign);
+  restrict_matrix(shard, "trajectory=9,1,5");
+  restrict_matrix(shard, "material=smooth");
+  EXPECT_EQ(shard.name, "wf.trajectory-1-5-9.material-smooth");
+  const Graph part = build_graph(shard), whole = build_graph(parse(campaign));
+  EXPECT_EQ(part.matrix_points.size(), 9u);
+  EXPECT_EQ(part.instances_of("local").size(), 9u);
+  EXPECT_EQ(part.instances_of("flyby").size(), 3u);
+  for (const auto& inst : part.instances) {
+    const Instance& same = whole.instances[whole.instance_for(inst.stage, inst.binding)];
+    EXPECT_EQ(inst.params, same.params) << inst.label();
+    for (const auto& [input, up] : inst.input_instances)
+      EXPECT_EQ(part.instances[up].label(), whole.instances[same.input_instances.at(input)].label());
+  }
+  const auto error = [&](const std::string& restriction) {
+    try {
+      Workflow wf = parse(campaign);
+      restrict_matrix(wf, restriction);
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no InputError");
+  };
+  EXPECT_NE(error("trajectory=13").find("'--only trajectory': found '13', expected a value of matrix.trajectory"),
+            std::string::npos);
+  EXPECT_NE(error("pole=p_x").find("a matrix axis of wf.yaml (material, site, trajectory)"), std::string::npos);
+  EXPECT_NE(error("material=").find("found no value"), std::string::npos);
+}

@@ -41,7 +41,10 @@ std::vector<std::string> stage_axes(const Workflow& wf, const StageDecl& s,
                                     const std::map<std::string, std::vector<std::string>>& known) {
   std::set<std::string> used(s.over.begin(), s.over.end());
   for (const auto& [key, text] : s.params)
-    for (const auto& axis : placeholders(text)) used.insert(axis);
+    for (const auto& name : placeholders(text)) {
+      const Lookup* lookup = wf.find_lookup(name);
+      used.insert(lookup != nullptr ? lookup->by : name);
+    }
   for (const auto& [input, ref] : s.inputs)
     if (!ref.is_file() && !ref.gather) used.insert(known.at(ref.stage).begin(), known.at(ref.stage).end());
   std::vector<std::string> ordered;  // matrix declaration order
@@ -126,6 +129,7 @@ Graph build_graph(const Workflow& wf) {
     const StageDecl& s = *wf.find(name);
     g.axes[name] = stage_axes(wf, s, g.axes);
     for (const Binding& binding : product(wf, g.axes[name])) {
+      const auto values = wf.with_lookups(binding);
       Instance inst;
       inst.stage = name;
       inst.run = s.run;
@@ -133,7 +137,7 @@ Graph build_graph(const Workflow& wf) {
       inst.threads = s.threads;
       inst.definition = "run=" + s.run + "\n";
       for (const auto& [key, text] : s.params) {
-        inst.params.emplace_back(key, substitute(text, binding));
+        inst.params.emplace_back(key, substitute(text, values));
         inst.definition += "param " + key + "=" + inst.params.back().second + "\n";
       }
       for (const auto& [input, ref] : s.inputs) {

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <fstream>
 #include <regex>
 #include <set>
@@ -105,6 +106,41 @@ std::vector<Axis> parse_matrix(const Context& ctx, const YAML::Node& node) {
   return axes;
 }
 
+std::vector<Lookup> parse_lookups(const Context& ctx, const YAML::Node& node, const std::vector<Axis>& matrix) {
+  std::vector<Lookup> lookups;
+  if (!node) return lookups;
+  if (!node.IsMap()) ctx.fail(node, "lookup", describe(node), "a map of name: {by: AXIS, values: {VALUE: TEXT}}");
+  for (const auto& entry : node) {
+    Lookup l{entry.first.as<std::string>(), {}, {}};
+    const std::string key = "lookup." + l.name;
+    if (!std::regex_match(l.name, name_pattern()))
+      ctx.fail(entry.first, key, "'" + l.name + "'", "a name of [a-z0-9_]");
+    if (!entry.second.IsMap()) ctx.fail(entry.second, key, describe(entry.second), "a map with by and values");
+    check_keys(ctx, entry.second, key + ".", {"by", "values"});
+    const YAML::Node by = entry.second["by"], values = entry.second["values"];
+    l.by = by ? scalar_text(ctx, by, key + ".by", "a matrix axis") : "";
+    const auto axis = std::find_if(matrix.begin(), matrix.end(), [&](const Axis& a) { return a.name == l.by; });
+    if (axis == matrix.end())
+      ctx.fail(by ? by : entry.second, key + ".by", by ? describe(by) : "nothing", "a matrix axis");
+    if (std::any_of(matrix.begin(), matrix.end(), [&](const Axis& a) { return a.name == l.name; }))
+      ctx.fail(entry.first, key, "'" + l.name + "'", "a name that is not a matrix axis");
+    if (!values || !values.IsMap())
+      ctx.fail(values ? values : entry.second, key + ".values", values ? describe(values) : "nothing",
+               "a map of axis value: text");
+    for (const auto& v : values) {
+      const std::string value = v.first.as<std::string>();
+      if (std::find(axis->values.begin(), axis->values.end(), value) == axis->values.end())
+        ctx.fail(v.first, key + ".values", "'" + value + "'", "a value of matrix." + l.by);
+      l.values[value] = value_text(ctx, v.second, key + ".values." + value);
+    }
+    for (const auto& value : axis->values)
+      if (!l.values.count(value))
+        ctx.fail(values, key + ".values", "no entry for '" + value + "'", "one per value of matrix." + l.by);
+    lookups.push_back(std::move(l));
+  }
+  return lookups;
+}
+
 InputRef parse_input(const Context& ctx, const YAML::Node& node, const std::string& key) {
   if (node.IsScalar()) {
     if (!std::regex_match(node.Scalar(), name_pattern()))
@@ -174,9 +210,9 @@ void check_references(const Context& ctx, const Workflow& wf, const YAML::Node& 
                  "the name of a stage of this workflow (dangling input)");
     for (const auto& [key, text] : s.params)
       for (const auto& axis : placeholders(text))
-        if (!axes.count(axis))
+        if (!axes.count(axis) && wf.find_lookup(axis) == nullptr)
           ctx.fail(node["params"][key], "stages." + s.name + ".params." + key, "${" + axis + "}",
-                   "a matrix axis (declared under matrix:)");
+                   "a matrix axis (declared under matrix:) or a lookup (under lookup:)");
     for (const auto& axis : s.over)
       if (!axes.count(axis)) ctx.fail(node["over"], "stages." + s.name + ".over", "'" + axis + "'", "a matrix axis");
   }
@@ -188,6 +224,18 @@ const StageDecl* Workflow::find(const std::string& stage) const {
   for (const auto& s : stages)
     if (s.name == stage) return &s;
   return nullptr;
+}
+
+const Lookup* Workflow::find_lookup(const std::string& lookup) const {
+  for (const auto& l : lookups)
+    if (l.name == lookup) return &l;
+  return nullptr;
+}
+
+std::map<std::string, std::string> Workflow::with_lookups(std::map<std::string, std::string> binding) const {
+  for (const auto& l : lookups)
+    if (const auto it = binding.find(l.by); it != binding.end()) binding[l.name] = l.values.at(it->second);
+  return binding;
 }
 
 std::vector<std::string> placeholders(const std::string& text) {
@@ -220,7 +268,7 @@ Workflow parse_workflow(const std::string& yaml_text, const std::string& source,
   }
   if (!root.IsMap()) ctx.fail(root, "", describe(root), "a workflow map with version and stages");
   artifact::reject_repeated_keys(root, source);
-  check_keys(ctx, root, "", {"version", "description", "store", "matrix", "stages"});
+  check_keys(ctx, root, "", {"version", "description", "store", "matrix", "lookup", "stages"});
   if (!root["version"] || !root["version"].IsScalar() || root["version"].Scalar() != "1")
     ctx.fail(root["version"] ? root["version"] : root, "version",
              root["version"] ? describe(root["version"]) : "nothing", "1");
@@ -233,6 +281,7 @@ Workflow parse_workflow(const std::string& yaml_text, const std::string& source,
   wf.store = root["store"] ? base_dir / scalar_text(ctx, root["store"], "store", "a directory path")
                            : std::filesystem::current_path() / ".tidepile";
   wf.matrix = parse_matrix(ctx, root["matrix"]);
+  wf.lookups = parse_lookups(ctx, root["lookup"], wf.matrix);
   const YAML::Node stages = root["stages"];
   if (!stages || !stages.IsMap() || stages.size() == 0)
     ctx.fail(stages ? stages : root, "stages", stages ? describe(stages) : "nothing", "a non-empty map of stages");
@@ -246,6 +295,35 @@ Workflow load_workflow(const std::filesystem::path& file) {
   if (!text) throw InputError(InputProblem{file.string(), "", "no readable file", "a workflow YAML file"});
   const auto dir = std::filesystem::absolute(file).parent_path();
   return parse_workflow(*text, file.string(), file.stem().string(), dir);
+}
+
+void restrict_matrix(Workflow& wf, const std::string& restriction) {
+  const auto eq = restriction.find('=');
+  const std::string name = restriction.substr(0, eq);
+  const auto axis = std::find_if(wf.matrix.begin(), wf.matrix.end(), [&](const Axis& a) { return a.name == name; });
+  std::string axes;
+  for (const auto& a : wf.matrix) axes += (axes.empty() ? "" : ", ") + a.name;
+  if (eq == std::string::npos || axis == wf.matrix.end())
+    throw InputError(InputProblem{"command line", "--only", "'" + restriction + "'",
+                                  "AXIS=VALUE[,VALUE...] with AXIS a matrix axis of " + wf.source + " (" +
+                                      (axes.empty() ? "it has none" : axes) + ")"});
+  std::set<std::string> wanted;
+  std::stringstream list(restriction.substr(eq + 1));
+  for (std::string value; std::getline(list, value, ',');) {
+    if (std::find(axis->values.begin(), axis->values.end(), value) == axis->values.end())
+      throw InputError(InputProblem{"command line", "--only " + name, "'" + value + "'",
+                                    "a value of matrix." + name + " in " + wf.source});
+    wanted.insert(value);
+  }
+  if (wanted.empty())
+    throw InputError(
+        InputProblem{"command line", "--only " + name, "no value", "at least one value of matrix." + name});
+  std::vector<std::string> kept;  // in the declared order, whatever order the command line gave
+  for (const auto& value : axis->values)
+    if (wanted.count(value)) kept.push_back(value);
+  axis->values = kept;
+  wf.name += "." + name;
+  for (const auto& value : kept) wf.name += "-" + value;
 }
 
 }  // namespace tidepile::workflow

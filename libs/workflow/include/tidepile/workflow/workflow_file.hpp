@@ -35,14 +35,28 @@ struct Axis {
   std::vector<std::string> values;
 };
 
+/// `lookup:` NAME: {by: AXIS, values: {VALUE: TEXT, ...}}: ${NAME} is TEXT for the axis's VALUE, so a
+/// setting that belongs to a matrix value (a material's quiescence level) is written once, beside
+/// the others, and a stage that uses it varies along AXIS (GitHub Actions' matrix `include`, reduced
+/// to one axis per name).
+struct Lookup {
+  std::string name;
+  std::string by;
+  std::map<std::string, std::string> values;
+};
+
 struct Workflow {
   std::string source;  ///< file path, or "<embedded default>"
   std::string name;    ///< file stem: names the run's manifest and link tree
   std::string description;
   std::filesystem::path store;  ///< content-addressed store: `store:` beside the file, else ./.tidepile
   std::vector<Axis> matrix;
+  std::vector<Lookup> lookups;
   std::vector<StageDecl> stages;
   [[nodiscard]] const StageDecl* find(const std::string& stage) const;
+  [[nodiscard]] const Lookup* find_lookup(const std::string& lookup) const;
+  /// `binding` (axis -> value) with every lookup whose axis it binds added (name -> text).
+  [[nodiscard]] std::map<std::string, std::string> with_lookups(std::map<std::string, std::string> binding) const;
 };
 
 /// Parses and validates a workflow (format: schemas/workflow.schema.json). Every error is an
@@ -51,6 +65,12 @@ struct Workflow {
 Workflow parse_workflow(const std::string& yaml_text, const std::string& source, const std::string& name,
                         const std::filesystem::path& base_dir);
 Workflow load_workflow(const std::filesystem::path& file);
+
+/// Keeps only some values of one matrix axis, "AXIS=VALUE[,VALUE...]" (`tidepile run --only`: a
+/// campaign's shard). The instances keep their cache keys, so the shards of a campaign fill the store
+/// that the whole campaign reads; the workflow's name gains ".AXIS-VALUE-..." so that each shard's
+/// run keeps its own manifest and campaign table. An unknown axis or value is an InputError.
+void restrict_matrix(Workflow& wf, const std::string& restriction);
 
 /// The ${axis} names a text refers to, in order of appearance.
 std::vector<std::string> placeholders(const std::string& text);
