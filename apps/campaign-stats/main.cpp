@@ -38,9 +38,34 @@ const artifact::Layout& stats_layout() {
            {"/tests/*/dof", DType::f64, {-1}, "1", "its degrees of freedom (levels with runs - 1)"},
            {"/tests/*/p_chi_square", DType::f64, {-1}, "1", "p from the chi-square distribution"},
            {"/tests/*/p_permutation", DType::f64, {-1}, "1", "p from relabelling the runs"},
+           {"/tests/*/detectable_difference",
+            DType::f64,
+            {-1},
+            "1",
+            "the difference in probability between two halves of the levels that the chi-square test detects with "
+            "the stated power at 1 - confidence, with these runs per level (NaN: not even a difference of 1)",
+            true,
+            true},
+           {"/distributions/*/min",
+            DType::f64,
+            {-1},
+            "",
+            "per group: the column's smallest value (unit: the column's)",
+            true,
+            true},
+           {"/distributions/*/quartile_low",
+            DType::f64,
+            {-1},
+            "",
+            "its 25th percentile (linear interpolation)",
+            true,
+            true},
+           {"/distributions/*/median", DType::f64, {-1}, "", "its median", true, true},
+           {"/distributions/*/quartile_high", DType::f64, {-1}, "", "its 75th percentile", true, true},
+           {"/distributions/*/max", DType::f64, {-1}, "", "its largest value", true, true},
            {"/summary/runs", DType::f64, {}, "1", "finished runs counted"},
            {"/summary/excluded_rows", DType::f64, {}, "1", "rows whose stage had not finished (failed, skipped)"}}},
-      {{"/groups/", "groups"}, {"/tests/*/", "groups"}});
+      {{"/groups/", "groups"}, {"/tests/*/", "groups"}, {"/distributions/*/", "groups"}});
   return layout;
 }
 
@@ -53,8 +78,13 @@ cli::StageSpec make_spec() {
       .text("factors", "site,trajectory_set",
             "comma-separated axes across which independence is tested within each group; trajectory_set is the "
             "paper's sets A (trajectories 1-4), B (5-8), C (9-12) of the trajectory axis (§3.2)")
+      .text("describe",
+            "summary.displaced_grains_against_reference,summary.max_displacement_against_reference_over_radius",
+            "comma-separated columns of that stage whose distribution per group is given (quartiles, range)")
       .real("confidence", "1", 0.90, "two-sided confidence of the intervals", {0.5, 1.0, false, false})
       .integer("permutations", "1", 9999, "relabellings of the permutation test", cli::at_least(99))
+      .real("power", "1", 0.80, "power at which each test's detectable difference is stated", {0.5, 1.0, false, false})
+      .integer("power_trials", "1", 2000, "simulated campaigns per difference tried for that power", cli::at_least(100))
       .integer("seed", "1", 1, "seed of the relabellings (the same table gives the same p)", cli::non_negative());
   return {"campaign-stats",
           "Event probabilities with intervals and tests of independence from a campaign table",
@@ -149,16 +179,25 @@ double write_tests(artifact::Writer& w, const Rows& rows, const cli::Params& p, 
                    const std::function<bool(std::size_t)>& has_event) {
   const bool sets = factor == "trajectory_set";
   const std::size_t col = rows.table.column(sets ? "trajectory" : factor);
-  std::vector<double> statistic, dof, p_chi, p_perm;
+  std::vector<double> statistic, dof, p_chi, p_perm, detectable;
   double p_error = 0;
   for (const auto& [group, members] : rows.of_group) {
     std::vector<std::string> level;
     std::vector<bool> event;
+    std::map<std::string, std::int64_t> runs_of_level;
+    double events = 0;
     for (const auto r : members) {
       const std::string& cell = rows.table.rows[r][col];
       level.push_back(sets ? trajectory_set(cell, rows.table.row_origin[r]) : cell);
       event.push_back(has_event(r));
+      ++runs_of_level[level.back()];
+      events += event.back() ? 1 : 0;
     }
+    std::vector<std::int64_t> design;
+    for (const auto& [name, runs] : runs_of_level) design.push_back(runs);
+    detectable.push_back(campaign::detectable_difference(
+        design, events / static_cast<double>(members.size()), 1 - p.real("confidence"), p.real("power"),
+        p.integer("power_trials"), static_cast<std::uint64_t>(p.integer("seed"))));
     const auto test =
         campaign::independence(level, event, p.integer("permutations"), static_cast<std::uint64_t>(p.integer("seed")));
     statistic.push_back(test.statistic);
@@ -168,15 +207,47 @@ double write_tests(artifact::Writer& w, const Rows& rows, const cli::Params& p, 
     if (test.permutations > 0)
       p_error = std::max(
           p_error, std::sqrt(test.p_permutation * (1 - test.p_permutation) / static_cast<double>(test.permutations)));
-    spdlog::info("{} = {}, across {}: chi-square {:.3f} on {} dof, p = {:.3g} (chi-square), {:.3g} (permutation)",
-                 p.text("group_axis"), group, factor, test.statistic, test.dof, test.p_chi_square, test.p_permutation);
+    spdlog::info(
+        "{} = {}, across {}: chi-square {:.3f} on {} dof, p = {:.3g} (chi-square), {:.3g} (permutation); detects a "
+        "difference of {:.2f} between halves of the levels with power {:.2f}",
+        p.text("group_axis"), group, factor, test.statistic, test.dof, test.p_chi_square, test.p_permutation,
+        detectable.back(), p.real("power"));
   }
   const std::string g = "/tests/" + factor + "/";
   w.write(g + "statistic", statistic);
   w.write(g + "dof", dof);
   w.write(g + "p_chi_square", p_chi);
   w.write(g + "p_permutation", p_perm);
+  w.write(g + "detectable_difference", detectable);
   return p_error;
+}
+
+/// The q-quantile of sorted values, interpolated linearly between order statistics (Hyndman & Fan
+/// 1996, definition 7: numpy's and R's default).
+double quantile(const std::vector<double>& sorted, double q) {
+  if (sorted.empty()) return NAN;
+  const double at = q * static_cast<double>(sorted.size() - 1);
+  const auto below = static_cast<std::size_t>(std::floor(at));
+  const std::size_t above = std::min(below + 1, sorted.size() - 1);
+  return sorted[below] + (at - static_cast<double>(below)) * (sorted[above] - sorted[below]);
+}
+
+/// /distributions/COLUMN: per group, the range and quartiles of a column over the finished runs.
+void write_distribution(artifact::Writer& w, const Rows& rows, const std::string& column) {
+  const std::size_t col = rows.table.column(column);
+  std::map<std::string, std::vector<double>> of;
+  for (const auto& [group, members] : rows.of_group) {
+    std::vector<double> values;
+    for (const auto r : members) values.push_back(rows.table.number(r, col));
+    std::sort(values.begin(), values.end());
+    for (const auto& [name, q] :
+         {std::pair{"min", 0.0}, {"quartile_low", 0.25}, {"median", 0.5}, {"quartile_high", 0.75}, {"max", 1.0}})
+      of[name].push_back(quantile(values, q));
+    spdlog::info("{}: {} over {} runs: median {:.4g}, quartiles [{:.4g}, {:.4g}], range [{:.4g}, {:.4g}]", group,
+                 column, values.size(), of["median"].back(), of["quartile_low"].back(), of["quartile_high"].back(),
+                 of["min"].back(), of["max"].back());
+  }
+  for (const auto& [name, values] : of) w.write("/distributions/" + column + "/" + name, values);
 }
 
 void run(cli::StageContext& ctx) {
@@ -190,6 +261,7 @@ void run(cli::StageContext& ctx) {
   double p_error = 0;
   for (const auto& factor : split(p.text("factors")))
     p_error = std::max(p_error, write_tests(w, rows, p, factor, has_event));
+  for (const auto& column : split(p.text("describe"))) write_distribution(w, rows, p.text("stage") + "." + column);
   double counted = 0;
   for (const auto& [group, members] : rows.of_group) counted += static_cast<double>(members.size());
   w.write_scalar("/summary/runs", counted);

@@ -26,12 +26,14 @@ fs::path table(const std::string& name, const std::vector<std::string>& material
   fs::create_directories(dir);
   std::ofstream out(dir / name);
   out << "material,site,trajectory,local.status,local.wall_time_s [s],avalanche.status,avalanche.wall_time_s [s],"
-         "avalanche.summary.event_count [1]\n";
+         "avalanche.summary.event_count [1],avalanche.summary.displaced_grains_against_reference [1],"
+         "avalanche.summary.max_displacement_against_reference_over_radius [1]\n";
   for (const auto& m : materials)
     for (const char* site : {"p_x", "p_y", "p_z"})
       for (int t = 1; t <= 12; ++t)
-        out << m << "," << site << "," << t << ",ran,10,ran,0.1," << (event(m, site, t) ? 2 : 0) << "\n";
-  out << "gravel,p_x,1,FAILED,10,skipped,0,nan\n";  // a run that did not finish: not counted
+        out << m << "," << site << "," << t << ",ran,10,ran,0.1," << (event(m, site, t) ? 2 : 0) << "," << t << ","
+            << 0.1 * t << "\n";
+  out << "gravel,p_x,1,FAILED,10,skipped,0,nan,nan,nan\n";  // a run that did not finish: not counted
   return dir / name;
 }
 
@@ -58,6 +60,19 @@ TEST(CampaignStatsStage, KnownCountsGiveTheirProbabilitiesAndIntervals) {
   EXPECT_NEAR(a.vector("/groups/high")(1), 2.705543454 / (36 + 2.705543454), 1e-9);  // Wilson at k = 0: z²/(n+z²)
   // every material's events spread evenly over the sites: nothing to reject
   for (int g = 0; g < 3; ++g) EXPECT_GT(a.vector("/tests/site/p_permutation")(g), 0.5);
+  // displaced grains = the trajectory number, three sites each: numpy.percentile(repeat(arange(1, 13), 3), q)
+  const std::string grains = "/distributions/avalanche.summary.displaced_grains_against_reference/";
+  EXPECT_EQ(a.vector(grains + "min")(1), 1);
+  EXPECT_DOUBLE_EQ(a.vector(grains + "quartile_low")(1), 3.75);
+  EXPECT_DOUBLE_EQ(a.vector(grains + "median")(1), 6.5);
+  EXPECT_DOUBLE_EQ(a.vector(grains + "quartile_high")(1), 9.25);
+  EXPECT_EQ(a.vector(grains + "max")(1), 12);
+  EXPECT_DOUBLE_EQ(
+      a.vector("/distributions/avalanche.summary.max_displacement_against_reference_over_radius/median")(0), 0.65);
+  // three sites of 12 runs at glass beads' 2/3: the chi-square test at 10 % detects halves that differ by ~0.5
+  const double detectable = a.vector("/tests/site/detectable_difference")(0);
+  EXPECT_GT(detectable, 0.3);
+  EXPECT_LT(detectable, 0.8);
 }
 
 TEST(CampaignStatsStage, ASiteDependenceIsFoundAndShardsGiveWhatOneTableGives) {

@@ -91,3 +91,22 @@ TEST(Statistics, ThePermutationPMatchesChiSquareWhereItHolds) {
   EXPECT_NEAR(t.p_permutation, t.p_chi_square, 0.01) << t.statistic;
   EXPECT_EQ(independence(r.group, r.event, 19999, 7).p_permutation, t.p_permutation);
 }
+
+// The design's power against the normal approximation of the two-proportion test (Fleiss, Levin &
+// Paik 2003, Eq. 4.14): two levels of n runs, p = 0.5 -/+ d/2, two-sided alpha, power 1 - beta:
+// d = z(1 - alpha/2) sqrt(2 pq / n) + z(1 - beta) sqrt((p1 q1 + p2 q2) / n).
+TEST(Statistics, TheDetectableDifferenceOfTwoLevelsIsTheTwoProportionTests) {
+  const double n = 200, alpha = 0.10, power = 0.80;
+  double d = 0.12;
+  for (int i = 0; i < 20; ++i) {  // the formula's fixed point: p1 q1 + p2 q2 depends on d
+    const double p1 = 0.5 - 0.5 * d, p2 = 0.5 + 0.5 * d;
+    d = normal_quantile(1 - 0.5 * alpha) * std::sqrt(2 * 0.25 / n) +
+        normal_quantile(power) * std::sqrt((p1 * (1 - p1) + p2 * (1 - p2)) / n);
+  }
+  EXPECT_NEAR(d, 0.124, 0.001);
+  EXPECT_NEAR(detectable_difference({200, 200}, 0.5, alpha, power, 4000, 3), d, 0.01);
+  // more runs detect less; one run per level can never reject at 10 % (chi-square 2 on 1 dof: p = 0.157)
+  EXPECT_GT(detectable_difference({12, 12, 12}, 0.3, alpha, power, 2000, 3),
+            detectable_difference({48, 48, 48}, 0.3, alpha, power, 2000, 3));
+  EXPECT_TRUE(std::isnan(detectable_difference({1, 1}, 0.5, alpha, power, 500, 3)));
+}

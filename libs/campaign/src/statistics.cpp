@@ -175,4 +175,41 @@ IndependenceTest independence(const std::vector<std::string>& group, const std::
   return t;
 }
 
+namespace {
+
+/// The share of simulated campaigns whose χ² test rejects at `alpha`, the levels' probabilities
+/// p_low (first half) and p_low + difference; `uniforms` holds one draw per run and trial.
+double rejection_share(const std::vector<int>& level_of, int levels, const std::vector<double>& uniforms,
+                       double base_rate, double difference, double alpha) {
+  const double p_low = std::clamp(base_rate - 0.5 * difference, 0.0, 1.0 - difference);
+  const std::size_t n = level_of.size(), trials = uniforms.size() / n;
+  std::vector<bool> event(n);
+  std::size_t rejected = 0;
+  for (std::size_t t = 0; t < trials; ++t) {
+    for (std::size_t i = 0; i < n; ++i)
+      event[i] = uniforms[t * n + i] < (2 * level_of[i] < levels ? p_low : p_low + difference);
+    rejected += chi_square_survival(pearson(level_of, event, levels), levels - 1) < alpha ? 1 : 0;
+  }
+  return static_cast<double>(rejected) / static_cast<double>(trials);
+}
+
+}  // namespace
+
+double detectable_difference(const std::vector<std::int64_t>& runs_per_level, double base_rate, double alpha,
+                             double power, std::int64_t trials, std::uint64_t seed) {
+  const int levels = static_cast<int>(runs_per_level.size());
+  if (levels < 2 || trials < 1) return NAN;
+  std::vector<int> level_of;
+  for (int l = 0; l < levels; ++l)
+    level_of.insert(level_of.end(), static_cast<std::size_t>(runs_per_level[static_cast<std::size_t>(l)]), l);
+  Rng rng(seed);
+  std::vector<double> uniforms(level_of.size() * static_cast<std::size_t>(trials));
+  for (auto& u : uniforms) u = rng.uniform01();
+  const auto share = [&](double d) { return rejection_share(level_of, levels, uniforms, base_rate, d, alpha); };
+  if (share(1.0) < power) return NAN;
+  double low = 0, high = 1;
+  for (int i = 0; i < 14; ++i) (share(0.5 * (low + high)) >= power ? high : low) = 0.5 * (low + high);
+  return high;
+}
+
 }  // namespace tidepile::campaign

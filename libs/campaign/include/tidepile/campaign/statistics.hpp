@@ -38,4 +38,14 @@ struct IndependenceTest {
 IndependenceTest independence(const std::vector<std::string>& group, const std::vector<bool>& event,
                               std::int64_t permutations, std::uint64_t seed);
 
+/// The power a campaign's design gives its test of independence: the smallest difference in event
+/// probability between the two halves of the levels (the first half at p_low, the rest at p_low +
+/// difference, centred on `base_rate` where [0, 1] allows) that Pearson's χ² test at level `alpha`
+/// detects in a share `power` of simulated campaigns with the same runs per level. Simulated with
+/// common random numbers (tidepile::Rng, `seed`: the same draws for every difference, so the
+/// power rises smoothly with it and bisection finds it); NaN when even a difference of 1 is
+/// detected less often (too few runs).
+double detectable_difference(const std::vector<std::int64_t>& runs_per_level, double base_rate, double alpha,
+                             double power, std::int64_t trials, std::uint64_t seed);
+
 }  // namespace tidepile::campaign
