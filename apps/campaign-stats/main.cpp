@@ -63,9 +63,11 @@ const artifact::Layout& stats_layout() {
            {"/distributions/*/median", DType::f64, {-1}, "", "its median", true, true},
            {"/distributions/*/quartile_high", DType::f64, {-1}, "", "its 75th percentile", true, true},
            {"/distributions/*/max", DType::f64, {-1}, "", "its largest value", true, true},
+           {"/runs/axes/*", DType::str, {-1}, "", "per finished run: its value of each matrix axis"},
+           {"/runs/event_value", DType::f64, {-1}, "", "per finished run: its event column (unit: the column's)"},
            {"/summary/runs", DType::f64, {}, "1", "finished runs counted"},
            {"/summary/excluded_rows", DType::f64, {}, "1", "rows whose stage had not finished (failed, skipped)"}}},
-      {{"/groups/", "groups"}, {"/tests/*/", "groups"}, {"/distributions/*/", "groups"}});
+      {{"/groups/", "groups"}, {"/tests/*/", "groups"}, {"/distributions/*/", "groups"}, {"/runs/", "runs"}});
   return layout;
 }
 
@@ -250,6 +252,22 @@ void write_distribution(artifact::Writer& w, const Rows& rows, const std::string
   for (const auto& [name, values] : of) w.write("/distributions/" + column + "/" + name, values);
 }
 
+/// /runs: the finished runs with their axes and event column, in table order (a report's heat map).
+void write_runs(artifact::Writer& w, const Rows& rows, const std::vector<std::string>& axes) {
+  std::vector<std::size_t> finished;
+  for (const auto& [group, members] : rows.of_group) finished.insert(finished.end(), members.begin(), members.end());
+  std::sort(finished.begin(), finished.end());
+  for (const auto& axis : axes) {
+    const std::size_t col = rows.table.column(axis);
+    std::vector<std::string> values;
+    for (const auto r : finished) values.push_back(rows.table.rows[r][col]);
+    w.write_strings("/runs/axes/" + axis, values);
+  }
+  std::vector<double> event_value;
+  for (const auto r : finished) event_value.push_back(rows.table.number(r, rows.event_column));
+  w.write("/runs/event_value", event_value);
+}
+
 void run(cli::StageContext& ctx) {
   const cli::Params& p = ctx.params;
   const Rows rows = finished_rows(ctx);
@@ -262,6 +280,7 @@ void run(cli::StageContext& ctx) {
   for (const auto& factor : split(p.text("factors")))
     p_error = std::max(p_error, write_tests(w, rows, p, factor, has_event));
   for (const auto& column : split(p.text("describe"))) write_distribution(w, rows, p.text("stage") + "." + column);
+  write_runs(w, rows, rows.table.axes());
   double counted = 0;
   for (const auto& [group, members] : rows.of_group) counted += static_cast<double>(members.size());
   w.write_scalar("/summary/runs", counted);

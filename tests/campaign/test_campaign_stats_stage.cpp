@@ -33,7 +33,8 @@ fs::path table(const std::string& name, const std::vector<std::string>& material
       for (int t = 1; t <= 12; ++t)
         out << m << "," << site << "," << t << ",ran,10,ran,0.1," << (event(m, site, t) ? 2 : 0) << "," << t << ","
             << 0.1 * t << "\n";
-  out << "gravel,p_x,1,FAILED,10,skipped,0,nan,nan,nan\n";  // a run that did not finish: not counted
+  if (materials.front() == "gravel")
+    out << "gravel,mp_x,1,FAILED,10,skipped,0,nan,nan,nan\n";  // not finished: not counted
   return dir / name;
 }
 
@@ -102,4 +103,37 @@ TEST(CampaignStatsStage, AMissingColumnIsNamedWithTheOnesThereAre) {
   EXPECT_EQ(r.exit_code, 2) << r.output;
   EXPECT_NE(r.output.find("'materal': found no such column, expected one of: material, site"), std::string::npos)
       << r.output;
+}
+
+// A shard with one trajectory writes its flyby's columns to campaign-shared.csv, another shard has
+// them in its table: the union is read. A point given twice (a shard committed twice) is refused.
+TEST(CampaignStatsStage, ShardsWithOtherColumnsJoinAndARepeatedPointIsRefused) {
+  const auto glass = table("glass2.csv", {"glass_beads"}, by_site);
+  std::ifstream in(glass);
+  std::ofstream wider(dir / "wider.csv");
+  std::string line;
+  for (int i = 0; std::getline(in, line); ++i)
+    wider << (i == 0 ? "x,flyby.status,flyby.wall_time_s [s]" : "x,ran,1") << "," << line << "\n";
+  wider.close();
+  // the extra axis "x" would be another campaign: refused by name
+  const auto bad = run_process(bin("tidepile-campaign-stats") + " --quiet --in table[a]=" + glass.string() +
+                               " --in table[b]=" + (dir / "wider.csv").string() + " --out " + (dir / "w.h5").string());
+  EXPECT_EQ(bad.exit_code, 2) << bad.output;
+  EXPECT_NE(bad.output.find("'axes'"), std::string::npos) << bad.output;
+  const auto smooth = table("smooth2.csv", {"smooth"}, by_site);
+  {
+    std::ifstream s(smooth);
+    std::ofstream extra(dir / "smooth-extra.csv");
+    for (int i = 0; std::getline(s, line); ++i) extra << line << (i == 0 ? ",flyby.summary.v [m/s]" : ",1") << "\n";
+  }
+  const auto joined =
+      run_process(bin("tidepile-campaign-stats") + " --quiet --in table[a]=" + glass.string() +
+                  " --in table[b]=" + (dir / "smooth-extra.csv").string() + " --out " + (dir / "j.h5").string());
+  ASSERT_EQ(joined.exit_code, 0) << joined.output;
+  EXPECT_EQ(tidepile::artifact::Reader(dir / "j.h5").vector("/groups/runs").sum(), 72);
+  const auto twice = run_process(bin("tidepile-campaign-stats") + " --quiet --in table[a]=" + glass.string() +
+                                 " --in table[b]=" + glass.string() + " --out " + (dir / "t.h5").string());
+  EXPECT_EQ(twice.exit_code, 2) << twice.output;
+  EXPECT_NE(twice.output.find("'matrix point': found glass_beads, p_x, 1, expected each point once"), std::string::npos)
+      << twice.output;
 }

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <sstream>
 
 #include "tidepile/core/error.hpp"
@@ -69,16 +70,47 @@ CampaignTable read_campaign_csv(const std::filesystem::path& file) {
   return t;
 }
 
+std::vector<std::string> CampaignTable::axes() const {
+  std::vector<std::string> names;
+  for (const auto& c : columns)
+    if (c.find('.') == std::string::npos) names.push_back(c);
+  return names;
+}
+
+namespace {
+/// A matrix point in two rows (a shard committed twice, shards that overlap) would count twice.
+void reject_repeated_points(const CampaignTable& t) {
+  std::vector<std::size_t> axis_columns;
+  for (const auto& axis : t.axes()) axis_columns.push_back(t.column(axis));
+  std::map<std::vector<std::string>, std::size_t> seen;
+  for (std::size_t r = 0; r < t.rows.size(); ++r) {
+    std::vector<std::string> point;
+    for (const auto c : axis_columns) point.push_back(t.rows[r][c]);
+    const auto [it, fresh] = seen.emplace(point, r);
+    if (!fresh)
+      throw InputError(InputProblem{t.row_origin[r], "matrix point", joined(point),
+                                    "each point once (it is also " + t.row_origin[it->second] + ")"});
+  }
+}
+}  // namespace
+
 CampaignTable concatenate(const std::vector<CampaignTable>& shards) {
   if (shards.empty()) return {};
   CampaignTable all = shards.front();
   auto sorted = [](std::vector<std::string> v) { return std::sort(v.begin(), v.end()), v; };
-  const auto expected = sorted(all.columns);
+  const auto axes = sorted(all.axes());
   for (std::size_t s = 1; s < shards.size(); ++s) {
     const CampaignTable& shard = shards[s];
-    if (sorted(shard.columns) != expected)
-      throw InputError(InputProblem{joined(shard.sources), "columns", joined(shard.columns),
-                                    "the columns of " + joined(shards.front().sources) + ": " + joined(all.columns)});
+    if (sorted(shard.axes()) != axes)
+      throw InputError(InputProblem{joined(shard.sources), "axes", joined(shard.axes()),
+                                    "the axes of " + joined(shards.front().sources) + ": " + joined(all.axes())});
+    // a stage that one instance serves in a shard (one trajectory: its flyby) has its columns in the
+    // shard's campaign-shared.csv, not here: the union of columns, empty where a shard lacks one
+    for (const auto& c : shard.columns)
+      if (std::find(all.columns.begin(), all.columns.end(), c) == all.columns.end()) {
+        all.columns.push_back(c);
+        for (auto& row : all.rows) row.emplace_back();
+      }
     for (std::size_t r = 0; r < shard.rows.size(); ++r) {
       std::vector<std::string> row(all.columns.size());
       for (std::size_t c = 0; c < shard.columns.size(); ++c) row[all.column(shard.columns[c])] = shard.rows[r][c];
@@ -87,6 +119,7 @@ CampaignTable concatenate(const std::vector<CampaignTable>& shards) {
     }
     all.sources.insert(all.sources.end(), shard.sources.begin(), shard.sources.end());
   }
+  reject_repeated_points(all);
   return all;
 }
 

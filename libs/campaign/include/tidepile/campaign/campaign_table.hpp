@@ -18,6 +18,8 @@ struct CampaignTable {
   /// The column named `name`, with or without its " [unit]"; an InputError naming the sources
   /// and the columns there are otherwise.
   [[nodiscard]] std::size_t column(const std::string& name) const;
+  /// The matrix axes: the columns without a stage's prefix.
+  [[nodiscard]] std::vector<std::string> axes() const;
   /// A cell as a number: an InputError naming FILE:LINE, the column and the value otherwise.
   [[nodiscard]] double number(std::size_t row, std::size_t col) const;
 };
@@ -25,8 +27,9 @@ struct CampaignTable {
 /// Reads a campaign.csv; a row whose cell count is not the header's is an InputError (file:line).
 CampaignTable read_campaign_csv(const std::filesystem::path& file);
 
-/// The rows of shards of one campaign, in order. Their columns must be the same (in any order):
-/// an InputError names the shard that differs and how.
+/// The rows of shards of one campaign, in order, with the union of their columns (a cell a shard
+/// lacks is empty). Their axes must be the same (in any order), and no matrix point may come twice:
+/// an InputError names the shard or the rows.
 CampaignTable concatenate(const std::vector<CampaignTable>& shards);
 
 }  // namespace tidepile::campaign
