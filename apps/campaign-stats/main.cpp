@@ -13,6 +13,7 @@
 
 #include "tidepile/artifact/writer.hpp"
 #include "tidepile/campaign/campaign_table.hpp"
+#include "tidepile/campaign/stats_layout.hpp"
 #include "tidepile/campaign/statistics.hpp"
 #include "tidepile/cli/stage.hpp"
 #include "tidepile/core/error.hpp"
@@ -20,56 +21,6 @@
 using namespace tidepile;
 
 namespace {
-
-const artifact::Layout& stats_layout() {
-  using artifact::DType;
-  static const artifact::Layout layout = artifact::with_rows(
-      artifact::Layout{
-          "tidepile.campaign_stats",
-          1,
-          "Event probabilities of a campaign per group, with intervals, and tests of independence per factor",
-          {{"/groups/name", DType::str, {-1}, "", "group (a value of group_axis)"},
-           {"/groups/runs", DType::f64, {-1}, "1", "finished runs of the group"},
-           {"/groups/events", DType::f64, {-1}, "1", "runs whose event column exceeds event_above"},
-           {"/groups/probability", DType::f64, {-1}, "1", "events / runs (NaN: no run)", true, true},
-           {"/groups/low", DType::f64, {-1}, "1", "Wilson interval, lower bound"},
-           {"/groups/high", DType::f64, {-1}, "1", "Wilson interval, upper bound"},
-           {"/tests/*/statistic", DType::f64, {-1}, "1", "Pearson's chi-square across the factor's levels"},
-           {"/tests/*/dof", DType::f64, {-1}, "1", "its degrees of freedom (levels with runs - 1)"},
-           {"/tests/*/p_chi_square", DType::f64, {-1}, "1", "p from the chi-square distribution"},
-           {"/tests/*/p_permutation", DType::f64, {-1}, "1", "p from relabelling the runs"},
-           {"/tests/*/detectable_difference",
-            DType::f64,
-            {-1},
-            "1",
-            "the difference in probability between two halves of the levels that the chi-square test detects with "
-            "the stated power at 1 - confidence, with these runs per level (NaN: not even a difference of 1)",
-            true,
-            true},
-           {"/distributions/*/min",
-            DType::f64,
-            {-1},
-            "",
-            "per group: the column's smallest value (unit: the column's)",
-            true,
-            true},
-           {"/distributions/*/quartile_low",
-            DType::f64,
-            {-1},
-            "",
-            "its 25th percentile (linear interpolation)",
-            true,
-            true},
-           {"/distributions/*/median", DType::f64, {-1}, "", "its median", true, true},
-           {"/distributions/*/quartile_high", DType::f64, {-1}, "", "its 75th percentile", true, true},
-           {"/distributions/*/max", DType::f64, {-1}, "", "its largest value", true, true},
-           {"/runs/axes/*", DType::str, {-1}, "", "per finished run: its value of each matrix axis"},
-           {"/runs/event_value", DType::f64, {-1}, "", "per finished run: its event column (unit: the column's)"},
-           {"/summary/runs", DType::f64, {}, "1", "finished runs counted"},
-           {"/summary/excluded_rows", DType::f64, {}, "1", "rows whose stage had not finished (failed, skipped)"}}},
-      {{"/groups/", "groups"}, {"/tests/*/", "groups"}, {"/distributions/*/", "groups"}, {"/runs/", "runs"}});
-  return layout;
-}
 
 cli::StageSpec make_spec() {
   cli::ParamTable t;
@@ -85,6 +36,10 @@ cli::StageSpec make_spec() {
             "comma-separated columns of that stage whose distribution per group is given (quartiles, range)")
       .real("confidence", "1", 0.90, "two-sided confidence of the intervals", {0.5, 1.0, false, false})
       .integer("permutations", "1", 9999, "relabellings of the permutation test", cli::at_least(99))
+      .integer("planned_runs", "1", 0,
+               "the runs the campaign plans (its matrix points), so that a report says how many of them it rests on; "
+               "0: not stated",
+               cli::non_negative())
       .real("power", "1", 0.80, "power at which each test's detectable difference is stated", {0.5, 1.0, false, false})
       .integer("power_trials", "1", 2000, "simulated campaigns per difference tried for that power", cli::at_least(100))
       .integer("seed", "1", 1, "seed of the relabellings (the same table gives the same p)", cli::non_negative());
@@ -95,7 +50,7 @@ cli::StageSpec make_spec() {
           "Pearson's chi-square test of independence with its permutation p-value.",
           std::move(t),
           {{"table", "campaign.csv", "campaign tables (shards concatenated in order)", true, true, true}},
-          &stats_layout(),
+          &campaign::campaign_stats_layout(),
           "campaign_stats.h5",
           {}};
 }
@@ -274,7 +229,7 @@ void run(cli::StageContext& ctx) {
   const std::function<bool(std::size_t)> has_event = [&](std::size_t r) {
     return rows.table.number(r, rows.event_column) > p.real("event_above");
   };
-  artifact::Writer w(ctx.output, stats_layout());
+  artifact::Writer w(ctx.output, campaign::campaign_stats_layout());
   const double widest = write_probabilities(w, rows, p, has_event);
   double p_error = 0;
   for (const auto& factor : split(p.text("factors")))
@@ -285,6 +240,8 @@ void run(cli::StageContext& ctx) {
   for (const auto& [group, members] : rows.of_group) counted += static_cast<double>(members.size());
   w.write_scalar("/summary/runs", counted);
   w.write_scalar("/summary/excluded_rows", static_cast<double>(rows.excluded));
+  const auto planned = p.integer("planned_runs");
+  w.write_scalar("/summary/planned_runs", planned > 0 ? static_cast<double>(planned) : NAN);
   w.commit(ctx.provenance(
       {{"interval_width_max", widest, "1", "widest confidence interval of a group's probability"},
        {"permutation_p_standard_error_max", p_error, "1", "largest Monte Carlo standard error of a permutation p"}}));

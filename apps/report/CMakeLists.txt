@@ -6,7 +6,7 @@ if(NOT TIDEPILE_PYTHON_EXECUTABLE)
   find_program(TIDEPILE_PYTHON_EXECUTABLE NAMES python3 REQUIRED)
 endif()
 tidepile_add_app(report SOURCES main.cpp DEPS tidepile::cli tidepile::body tidepile::frames tidepile::local
-  tidepile::avalanche tidepile::granular tidepile::reshape tidepile::workflow)
+  tidepile::avalanche tidepile::granular tidepile::reshape tidepile::workflow tidepile::campaign)
 target_compile_definitions(tidepile-report PRIVATE TIDEPILE_PYTHON="${TIDEPILE_PYTHON_EXECUTABLE}")
 # The drawing script lies at ../share/tidepile/report/ from the executable, in the build tree (a
 # copy, refreshed when the script changes) as in an installed tree, so that the stage runs anywhere.

@@ -12,6 +12,7 @@
 #include "tidepile/artifact/writer.hpp"
 #include "tidepile/avalanche/layout.hpp"
 #include "tidepile/body/layouts.hpp"
+#include "tidepile/campaign/stats_layout.hpp"
 #include "tidepile/cli/stage.hpp"
 #include "tidepile/core/error.hpp"
 #include "tidepile/core/process.hpp"
@@ -57,7 +58,8 @@ cli::StageSpec make_spec() {
       "before and after the encounter with its events and classification (Figs. 13-14) and the displaced grains "
       "(Fig. 12); for flexible rubble-pile runs: "
       "the largest shape change against bulk density with the Roche limits (Fig. 6); for a study's campaign table: "
-      "each varying stage's error estimates against its run time. Writes PNG files and index.html "
+      "each varying stage's error estimates against its run time; for campaign statistics: each group's event "
+      "probability with its interval (forest plot) and the event column of every run (heat map). Writes PNG files and index.html "
       "(the scene, the run compared with the paper's own words and numbers, the figures, every artifact's "
       "provenance) beside the output artifact, which "
       "lists them. Needs python3 with matplotlib and h5py (Debian: python3-matplotlib python3-h5py). The drawing is "
@@ -74,7 +76,9 @@ cli::StageSpec make_spec() {
        {"avalanche", "tidepile.avalanche", "avalanche analyses (pile profile before and after)", false, true},
        {"reshape", "tidepile.reshape", "flexible rubble-pile runs (shape change against bulk density)", false, true},
        {"campaign", "tidepile.campaign", "campaign tables of studies (campaign.h5: error against run time)", false,
-        true}},
+        true},
+       {"campaign_stats", "tidepile.campaign_stats",
+        "campaign statistics (event probabilities: forest plot; runs: heat map of the event column)", false, true}},
       &report_layout(),
       "report/report.h5",
       {}};
@@ -123,6 +127,8 @@ void check_inputs(const cli::StageContext& ctx) {
     artifact::Reader(path, reshape::reshape_layout()).check_values();
   for (const auto& [tag, path] : ctx.gathered("campaign"))
     artifact::Reader(path, workflow::campaign_layout()).check_values();
+  for (const auto& [tag, path] : ctx.gathered("campaign_stats"))
+    artifact::Reader(path, campaign::campaign_stats_layout()).check_values();
 }
 
 /// --NAME PATH for a single input, --NAME TAG PATH for each of a gathered one.

@@ -387,13 +387,82 @@ def work_precision_figures(figs, campaigns):
                           f"value of {', '.join(axes)} (work-precision)")
 
 
+def rests_on(f):
+    """'N of M planned runs' (or 'N runs') of a campaign_stats artifact, for captions."""
+    runs = int(dataset(f, "/summary/runs"))
+    planned = float(dataset(f, "/summary/planned_runs"))
+    return f"{runs} of {int(planned)} planned runs" if np.isfinite(planned) else f"{runs} runs"
+
+
+def forest_plot(figs, tag, f):
+    """Each group's event probability with its interval (a forest plot)."""
+    names = [text(n) for n in dataset(f, "/groups/name")]
+    p, low, high = (dataset(f, f"/groups/{k}") for k in ("probability", "low", "high"))
+    events, runs = dataset(f, "/groups/events"), dataset(f, "/groups/runs")
+    fig, ax = plt.subplots(figsize=(6.5, 0.6 * len(names) + 1.4))
+    y = np.arange(len(names))[::-1]
+    ax.errorbar(p, y, xerr=[p - low, high - p], fmt="o", color="k", capsize=4)
+    for yi, pi, k, n in zip(y, p, events, runs):
+        ax.annotate(f"{int(k)}/{int(n)}", (pi, yi), xytext=(0, 7), textcoords="offset points", ha="center",
+                    fontsize=8)
+    ax.set_yticks(y, names)
+    ax.set(xlim=(-0.02, 1.02), ylim=(-0.7, len(names) - 0.3), xlabel="probability that a run has an event",
+           title=f"{tag}: event probability per group ({rests_on(f)})")
+    ax.grid(axis="x", alpha=0.3)
+    fig.tight_layout()
+    figs.save(fig, f"forest-{tag}", f"{tag}: the probability that a run has an event beyond its reference, per "
+              f"group, with its Wilson interval (the stage's confidence), on {rests_on(f)}")
+
+
+def heat_map(figs, tag, f):
+    """The event column of every run: rows the combinations of the other axes, columns the axis with
+    the most values (the trajectory in the 2029 campaign); a blank cell has no finished run."""
+    axes = {name: [text(v) for v in f["runs/axes"][name][()]] for name in f["runs/axes"]}
+    value = dataset(f, "/runs/event_value")
+    if not axes or value.size == 0:
+        return
+    column_axis = "trajectory" if "trajectory" in axes else max(axes, key=lambda a: len(set(axes[a])))
+    row_axes = [a for a in axes if a != column_axis]
+
+    def ordered(values):
+        return sorted(set(values), key=lambda v: (float(v), v) if v.replace(".", "", 1).isdigit() else (math.inf, v))
+
+    columns = ordered(axes[column_axis])
+    row_keys = sorted(set(tuple(axes[a][i] for a in row_axes) for i in range(value.size)))
+    grid = np.full((len(row_keys), len(columns)), np.nan)
+    for i in range(value.size):
+        grid[row_keys.index(tuple(axes[a][i] for a in row_axes)), columns.index(axes[column_axis][i])] = value[i]
+    fig, ax = plt.subplots(figsize=(0.45 * len(columns) + 3.2, 0.32 * len(row_keys) + 1.6))
+    image = ax.imshow(np.ma.masked_invalid(grid), cmap="viridis", aspect="auto",
+                      vmin=0, vmax=max(1.0, np.nanmax(grid) if np.isfinite(grid).any() else 1.0))
+    for r in range(grid.shape[0]):
+        for c in range(grid.shape[1]):
+            if np.isfinite(grid[r, c]):
+                ax.text(c, r, f"{grid[r, c]:g}", ha="center", va="center", fontsize=7,
+                        color="w" if grid[r, c] < 0.6 * image.get_clim()[1] else "k")
+    ax.set_xticks(range(len(columns)), columns)
+    ax.set_yticks(range(len(row_keys)), [", ".join(k) for k in row_keys], fontsize=7)
+    ax.set(xlabel=column_axis, title=f"{tag}: events per run ({rests_on(f)})")
+    fig.colorbar(image, ax=ax, label="event column")
+    fig.tight_layout()
+    figs.save(fig, f"heat-map-{tag}", f"{tag}: the event column of each run ({', '.join(row_axes)} by "
+              f"{column_axis}); blank: no finished run; {rests_on(f)}")
+
+
+def campaign_stats_figures(figs, stats):
+    for tag, path in stats:
+        with h5py.File(path, "r") as f:
+            forest_plot(figs, tag, f)
+            heat_map(figs, tag, f)
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out-dir", required=True)
     ap.add_argument("--body")
     ap.add_argument("--flyby")
     ap.add_argument("--forcing")
-    for many in ("sandpile", "local", "reference", "avalanche", "reshape", "campaign"):
+    for many in ("sandpile", "local", "reference", "avalanche", "reshape", "campaign", "campaign_stats"):
         ap.add_argument(f"--{many}", nargs=2, action="append", default=[], metavar=("TAG", "PATH"))
     ap.add_argument("--title", default="tidepile report")
     ap.add_argument("--generated", default="", help="when the run was made (for the index), e.g. an ISO date")
@@ -419,6 +488,8 @@ def main():
             reshape_figure(figs, args.reshape)
         if args.campaign:
             work_precision_figures(figs, args.campaign)
+        if args.campaign_stats:
+            campaign_stats_figures(figs, args.campaign_stats)
         write_index(os.path.join(args.out_dir, "index.html"), args.title, figs.made, args, args.generated)
     except MissingData as e:
         print(e, file=sys.stderr)

@@ -279,3 +279,37 @@ TEST(ReportCampaign, ErrorAgainstRunTimeForEachVaryingStage) {
             tidepile::sha256_file(dir / "b/work-precision-study-forcing.png"));
   fs::remove_all(dir);
 }
+
+// A campaign's statistics (tidepile-campaign-stats on a table written here) give a forest plot of
+// the groups' probabilities and a heat map of every run's events; another table, another image.
+TEST(ReportCampaign, ForestPlotAndHeatMapFromCampaignStatistics) {
+  const fs::path dir = fs::temp_directory_path() / ("tidepile-report-stats-" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const auto stats = [&](const std::string& name, int shift) {
+    std::ofstream csv(dir / (name + ".csv"));
+    csv << "material,site,trajectory,avalanche.status,avalanche.wall_time_s [s],avalanche.summary.event_count [1],"
+           "avalanche.summary.displaced_grains_against_reference [1],"
+           "avalanche.summary.max_displacement_against_reference_over_radius [1]\n";
+    for (const char* m : {"gravel", "glass_beads"})
+      for (const char* site : {"p_x", "p_y"})
+        for (int t = 1; t <= 4; ++t) csv << m << "," << site << "," << t << ",ran,1," << (t + shift) % 3 << ",1,0.1\n";
+    csv.close();
+    return run_process(bin("tidepile-campaign-stats") + " --quiet --set planned_runs=20 --in table=" +
+                       (dir / (name + ".csv")).string() + " --out " + (dir / ("stats-" + name + ".h5")).string());
+  };
+  ASSERT_EQ(stats("a", 0).exit_code, 0);
+  ASSERT_EQ(stats("b", 1).exit_code, 0);
+  const auto report = [&](const std::string& name) {
+    return run_process("cd " + dir.string() + " && " + bin("tidepile-report") +
+                       " --quiet --set dpi=50 --in 'campaign_stats[c]=stats-" + name + ".h5' --out " + name +
+                       "/report.h5");
+  };
+  const auto r = report("a");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const tidepile::artifact::Reader a(dir / "a/report.h5");
+  EXPECT_EQ(a.strings("/figures"), (std::vector<std::string>{"forest-c.png", "heat-map-c.png"}));
+  EXPECT_NE(a.strings("/captions")[0].find("on 16 of 20 planned runs"), std::string::npos) << a.strings("/captions")[0];
+  ASSERT_EQ(report("b").exit_code, 0);
+  EXPECT_NE(tidepile::sha256_file(dir / "a/heat-map-c.png"), tidepile::sha256_file(dir / "b/heat-map-c.png"));
+  fs::remove_all(dir);
+}
