@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 #include <unistd.h>
+#include <yaml-cpp/yaml.h>
 
 #include <algorithm>
 #include <cmath>
@@ -17,6 +18,7 @@
 #include "tidepile/core/constants.hpp"
 #include "tidepile/core/error.hpp"
 #include "tidepile/core/text_file.hpp"
+#include "tidepile/frames/forcing_artifact.hpp"
 #include "tidepile/granular/layout.hpp"
 #include "tidepile/local/local_artifact.hpp"
 
@@ -73,7 +75,11 @@ cli::StageSpec make_spec() {
       {{"local", "tidepile.local", "the local run (tidepile-local)"},
        {"reference", "tidepile.local", "a reference run of the same pile written with no_flyby", false},
        {"sandpile", "tidepile.sandpile",
-        "the pile the local run started from (its input of that name): its mu_s for the paper's Eq. 8 check", false}},
+        "the pile the local run started from (its input of that name): its mu_s for the paper's Eq. 8 check", false},
+       {"forcing", "tidepile.forcing",
+        "the forcing the local run read (its input of that name): the planet's direction at perigee, against which "
+        "the slump's direction is given (paper 3.4)",
+        false}},
       &avalanche::avalanche_layout(),
       "avalanche.h5",
       {}};
@@ -233,16 +239,42 @@ std::vector<artifact::ErrorEstimate> resolution(const avalanche::Analysis& a, co
        "longest interval between the snapshots that bracket an event: when its grains moved is known to this"}};
 }
 
+/// The hash the local run records for its input `name`, checked against `file`'s content: an
+/// analysis reads the very artifacts the run read.
+void check_input_of_local(const fs::path& file, const std::string& name, const artifact::Provenance& local,
+                          const fs::path& local_path) {
+  const auto it = local.input_hashes.find(name);
+  const std::string hash = artifact::content_hash(file);
+  if (it == local.input_hashes.end() || it->second != hash)
+    throw InputError(
+        InputProblem{file.string(), "content hash", hash.substr(0, 12),
+                     "the hash " + local_path.string() + " records for its input '" + name + "' (" +
+                         (it == local.input_hashes.end() ? std::string("none") : it->second.substr(0, 12)) + ")"});
+}
+
+/// The planet's azimuth in the floor plane of the local run's site at perigee: its LOC position
+/// interpolated linearly to time_from_perigee = 0.
+double planet_azimuth_at_perigee(const fs::path& forcing, const fs::path& local_path) {
+  const auto local = artifact::Reader(local_path, local::local_layout()).provenance();
+  check_input_of_local(forcing, "forcing", local, local_path);
+  const std::string site = YAML::Load(local.parameters_yaml)["site"].as<std::string>();
+  const artifact::Reader f(forcing, frames::forcing_layout());
+  const VecX t = f.vector("/time_from_perigee");
+  const MatN3 planet = f.matrix("/sites/" + site + "/planet_position");
+  const auto after = std::upper_bound(t.data(), t.data() + t.size(), 0.0) - t.data();
+  if (after == 0 || after == t.size())
+    throw InputError(InputProblem{forcing.string(), "/time_from_perigee", "a record without perigee",
+                                  "samples before and after perigee"});
+  const double w = -t(after - 1) / (t(after) - t(after - 1));
+  const Eigen::RowVector3d at = (1 - w) * planet.row(after - 1) + w * planet.row(after);
+  return std::atan2(at.y(), at.x());
+}
+
 /// The pile's μ_s, after checking that `sandpile` is the very pile the local run read (its content
 /// hash is the one local.h5 records for its input 'sandpile').
 double pile_mu_s(const fs::path& sandpile, const fs::path& local_path) {
-  const auto recorded = artifact::Reader(local_path, local::local_layout()).provenance().input_hashes;
-  const auto it = recorded.find("sandpile");
-  const std::string hash = artifact::content_hash(sandpile);
-  if (it == recorded.end() || it->second != hash)
-    throw InputError(InputProblem{sandpile.string(), "content hash", hash.substr(0, 12),
-                                  "the hash " + local_path.string() + " records for its input 'sandpile' (" +
-                                      (it == recorded.end() ? std::string("none") : it->second.substr(0, 12)) + ")"});
+  check_input_of_local(sandpile, "sandpile", artifact::Reader(local_path, local::local_layout()).provenance(),
+                       local_path);
   return artifact::Reader(sandpile, granular::sandpile_layout()).scalar("/material/mu_s");
 }
 
@@ -252,6 +284,8 @@ void run(cli::StageContext& ctx) {
   const bool with_rotation = ctx.params.text("kinetic_energy") == "total";
   avalanche::LocalRun run = read_local(local_path, with_rotation);
   if (ctx.inputs.count("sandpile")) run.pile_mu_s = pile_mu_s(ctx.input("sandpile"), local_path);
+  if (ctx.inputs.count("forcing"))
+    run.planet_azimuth_at_perigee_rad = planet_azimuth_at_perigee(ctx.input("forcing"), local_path);
   std::optional<avalanche::Reference> reference;
   if (ctx.inputs.count("reference"))
     reference = read_reference(ctx.input("reference"), run, with_rotation, settings.reference_window_s);

@@ -142,6 +142,11 @@ TEST(AvalancheMotion, KnownDisplacedGrainsWithTheirDepth) {
   EXPECT_EQ(m.surface_count(), 2);
   EXPECT_NEAR(m.max_over_radius, 0.8, 1e-12);
   EXPECT_NEAR(m.max_m, 0.8 * r, 1e-12 * r);
+  // the slump's mean shift in the floor plane, mass-weighted (the buried grain moved up only)
+  const VecX& kg = p.grains.mass_kg;
+  const double displaced_kg = kg(top) + kg(buried) + kg(ring) + kg(under);
+  EXPECT_NEAR(m.mean_shift_m.x(), (0.5 * kg(top) + 0.8 * kg(ring)) * r / displaced_kg, 1e-15);
+  EXPECT_NEAR(m.mean_shift_m.y(), 0.2 * kg(under) * r / displaced_kg, 1e-15);
   const std::map<Eigen::Index, std::tuple<double, double, bool>> truth{
       {top, {0.5, 0.0, true}}, {buried, {0.3, 6.0, false}}, {ring, {0.8, 0.0, true}}, {under, {0.2, 2.0, false}}};
   for (const auto& g : m.displaced) {

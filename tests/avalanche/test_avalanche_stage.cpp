@@ -68,7 +68,8 @@ std::vector<std::pair<double, MatN3>> snapshots() {
 /// largest kinetic energy, after a quiet start when `quiet_start`.
 void write_local(const fs::path& path, const VecX& kinetic, const std::string& mode, const std::string& skip = "",
                  double spin_J = 0.0, double sample_shift_s = 0.0, Eigen::Index still = -1, double hold_max_J = 0.0,
-                 bool quiet_start = false) {
+                 bool quiet_start = false,
+                 const artifact::Provenance& provenance = {"test_avalanche_stage", "", "", {}, 0.0, 1, {}}) {
   artifact::Layout layout = local::local_layout();
   std::erase_if(layout.datasets, [&](const artifact::DatasetSpec& d) { return d.path == skip; });
   artifact::Writer w(path, layout);
@@ -110,7 +111,7 @@ void write_local(const fs::path& path, const VecX& kinetic, const std::string& m
   for (const auto& spec : layout.datasets)
     if (spec.path.rfind("/summary/", 0) == 0)
       w.write_scalar(spec.path, spec.path == "/summary/hold_max_kinetic_energy" ? hold_max_J : 0.0);
-  w.commit(artifact::Provenance{"test_avalanche_stage", "", "", {}, 0.0, 1, {}});
+  w.commit(provenance);
 }
 
 class AvalancheStage : public ::testing::Test {
@@ -382,4 +383,55 @@ TEST_F(AvalancheStage, HelpListsEveryParameterWithUnitAndDefault) {
   for (const char* text : {"displacement_threshold", "[grain_radius], default 0.1", "relative_prominence",
                            "avalanche_fraction", "--in", "reference"})
     EXPECT_NE(r.output.find(text), std::string::npos) << text;
+}
+
+// The slump's direction (paper §3.4: "slumping toward the receding planet"): the displaced grains'
+// mass-weighted mean shift in the floor plane (here along +x: the apex 0.5 r and the ring grain 0.8 r,
+// the buried grain only up), against the planet's azimuth at perigee from the forcing the run read.
+TEST_F(AvalancheStage, TheSlumpDirectionIsGivenAgainstThePlanetsAtPerigee) {
+  const std::string d = dir_.string();
+  ASSERT_EQ(run_process(bin("tidepile-rubblepile") + " --quiet --out " + d + "/body.h5").exit_code, 0);
+  ASSERT_EQ(
+      run_process(bin("tidepile-flyby") + " --quiet --in body=" + d + "/body.h5 --out " + d + "/flyby.h5").exit_code,
+      0);
+  ASSERT_EQ(run_process(bin("tidepile-forcing") +
+                        " --quiet --set sites=p_y --set map_longitudes=12 --set "
+                        "map_latitudes=6 --in body=" +
+                        d + "/body.h5 --in flyby=" + d + "/flyby.h5 --out " + d + "/forcing.h5")
+                .exit_code,
+            0);
+  write_local(dir_ / "read-forcing.h5", kinetic_J(3e-10), "flyby", "", 0.0, 0.0, -1, 0.0, false,
+              {"test_avalanche_stage",
+               "",
+               "site: p_y\n",
+               {{"forcing", artifact::content_hash(dir_ / "forcing.h5")}},
+               0.0,
+               1,
+               {}});
+  const auto ran = avalanche("--in local=read-forcing.h5 --in forcing=forcing.h5 --out slump.h5");
+  ASSERT_EQ(ran.exit_code, 0) << ran.output;
+  const artifact::Reader a(dir_ / "slump.h5");
+  const double m_apex = pile.grains.mass_kg(apex), m_ring = pile.grains.mass_kg(ring);
+  EXPECT_DOUBLE_EQ(a.scalar("/summary/slump_azimuth_deg"), 0.0);
+  EXPECT_NEAR(a.scalar("/summary/slump_shift"),
+              (0.5 * r * m_apex + 0.8 * r * m_ring) / (m_apex + m_ring + pile.grains.mass_kg(buried)), 1e-15);
+  // the planet's azimuth at the forcing sample nearest perigee: a second reading, within its motion over a sample
+  const artifact::Reader f(dir_ / "forcing.h5");
+  const VecX t = f.vector("/time_from_perigee");
+  Eigen::Index nearest = 0;
+  t.cwiseAbs().minCoeff(&nearest);
+  const MatN3 planet = f.matrix("/sites/p_y/planet_position");
+  const double planet_deg = std::atan2(planet(nearest, 1), planet(nearest, 0)) * 180 / M_PI;
+  const auto apart_deg = [](double a_deg, double b_deg) { return std::abs(std::remainder(a_deg - b_deg, 360.0)); };
+  EXPECT_LT(apart_deg(a.scalar("/summary/planet_azimuth_at_perigee_deg"), planet_deg), 0.5);
+  const double from_planet = a.scalar("/summary/slump_from_planet_deg");
+  EXPECT_GT(from_planet, -180.0);
+  EXPECT_LE(from_planet, 180.0);
+  EXPECT_LT(apart_deg(from_planet, -a.scalar("/summary/planet_azimuth_at_perigee_deg")), 1e-9);
+  // without the forcing the planet's direction is unknown; a forcing the run did not read is refused
+  ASSERT_EQ(avalanche("--in local=read-forcing.h5 --out no-forcing.h5").exit_code, 0);
+  EXPECT_TRUE(std::isnan(artifact::Reader(dir_ / "no-forcing.h5").scalar("/summary/slump_from_planet_deg")));
+  const auto other = avalanche("--in local=local.h5 --in forcing=forcing.h5 --out other.h5");
+  EXPECT_EQ(other.exit_code, 2);
+  EXPECT_NE(other.output.find("records for its input 'forcing' (none)"), std::string::npos) << other.output;
 }

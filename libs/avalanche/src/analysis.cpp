@@ -117,6 +117,7 @@ Analysis analyse(const LocalRun& run, const Settings& s, const std::optional<Ref
   add_shapes(before, after, run.grains, s, a);
   a.max_site_slope_change_rad = max_slope_change_rad(window.site_slope_rad);
   if (run.pile_mu_s) a.safety = safety_check(*run.pile_mu_s, a.before.slope_angle_rad, window.site_slope_rad);
+  a.planet_azimuth_at_perigee_rad = run.planet_azimuth_at_perigee_rad;
   if (!reference) {
     a.outcome = classify(a.encounter.count(), a.free_grains, a.after.slope_angle_rad - a.before.slope_angle_rad,
                          s.classification);

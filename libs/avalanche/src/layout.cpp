@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 
 #include "tidepile/core/constants.hpp"
@@ -25,6 +26,20 @@ double with_reference(const Analysis& a, F value) {
 template <class F>
 double with_safety(const Analysis& a, F value) {
   return a.safety ? value(*a.safety) : std::numeric_limits<double>::quiet_NaN();
+}
+
+constexpr double nan = std::numeric_limits<double>::quiet_NaN();
+
+/// The slump's azimuth (LOC, from x toward y); NaN when no grain was displaced.
+double slump_azimuth_rad(const Analysis& a) {
+  return a.encounter.count() > 0 ? std::atan2(a.encounter.mean_shift_m.y(), a.encounter.mean_shift_m.x()) : nan;
+}
+
+/// The slump's azimuth less the planet's at perigee, in (-180, 180] deg; NaN unless both are known.
+double slump_from_planet_deg(const Analysis& a) {
+  if (!a.planet_azimuth_at_perigee_rad || a.encounter.count() == 0) return nan;
+  const double d = std::remainder(slump_azimuth_rad(a) - *a.planet_azimuth_at_perigee_rad, 2 * pi);
+  return (d == -pi ? pi : d) * deg_per_rad;
 }
 
 std::vector<artifact::DatasetSpec> summary_specs() {
@@ -76,6 +91,19 @@ const std::vector<SummaryField>& summary_fields() {
       {"eq8_margin_deg", "deg",
        "theta_C - the largest slope change: > 0 where Eq. 8 calls the pile safe; NaN without the sandpile input",
        [](A a) { return with_safety(a, [](const SafetyCheck& c) { return c.margin_rad() * deg_per_rad; }); }},
+      {"slump_azimuth_deg", "deg",
+       "azimuth of the displaced grains' mass-weighted mean displacement in the floor plane (LOC, from x toward y; "
+       "paper 3.4's slump direction); NaN when none was displaced",
+       [](A a) { return slump_azimuth_rad(a) * deg_per_rad; }},
+      {"slump_shift", "m", "the length of that mean displacement in the floor plane",
+       [](A a) { return a.encounter.mean_shift_m.norm(); }},
+      {"planet_azimuth_at_perigee_deg", "deg",
+       "azimuth of the planet's direction in the floor plane at perigee (LOC); NaN without the forcing input",
+       [](A a) { return a.planet_azimuth_at_perigee_rad ? *a.planet_azimuth_at_perigee_rad * deg_per_rad : nan; }},
+      {"slump_from_planet_deg", "deg",
+       "slump azimuth less the planet's at perigee, in (-180, 180]: near 0 the pile slumped toward where the planet "
+       "passed; NaN unless both are known",
+       [](A a) { return slump_from_planet_deg(a); }},
       {"classification_code", "1", "0 none, 1 local slides, 2 avalanche (docs/avalanche.md)",
        [](A a) { return count(static_cast<std::int64_t>(a.outcome)); }},
       {"peak_kinetic_energy", "J", "largest total kinetic energy in the window", [](A a) { return a.peak_J; }},

@@ -30,6 +30,7 @@ double depth_below_surface_m(const MatN3& x, const Grains& g, Eigen::Index i) {
 
 Motion motion_between(const MatN3& before, const MatN3& after, const Grains& g, const MotionRule& rule) {
   Motion m;
+  double displaced_kg = 0;
   for (Eigen::Index i = 0; i < g.size(); ++i) {
     if (g.fixed(i)) continue;
     const double moved_m = (after.row(i) - before.row(i)).norm();
@@ -39,7 +40,10 @@ Motion motion_between(const MatN3& before, const MatN3& after, const Grains& g, 
     if (over_radius <= rule.threshold_over_radius) continue;
     const double depth = depth_below_surface_m(before, g, i) / g.radius_m(i);
     m.displaced.push_back({i, over_radius, depth, depth < rule.surface_depth_over_radius});
+    m.mean_shift_m += g.mass_kg(i) * (after.row(i).head<2>() - before.row(i).head<2>()).transpose();
+    displaced_kg += g.mass_kg(i);
   }
+  if (displaced_kg > 0) m.mean_shift_m /= displaced_kg;
   return m;
 }
 

@@ -39,6 +39,8 @@ struct LocalRun {
   /// The pile's noise floor: the largest kinetic energy of the hold after a quiet start (none
   /// without one: the hold then holds the build's own settling, not noise).
   std::optional<double> noise_floor_J;
+  /// The planet's azimuth in the floor plane (LOC, from x toward y) at perigee, when the forcing is given.
+  std::optional<double> planet_azimuth_at_perigee_rad;
 };
 
 /// What a reference run of the same pile (local.h5 written with no_flyby) gives the analysis.
@@ -85,8 +87,9 @@ struct Analysis {
   RadialBins bins;
   VecX height_before_m, height_after_m;
   Outcome outcome = Outcome::none;
-  double max_site_slope_change_rad = 0;  ///< over the window, at the site (0 without the slope series)
-  std::optional<SafetyCheck> safety;     ///< the paper's Eq. 8, when the pile's μ_s is known
+  double max_site_slope_change_rad = 0;                 ///< over the window, at the site (0 without the slope series)
+  std::optional<SafetyCheck> safety;                    ///< the paper's Eq. 8, when the pile's μ_s is known
+  std::optional<double> planet_azimuth_at_perigee_rad;  ///< the run's, when its forcing was given
 };
 
 /// A reference run's level at each sample of `run`'s window: the reference's largest kinetic energy

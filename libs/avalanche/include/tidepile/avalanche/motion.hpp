@@ -35,6 +35,9 @@ struct DisplacedGrain {
 struct Motion {
   std::vector<DisplacedGrain> displaced;
   double max_m = 0, max_over_radius = 0;  ///< over all free grains, displaced or not
+  /// The displaced grains' mass-weighted mean displacement in the floor plane (LOC x, y): where a
+  /// slump went (paper §3.4: "slumping toward the receding planet"); zero when none moved.
+  Eigen::Vector2d mean_shift_m = Eigen::Vector2d::Zero();
   [[nodiscard]] std::int64_t count() const { return static_cast<std::int64_t>(displaced.size()); }
   [[nodiscard]] std::int64_t surface_count() const;
 };
