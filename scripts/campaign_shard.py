@@ -17,7 +17,7 @@ import sys
 
 import yaml
 
-HEADER = ("| shard | rows | finished | stage time (s) | wall (s) | code | committed | command |\n"
+HEADER = ("| shard | rows | finished | stage time (s, the rows' summed) | wall (s) | code | committed | command |\n"
           "|---|---|---|---|---|---|---|---|\n")
 
 
@@ -65,7 +65,9 @@ def main():
     shard = os.path.basename(os.path.normpath(args.run_dir))
     os.makedirs(args.dest, exist_ok=True)
     shutil.copyfile(table, os.path.join(args.dest, shard + ".csv"))
-    stage_s = sum(float(i.get("wall_s", 0) or 0) for i in manifest.get("instances", []) if i.get("status") == "ran")
+    # the rows' stage times as the table records them (a stage that serves several rows, a flyby of
+    # three sites, counts once per row: its runs are seconds against the local runs' minutes)
+    stage_s = sum(float(r[c]) for r in done for c in r if ".wall_time_s" in c and r[c])
     row = (f"| {shard} | {len(rows)} | {len(done)} | {stage_s:.0f} | "
            f"{'' if args.wall is None else f'{args.wall:.0f}'} | {', '.join(stage_versions(args.run_dir, manifest))} | "
            f"{datetime.date.today().isoformat()} | `{args.command}` |\n")
