@@ -38,13 +38,6 @@ stages:
              quiescence_kinetic_energy: 1.0e-16, grain_quiescence: true, wake_damping: 20}
     inputs: {sandpile: pile, forcing: forcing}
     threads: 1
-  loud:
-    run: local
-    # the same, sleeping at 1e-15 J: 100x under the avalanche stage's energy floor (1e-13 J)
-    params: {site: p_y, hold: 1500, quiet_damping: 0.1, quiet_kinetic_energy: 1.0e-16,
-             quiescence_kinetic_energy: 1.0e-15, grain_quiescence: true, wake_damping: 20}
-    inputs: {sandpile: pile, forcing: forcing, quiet_start: fast}
-    threads: 1
   events_exact:
     run: avalanche
     params: {energy_floor: 1.0e-12}
@@ -53,7 +46,3 @@ stages:
     run: avalanche
     params: {energy_floor: 1.0e-12}
     inputs: {local: fast, sandpile: pile}
-  events_loud:
-    run: avalanche
-    params: {energy_floor: 1.0e-12}
-    inputs: {local: loud, sandpile: pile}
