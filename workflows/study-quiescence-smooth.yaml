@@ -28,9 +28,10 @@ stages:
   exact:
     run: local
     params: {site: p_y, hold: 1500, quiet_damping: 0.1, quiet_kinetic_energy: 1.0e-16}
-    # the fast run's quiet start, to the bit the one this run would damp itself (the shards of
-    # 2026-12-24 each damped their own: the same start, docs/local.md)
-    inputs: {sandpile: pile, forcing: forcing, quiet_start: fast}
+    # its own quiet start: to the bit the fast run's (docs/local.md), damped again here because the
+    # fast run of 2026-12-25 was written by a binary of another version label, which a quiet start's
+    # fingerprint then named (since fixed: the code identity)
+    inputs: {sandpile: pile, forcing: forcing}
     threads: 1
   fast:
     run: local

@@ -361,10 +361,12 @@ bool acts_after_the_quiet_start(const std::string& key) {
   return keys.contains(key);
 }
 
-/// What a quiet start depends on, one "key: value" line each: the code, the pile and forcing
-/// records (content hashes) and every parameter but those.
+/// What a quiet start depends on, one "key: value" line each: the code (its identity, as cache keys
+/// hold it: a rebuild at another commit of the same code takes the quiet start over), the pile and
+/// forcing records (content hashes) and every parameter but those.
 std::string quiet_start_fingerprint(const cli::StageContext& ctx) {
-  std::string text = fmt::format("code: {}\n", tidepile::version());
+  static const std::string code = code_identity();
+  std::string text = fmt::format("code: {}\n", code);
   const auto hashes = ctx.provenance({}).input_hashes;
   for (const char* input : {"sandpile", "forcing"}) text += fmt::format("{}: {}\n", input, hashes.at(input));
   for (const auto& spec : ctx.params.table().specs())

@@ -713,6 +713,14 @@ TEST_F(LocalStage, AReferenceTakesOverItsFlybyRunsQuietStartBitIdentically) {
                           " --set quiet_damping=0 --set no_flyby=true --in quiet_start=own_reference.h5"
                           " --out none.h5");
   EXPECT_EQ(without.exit_code, 2) << without.output;
+  // the fingerprint names the code by its identity (--version's second line), not by its version
+  // label: a rebuild of the same code at another commit takes the quiet start over
+  const auto version = sh(bin("tidepile-local") + " --version");
+  const auto code = version.output.find("code ");
+  ASSERT_NE(code, std::string::npos) << version.output;
+  const std::string identity = version.output.substr(code + 5, version.output.find('\n', code) - code - 5);
+  const std::string fingerprint = own.string("/quiet_start/fingerprint");
+  EXPECT_EQ(fingerprint.substr(0, fingerprint.find('\n')), "code: " + identity) << fingerprint;
 }
 
 // Issue 29, item 12: a checkpoint whose step lies beyond the run's end (its stamp matches: the
