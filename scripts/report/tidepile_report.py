@@ -387,6 +387,14 @@ def work_precision_figures(figs, campaigns):
                           f"value of {', '.join(axes)} (work-precision)")
 
 
+def event_column(f):
+    """The column a campaign_stats artifact counted events by (its parameters), for titles."""
+    for line in text(f.attrs.get("parameters_yaml", "")).splitlines():
+        if line.startswith("event_column:"):
+            return line.split(":", 1)[1].split("#")[0].strip()
+    return "event column"
+
+
 def rests_on(f):
     """'N of M planned runs' (or 'N runs') of a campaign_stats artifact, for captions."""
     runs = int(dataset(f, "/summary/runs"))
@@ -399,15 +407,16 @@ def forest_plot(figs, tag, f):
     names = [text(n) for n in dataset(f, "/groups/name")]
     p, low, high = (dataset(f, f"/groups/{k}") for k in ("probability", "low", "high"))
     events, runs = dataset(f, "/groups/events"), dataset(f, "/groups/runs")
-    fig, ax = plt.subplots(figsize=(6.5, 0.6 * len(names) + 1.4))
+    fig, ax = plt.subplots(figsize=(7.5, 0.6 * len(names) + 1.8))
     y = np.arange(len(names))[::-1]
     ax.errorbar(p, y, xerr=[p - low, high - p], fmt="o", color="k", capsize=4)
     for yi, pi, k, n in zip(y, p, events, runs):
         ax.annotate(f"{int(k)}/{int(n)}", (pi, yi), xytext=(0, 7), textcoords="offset points", ha="center",
                     fontsize=8)
     ax.set_yticks(y, names)
-    ax.set(xlim=(-0.02, 1.02), ylim=(-0.7, len(names) - 0.3), xlabel="probability that a run has an event",
-           title=f"{tag}: event probability per group ({rests_on(f)})")
+    ax.set(xlim=(-0.02, 1.02), ylim=(-0.7, len(names) - 0.3),
+           xlabel=f"probability that a run has an event\n({event_column(f)} above the stage's threshold)")
+    ax.set_title(f"{tag}: event probability per group ({rests_on(f)})", fontsize=10)
     ax.grid(axis="x", alpha=0.3)
     fig.tight_layout()
     figs.save(fig, f"forest-{tag}", f"{tag}: the probability that a run has an event beyond its reference, per "
@@ -442,10 +451,10 @@ def heat_map(figs, tag, f):
                         color="w" if grid[r, c] < 0.6 * image.get_clim()[1] else "k")
     ax.set_xticks(range(len(columns)), columns)
     ax.set_yticks(range(len(row_keys)), [", ".join(k) for k in row_keys], fontsize=7)
-    ax.set(xlabel=column_axis, title=f"{tag}: events per run ({rests_on(f)})")
-    fig.colorbar(image, ax=ax, label="event column")
+    ax.set(xlabel=column_axis, title=f"{tag}: {event_column(f)} per run ({rests_on(f)})")
+    fig.colorbar(image, ax=ax, label=event_column(f))
     fig.tight_layout()
-    figs.save(fig, f"heat-map-{tag}", f"{tag}: the event column of each run ({', '.join(row_axes)} by "
+    figs.save(fig, f"heat-map-{tag}", f"{tag}: {event_column(f)} of each run ({', '.join(row_axes)} by "
               f"{column_axis}); blank: no finished run; {rests_on(f)}")
 
 
