@@ -13,8 +13,8 @@
 
 #include "tidepile/artifact/writer.hpp"
 #include "tidepile/campaign/campaign_table.hpp"
-#include "tidepile/campaign/stats_layout.hpp"
 #include "tidepile/campaign/statistics.hpp"
+#include "tidepile/campaign/stats_layout.hpp"
 #include "tidepile/cli/stage.hpp"
 #include "tidepile/core/error.hpp"
 
