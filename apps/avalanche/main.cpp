@@ -239,10 +239,10 @@ std::vector<artifact::ErrorEstimate> resolution(const avalanche::Analysis& a, co
        "longest interval between the snapshots that bracket an event: when its grains moved is known to this"}};
 }
 
-/// The hash the local run records for its input `name`, checked against `file`'s content: an
-/// analysis reads the very artifacts the run read.
-void check_input_of_local(const fs::path& file, const std::string& name, const artifact::Provenance& local,
-                          const fs::path& local_path) {
+/// The local run's provenance, after checking that the hash it records for its input `name` is
+/// `file`'s content: an analysis reads the very artifacts the run read.
+artifact::Provenance check_input_of_local(const fs::path& file, const std::string& name, const fs::path& local_path) {
+  const auto local = artifact::Reader(local_path, local::local_layout()).provenance();
   const auto it = local.input_hashes.find(name);
   const std::string hash = artifact::content_hash(file);
   if (it == local.input_hashes.end() || it->second != hash)
@@ -250,13 +250,13 @@ void check_input_of_local(const fs::path& file, const std::string& name, const a
         InputProblem{file.string(), "content hash", hash.substr(0, 12),
                      "the hash " + local_path.string() + " records for its input '" + name + "' (" +
                          (it == local.input_hashes.end() ? std::string("none") : it->second.substr(0, 12)) + ")"});
+  return local;
 }
 
 /// The planet's azimuth in the floor plane of the local run's site at perigee: its LOC position
 /// interpolated linearly to time_from_perigee = 0.
 double planet_azimuth_at_perigee(const fs::path& forcing, const fs::path& local_path) {
-  const auto local = artifact::Reader(local_path, local::local_layout()).provenance();
-  check_input_of_local(forcing, "forcing", local, local_path);
+  const auto local = check_input_of_local(forcing, "forcing", local_path);
   const std::string site = YAML::Load(local.parameters_yaml)["site"].as<std::string>();
   const artifact::Reader f(forcing, frames::forcing_layout());
   const VecX t = f.vector("/time_from_perigee");
@@ -273,8 +273,7 @@ double planet_azimuth_at_perigee(const fs::path& forcing, const fs::path& local_
 /// The pile's μ_s, after checking that `sandpile` is the very pile the local run read (its content
 /// hash is the one local.h5 records for its input 'sandpile').
 double pile_mu_s(const fs::path& sandpile, const fs::path& local_path) {
-  check_input_of_local(sandpile, "sandpile", artifact::Reader(local_path, local::local_layout()).provenance(),
-                       local_path);
+  check_input_of_local(sandpile, "sandpile", local_path);
   return artifact::Reader(sandpile, granular::sandpile_layout()).scalar("/material/mu_s");
 }
 

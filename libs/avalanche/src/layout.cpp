@@ -16,19 +16,19 @@ namespace {
 
 double count(std::int64_t n) { return static_cast<double>(n); }
 
+constexpr double nan = std::numeric_limits<double>::quiet_NaN();
+
 /// A value known only with a reference run; NaN without one (a campaign table then shows nan).
 template <class F>
 double with_reference(const Analysis& a, F value) {
-  return a.against_reference ? value(a) : std::numeric_limits<double>::quiet_NaN();
+  return a.against_reference ? value(a) : nan;
 }
 
 /// A value of the Eq. 8 check, known only with the pile's μ_s; NaN without it.
 template <class F>
 double with_safety(const Analysis& a, F value) {
-  return a.safety ? value(*a.safety) : std::numeric_limits<double>::quiet_NaN();
+  return a.safety ? value(*a.safety) : nan;
 }
-
-constexpr double nan = std::numeric_limits<double>::quiet_NaN();
 
 /// The slump's azimuth (LOC, from x toward y); NaN when no grain was displaced.
 double slump_azimuth_rad(const Analysis& a) {
