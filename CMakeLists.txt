@@ -17,6 +17,7 @@ option(TIDEPILE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanit
 option(TIDEPILE_NATIVE "Tune for the build machine (-march=native); artifacts stay portable only across identical CPUs" OFF)
 option(TIDEPILE_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(TIDEPILE_BUILD_BENCHMARKS "Build the benchmark executables" ON)
+option(TIDEPILE_SLURM_TESTS "Test the Slurm executor against a real one-node cluster (scripts/slurm-local-cluster.sh; needs slurm-wlm and munge, and root)" OFF)
 
 include(cmake/Warnings.cmake)
 include(cmake/Version.cmake)

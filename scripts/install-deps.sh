@@ -1,14 +1,23 @@
 #!/bin/sh
 # Installs, from Debian 12 packages, what tidepile needs to build, test and draw its report.
 # Idempotent: prints nothing and touches nothing when every package is present.
-# usage: scripts/install-deps.sh [--test]   --test: also what only the test suite uses
+# usage: scripts/install-deps.sh [--test] [--slurm]
+#   --test: also what only the test suite uses
+#   --slurm: Debian's Slurm and munge, for the tests against a real one-node cluster
+#            (scripts/slurm-local-cluster.sh; CMake's TIDEPILE_SLURM_TESTS)
 set -eu
 packages="build-essential cmake git pkg-config
   libeigen3-dev libhdf5-dev libyaml-cpp-dev libspdlog-dev libcli11-dev libgtest-dev libssl-dev
   hdf5-tools python3 python3-matplotlib python3-h5py python3-numpy python3-yaml"
 # valgrind: the readers and the runner under memcheck (ctest sanitize.readers-and-runner-under-valgrind);
 # chromium: the run and report pages in a browser (ctest report.pages-in-a-browser)
-[ "${1:-}" = "--test" ] && packages="$packages valgrind chromium"
+for flag in "$@"; do
+  case $flag in
+    --test) packages="$packages valgrind chromium" ;;
+    --slurm) packages="$packages slurm-wlm munge" ;;
+    *) echo "usage: scripts/install-deps.sh [--test] [--slurm]" >&2; exit 2 ;;
+  esac
+done
 missing=""
 for p in $packages; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing="$missing $p"

@@ -8,10 +8,11 @@ add_test(NAME harness.a-broken-fixture-fails COMMAND test_harness_broken_fixture
 set_tests_properties(harness.a-broken-fixture-fails PROPERTIES LABELS unit
   PASS_REGULAR_EXPRESSION "NeverRuns: its fixture's SetUpTestSuite failed" FAIL_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
 
-# tidepile_add_test(name LABELS unit|physics|workflow|slow... SOURCES ... DEPS ...)
-# One GoogleTest executable per call; every TEST is a CTest test carrying the labels.
+# tidepile_add_test(name LABELS unit|physics|workflow|slow... SOURCES ... DEPS ... [PROPERTIES ...])
+# One GoogleTest executable per call; every TEST is a CTest test carrying the labels (and the
+# further CTest PROPERTIES, e.g. a fixture it needs).
 function(tidepile_add_test name)
-  cmake_parse_arguments(ARG "" "" "LABELS;SOURCES;DEPS" ${ARGN})
+  cmake_parse_arguments(ARG "" "" "LABELS;SOURCES;DEPS;PROPERTIES" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_DEPS} tidepile_test_main tidepile_flags)
   target_include_directories(${name} PRIVATE ${CMAKE_SOURCE_DIR}/tests/support)
@@ -26,7 +27,7 @@ function(tidepile_add_test name)
   # label (checked by the test labels.select-what-they-declare).
   set(label_file ${CMAKE_CURRENT_BINARY_DIR}/${name}_labels.cmake)
   file(WRITE ${label_file} "foreach(test IN LISTS ${name}_TESTS)\n"
-                           "  set_tests_properties(\"\${test}\" PROPERTIES LABELS \"${ARG_LABELS}\")\n"
+                           "  set_tests_properties(\"\${test}\" PROPERTIES LABELS \"${ARG_LABELS}\" ${ARG_PROPERTIES})\n"
                            "endforeach()\n")
   set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${label_file})
 endfunction()

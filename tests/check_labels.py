@@ -11,10 +11,26 @@ import sys
 DECLARATION = re.compile(r"tidepile_add_test\(\s*(\w+)\s+LABELS\s+([\w\s]+?)\s+SOURCES", re.S)
 
 
-def declared(tests_dir):
+OPTION_BLOCK = re.compile(r"^if\((TIDEPILE_\w+)\)\s*$(.*?)^endif\(\)", re.S | re.M)
+
+
+def options_on(build_dir):
+    """The TIDEPILE_* options the build was configured with (its CMakeCache.txt)."""
+    cache = pathlib.Path(build_dir, "CMakeCache.txt").read_text()
+    return set(re.findall(r"^(TIDEPILE_\w+):BOOL=(?:ON|1|TRUE|YES)$", cache, re.M))
+
+
+def declared(tests_dir, build_dir):
+    """Executable -> labels, leaving out those inside an `if(TIDEPILE_OPTION)` block the build does not
+    have on (the real-cluster Slurm tests, TIDEPILE_SLURM_TESTS)."""
+    on = options_on(build_dir)
     out = {}
     for cmake in pathlib.Path(tests_dir).rglob("CMakeLists.txt"):
-        for name, labels in DECLARATION.findall(cmake.read_text()):
+        text = cmake.read_text()
+        for option, block in OPTION_BLOCK.findall(text):
+            if option not in on:
+                text = text.replace(block, "")
+        for name, labels in DECLARATION.findall(text):
             out[name] = labels.split()
     return out
 
@@ -37,7 +53,7 @@ def ctest_names(ctest, build_dir, *selection):
 
 
 def main(tests_dir, build_dir, ctest):
-    declarations = declared(tests_dir)
+    declarations = declared(tests_dir, build_dir)
     if not declarations:
         sys.exit(f"no tidepile_add_test declarations found under {tests_dir}")
     problems = []

@@ -28,3 +28,22 @@ target_compile_definitions(test_workflow_runner PRIVATE TIDEPILE_CODELIB_SOURCE=
 add_test(NAME store.torture COMMAND ${TIDEPILE_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/store_torture.py
                                     ${CMAKE_BINARY_DIR}/bin --kills 50 --seed 1)
 set_tests_properties(store.torture PROPERTIES LABELS "workflow;slow" TIMEOUT 600)
+
+# Issue 33: the Slurm executor against a real one-node cluster (munged, slurmctld, slurmd of
+# Debian's packages), started once for these tests and stopped after them, under the build tree.
+if(TIDEPILE_SLURM_TESTS)
+  set(slurm_dir ${CMAKE_BINARY_DIR}/slurm-cluster)
+  # its own ports, away from the script's default (a user's trial cluster) and Slurm's (6817)
+  set(slurm_env "TIDEPILE_SLURM_DIR=${slurm_dir};TIDEPILE_SLURM_PORT=6937")
+  add_test(NAME slurm.cluster-start COMMAND ${CMAKE_SOURCE_DIR}/scripts/slurm-local-cluster.sh start)
+  add_test(NAME slurm.cluster-stop COMMAND ${CMAKE_SOURCE_DIR}/scripts/slurm-local-cluster.sh stop)
+  set_tests_properties(slurm.cluster-start PROPERTIES FIXTURES_SETUP slurm_cluster LABELS slurm
+                       ENVIRONMENT "${slurm_env}")
+  set_tests_properties(slurm.cluster-stop PROPERTIES FIXTURES_CLEANUP slurm_cluster LABELS slurm
+                       ENVIRONMENT "${slurm_env}")
+  tidepile_add_test(test_workflow_slurm LABELS slurm SOURCES test_slurm_cluster.cpp
+                    DEPS tidepile::workflow tidepile::artifact
+                    PROPERTIES FIXTURES_REQUIRED slurm_cluster RUN_SERIAL TRUE TIMEOUT 900)
+  add_dependencies(test_workflow_slurm tidepile tidepile-teststage)
+  target_compile_definitions(test_workflow_slurm PRIVATE TIDEPILE_SLURM_DIR="${slurm_dir}")
+endif()

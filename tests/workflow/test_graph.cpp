@@ -198,6 +198,24 @@ TEST(Graph, LookupErrorsNameTheKeyAndTheMissingValue) {
   expect("l: {by: m, value: {a: 1}}", "'lookup.l.value': found an unknown key");
 }
 
+// A batch job's resources (--executor slurm) reach each instance and change no definition (so no
+// cache key: a result is the same on a cluster and a workstation); a bad value names its key.
+TEST(Graph, BatchResourcesReachTheInstancesAndStayOutOfTheirDefinitions) {
+  const std::string stage = "version: 1\nstages:\n  s: {run: teststage, params: {value: 1}";
+  const Graph plain = build_graph(parse(stage + "}\n"));
+  const Graph batch = build_graph(parse(stage + ", memory_mb: 4000, time_limit_s: 7200, resubmits: 3}\n"));
+  const Instance& b = batch.instances.at(0);
+  EXPECT_DOUBLE_EQ(b.batch.memory_mb, 4000.0);
+  EXPECT_DOUBLE_EQ(b.batch.time_limit_s, 7200.0);
+  EXPECT_EQ(b.batch.resubmits, 3);
+  EXPECT_EQ(b.definition, plain.instances.at(0).definition);
+  EXPECT_NE(error_of(stage + ", time_limit_s: -5}\n").find("'stages.s.time_limit_s': found '-5'"), std::string::npos)
+      << error_of(stage + ", time_limit_s: -5}\n");
+  EXPECT_NE(error_of(stage + ", resubmits: two}\n").find("'stages.s.resubmits': found 'two', expected an integer >= 0"),
+            std::string::npos)
+      << error_of(stage + ", resubmits: two}\n");
+}
+
 // A shard keeps some values of an axis; its instances are the whole campaign's, with the same
 // parameters and inputs (so the same cache keys), and its run gets a name of its own.
 TEST(Graph, ShardKeepsTheCampaignsInstancesForItsValues) {

@@ -729,16 +729,17 @@ TEST(Runner, GatheredInputsOnTheCommandLine) {
 namespace {
 /// Stand-ins for sbatch, squeue and scancel: sbatch runs the job script in the background and
 /// keeps a marker while it runs (what squeue reports); every sbatch command line is logged.
-void write_fake_slurm(const Sandbox& box) {
+/// `scancel_body` is the stand-in scancel's script (by default it does nothing).
+void write_fake_slurm(const Sandbox& box, const std::string& scancel_body = "exit 0\n") {
   fs::create_directories(box.dir / "slurm");
   box.write("slurm/sbatch",
             "#!/bin/sh\necho \"$@\" >> \"$FAKE_SLURM/sbatch.log\"\nfor a in \"$@\"; do script=$a; done\n"
             "id=$$\ntouch \"$FAKE_SLURM/queued.$id\"\n"
             "(sh \"$script\" > /dev/null 2>&1; rm -f \"$FAKE_SLURM/queued.$id\") > /dev/null 2>&1 &\necho \"$id\"\n");
   box.write("slurm/squeue",
-            "#!/bin/sh\nfor a in \"$@\"; do case $a in --jobs=*) id=${a#--jobs=};; esac; done\n"
-            "[ -e \"$FAKE_SLURM/queued.$id\" ] && echo \"$id\"\nexit 0\n");
-  box.write("slurm/scancel", "#!/bin/sh\nexit 0\n");
+            "#!/bin/sh\nfor a in \"$@\"; do case $a in --jobs=*) ids=$(echo ${a#--jobs=} | tr , ' ');; esac; done\n"
+            "for id in $ids; do [ -e \"$FAKE_SLURM/queued.$id\" ] && echo \"$id|RUNNING\"; done\nexit 0\n");
+  box.write("slurm/scancel", "#!/bin/sh\n" + scancel_body);
   for (const char* tool : {"sbatch", "squeue", "scancel"})
     fs::permissions(box.dir / "slurm" / tool, fs::perms::owner_all, fs::perm_options::add);
 }
@@ -763,4 +764,27 @@ TEST(Runner, SlurmExecutorRunsEachStageAsABatchJob) {
   EXPECT_EQ(std::count(submitted.begin(), submitted.end(), '\n'), 5) << submitted;
   EXPECT_NE(submitted.find("--parsable --partition=test"), std::string::npos) << submitted;
   EXPECT_EQ(count(box.tidepile("run wf.yaml").output, "cached"), 4);
+}
+
+// A job that ends by itself between the runner's last look and its scancel is kept: the
+// stand-in scancel lets the job finish (it waits for it) instead of killing it, as a real one
+// does when the job ended first; the runner reads the job's status file once the cancelled jobs
+// have stopped.
+TEST(Runner, ASlurmJobThatEndsAsItIsCancelledIsKept) {
+  Sandbox box("slurm-race");
+  write_fake_slurm(box,
+                   "for id in \"$@\"; do for i in $(seq 400); do [ -e \"$FAKE_SLURM/queued.$id\" ] || break; "
+                   "sleep 0.05; done; done\n");
+  box.write("wf.yaml", "version: 1\nstages:\n  a: {run: teststage, params: {value: 2, sleep_s: 1.5}}\n");
+  const std::string env =
+      "FAKE_SLURM=" + (box.dir / "slurm").string() + " PATH=" + (box.dir / "slurm").string() + ":$PATH ";
+  const auto stopped = run_process(
+      "cd " + box.dir.string() + "; " + env + bin("tidepile") +
+      " run wf.yaml --executor slurm --poll 0.05 2>&1 & pid=$!; for i in $(seq 400); do ls slurm/queued.* >/dev/null "
+      "2>&1 && break; sleep 0.05; done; sleep 0.3; kill -TERM $pid; wait $pid; echo rc=$?");
+  EXPECT_NE(stopped.output.find("rc=130"), std::string::npos) << stopped.output;
+  EXPECT_NE(stopped.output.find("ran a as the run was stopped"), std::string::npos) << stopped.output;
+  const auto again = box.tidepile("run wf.yaml");
+  ASSERT_EQ(again.exit_code, 0) << again.output;
+  EXPECT_EQ(count(again.output, "cached"), 1) << again.output;
 }

@@ -24,7 +24,7 @@ int spawn_process(const std::vector<std::string>& argv, const std::filesystem::p
     if (::getppid() != parent) ::_exit(127);  // the runner died before prctl took effect
     const int in_fd = ::open("/dev/null", O_RDONLY);
     const int out_fd = ::open(out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    const int err_fd = ::open(err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    const int err_fd = ::open(err.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
     if (in_fd < 0 || out_fd < 0 || err_fd < 0) ::_exit(127);
     ::dup2(in_fd, STDIN_FILENO);
     ::dup2(out_fd, STDOUT_FILENO);

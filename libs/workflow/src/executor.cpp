@@ -30,14 +30,14 @@ Completion LocalExecutor::wait_any(std::chrono::duration<double> at_most) {
     }
     if (pid > 0) continue;  // a child that is not one of our jobs
     if (pid < 0 && errno != EINTR) throw Error(ExitCode::internal, "waitpid failed with jobs still running");
-    if (pid < 0 || std::chrono::steady_clock::now() >= deadline) return {Completion::none};
+    if (pid < 0 || std::chrono::steady_clock::now() >= deadline) return {Completion::none, -1, 0, ""};
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
 }
 
 Completion LocalExecutor::completion(const Child& child, int status) {
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - child.started).count();
-  return {child.instance, exit_code_of(status), wall};
+  return {child.instance, exit_code_of(status), wall, ""};
 }
 
 std::vector<Completion> LocalExecutor::terminate_all() {

@@ -135,6 +135,7 @@ Graph build_graph(const Workflow& wf) {
       inst.run = s.run;
       inst.binding = binding;
       inst.threads = s.threads;
+      inst.batch = s.batch;
       inst.definition = "run=" + s.run + "\n";
       for (const auto& [key, text] : s.params) {
         inst.params.emplace_back(key, substitute(text, values));

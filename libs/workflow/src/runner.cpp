@@ -169,6 +169,13 @@ std::optional<std::vector<StageTool::Input>> declared_inputs(const fs::path& exe
 
 namespace {
 
+/// Opens a segment of a stage's log: the stage appends to log.txt, so a stage resumed after a
+/// time limit keeps every segment's lines, each under its own header.
+void begin_log_segment(const fs::path& log, const std::string& resumed) {
+  std::ofstream(log, std::ios::app) << fmt::format("== tidepile: segment started {}{} ==\n", utc_now_text(),
+                                                   resumed.empty() ? "" : ", " + resumed);
+}
+
 /// "resumed from step N" when `workdir` holds a checkpoint to continue from, "" otherwise (the step
 /// is the engine's /state/step, or a stand-in stage's /step).
 std::string resume_point(const fs::path& workdir) {
@@ -413,6 +420,8 @@ Job Runner::make_job(std::size_t i, const fs::path& workdir, const std::vector<O
   for (const auto& [name, file] : inst.input_files) job.argv.push_back("--in=" + name + "=" + file.string());
   job.stdout_file = workdir / "stdout.txt";
   job.stderr_file = workdir / "log.txt";
+  job.memory_mb = inst.batch.memory_mb;
+  job.time_limit_s = inst.batch.time_limit_s;
   return job;
 }
 
@@ -449,6 +458,7 @@ void Runner::finish(std::size_t i, const Completion& done, std::vector<Outcome>&
     o.message = !publish_error.empty() ? "its result could not be stored: " + publish_error
                 : done.exit_code == 0  ? "exited 0 without writing its output (or wrote an empty one)"
                                        : last_lines(read_text_file(workdir / "log.txt").value_or(""), 4);
+    if (!done.ended_as.empty()) o.message = "ended " + done.ended_as + (o.message.empty() ? "" : ": " + o.message);
     fs::create_directories(run_dir() / "logs");
     fs::copy_file(workdir / "log.txt", run_dir() / "logs" / (inst.label() + ".log"),
                   fs::copy_options::overwrite_existing);
@@ -460,6 +470,20 @@ void Runner::finish(std::size_t i, const Completion& done, std::vector<Outcome>&
   workdirs_.erase(i);
   started_at_.erase(i);
   building_.erase(i);
+}
+
+bool Runner::resubmit_after_time_limit(const Completion& done, Executor& executor, std::vector<Outcome>& outcomes) {
+  const std::size_t i = done.instance;
+  const Instance& inst = graph_.instances[i];
+  if (done.ended_as.find("TIMEOUT") == std::string::npos || resubmitted_[i] >= inst.batch.resubmits ||
+      !tool(inst.run).resumable || !Store::holds_checkpoint(workdirs_.at(i)))
+    return false;
+  ++resubmitted_[i];
+  spdlog::warn("{} ended {}: submitted again from its checkpoint ({} of {})", inst.label(), done.ended_as,
+               resubmitted_[i], inst.batch.resubmits);
+  begin_log_segment(workdirs_.at(i) / "log.txt", resume_point(workdirs_.at(i)));
+  executor.start(make_job(i, workdirs_.at(i), outcomes));
+  return true;
 }
 
 void Runner::keep_if_finished(const Completion& done, std::vector<Outcome>& outcomes) {
@@ -541,8 +565,9 @@ std::vector<Outcome> Runner::run(Executor& executor) {
       started_at_[i] = std::chrono::steady_clock::now();
       building_[i] = m;
       locks_[i] = std::move(lock);
-      executor.start(make_job(i, workdir, outcomes));
       const std::string resumed = forced ? "" : resume_point(workdir);
+      begin_log_segment(workdir / "log.txt", resumed);
+      executor.start(make_job(i, workdir, outcomes));
       spdlog::info("start {} ({}); log: {}", graph_.instances[i].label(),
                    resumed.empty() ? outcomes[i].reason : resumed, (workdir / "log.txt").string());
       it = waiting.erase(it);
@@ -559,6 +584,7 @@ std::vector<Outcome> Runner::run(Executor& executor) {
         if (options_.on_progress) options_.on_progress(snapshot(waiting, executor.slots(), clock.elapsed_s()));
         continue;
       }
+      if (resubmit_after_time_limit(done, executor, outcomes)) continue;
       finish(done.instance, done, outcomes);
       const Outcome& o = outcomes[done.instance];
       const RunSnapshot now = snapshot(waiting, executor.slots(), clock.elapsed_s());

@@ -158,12 +158,24 @@ InputRef parse_input(const Context& ctx, const YAML::Node& node, const std::stri
   ctx.fail(node, key, describe(node), "a stage name, {file: PATH} or {gather: STAGE}");
 }
 
+/// node[key] as a number > 0; 0 when absent.
+double positive_number(const Context& ctx, const YAML::Node& node, const std::string& where, const char* key,
+                       const char* expected) {
+  const auto value = node[key];
+  if (!value) return 0;
+  double x = 0;
+  if (!value.IsScalar() || !YAML::convert<double>::decode(value, x) || !(x > 0))
+    ctx.fail(value, where + key, describe(value), expected);
+  return x;
+}
+
 StageDecl parse_stage(const Context& ctx, const std::string& name, const YAML::Node& node) {
   const std::string where = "stages." + name + ".";
   if (!std::regex_match(name, name_pattern()))
     ctx.fail(node, "stages." + name, "'" + name + "'", "a stage name of [a-z0-9_]");
   if (!node.IsMap()) ctx.fail(node, "stages." + name, describe(node), "a map with run, params, inputs");
-  check_keys(ctx, node, where, {"run", "params", "inputs", "over", "threads"});
+  check_keys(ctx, node, where,
+             {"run", "params", "inputs", "over", "threads", "memory_mb", "time_limit_s", "resubmits"});
   StageDecl s;
   s.name = name;
   s.line = node.Mark().line + 1;
@@ -195,6 +207,12 @@ StageDecl parse_stage(const Context& ctx, const std::string& name, const YAML::N
     if (!threads.IsScalar() || !YAML::convert<int>::decode(threads, n) || n < 1)
       ctx.fail(threads, where + "threads", describe(threads), "an integer >= 1");
     s.threads = n;
+  }
+  s.batch.memory_mb = positive_number(ctx, node, where, "memory_mb", "a memory in MiB > 0");
+  s.batch.time_limit_s = positive_number(ctx, node, where, "time_limit_s", "a time limit in s > 0");
+  if (const auto resubmits = node["resubmits"]) {
+    if (!resubmits.IsScalar() || !YAML::convert<int>::decode(resubmits, s.batch.resubmits) || s.batch.resubmits < 0)
+      ctx.fail(resubmits, where + "resubmits", describe(resubmits), "an integer >= 0");
   }
   return s;
 }

@@ -6,9 +6,9 @@
 
 namespace tidepile {
 
-/// Starts argv[0] (looked up on PATH) with stdin from /dev/null and stdout/stderr to the files;
-/// returns its pid. The child gets SIGTERM when this process dies (PR_SET_PDEATHSIG), so a killed
-/// parent leaves no orphan burning CPU.
+/// Starts argv[0] (looked up on PATH) with stdin from /dev/null and stdout/stderr to the files
+/// (stderr appended to, so that a resumed stage's log keeps its earlier segments); returns its pid. The child gets
+/// SIGTERM when this process dies (PR_SET_PDEATHSIG), so a killed parent leaves no orphan burning CPU.
 int spawn_process(const std::vector<std::string>& argv, const std::filesystem::path& stdout_file,
                   const std::filesystem::path& stderr_file);
 

@@ -17,6 +17,8 @@ struct Job {
   std::filesystem::path stdout_file;
   std::filesystem::path stderr_file;
   int threads = 1;
+  double memory_mb = 0;     ///< asked of a cluster (0: its default); local processes ignore it
+  double time_limit_s = 0;  ///< asked of a cluster (0: the partition's limit)
 };
 
 struct Completion {
@@ -26,6 +28,9 @@ struct Completion {
   std::size_t instance = 0;
   int exit_code = -1;  ///< -1: killed by a signal
   double wall_s = 0;
+  /// How the job ended where its executor knows more than the exit code (a Slurm job's state:
+  /// "TIMEOUT", "CANCELLED", "OUT_OF_MEMORY", ...); empty otherwise.
+  std::string ended_as;
 };
 
 /// Where jobs run. The graph and the cache know only this interface, so a cluster executor

@@ -21,6 +21,7 @@ struct Instance {
   std::map<std::string, std::size_t> input_instances;        ///< input name -> upstream instance id
   std::map<std::string, std::filesystem::path> input_files;  ///< input name -> file
   int threads = 0;
+  BatchResources batch;                     ///< not in `definition`: it changes no result
   std::string definition;                   ///< canonical text of run, params and inputs: equal text = same instance
   [[nodiscard]] std::string label() const;  ///< "local[material=gravel,site=p_y]"
   /// Its name under outputs/<stage>/: "material=gravel,site=p_y", or the stage's name without axes.

@@ -17,6 +17,16 @@ struct InputRef {
   [[nodiscard]] bool is_file() const { return stage.empty(); }
 };
 
+/// What a batch job of a stage asks the cluster for beyond its threads (--executor slurm); none of
+/// it changes a result, so none of it is in a cache key. The local executor ignores it.
+struct BatchResources {
+  double memory_mb = 0;     ///< --mem (0: the cluster's default)
+  double time_limit_s = 0;  ///< --time (0: the partition's limit)
+  /// Times a stage that Slurm stopped at its time limit is submitted again from its checkpoint
+  /// (a resumable stage that wrote one); 0: it fails.
+  int resubmits = 0;
+};
+
 /// One stage as written in the workflow file, before matrix expansion.
 struct StageDecl {
   std::string name;
@@ -27,7 +37,8 @@ struct StageDecl {
   std::map<std::string, InputRef> inputs;
   std::vector<std::string> over;  ///< axes varied explicitly (beyond those its parameters and inputs use)
   int threads = 0;                ///< 0: the runner divides its threads among parallel jobs
-  int line = 0;                   ///< line of the stage in the file, for messages
+  BatchResources batch;
+  int line = 0;  ///< line of the stage in the file, for messages
 };
 
 struct Axis {
