@@ -147,24 +147,53 @@ def label_events(ax, analysis_path):
     return len(times)
 
 
+def material_of(tag):
+    """The material=... of a run's tag ("" when it names none): the panel it is drawn in."""
+    for part in tag.split(","):
+        if part.startswith("material="):
+            return part.split("=", 1)[1]
+    return ""
+
+
+def awake(energy):
+    """The kinetic energy where the pile was integrated; NaN where it slept (quiescence records 0
+    there), so a nap is a gap in the curve, not a plunge to the axis."""
+    return np.where(energy > 0, energy, np.nan)
+
+
+def draw_reference(ax, ref_path, colour, label):
+    with h5py.File(ref_path, "r") as f:
+        # its forcing is held at the window start, so its forcing time does not advance:
+        # drawn against the time the flyby run would have reached, window start + elapsed
+        hold = float(dataset(f, "window/hold"))
+        elapsed = dataset(f, "series/time") - hold
+        t = (float(dataset(f, "window/start_time")) + elapsed) / 60.0
+        energy = dataset(f, "series/kinetic_translational") + dataset(f, "series/kinetic_rotational")
+        in_window = elapsed >= 0
+        ax.semilogy(t[in_window], awake(energy[in_window]), color=colour, lw=0.7, ls="--", label=f"{label} (no flyby)")
+
+
 def local_energy_figure(figs, runs, references, analyses, sandpiles, scene):
-    """Total kinetic energy against time from perigee, one colour per run, the events of its
-    avalanche analysis (same tag) numbered at their peaks (paper Figs. 12-13). The caption names
-    only what is drawn."""
-    fig, ax = plt.subplots(figsize=(8.5, 4.8))
+    """Total kinetic energy against time from perigee with the planet distance, one panel per
+    material (paper Figs. 13-14: one per sandpile), one colour per run, the events of its avalanche
+    analysis (same tag) numbered at their peaks; naps (quiescence) are gaps. The caption names only
+    what is drawn."""
+    materials = sorted({material_of(tag) for tag, _ in runs})
+    fig, axes = plt.subplots(len(materials), 1, figsize=(8.5, 2.2 + 2.6 * len(materials)), sharex=True, squeeze=False)
+    panel = {m: axes[k, 0] for k, m in enumerate(materials)}
     colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
-    twin = None
-    drawn_references = numbered_events = 0
+    drawn_references = numbered_events = naps = 0
     for k, (tag, path) in enumerate(runs):
-        colour = colours[k % len(colours)]
+        ax, colour = panel[material_of(tag)], colours[k % len(colours)]
         label = run_label(tag, path, sandpiles)
         with h5py.File(path, "r") as f:
             t = dataset(f, "series/forcing_time") / 60.0
             energy = dataset(f, "series/kinetic_translational") + dataset(f, "series/kinetic_rotational")
-            hold = float(dataset(f, "window/hold"))
-            in_window = dataset(f, "series/time") >= hold
-            ax.semilogy(t[in_window], np.maximum(energy[in_window], 1e-30), color=colour, lw=0.9, label=label)
-            if twin is None:
+            in_window = dataset(f, "series/time") >= float(dataset(f, "window/hold"))
+            naps += int(np.count_nonzero(energy[in_window] <= 0) > 0)
+            ax.semilogy(t[in_window], awake(energy[in_window]), color=colour, lw=0.9, label=label)
+            if not hasattr(ax, "distance_drawn"):
+                ax.distance_drawn = True
                 twin = ax.twinx()
                 twin.plot(t[in_window], dataset(f, "series/planet_distance")[in_window] / EARTH_RADIUS_M, color="0.6",
                           ls=":", lw=0.8)
@@ -173,25 +202,20 @@ def local_energy_figure(figs, runs, references, analyses, sandpiles, scene):
             if analysis_tag == tag:
                 numbered_events += label_events(ax, analysis_path)
         for ref_tag, ref_path in references:
-            if ref_tag != tag:
-                continue
-            drawn_references += 1
-            with h5py.File(ref_path, "r") as f:
-                # its forcing is held at the window start, so its forcing time does not advance:
-                # drawn against the time the flyby run would have reached, window start + elapsed
-                hold = float(dataset(f, "window/hold"))
-                elapsed = dataset(f, "series/time") - hold
-                t = (float(dataset(f, "window/start_time")) + elapsed) / 60.0
-                energy = dataset(f, "series/kinetic_translational") + dataset(f, "series/kinetic_rotational")
-                in_window = elapsed >= 0
-                ax.semilogy(t[in_window], np.maximum(energy[in_window], 1e-30), color=colour, lw=0.7, ls="--",
-                            label=f"{label} (no flyby)")
-    ax.axvline(0, color="0.6", lw=0.8)
-    ax.set(xlabel="time from perigee [min]", ylabel="kinetic energy [J]",
-           title=f"Kinetic energy of the sandpiles through the encounter; {scene}")
-    ax.legend(fontsize=8)
+            if ref_tag == tag:
+                drawn_references += 1
+                draw_reference(ax, ref_path, colour, label)
+    for m, ax in panel.items():
+        ax.axvline(0, color="0.6", lw=0.8)
+        ax.set(ylabel="kinetic energy [J]", title=m.replace("_", " ") if m else None)
+        ax.legend(fontsize=6.5, loc="upper left")
+    axes[-1, 0].set_xlabel("time from perigee [min]")
+    fig.suptitle(f"Kinetic energy of the sandpiles through the encounter; {scene}", fontsize=10)
     fig.tight_layout()
-    parts = ["Total kinetic energy against time from perigee", "dotted: the planet distance"]
+    parts = ["Total kinetic energy against time from perigee" + (", one panel per material" if len(materials) > 1 else ""),
+             "dotted: the planet distance"]
+    if naps:
+        parts.append("gaps: the pile asleep (quiescence), not integrated")
     if drawn_references:
         parts.append("dashed: the reference run without flyby")
     if analyses:
