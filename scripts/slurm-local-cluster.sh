@@ -96,7 +96,10 @@ start() {
   command -v slurmctld >/dev/null && command -v munged >/dev/null ||
     die "slurm-wlm and munge are not installed (scripts/install-deps.sh --slurm)"
   for d in "${DAEMONS[@]}"; do alive "$d" && die "$d is already running (pid $(pid_of "$d")); stop first"; done
+  [[ -n $(ls -A /sys/fs/cgroup 2>/dev/null) ]] ||
+    die "slurmd needs a mounted cgroup file system at /sys/fs/cgroup, and this machine has none (a chroot without /sys?)"
   write_config
+  mkdir -p "$DIR/spool/slurmd-$NODE"
   start_munge
   wait_for 10 munged test -S "$DIR/munge/munge.socket.2"
   slurmctld -f "$CONF"
