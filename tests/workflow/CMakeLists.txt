@@ -30,7 +30,8 @@ add_test(NAME store.torture COMMAND ${TIDEPILE_SYSTEM_PYTHON} ${CMAKE_CURRENT_SO
 set_tests_properties(store.torture PROPERTIES LABELS "workflow;slow" TIMEOUT 600)
 
 # Issue 33: the Slurm executor against a real one-node cluster (munged, slurmctld, slurmd of
-# Debian's packages), started once for these tests and stopped after them, under the build tree.
+# Debian's packages), started once for these tests and stopped after them, under the build tree;
+# they share it one at a time (RESOURCE_LOCK) while the rest of the suite runs beside them.
 if(TIDEPILE_SLURM_TESTS)
   set(slurm_dir ${CMAKE_BINARY_DIR}/slurm-cluster)
   # its own ports, away from the script's default (a user's trial cluster) and Slurm's (6817)
@@ -43,7 +44,7 @@ if(TIDEPILE_SLURM_TESTS)
                        ENVIRONMENT "${slurm_env}")
   tidepile_add_test(test_workflow_slurm LABELS slurm SOURCES test_slurm_cluster.cpp
                     DEPS tidepile::workflow tidepile::artifact
-                    PROPERTIES FIXTURES_REQUIRED slurm_cluster RUN_SERIAL TRUE TIMEOUT 900)
+                    PROPERTIES FIXTURES_REQUIRED slurm_cluster RESOURCE_LOCK slurm_cluster TIMEOUT 900)
   add_dependencies(test_workflow_slurm tidepile tidepile-teststage)
   target_compile_definitions(test_workflow_slurm PRIVATE TIDEPILE_SLURM_DIR="${slurm_dir}")
 endif()
