@@ -5,8 +5,8 @@
 #   (none)  the runner and the stages only: what `tidepile run` needs (README command 1)
 #   --all   everything: also the tests and the benchmarks
 #   --ci    everything, compiler warnings as errors, and the tests against a real one-node Slurm
-#           cluster (Debian's slurm-wlm and munge; started and stopped by the tests) where the
-#           machine can run one (slurmd needs a mounted cgroup file system), as in CI (README command 2)
+#           cluster (Debian's slurm-wlm and munge; started and stopped by the tests), as in CI
+#           (README command 2)
 set -eu
 cd "$(dirname "$0")/.."
 werror=OFF
@@ -18,13 +18,7 @@ slurm_tests=OFF
 # the full builds keep one unit per file, the faster to rebuild after an edit
 unity=ON
 case "${1:-}" in
-  --ci) werror=ON target="" deps="--test" unity=OFF
-    # Slurm 22.05's slurmd will not start without /sys/fs/cgroup (a chroot without /sys)
-    if [ -n "$(ls -A /sys/fs/cgroup 2>/dev/null)" ]; then
-      deps="--test --slurm" slurm_tests=ON
-    else
-      echo "tidepile: no cgroup file system at /sys/fs/cgroup, so no Slurm daemons here: the real-cluster tests (ctest -L slurm) are left out"
-    fi ;;
+  --ci) werror=ON target="" deps="--test --slurm" unity=OFF slurm_tests=ON ;;
   --all) target="" deps="--test" unity=OFF ;;
   "") ;;
   *) echo "usage: scripts/setup.sh [--all|--ci]" >&2; exit 2 ;;

@@ -7,6 +7,7 @@
 #   scripts/slurm-local-cluster.sh status
 #   scripts/slurm-local-cluster.sh stop     # stops every daemon it started, by pid
 #   scripts/slurm-local-cluster.sh restart-controller [SECONDS]   # the tests' controller fault
+#   scripts/slurm-local-cluster.sh restart-node   # the tests' lost node (NODE_FAIL)
 #
 # Everything lives under $TIDEPILE_SLURM_DIR (default /tmp/tidepile-slurm): its own munge key and
 # socket, slurm.conf, spool, state and logs, and its own ports (TIDEPILE_SLURM_PORT, default 6917,
@@ -27,7 +28,9 @@ alive() { local pid; pid=$(pid_of "$1") && kill -0 "$pid" 2>/dev/null; }
 
 write_config() {
   local cpus mem_mb
-  cpus=$(nproc)
+  # TIDEPILE_SLURM_CPUS: CPUs the node offers (default: the machine's); more than it has lets a
+  # test's trivial jobs, which mostly wait on Slurm's own start-up, run side by side
+  cpus=${TIDEPILE_SLURM_CPUS:-$(nproc)}
   # a little under the machine's memory: slurmd refuses a node that reports less than it is said to have
   mem_mb=$(( $(awk '/MemTotal/ {print $2}' /proc/meminfo) / 1024 * 9 / 10 ))
   mkdir -p "$DIR"/{etc,run,log,state,spool,munge}
@@ -49,8 +52,6 @@ SlurmdPidFile=$DIR/run/slurmd.pid
 SlurmctldLogFile=$DIR/log/slurmctld.log
 SlurmdLogFile=$DIR/log/slurmd.log
 PlugStackConfig=$DIR/etc/plugstack.conf
-ProctrackType=proctrack/linuxproc
-TaskPlugin=task/none
 SwitchType=switch/none
 MpiDefault=none
 SelectType=select/cons_tres
@@ -61,18 +62,35 @@ ReturnToService=2
 JobCompType=jobcomp/filetxt
 JobCompLoc=$DIR/log/jobcomp.txt
 JobAcctGatherType=jobacct_gather/linux
-JobAcctGatherFrequency=5
+JobAcctGatherFrequency=2
+$(memory_lines)
 AccountingStorageType=accounting_storage/none
 MinJobAge=300
 KillWait=5
 InactiveLimit=0
 SlurmctldTimeout=60
-SlurmdTimeout=60
+SlurmdTimeout=10
 MaxArraySize=10001
+SlurmdParameters=config_overrides
 NodeName=$NODE NodeAddr=127.0.0.1 CPUs=$cpus RealMemory=$mem_mb State=UNKNOWN
 PartitionName=local Nodes=$NODE Default=YES MaxTime=INFINITE State=UP OverSubscribe=NO
 EOF
   : >"$DIR/etc/plugstack.conf"
+  printf 'CgroupPlugin=cgroup/v1\nConstrainRAMSpace=yes\nConstrainSwapSpace=yes\n' >"$DIR/etc/cgroup.conf"
+}
+
+# How a job's --mem is enforced: by the kernel in a memory cgroup where the cgroup-v1 memory
+# controller is mounted (Slurm then reports OUT_OF_MEMORY), else by Slurm polling the job's
+# processes every JobAcctGatherFrequency seconds (a job over its memory is killed and FAILED, with
+# "exceeded memory limit" in its output). The choice is left in $DIR/etc/memory-enforcement.
+memory_enforcement() { [[ -d /sys/fs/cgroup/memory ]] && echo cgroup || echo polling; }
+
+memory_lines() {
+  if [[ $(memory_enforcement) == cgroup ]]; then
+    printf 'ProctrackType=proctrack/cgroup\nTaskPlugin=task/cgroup\n'
+  else
+    printf 'ProctrackType=proctrack/linuxproc\nTaskPlugin=task/none\nJobAcctGatherParams=OverMemoryKill\n'
+  fi
 }
 
 start_munge() {
@@ -91,14 +109,14 @@ wait_for() {  # seconds, description, command...
 }
 
 node_idle() { SLURM_CONF=$CONF sinfo -h -n "$NODE" -o %t | grep -Eq '^(idle|mix|alloc)'; }
+node_down() { SLURM_CONF=$CONF sinfo -h -n "$NODE" -o %t | grep -Eq '^down'; }
 
 start() {
   command -v slurmctld >/dev/null && command -v munged >/dev/null ||
     die "slurm-wlm and munge are not installed (scripts/install-deps.sh --slurm)"
   for d in "${DAEMONS[@]}"; do alive "$d" && die "$d is already running (pid $(pid_of "$d")); stop first"; done
-  [[ -n $(ls -A /sys/fs/cgroup 2>/dev/null) ]] ||
-    die "slurmd needs a mounted cgroup file system at /sys/fs/cgroup, and this machine has none (a chroot without /sys?)"
   write_config
+  memory_enforcement >"$DIR/etc/memory-enforcement"
   mkdir -p "$DIR/spool/slurmd-$NODE"
   start_munge
   wait_for 10 munged test -S "$DIR/munge/munge.socket.2"
@@ -106,7 +124,7 @@ start() {
   wait_for 20 slurmctld env SLURM_CONF="$CONF" scontrol ping
   slurmd -f "$CONF" -N "$NODE"
   wait_for 30 "the node $NODE" node_idle
-  echo "slurm-local-cluster: up under $DIR (node $NODE, $(nproc) CPUs); export SLURM_CONF=$CONF"
+  echo "slurm-local-cluster: up under $DIR (node $NODE, ${TIDEPILE_SLURM_CPUS:-$(nproc)} CPUs); export SLURM_CONF=$CONF"
 }
 
 stop_daemon() {  # name: SIGTERM by its pid file, SIGKILL after 10 s
@@ -135,6 +153,19 @@ restart_controller() {
   echo "slurm-local-cluster: slurmctld restarted"
 }
 
+# The fault of a node lost mid-job: slurmd killed outright (its jobs' steps left behind, as on a
+# node that stopped answering), started again once the controller has marked the node down (its
+# running jobs NODE_FAIL; SlurmdTimeout=10 makes that 10-30 s); the leftover steps are ended then.
+restart_node() {
+  alive slurmd || die "slurmd is not running"
+  kill -KILL "$(pid_of slurmd)"
+  rm -f "$DIR/run/slurmd.pid"
+  wait_for 90 "the node $NODE marked down" node_down
+  slurmd -f "$CONF" -N "$NODE"
+  wait_for 30 "the node $NODE" node_idle
+  echo "slurm-local-cluster: slurmd restarted"
+}
+
 status() {
   local down=0
   for d in munged slurmctld slurmd; do
@@ -150,5 +181,6 @@ case ${1:-} in
   status) status ;;
   env) echo "export SLURM_CONF=$CONF" ;;
   restart-controller) restart_controller "${2:-10}" ;;
-  *) echo "usage: $0 start|stop|status|env|restart-controller [SECONDS]" >&2; exit 2 ;;
+  restart-node) restart_node ;;
+  *) echo "usage: $0 start|stop|status|env|restart-controller [SECONDS]|restart-node" >&2; exit 2 ;;
 esac

@@ -49,6 +49,7 @@ struct Options {
   std::string executor = "local";
   std::vector<std::string> sbatch_args;
   double poll_s = 10;
+  double array_window_s = 30;
   double progress_log_s = 30;
 };
 
@@ -123,7 +124,13 @@ int cmd_run(const Options& o) {
   }
   std::unique_ptr<Executor> executor;
   if (o.executor == "slurm") {
-    executor = std::make_unique<SlurmExecutor>(SlurmOptions{std::max<std::size_t>(1, o.jobs), o.sbatch_args, o.poll_s});
+    SlurmOptions slurm;
+    slurm.max_jobs = std::max<std::size_t>(1, o.jobs);
+    slurm.sbatch_args = o.sbatch_args;
+    slurm.poll_interval_s = o.poll_s;
+    slurm.array_window_s = o.array_window_s;
+    slurm.ledger_dir = runner.store().root() / "slurm";
+    executor = std::make_unique<SlurmExecutor>(slurm);
   } else {
     executor = std::make_unique<LocalExecutor>(std::max<std::size_t>(1, o.jobs));
   }
@@ -260,13 +267,19 @@ int main(int argc, char** argv) {
   // one stage per --force, so that `--force STAGE WORKFLOW` leaves the workflow its own argument
   run->add_option("--force", o.force, "Rerun this stage even if cached (repeatable: --force a --force b)")
       ->allow_extra_args(false);
-  run->add_option("--executor", o.executor, "local (child processes) or slurm (one sbatch job per stage run)")
+  run->add_option("--executor", o.executor,
+                  "local (child processes) or slurm (batch jobs: a stage's ready runs as one job array)")
       ->default_str("local")
       ->check(CLI::IsMember({"local", "slurm"}));
   run->add_option("--sbatch-arg", o.sbatch_args,
                   "Extra sbatch argument for --executor slurm, e.g. --sbatch-arg=--partition=long (repeatable)")
       ->allow_extra_args(false);
   run->add_option("--poll", o.poll_s, "Seconds between looks for finished Slurm jobs")->default_str("10");
+  run->add_option("--array-window", o.array_window_s,
+                  "Seconds a ready stage run waits for others of its stage, to go to Slurm with them as one job "
+                  "array (none waits while no other job runs)")
+      ->default_str("30")
+      ->check(CLI::NonNegativeNumber);
   run->add_option("--progress-every", o.progress_log_s,
                   "Seconds between 'progress:' lines when stderr is not a terminal (on a terminal the running "
                   "stages' progress and the run's ETA are shown in place)")

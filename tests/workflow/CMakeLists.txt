@@ -34,8 +34,9 @@ set_tests_properties(store.torture PROPERTIES LABELS "workflow;slow" TIMEOUT 600
 # they share it one at a time (RESOURCE_LOCK) while the rest of the suite runs beside them.
 if(TIDEPILE_SLURM_TESTS)
   set(slurm_dir ${CMAKE_BINARY_DIR}/slurm-cluster)
-  # its own ports, away from the script's default (a user's trial cluster) and Slurm's (6817)
-  set(slurm_env "TIDEPILE_SLURM_DIR=${slurm_dir};TIDEPILE_SLURM_PORT=6937")
+  # its own ports, away from the script's default (a user's trial cluster) and Slurm's (6817); 8 CPUs
+  # on a smaller machine, for the trivial jobs of the array test that mostly wait on Slurm
+  set(slurm_env "TIDEPILE_SLURM_DIR=${slurm_dir};TIDEPILE_SLURM_PORT=6937;TIDEPILE_SLURM_CPUS=8")
   add_test(NAME slurm.cluster-start COMMAND ${CMAKE_SOURCE_DIR}/scripts/slurm-local-cluster.sh start)
   add_test(NAME slurm.cluster-stop COMMAND ${CMAKE_SOURCE_DIR}/scripts/slurm-local-cluster.sh stop)
   set_tests_properties(slurm.cluster-start PROPERTIES FIXTURES_SETUP slurm_cluster LABELS slurm
@@ -44,7 +45,7 @@ if(TIDEPILE_SLURM_TESTS)
                        ENVIRONMENT "${slurm_env}")
   tidepile_add_test(test_workflow_slurm LABELS slurm SOURCES test_slurm_cluster.cpp
                     DEPS tidepile::workflow tidepile::artifact
-                    PROPERTIES FIXTURES_REQUIRED slurm_cluster RESOURCE_LOCK slurm_cluster TIMEOUT 900)
+                    PROPERTIES FIXTURES_REQUIRED slurm_cluster RESOURCE_LOCK slurm_cluster TIMEOUT 1500)
   add_dependencies(test_workflow_slurm tidepile tidepile-teststage)
   target_compile_definitions(test_workflow_slurm PRIVATE TIDEPILE_SLURM_DIR="${slurm_dir}")
 endif()

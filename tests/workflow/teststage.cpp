@@ -11,6 +11,7 @@
 #include <csignal>
 #include <cstdlib>
 #include <thread>
+#include <vector>
 
 #include "tidepile/artifact/reader.hpp"
 #include "tidepile/artifact/writer.hpp"
@@ -69,6 +70,9 @@ void work_in_steps(cli::StageContext& ctx) {
 
 void run(cli::StageContext& ctx) {
   if (ctx.params.flag("fail")) throw InputError("teststage asked to fail (fail=true)");
+  // memory actually touched, page by page, so that a batch system's limit sees it
+  std::vector<char> held(static_cast<std::size_t>(ctx.params.real("hold_mb") * 1024 * 1024));
+  for (std::size_t at = 0; at < held.size(); at += 4096) held[at] = 1;
   std::this_thread::sleep_for(std::chrono::duration<double>(ctx.params.real("sleep_s")));
   work_in_steps(ctx);
   double value = ctx.params.real("value");
@@ -95,6 +99,7 @@ int main(int argc, char** argv) {
                cli::non_negative())
       .real("step_s", "s", 0.1, "wall time of one step", cli::non_negative())
       .flag("fail", false, "exit 2 instead of writing")
+      .real("hold_mb", "MiB", 0.0, "memory to fill and hold while it works", cli::non_negative())
       .text("tag", "", "free text, only to make instances differ");
 #ifdef TIDEPILE_TESTSTAGE_CODELIB
   const char* name = "codestage";

@@ -410,6 +410,8 @@ Job Runner::make_job(std::size_t i, const fs::path& workdir, const std::vector<O
   const int total = options_.threads > 0 ? options_.threads : static_cast<int>(std::thread::hardware_concurrency());
   Job job;
   job.instance = i;
+  job.stage = inst.stage;
+  job.key = building_.at(i).key;
   job.workdir = workdir;
   job.threads = inst.threads > 0 ? inst.threads : std::max(1, total / static_cast<int>(options_.jobs));
   job.argv = {t.exe.string(), "--config", (workdir / "params.yaml").string(), "--threads", std::to_string(job.threads)};
@@ -472,15 +474,18 @@ void Runner::finish(std::size_t i, const Completion& done, std::vector<Outcome>&
   building_.erase(i);
 }
 
-bool Runner::resubmit_after_time_limit(const Completion& done, Executor& executor, std::vector<Outcome>& outcomes) {
+bool Runner::resubmit_after_batch_stop(const Completion& done, Executor& executor, std::vector<Outcome>& outcomes) {
   const std::size_t i = done.instance;
   const Instance& inst = graph_.instances[i];
-  if (done.ended_as.find("TIMEOUT") == std::string::npos || resubmitted_[i] >= inst.batch.resubmits ||
-      !tool(inst.run).resumable || !Store::holds_checkpoint(workdirs_.at(i)))
-    return false;
+  const auto said = [&done](const char* state) { return done.ended_as.find(state) != std::string::npos; };
+  // A time limit stops it again unless it goes on from a checkpoint; a lost node or a preemption
+  // was not the stage's doing, and it starts afresh where it has none.
+  const bool checkpointed = tool(inst.run).resumable && Store::holds_checkpoint(workdirs_.at(i));
+  const bool worth_it = said("TIMEOUT") ? checkpointed : said("NODE_FAIL") || said("PREEMPTED") || said("BOOT_FAIL");
+  if (!worth_it || resubmitted_[i] >= inst.batch.resubmits) return false;
   ++resubmitted_[i];
-  spdlog::warn("{} ended {}: submitted again from its checkpoint ({} of {})", inst.label(), done.ended_as,
-               resubmitted_[i], inst.batch.resubmits);
+  spdlog::warn("{} ended {}: submitted again{} ({} of {})", inst.label(), done.ended_as,
+               checkpointed ? " from its checkpoint" : "", resubmitted_[i], inst.batch.resubmits);
   begin_log_segment(workdirs_.at(i) / "log.txt", resume_point(workdirs_.at(i)));
   executor.start(make_job(i, workdirs_.at(i), outcomes));
   return true;
@@ -495,6 +500,7 @@ void Runner::keep_if_finished(const Completion& done, std::vector<Outcome>& outc
 
 void Runner::clean_stale_workdirs() const {
   for (const auto& e : fs::directory_iterator(store_.root() / "tmp")) {
+    if (adoptable_.count(e.path()) > 0) continue;  // a batch job of an earlier runner's, to adopt
     const std::string name = e.path().filename().string();
     const auto dot = name.find('.');
     const auto dot2 = name.find('.', dot + 1);
@@ -508,6 +514,7 @@ std::vector<Outcome> Runner::run(Executor& executor) {
   probe_writable(store_.root() / "tmp" / "probe");  // a read-only store fails now, not after a stage
   check_inputs();  // a misspelt input fails now, not when its stage starts after its upstream
   install_interrupt_handlers();
+  for (const auto& [key, workdir] : executor.adoptable()) adoptable_.insert(workdir);
   clean_stale_workdirs();
   const std::size_t n = graph_.instances.size();
   std::vector<Outcome> outcomes(n);
@@ -559,17 +566,22 @@ std::vector<Outcome> Runner::run(Executor& executor) {
       if (store_.has(m.key) && !forced) continue;  // it finished meanwhile: cached on the next pass
       outcomes[i].key = m.key;
       outcomes[i].reason = reason_for(i, m);
-      const fs::path workdir = tool(graph_.instances[i].run).resumable ? store_.prepare_resume_dir(m.key, forced)
-                                                                       : store_.make_workdir(m.key);
+      const auto adopted = forced ? std::nullopt : executor.adoptable_workdir(m.key);
+      const fs::path workdir = adopted                                   ? *adopted
+                               : tool(graph_.instances[i].run).resumable ? store_.prepare_resume_dir(m.key, forced)
+                                                                         : store_.make_workdir(m.key);
       workdirs_[i] = workdir;
       started_at_[i] = std::chrono::steady_clock::now();
       building_[i] = m;
       locks_[i] = std::move(lock);
-      const std::string resumed = forced ? "" : resume_point(workdir);
-      begin_log_segment(workdir / "log.txt", resumed);
+      const std::string resumed = forced || adopted ? "" : resume_point(workdir);
+      if (!adopted) begin_log_segment(workdir / "log.txt", resumed);
       executor.start(make_job(i, workdir, outcomes));
-      spdlog::info("start {} ({}); log: {}", graph_.instances[i].label(),
-                   resumed.empty() ? outcomes[i].reason : resumed, (workdir / "log.txt").string());
+      spdlog::info("{} {} ({}); log: {}", adopted ? "adopt" : "start", graph_.instances[i].label(),
+                   adopted           ? "its batch job from an earlier run is still queued, running or done"
+                   : resumed.empty() ? outcomes[i].reason
+                                     : resumed,
+                   (workdir / "log.txt").string());
       it = waiting.erase(it);
       progressed = true;
     }
@@ -584,7 +596,7 @@ std::vector<Outcome> Runner::run(Executor& executor) {
         if (options_.on_progress) options_.on_progress(snapshot(waiting, executor.slots(), clock.elapsed_s()));
         continue;
       }
-      if (resubmit_after_time_limit(done, executor, outcomes)) continue;
+      if (resubmit_after_batch_stop(done, executor, outcomes)) continue;
       finish(done.instance, done, outcomes);
       const Outcome& o = outcomes[done.instance];
       const RunSnapshot now = snapshot(waiting, executor.slots(), clock.elapsed_s());

@@ -12,6 +12,8 @@ namespace tidepile::workflow {
 /// One stage run to execute: a command line, where its output streams go, where it runs.
 struct Job {
   std::size_t instance = 0;
+  std::string stage;  ///< its stage's name (a cluster submits a stage's ready instances together)
+  std::string key;    ///< its cache key (a cluster's ledger of submitted jobs is kept by it)
   std::vector<std::string> argv;
   std::filesystem::path workdir;
   std::filesystem::path stdout_file;
@@ -48,6 +50,14 @@ class Executor {
   /// of jobs that had ended unnoticed (a signal cut the wait short) carry their own exit status,
   /// so a job that finished as the run was stopped is not lost.
   virtual std::vector<Completion> terminate_all() = 0;
+  /// Cache key -> work directory of jobs an earlier run submitted that are still queued or
+  /// running, or that ended while no runner watched (a runner killed with SIGKILL). A run asks
+  /// once, before it starts anything, and keeps those directories. Local processes die with their
+  /// runner: none.
+  virtual std::map<std::string, std::filesystem::path> adoptable() { return {}; }
+  /// Just before it starts the job of `key`: the work directory of the earlier run's job that a
+  /// start() will adopt instead of starting another, if it is still there to adopt.
+  virtual std::optional<std::filesystem::path> adoptable_workdir(const std::string& /*key*/) { return std::nullopt; }
 };
 
 /// Runs jobs as child processes of this one, at most `slots` at a time.

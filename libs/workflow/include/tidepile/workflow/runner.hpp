@@ -106,9 +106,10 @@ class Runner {
   void finish(std::size_t instance, const Completion& done, std::vector<Outcome>& outcomes);
   /// Publishes a job that ended cleanly as the run was being stopped (nothing finished is lost).
   void keep_if_finished(const Completion& done, std::vector<Outcome>& outcomes);
-  /// A stage that Slurm stopped at its time limit goes on from its checkpoint, while its
-  /// workflow's `resubmits` allow: true when it was submitted again.
-  bool resubmit_after_time_limit(const Completion& done, Executor& executor, std::vector<Outcome>& outcomes);
+  /// A stage that Slurm stopped at its time limit goes on from its checkpoint, and one whose node
+  /// failed or that was preempted is submitted again, while its workflow's `resubmits` allow:
+  /// true when it was submitted again.
+  bool resubmit_after_batch_stop(const Completion& done, Executor& executor, std::vector<Outcome>& outcomes);
   void write_records(const std::vector<Outcome>& outcomes) const;
   void write_campaign_table(const std::vector<Outcome>& outcomes) const;
   /// index.html of the run directory: the run's provenance, one row per instance (status, run
@@ -129,6 +130,7 @@ class Runner {
   std::map<std::size_t, std::string> params_;
   std::set<std::string> verified_;
   std::map<std::size_t, std::filesystem::path> workdirs_;  ///< of the running instances
+  std::set<std::filesystem::path> adoptable_;              ///< work directories of an earlier run's batch jobs
   std::map<std::size_t, int> resubmitted_;                 ///< times each was submitted again
   std::map<std::size_t, std::chrono::steady_clock::time_point> started_at_;
   std::map<std::size_t, EntryMeta> building_;

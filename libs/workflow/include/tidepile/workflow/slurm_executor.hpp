@@ -16,6 +16,13 @@ struct SlurmOptions {
   std::size_t max_jobs = 1;              ///< jobs queued or running at once (-j)
   std::vector<std::string> sbatch_args;  ///< extra sbatch arguments (partition, account, time limit, ...)
   double poll_interval_s = 10;           ///< how often finished jobs are looked for
+  /// Where the executor keeps its ledger of submitted jobs (jobs/<cache key>), the job arrays'
+  /// scripts and Slurm's own output files: the store's slurm/ directory, on the shared file system.
+  std::filesystem::path ledger_dir;
+  /// How long a ready stage run waits for others of its stage, to be submitted with them as one
+  /// job array (one sbatch for a matrix stage's instances); none waits while nothing else runs.
+  double array_window_s = 30;
+  std::size_t max_array_size = 1000;  ///< tasks per array at most (Slurm's MaxArraySize is 1001 by default)
   /// A job whose script Slurm reports ended (COMPLETED, FAILED), or that neither squeue nor sacct
   /// knows, without its exit status file is failed after this long (the file may lag on a
   /// network file system); one that Slurm killed (TIMEOUT, CANCELLED, ...) at once.
@@ -28,44 +35,63 @@ struct SlurmOptions {
   double controller_wait_s = 600;
 };
 
-/// Submits each job as `sbatch --parsable` of a script in its work directory that runs the stage
-/// with --cpus-per-task = its threads and writes the stage's exit status to `exit_status` (via a
-/// temporary name and a rename) when it ends by itself. That file decides a job's exit status;
-/// Slurm's own state (squeue while the controller remembers the job, then sacct) decides when a
-/// job ended without writing it (TIMEOUT, CANCELLED, NODE_FAIL, OUT_OF_MEMORY, ...), and is named
-/// in the completion. While the controller cannot be reached the jobs are waited for, not lost.
-/// `scancel` on interruption.
+/// Submits the ready runs of a stage together, as one `sbatch --parsable --array` (a single run
+/// as a plain job), each task running its run's script in its work directory: the stage with
+/// --cpus-per-task = its threads, its exit status written to `exit_status` (via a temporary name
+/// and a rename) when it ends by itself. That file decides a job's exit status; Slurm's own state
+/// (squeue while the controller remembers the job, then sacct) decides when a job ended without
+/// writing it, or was killed by a signal (TIMEOUT, CANCELLED, NODE_FAIL, OUT_OF_MEMORY, ...), and
+/// is named in the completion, with Slurm's messages appended to the stage's log. While the
+/// controller cannot be reached the jobs are waited for, not lost. Each submitted job is in the
+/// ledger until it is seen to end, so that a runner killed outright leaves jobs that the next
+/// run adopts (adoptable()). `scancel` on interruption.
 class SlurmExecutor final : public Executor {
  public:
-  explicit SlurmExecutor(SlurmOptions options) : options_(std::move(options)) {}
+  explicit SlurmExecutor(SlurmOptions options);
   [[nodiscard]] std::size_t slots() const override { return options_.max_jobs; }
-  [[nodiscard]] std::size_t running() const override { return jobs_.size(); }
+  [[nodiscard]] std::size_t running() const override { return jobs_.size() + ready_.size(); }
   void start(const Job& job) override;
   Completion wait_any(std::chrono::duration<double> at_most) override;
   std::vector<Completion> terminate_all() override;
+  std::map<std::string, std::filesystem::path> adoptable() override;
+  std::optional<std::filesystem::path> adoptable_workdir(const std::string& key) override;
+  /// sbatch calls made so far (a campaign's arrays make it a few).
+  [[nodiscard]] std::size_t submissions() const { return submissions_; }
 
  private:
   struct Submitted {
     std::size_t instance;
-    std::filesystem::path status_file;
+    std::string key;
+    std::filesystem::path workdir;
+    std::filesystem::path stderr_file;
     std::chrono::steady_clock::time_point started;
     std::chrono::steady_clock::time_point ended_seen{};  ///< when Slurm first reported it ended (or lost)
+  };
+  struct Ready {
+    Job job;
+    std::chrono::steady_clock::time_point since;
   };
   using JobMap = std::map<std::string, Submitted>;
   /// One look at every job: the first found ended, if any.
   std::optional<Completion> poll_once();
-  /// The completion of a job Slurm reports ended in `state` ("" when neither squeue nor sacct
-  /// knows it), once its status file has had its grace to appear.
-  std::optional<Completion> ended_without_status(JobMap::iterator it, const std::string& state);
+  /// The completion of a job whose script wrote `status` (-1: none) and that Slurm reports in
+  /// `state` ("" when neither squeue nor sacct knows it), once Slurm has had its say; nullopt
+  /// while it may still.
+  std::optional<Completion> settle(JobMap::iterator it, int status, const std::string& state);
   Completion complete(JobMap::iterator it, int exit_code, std::string ended_as);
-  [[nodiscard]] std::string submit(const std::filesystem::path& script) const;
+  /// Submits the ready runs whose wait is over (all of them with `now`): one sbatch per stage.
+  void submit_ready(bool now);
+  void submit_group(const std::vector<Job>& group);
+  [[nodiscard]] std::string sbatch(const std::vector<std::string>& args, const std::filesystem::path& script);
+  void record(const std::string& id, const Job& job);
+  [[nodiscard]] std::filesystem::path slurm_output(const std::string& id) const;
   SlurmOptions options_;
-  JobMap jobs_;  // Slurm job id -> job
+  JobMap jobs_;                                   // Slurm job id ("123", "123_4") -> job
+  std::vector<Ready> ready_;                      // started, not yet submitted
+  std::map<std::string, std::string> adoptable_;  // cache key -> job id of an earlier run's
+  std::size_t submissions_ = 0;
   std::chrono::steady_clock::time_point unreachable_since_{};
   std::chrono::steady_clock::time_point next_poll_{};
 };
-
-/// The batch script of a job (exposed for tests): #SBATCH header, cd, the command, its status.
-std::string slurm_script(const Job& job);
 
 }  // namespace tidepile::workflow
