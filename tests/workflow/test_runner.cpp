@@ -359,6 +359,11 @@ TEST(Runner, CampaignTableHasOneRowPerMatrixPoint) {
   EXPECT_EQ(h5.attribute_string("/stages/s/values/made_up_error", "column_unit"), "1");
   EXPECT_EQ(h5.attribute_string("/stages/s/values/made_up_tilt", "column_unit"), "deg");
   EXPECT_DOUBLE_EQ(h5.vector("/stages/s/values/made_up_tilt")(5), 180.0 / M_PI);
+  // a one-point shard keeps the stage that depends on the axes in its row
+  ASSERT_EQ(box.tidepile("run wf.yaml --only x=2 --only y=c").exit_code, 0);
+  const std::string point = tidepile::read_text_file(box.dir / ".tidepile/runs/wf.x-2.y-c/campaign.csv").value_or("");
+  EXPECT_EQ(point.substr(0, point.find('\n')), rows[0]) << point;
+  EXPECT_NE(point.find(",0.002,"), std::string::npos) << point;
 }
 
 TEST(Runner, ShowStatusDagAndGc) {

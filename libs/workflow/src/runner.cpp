@@ -712,7 +712,7 @@ struct CampaignTable {
     std::vector<std::string> status;
     std::vector<double> wall_time_s;
     std::vector<Column> columns;
-    bool varies = false;  ///< more than one instance serves the rows (else one value fills each column)
+    bool varies = false;  ///< the stage depends on a matrix axis (else one value fills each column)
   };
   std::vector<std::pair<std::string, std::vector<std::string>>> axes;
   std::vector<StageColumns> stages;
@@ -727,9 +727,9 @@ std::string dataset_name(const std::string& column) {
 std::string csv_value(double v) { return std::isnan(v) ? std::string() : fmt::format("{}", v); }
 
 void write_campaign_csv(const CampaignTable& table, const fs::path& dir) {
-  // campaign.csv: a row per matrix point, with the columns of the stages that vary along the axes;
-  // a stage that one instance serves for every row would repeat its values down the table (and a
-  // reader take it for "the axis has no effect"): its values are written once, to campaign-shared.csv.
+  // campaign.csv: a row per matrix point, with the columns of the stages that depend on the axes;
+  // a stage that depends on none would repeat its values down the table (and a reader take it for
+  // "the axis has no effect"): its values are written once, to campaign-shared.csv.
   std::string csv, shared = "stage,column,unit,value\n";
   for (const auto& [axis, column] : table.axes) csv += axis + ",";
   for (const auto& sc : table.stages) {
@@ -826,7 +826,9 @@ void Runner::write_campaign_table(const std::vector<Outcome>& outcomes) const {
         c.values.push_back(it == values[i].end() ? std::nan("") : it->second.second);
       }
     }
-    sc.varies = serving.size() > 1;
+    // a stage that depends on an axis keeps its columns in the rows even where one instance serves
+    // them all (a one-point shard, --only): only an axis-free stage's go to campaign-shared.csv
+    sc.varies = serving.size() > 1 || !graph_.instances[*serving.begin()].binding.empty();
     table.stages.push_back(std::move(sc));
   }
   write_campaign_csv(table, run_dir());
