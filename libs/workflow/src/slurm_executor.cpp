@@ -227,7 +227,6 @@ std::string SlurmExecutor::sbatch(const std::vector<std::string>& args, const fs
   argv.push_back(script.string());
   const auto since = std::chrono::steady_clock::now();
   for (;;) {
-    ++submissions_;
     const Captured submitted = run_and_capture(argv);
     const std::string id = submitted.out.substr(0, submitted.out.find_first_of(";\n"));
     if (submitted.exit_code == 0 && !id.empty()) return id;
@@ -271,34 +270,40 @@ std::optional<Completion> SlurmExecutor::settle(JobMap::iterator it, int status,
       state.empty() ? "out of Slurm's sight (neither squeue nor sacct knows job " + it->first + ")" : as_slurm_says);
 }
 
-std::optional<Completion> SlurmExecutor::poll_once() {
+void SlurmExecutor::poll_once() {
   std::vector<std::string> ids;
-  for (auto it = jobs_.begin(); it != jobs_.end(); ++it) {
+  for (auto it = jobs_.begin(); it != jobs_.end();) {
     const int status = written_exit_status(it->second.workdir / "exit_status");
-    if (status >= 0 && status < 128) return complete(it, status, "");  // ended by itself
+    if (status >= 0 && status < 128) {  // ended by itself
+      ended_.push_back(complete(it++, status, ""));
+      continue;
+    }
     ids.push_back(it->first);
+    ++it;
   }
+  if (ids.empty()) return;
   const auto states = queue_states(ids);
   if (!states) {  // a restarting controller: the jobs run on, and are looked for again
     if (unreachable_since_ == std::chrono::steady_clock::time_point{}) {
       unreachable_since_ = std::chrono::steady_clock::now();
       spdlog::warn("squeue: the Slurm controller cannot be reached; waiting for it");
     }
-    return std::nullopt;
+    return;
   }
   if (unreachable_since_ != std::chrono::steady_clock::time_point{})
     spdlog::info("squeue: the Slurm controller is back");
   unreachable_since_ = {};
-  for (auto it = jobs_.begin(); it != jobs_.end(); ++it) {
+  for (auto it = jobs_.begin(); it != jobs_.end();) {
     const std::string state = state_of(*states, it->first);
     const int status = written_exit_status(it->second.workdir / "exit_status");
     if (status < 0 && !state.empty() && !is_final_state(state)) {
-      it->second.ended_seen = {};  // pending, running, completing, requeued
+      (it++)->second.ended_seen = {};  // pending, running, completing, requeued
       continue;
     }
-    if (auto done = settle(it, status, state)) return done;
+    const auto next = std::next(it);
+    if (auto done = settle(it, status, state)) ended_.push_back(*done);  // settle erased it
+    it = next;
   }
-  return std::nullopt;
 }
 
 Completion SlurmExecutor::wait_any(std::chrono::duration<double> at_most) {
@@ -306,13 +311,17 @@ Completion SlurmExecutor::wait_any(std::chrono::duration<double> at_most) {
   const auto deadline =
       std::chrono::steady_clock::now() + std::chrono::duration_cast<std::chrono::steady_clock::duration>(at_most);
   for (;;) {
+    if (!ended_.empty()) {  // one look finds every job that ended: handed out one per call
+      const Completion c = ended_.front();
+      ended_.pop_front();
+      if (ended_.empty()) next_poll_ = {};  // their dependents, started by now, may go at once
+      return c;
+    }
     const auto now = std::chrono::steady_clock::now();
     if (now >= next_poll_) {  // squeue at most once per poll interval, however often we are asked
       next_poll_ = now + seconds(options_.poll_interval_s);
-      if (const auto done = jobs_.empty() ? std::nullopt : poll_once()) {
-        next_poll_ = now;  // another job may have ended too: look again at the next call
-        return *done;
-      }
+      poll_once();
+      if (!ended_.empty()) continue;
       // every ended job seen, and its dependents started: while nothing else runs, no more will
       // join those ready, so they go now
       submit_ready(jobs_.empty());
@@ -323,7 +332,9 @@ Completion SlurmExecutor::wait_any(std::chrono::duration<double> at_most) {
 }
 
 std::vector<Completion> SlurmExecutor::terminate_all() {
-  ready_.clear();  // never submitted
+  ready_.clear();                                               // never submitted
+  std::vector<Completion> ended(ended_.begin(), ended_.end());  // seen to end, not yet handed out
+  ended_.clear();
   std::vector<std::string> argv = {"scancel"};
   for (const auto& [id, job] : jobs_)
     if (written_exit_status(job.workdir / "exit_status") < 0) argv.push_back(id);
@@ -345,7 +356,6 @@ std::vector<Completion> SlurmExecutor::terminate_all() {
     const auto held = states ? states->find(id) : std::map<std::string, std::string>::iterator{};
     return states && held != states->end() && !is_final_state(held->second);
   };
-  std::vector<Completion> ended;
   for (auto it = jobs_.begin(); it != jobs_.end();) {
     const int status = written_exit_status(it->second.workdir / "exit_status");
     if (status < 0 && still_running(it->first)) {

@@ -3,6 +3,7 @@
 // local runs spreads over a cluster while the graph, the cache and the campaign table stay the
 // runner's. The store must be on a file system the compute nodes share.
 #include <chrono>
+#include <deque>
 #include <map>
 #include <optional>
 #include <string>
@@ -49,14 +50,12 @@ class SlurmExecutor final : public Executor {
  public:
   explicit SlurmExecutor(SlurmOptions options);
   [[nodiscard]] std::size_t slots() const override { return options_.max_jobs; }
-  [[nodiscard]] std::size_t running() const override { return jobs_.size() + ready_.size(); }
+  [[nodiscard]] std::size_t running() const override { return jobs_.size() + ready_.size() + ended_.size(); }
   void start(const Job& job) override;
   Completion wait_any(std::chrono::duration<double> at_most) override;
   std::vector<Completion> terminate_all() override;
   std::map<std::string, std::filesystem::path> adoptable() override;
   std::optional<std::filesystem::path> adoptable_workdir(const std::string& key) override;
-  /// sbatch calls made so far (a campaign's arrays make it a few).
-  [[nodiscard]] std::size_t submissions() const { return submissions_; }
 
  private:
   struct Submitted {
@@ -72,8 +71,8 @@ class SlurmExecutor final : public Executor {
     std::chrono::steady_clock::time_point since;
   };
   using JobMap = std::map<std::string, Submitted>;
-  /// One look at every job: the first found ended, if any.
-  std::optional<Completion> poll_once();
+  /// One look at every job: those found ended join `ended_`.
+  void poll_once();
   /// The completion of a job whose script wrote `status` (-1: none) and that Slurm reports in
   /// `state` ("" when neither squeue nor sacct knows it), once Slurm has had its say; nullopt
   /// while it may still.
@@ -88,8 +87,8 @@ class SlurmExecutor final : public Executor {
   SlurmOptions options_;
   JobMap jobs_;                                   // Slurm job id ("123", "123_4") -> job
   std::vector<Ready> ready_;                      // started, not yet submitted
+  std::deque<Completion> ended_;                  // seen to end, not yet handed out
   std::map<std::string, std::string> adoptable_;  // cache key -> job id of an earlier run's
-  std::size_t submissions_ = 0;
   std::chrono::steady_clock::time_point unreachable_since_{};
   std::chrono::steady_clock::time_point next_poll_{};
 };
