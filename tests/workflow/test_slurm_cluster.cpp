@@ -51,6 +51,11 @@ struct Sandbox {
   [[nodiscard]] std::string tidepile_slurm(const std::string& args) const {
     return bin("tidepile") + " run " + args + " --executor slurm --poll 1";
   }
+  /// `tidepile run ARGS --executor slurm` in the background; once Slurm runs a job named `job`
+  /// (its id in $job, the runner's pid in $pid), the shell lines `fault`; then the runner's exit
+  /// status, printed as rc=N.
+  [[nodiscard]] ProcessResult with_fault(const std::string& args, const std::string& job,
+                                         const std::string& fault) const;
   /// sbatch calls made in this sandbox so far.
   [[nodiscard]] std::size_t submissions() const {
     const std::string log = tidepile::read_text_file(dir / "sbatch.log").value_or("");
@@ -76,10 +81,20 @@ std::size_t count(const std::string& text, const std::string& word) {
   return n;
 }
 
+/// A command of scripts/slurm-local-cluster.sh on the tests' cluster (one of its faults).
+std::string cluster_script(const std::string& command) {
+  return "TIDEPILE_SLURM_DIR=" + cluster_dir + " " + std::string(TIDEPILE_SOURCE_DIR) +
+         "/scripts/slurm-local-cluster.sh " + command;
+}
+
 /// Shell lines that wait (up to 120 s) until Slurm runs a job named `name`, then leave its id in $job.
 std::string wait_until_running(const std::string& name) {
   return "for i in $(seq 600); do job=$(squeue -h -t RUNNING -n " + name +
          " -o %i); [ -n \"$job\" ] && break; sleep 0.2; done; ";
+}
+
+ProcessResult Sandbox::with_fault(const std::string& args, const std::string& job, const std::string& fault) const {
+  return shell(tidepile_slurm(args) + " & pid=$!; " + wait_until_running(job) + fault + "; wait $pid; echo rc=$?");
 }
 
 }  // namespace
@@ -130,8 +145,7 @@ TEST(SlurmCluster, AJobCancelledFromOutsideIsRedoneAloneByARerun) {
             "version: 1\nstages:\n"
             "  a: {run: teststage, params: {value: 1, steps: 20, step_s: 1}}\n"
             "  b: {run: teststage, params: {value: 2, sleep_s: 2}}\n");
-  const auto r = box.shell(box.tidepile_slurm("wf.yaml -j 2") + " & pid=$!; " + wait_until_running("tidepile-a") +
-                           "sleep 3; scancel $job; wait $pid; echo rc=$?");
+  const auto r = box.with_fault("wf.yaml -j 2", "tidepile-a", "sleep 3; scancel $job");
   EXPECT_NE(r.output.find("rc=1"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("CANCELLED"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("ran b"), std::string::npos) << r.output;
@@ -150,10 +164,7 @@ TEST(SlurmCluster, ARestartedControllerLosesNothing) {
   box.write("wf.yaml",
             "version: 1\nmatrix: {v: [1, 2, 3, 4]}\nstages:\n"
             "  p: {run: teststage, params: {value: \"${v}\", sleep_s: 6}}\n");
-  const std::string restart = "TIDEPILE_SLURM_DIR=" + cluster_dir + " " + std::string(TIDEPILE_SOURCE_DIR) +
-                              "/scripts/slurm-local-cluster.sh restart-controller 30";
-  const auto r = box.shell(box.tidepile_slurm("wf.yaml -j 2") + " & pid=$!; " + wait_until_running("tidepile-p") +
-                           restart + "; wait $pid; echo rc=$?");
+  const auto r = box.with_fault("wf.yaml -j 2", "tidepile-p", cluster_script("restart-controller 30"));
   EXPECT_NE(r.output.find("rc=0"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("cannot be reached"), std::string::npos) << r.output;
   EXPECT_EQ(count(r.output, "ran p["), 4u) << r.output;
@@ -185,8 +196,7 @@ TEST(SlurmCluster, ARunnerKilledOutrightLeavesJobsTheNextRunAdopts) {
   box.write("wf.yaml",
             "version: 1\nmatrix: {v: [1, 2, 3, 4]}\nstages:\n"
             "  p: {run: teststage, params: {value: \"${v}\", sleep_s: 8}}\n");
-  const auto killed = box.shell(box.tidepile_slurm("wf.yaml -j 4") + " & pid=$!; " + wait_until_running("tidepile-p") +
-                                "kill -KILL $pid; wait $pid; echo rc=$?");
+  const auto killed = box.with_fault("wf.yaml -j 4", "tidepile-p", "kill -KILL $pid");
   EXPECT_NE(killed.output.find("rc=137"), std::string::npos) << killed.output;
   ASSERT_EQ(box.submissions(), 1u);  // the four as one array
   const auto again = box.shell(box.tidepile_slurm("wf.yaml -j 4"));
@@ -227,10 +237,7 @@ TEST(SlurmCluster, AStageOnALostNodeIsSubmittedAgain) {
   box.write("wf.yaml",
             "version: 1\nstages:\n"
             "  a: {run: teststage, params: {value: 3, steps: 60, step_s: 1}, resubmits: 1}\n");
-  const std::string restart = "TIDEPILE_SLURM_DIR=" + cluster_dir + " " + std::string(TIDEPILE_SOURCE_DIR) +
-                              "/scripts/slurm-local-cluster.sh restart-node";
-  const auto r = box.shell(box.tidepile_slurm("wf.yaml") + " & pid=$!; " + wait_until_running("tidepile-a") +
-                           "sleep 4; " + restart + "; wait $pid; echo rc=$?");
+  const auto r = box.with_fault("wf.yaml", "tidepile-a", "sleep 4; " + cluster_script("restart-node"));
   EXPECT_NE(r.output.find("rc=0"), std::string::npos) << r.output;
   EXPECT_TRUE(std::regex_search(r.output, std::regex("a ended as Slurm job [0-9]+ NODE_FAIL: submitted again")))
       << r.output;
