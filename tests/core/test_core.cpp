@@ -16,6 +16,7 @@
 #include "tidepile/core/hash.hpp"
 #include "tidepile/core/json.hpp"
 #include "tidepile/core/machine.hpp"
+#include "tidepile/core/process.hpp"
 #include "tidepile/core/progress.hpp"
 #include "tidepile/core/rng.hpp"
 #include "tidepile/core/text_file.hpp"
@@ -212,4 +213,38 @@ TEST(TextFile, AKilledWritersTemporaryIsRemovedByTheNextWriter) {
   EXPECT_TRUE(fs::exists(live));
   EXPECT_TRUE(fs::exists(other));  // another output's
   fs::remove_all(dir);
+}
+
+namespace {
+volatile std::sig_atomic_t term_seen = 0;
+void note_term(int /*signal*/) { term_seen = 1; }
+}  // namespace
+
+// A child sent SIGTERM at once, before it may have reached its exec, still ends by it: with the
+// parent's flag-setting handler (as the runner's), a signal that met the handler's copy in the
+// child between fork and exec used to leave the child running to its end through a stop.
+TEST(Process, AChildStoppedAsItStartsEndsByTheSignal) {
+  struct sigaction handler {
+  }, before{};
+  handler.sa_handler = note_term;
+  sigemptyset(&handler.sa_mask);
+  ASSERT_EQ(::sigaction(SIGTERM, &handler, &before), 0);
+  const auto dir = std::filesystem::temp_directory_path();
+  int survived = 0;
+  for (int i = 0; i < 40; ++i) {
+    const int pid = tidepile::spawn_process({"sleep", "20"}, dir / "spawn-out.txt", dir / "spawn-err.txt");
+    ::kill(pid, SIGTERM);
+    int status = 0;
+    const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(3);
+    while (::waitpid(pid, &status, WNOHANG) == 0 && std::chrono::steady_clock::now() < until)
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    if (!WIFSIGNALED(status) || WTERMSIG(status) != SIGTERM) {
+      ++survived;
+      ::kill(pid, SIGKILL);
+      ::waitpid(pid, &status, 0);
+    }
+  }
+  ::sigaction(SIGTERM, &before, nullptr);
+  EXPECT_EQ(survived, 0);
+  EXPECT_EQ(term_seen, 0);  // the signals went to the children, none to this process
 }

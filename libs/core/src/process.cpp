@@ -17,9 +17,22 @@ int spawn_process(const std::vector<std::string>& argv, const std::filesystem::p
   for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
   args.push_back(nullptr);
   const pid_t parent = ::getpid();
+  // SIGINT and SIGTERM held back across the fork: one that arrives before the child's exec would
+  // otherwise meet the parent's handler in the child (a flag set, nothing more), and the child
+  // would run to its end through the runner's stop. The child takes them with their default
+  // action once unblocked (a pending one ends it); the parent's handler gets its own.
+  sigset_t stop_signals, before;
+  sigemptyset(&stop_signals);
+  sigaddset(&stop_signals, SIGINT);
+  sigaddset(&stop_signals, SIGTERM);
+  ::pthread_sigmask(SIG_BLOCK, &stop_signals, &before);
   const pid_t pid = ::fork();
+  if (pid != 0) ::pthread_sigmask(SIG_SETMASK, &before, nullptr);
   if (pid < 0) throw Error(ExitCode::internal, "cannot start " + argv[0]);
   if (pid == 0) {
+    ::signal(SIGINT, SIG_DFL);
+    ::signal(SIGTERM, SIG_DFL);
+    ::sigprocmask(SIG_SETMASK, &before, nullptr);
     ::prctl(PR_SET_PDEATHSIG, SIGTERM);
     if (::getppid() != parent) ::_exit(127);  // the runner died before prctl took effect
     const int in_fd = ::open("/dev/null", O_RDONLY);
