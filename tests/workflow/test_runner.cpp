@@ -259,6 +259,22 @@ TEST(Runner, AnInterruptedStageContinuesFromItsCheckpoint) {
   EXPECT_TRUE(fs::is_empty(box.dir / ".tidepile/tmp")) << gc.output;
 }
 
+// One at a time, a finished run's consumer goes before the next matrix point's run: the campaign's
+// rows complete one by one, not all at its end.
+TEST(Runner, AFinishedRunsConsumerGoesBeforeTheNextRun) {
+  Sandbox box("deepest-first");
+  box.write("wf.yaml",
+            "version: 1\nmatrix: {x: [1, 2]}\nstages:\n"
+            "  a: {run: teststage, params: {value: \"${x}\"}}\n"
+            "  b: {run: teststage, params: {value: \"${x}\"}, inputs: {a: a}}\n");
+  const auto r = box.tidepile("run wf.yaml -j 1");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  std::vector<std::size_t> at;
+  for (const char* start : {"start a[x=1]", "start b[x=1]", "start a[x=2]", "start b[x=2]"})
+    at.push_back(r.output.find(start));
+  EXPECT_TRUE(std::is_sorted(at.begin(), at.end()) && at.back() != std::string::npos) << r.output;
+}
+
 // A run stopped by a signal publishes what finished: its outputs, and the campaign table with the
 // unfinished rows marked, so a long campaign can be read part-way.
 TEST(Runner, InterruptedRunPublishesWhatFinished) {
@@ -267,7 +283,8 @@ TEST(Runner, InterruptedRunPublishesWhatFinished) {
             "version: 1\nmatrix: {x: [1, 2]}\nstages:\n"
             "  a: {run: teststage, params: {value: \"${x}\"}}\n"
             "  b: {run: teststage, params: {value: \"${x}\", sleep_s: 5}, inputs: {a: a}}\n");
-  const auto stopped = box.tidepile("run wf.yaml & pid=$!; " + wait_for_entries(box.dir, 2) +
+  // two at a time: both a's start together, and the run is stopped while the b's sleep
+  const auto stopped = box.tidepile("run wf.yaml -j 2 & pid=$!; " + wait_for_entries(box.dir, 2) +
                                     "kill -TERM $pid; wait $pid; echo \"exit $?\"");
   EXPECT_NE(stopped.output.find("exit 130"), std::string::npos) << stopped.output;  // 128 + SIGINT, not 1
   const fs::path run = box.dir / ".tidepile/runs/wf";

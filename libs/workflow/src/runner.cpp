@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <csignal>
 #include <fstream>
+#include <numeric>
 #include <sstream>
 #include <thread>
 
@@ -498,6 +499,21 @@ void Runner::keep_if_finished(const Completion& done, std::vector<Outcome>& outc
                graph_.instances[done.instance].label());
 }
 
+namespace {
+/// The instances, those furthest down the graph first (in graph order among equals): when a slot
+/// frees, a finished run's analysis goes before the next campaign run starts, so a campaign's rows
+/// complete one by one instead of all at its end.
+std::vector<std::size_t> deepest_first(const Graph& graph) {
+  std::vector<int> depth(graph.instances.size(), 0);
+  for (std::size_t i = 0; i < graph.instances.size(); ++i)  // inputs come before their consumers
+    for (const auto& [name, up] : graph.instances[i].input_instances) depth[i] = std::max(depth[i], depth[up] + 1);
+  std::vector<std::size_t> order(graph.instances.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(), [&depth](std::size_t a, std::size_t b) { return depth[a] > depth[b]; });
+  return order;
+}
+}  // namespace
+
 void Runner::clean_stale_workdirs() const {
   for (const auto& e : fs::directory_iterator(store_.root() / "tmp")) {
     if (adoptable_.count(e.path()) > 0) continue;  // a batch job of an earlier runner's, to adopt
@@ -518,8 +534,7 @@ std::vector<Outcome> Runner::run(Executor& executor) {
   clean_stale_workdirs();
   const std::size_t n = graph_.instances.size();
   std::vector<Outcome> outcomes(n);
-  std::vector<std::size_t> waiting(n);
-  for (std::size_t i = 0; i < n; ++i) waiting[i] = i;
+  std::vector<std::size_t> waiting = deepest_first(graph_);
   Progress clock("tidepile", 0.0);
   const auto interval = std::chrono::duration<double>(options_.progress_interval_s);
   // for the ETA, looked up once: an instance whose last run's entry is still in the store will

@@ -78,7 +78,8 @@ class Runner {
   /// One instance's expected run time: its own last one where recorded, else the median of its
   /// stage's recorded instances; NaN when its stage has no record.
   [[nodiscard]] double expected_s(std::size_t instance) const;
-  /// Runs what is not cached, in dependency order, in parallel on `executor`; a failed
+  /// Runs what is not cached, in dependency order (of the ready runs, those furthest down the
+  /// graph first: a campaign's rows complete one by one), in parallel on `executor`; a failed
   /// instance skips only its dependents. Writes the run's manifest, link tree and campaign table.
   std::vector<Outcome> run(Executor& executor);
 
