@@ -96,6 +96,11 @@ cli::StageSpec make_spec() {
             "quiescence of grains: when the motion sits in a few grains, those and two rings of their neighbours "
             "are integrated alone and the rest of the pile is held still (springs kept) until the motion reaches "
             "the rim or the forcing changes by wake_change (needs quiescence_kinetic_energy > 0)")
+      .flag("keep_free_spins", false,
+            "quiescence: the spins no contact acts on or feels (a grain's whole spin when its contacts are all "
+            "frictionless, its spin about its one frictional contact's normal: mu_t = 0) stay out of the kinetic "
+            "energies it compares and are kept through naps and holds, as the exact run keeps them (docs/local.md, "
+            "\"Free spins\"); false: every spin counts, and a nap zeroes it (needs quiescence_kinetic_energy > 0)")
       .real("grain_quiescence_fraction", "1", 0.25,
             "grain quiescence: a moving set (loud grains and their rings) larger than this fraction of the free "
             "grains is integrated in the whole scene instead",
@@ -357,7 +362,8 @@ bool acts_after_the_quiet_start(const std::string& key) {
                                              "grain_kinetic_energy",
                                              "wake_damping",
                                              "grain_quiescence",
-                                             "grain_quiescence_fraction"};
+                                             "grain_quiescence_fraction",
+                                             "keep_free_spins"};
   return keys.contains(key);
 }
 
@@ -487,9 +493,11 @@ local::Quiescence quiescence_from(const cli::Params& p, const Pile& pile, const 
     if (value > 0 && q.kinetic_energy_J <= 0)
       throw InputError(InputProblem{"parameters", key, fmt::format("{}", value),
                                     "0, or quiescence_kinetic_energy > 0 (a pile that never sleeps never uses it)"});
+  q.keep_free_spins = p.flag("keep_free_spins");
+  for (const char* key : {"grain_quiescence", "keep_free_spins"})
+    if (p.flag(key) && q.kinetic_energy_J <= 0)
+      throw InputError(InputProblem{"parameters", key, "true", "quiescence_kinetic_energy > 0"});
   if (p.flag("grain_quiescence")) {
-    if (q.kinetic_energy_J <= 0)
-      throw InputError(InputProblem{"parameters", "grain_quiescence", "true", "quiescence_kinetic_energy > 0"});
     q.max_moving_fraction = p.real("grain_quiescence_fraction");
     q.make_scene = [&pile, config, &site, terms, clock](dem::Particles part) {
       return make_scene(std::move(part), pile, config, site, terms, clock);

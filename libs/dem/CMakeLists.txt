@@ -1,6 +1,6 @@
 tidepile_add_library(dem
   SOURCES src/material.cpp src/contact_params.cpp src/timestep.cpp src/contact_model.cpp src/particles.cpp src/walls.cpp src/analytic_cases.cpp src/thread_governor.cpp
-          src/grain_sleep.cpp
+          src/grain_sleep.cpp src/free_spin.cpp
           src/force_terms.cpp src/neighbours.cpp src/contact_pass.cpp src/simulation.cpp
           src/self_gravity.cpp
   DEPS tidepile::core OpenMP::OpenMP_CXX)

@@ -12,3 +12,4 @@ tidepile_add_test(test_dem_contact_lanes LABELS unit physics SOURCES test_contac
 target_include_directories(test_dem_contact_lanes PRIVATE ${CMAKE_SOURCE_DIR}/libs/dem/src)
 target_compile_options(test_dem_contact_lanes PRIVATE -ffp-contract=off -fno-math-errno)
 tidepile_add_test(test_dem_thread_governor LABELS unit SOURCES test_thread_governor.cpp DEPS tidepile::dem)
+tidepile_add_test(test_dem_free_spin LABELS unit physics SOURCES test_free_spin.cpp DEPS tidepile::dem)

@@ -572,6 +572,23 @@ TEST_F(LocalStage, AGrainLevelAboveThePilesShareIntegratesFewerGrainsAndStillAgr
   expect_twist_agrees(twist, held, own_record, exact, exact_record);
 }
 
+// Issue 31, free spins: the push's lasting twist is a spin about the grain's one frictional
+// contact's normal (mu_t = 0), which no contact feels (dem::free_spins). With keep_free_spins the
+// looks leave it out, so the pile, quiet but for it, sleeps through most of the run where grain
+// quiescence alone never lets it (the test above); the naps keep the twist, so the run ends with
+// the exact run's kinetic energy within 1 % and every grain within the issue's 0.05 radius.
+TEST_F(LocalStage, KeptFreeSpinsLetAPileWithALastingTwistSleepAndEndAsTheExactRun) {
+  const Twist twist = twist_after_a_push();
+  local::Quiescence keeping = twist.grains;
+  keeping.keep_free_spins = true;
+  local::Record exact_record, kept_record;
+  const MatN3 exact = run_twist(twist, {}, exact_record), kept = run_twist(twist, keeping, kept_record);
+  ASSERT_GT(final_kinetic_J(exact_record), 1e3 * 1e-14) << "the twist lasts";
+  EXPECT_GT(static_cast<double>(kept_record.sleep.slept_steps), 0.5 * Twist::steps())
+      << "asleep for most of the run: " << kept_record.sleep.slept_steps << " steps skipped";
+  expect_twist_agrees(twist, kept, kept_record, exact, exact_record);
+}
+
 // Issue 31: a run with grain quiescence resumed from a checkpoint taken while grains are held (its
 // record written and read back) ends bit-identical to the run that went on.
 TEST_F(LocalStage, GrainQuiescenceResumesBitIdenticallyFromACheckpointWithGrainsHeld) {
@@ -755,7 +772,8 @@ TEST_F(LocalStage, ARunTooLongToRecordIsRefusedAtOnce) {
 // quiescence they are refused (exit 2, naming the key), not silently ignored.
 TEST_F(LocalStage, ASettleOrAGrainLevelWithoutQuiescenceIsRefused) {
   for (const auto& [setting, found] : {std::pair{"wake_damping=20", "'wake_damping': found 20"},
-                                       std::pair{"grain_kinetic_energy=1e-18", "'grain_kinetic_energy': found 1e-18"}})
+                                       std::pair{"grain_kinetic_energy=1e-18", "'grain_kinetic_energy': found 1e-18"},
+                                       std::pair{"keep_free_spins=true", "'keep_free_spins': found true"}})
     tidepile::testing::expect_refused("cd " + dir_.string() + " && " + bin("tidepile-local") +
                                           " --quiet --in sandpile=pile.h5 --in forcing=forcing.h5 --set " + setting +
                                           " --out refused.h5",

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <initializer_list>
 
+#include "bins.hpp"
 #include "tidepile/dem/particles.hpp"
 
 namespace tidepile::dem {
@@ -13,52 +14,9 @@ namespace tidepile::dem {
 namespace {
 
 using Index = std::size_t;
+using detail::Bins;
+using detail::largest_radius_m;
 using RowCopy = std::pair<MatN3*, const MatN3*>;  ///< rows to set, rows to take them from
-
-/// The particles binned in cubes of side `cell_m`, for the neighbour lookups of reached_from: a
-/// lookup then costs the 27 cells around a grain, not the whole scene (a sandpile of 20 000 grains).
-class Bins {
- public:
-  Bins(const Particles& p, double cell_m) : cell_m_(cell_m) {
-    for (Index j = 0; j < p.size(); ++j) cells_[key(p.position_m[j])].push_back(j);
-  }
-  template <class F>
-  void around(const Vec3& x, F&& visit) const {
-    const auto c = coords(x);
-    for (std::int64_t dx = -1; dx <= 1; ++dx)
-      for (std::int64_t dy = -1; dy <= 1; ++dy)
-        for (std::int64_t dz = -1; dz <= 1; ++dz) {
-          const auto it = cells_.find(pack(c[0] + dx, c[1] + dy, c[2] + dz));
-          if (it != cells_.end())
-            for (const Index j : it->second) visit(j);
-        }
-  }
-
- private:
-  [[nodiscard]] std::array<std::int64_t, 3> coords(const Vec3& x) const {
-    return {static_cast<std::int64_t>(std::floor(x.x() / cell_m_)),
-            static_cast<std::int64_t>(std::floor(x.y() / cell_m_)),
-            static_cast<std::int64_t>(std::floor(x.z() / cell_m_))};
-  }
-  static std::int64_t pack(std::int64_t a, std::int64_t b, std::int64_t c) {
-    // 21 bits a coordinate: cells of a centimetre cover ±10 km
-    constexpr std::int64_t span = std::int64_t{1} << 21;
-    return ((a + span / 2) * span + (b + span / 2)) * span + (c + span / 2);
-  }
-  [[nodiscard]] std::int64_t key(const Vec3& x) const {
-    const auto c = coords(x);
-    return pack(c[0], c[1], c[2]);
-  }
-  double cell_m_;
-  std::unordered_map<std::int64_t, std::vector<Index>> cells_;
-};
-
-double largest_radius_m(const Particles& p, bool free_only) {
-  double r = 0;
-  for (Index i = 0; i < p.size(); ++i)
-    if (!(free_only && p.fixed[i])) r = std::max(r, p.radius_m[i]);
-  return r;
-}
 
 }  // namespace
 
@@ -68,6 +26,11 @@ std::size_t free_grain_count(const Particles& p) {
 
 double kinetic_J(const Particles& p, Index i) {
   return 0.5 * (p.mass_kg[i] * p.velocity_m_s[i].squaredNorm() + p.inertia_kg_m2[i] * p.spin_rad_s[i].squaredNorm());
+}
+
+double felt_kinetic_J(const Particles& p, Index i, const Vec3& free_spin) {
+  return 0.5 * (p.mass_kg[i] * p.velocity_m_s[i].squaredNorm() +
+                p.inertia_kg_m2[i] * (p.spin_rad_s[i] - free_spin).squaredNorm());
 }
 
 bool within_reach(const Particles& p, Index i, Index j, double gap_m) {
@@ -171,12 +134,13 @@ Histories joined(Histories x, const Histories& y) {
 
 }  // namespace
 
-SubScene::SubScene(const Simulation& whole, const Mask& frozen, const SceneFactory& make_scene)
+SubScene::SubScene(const Simulation& whole, const Mask& frozen, const SceneFactory& make_scene,
+                   const std::vector<Vec3>& kept_spin)
     : base_(whole.export_state()) {
   const Particles& p = whole.particles();
   moving_.assign(p.size(), 0);
   for (Index i = 0; i < p.size(); ++i) {
-    if (frozen[i]) bring_to_rest(kinetic_J(p, i), i);
+    if (frozen[i]) bring_to_rest(p, i, kept_spin.empty() ? Vec3::Zero() : kept_spin[i]);
     moving_[i] = !p.fixed[i] && !frozen[i];
   }
   const std::vector<Index> moving = indices_of(moving_);
@@ -246,12 +210,13 @@ void SubScene::merge_into(Simulation& whole) const {
   whole.refresh_forces();
 }
 
-/// A frozen grain's motion (the whole scene's, which base_ holds) is booked as dissipated.
-void SubScene::bring_to_rest(double kinetic_J, Index i) {
+/// A frozen grain's motion but its kept spin (the whole scene's, which base_ holds) is booked as
+/// dissipated.
+void SubScene::bring_to_rest(const Particles& p, Index i, const Vec3& kept_spin) {
   const auto row = static_cast<Eigen::Index>(i);
-  base_.dissipated_J(row) += kinetic_J;
+  base_.dissipated_J(row) += felt_kinetic_J(p, i, kept_spin);
   base_.velocity_m_s.row(row).setZero();
-  base_.spin_rad_s.row(row).setZero();
+  base_.spin_rad_s.row(row) = kept_spin.transpose();
 }
 
 const std::unordered_map<std::int64_t, Index>& SubScene::index_of_id() const {

@@ -859,10 +859,11 @@ void Simulation::run_steps(std::int64_t steps) {
   }
 }
 
-void Simulation::damp_motion(double factor, const std::vector<std::uint8_t>& only) {
+void Simulation::damp_motion(double factor, const std::vector<std::uint8_t>& only, const std::vector<Vec3>& kept_spin) {
   if (!(factor >= 0 && factor <= 1)) throw Error(ExitCode::internal, "damp_motion: a factor outside [0, 1]");
-  if (!only.empty() && only.size() != particles_.size())
-    throw Error(ExitCode::internal, "damp_motion: a mask of another scene's size");
+  for (const std::size_t size : {only.size(), kept_spin.size()})
+    if (size != 0 && size != particles_.size())
+      throw Error(ExitCode::internal, "damp_motion: a mask or spins of another scene's size");
   if (!state_) start();
   EngineState& s = *state_;
   Particles& p = particles_;
@@ -870,16 +871,19 @@ void Simulation::damp_motion(double factor, const std::vector<std::uint8_t>& onl
   for (const int k : s.moving) {
     const auto i = static_cast<std::size_t>(k);
     if (!only.empty() && !only[i]) continue;
+    const Vec3 keep = kept_spin.empty() ? Vec3::Zero() : kept_spin[i];
+    const Vec3 felt_spin = p.spin_rad_s[i] - keep;  // ω − (+0) is ω to the bit, a zero's sign included
     const double kinetic_J =
-        0.5 * (p.mass_kg[i] * p.velocity_m_s[i].squaredNorm() + p.inertia_kg_m2[i] * p.spin_rad_s[i].squaredNorm());
+        0.5 * (p.mass_kg[i] * p.velocity_m_s[i].squaredNorm() + p.inertia_kg_m2[i] * felt_spin.squaredNorm());
     p.velocity_m_s[i] *= factor;
-    p.spin_rad_s[i] *= factor;
+    // without kept spins the product alone, as before them: +0 + (−0) would turn a zero's sign
+    p.spin_rad_s[i] = kept_spin.empty() ? Vec3(factor * felt_spin) : Vec3(keep + factor * felt_spin);
     s.dissipated_J[i] += (1 - kept) * kinetic_J;
   }
 }
 
-void Simulation::sleep_steps(std::int64_t steps) {
-  damp_motion(0.0);
+void Simulation::sleep_steps(std::int64_t steps, const std::vector<Vec3>& kept_spin) {
+  damp_motion(0.0, {}, kept_spin);
   state_->step += steps;
   // The forces at the new time now, not at the next step: a checkpoint taken while asleep then
   // holds the forces its resume will use (RestartState carries forces, not whether they are stale).

@@ -40,7 +40,7 @@ class Stepper {
   }
 
   void advance_to(std::int64_t target) {
-    if (!sleep_.frozen.empty()) sub_ = std::make_unique<SubScene>(whole_, sleep_.frozen, q_.make_scene);
+    if (!sleep_.frozen.empty()) sub_ = sub_scene(sleep_.frozen);
     while (now() < target) {
       if (sleep_.asleep) {
         doze(target);
@@ -64,10 +64,12 @@ class Stepper {
   /// Integrates the whole pile n steps; the look after a wake settles the grains that stood still.
   void step_whole(std::int64_t n) {
     if (settling_.empty()) return whole_.step(n);
+    const std::vector<Vec3> kept = kept_spins(whole_);  // the look's contacts: those at its start
     for (std::int64_t done = 0; done < n; done += settle_damping_every_steps) {
       const std::int64_t chunk = std::min(settle_damping_every_steps, n - done);
       whole_.step(chunk);
-      whole_.damp_motion(std::exp(-q_.wake_damping_1_s * whole_.config().dt_s * static_cast<double>(chunk)), settling_);
+      whole_.damp_motion(std::exp(-q_.wake_damping_1_s * whole_.config().dt_s * static_cast<double>(chunk)), settling_,
+                         kept);
     }
     settling_.clear();
   }
@@ -80,6 +82,19 @@ class Stepper {
     const Mask near = with_rings(whole_.particles(), moved, rings, whole_.config().skin_m, Mask(still.size(), 0));
     for (Index i = 0; i < still.size(); ++i) still[i] = still[i] && !near[i];
     settling_ = std::move(still);
+  }
+
+  /// The spins a nap, a freeze or a settle leaves as they are, and the looks leave out: the free
+  /// ones with keep_free_spins, else none.
+  [[nodiscard]] std::vector<Vec3> kept_spins(const dem::Simulation& scene) const {
+    return q_.keep_free_spins ? dem::free_spins(scene) : std::vector<Vec3>{};
+  }
+  /// Grain i's kinetic energy but its kept spin (`kept` empty: all of it).
+  static double felt_kinetic_J(const dem::Particles& p, Index i, const std::vector<Vec3>& kept) {
+    return kept.empty() ? kinetic_J(p, i) : dem::felt_kinetic_J(p, i, kept[i]);
+  }
+  [[nodiscard]] std::unique_ptr<SubScene> sub_scene(const Mask& frozen) const {
+    return std::make_unique<SubScene>(whole_, frozen, q_.make_scene, kept_spins(whole_));
   }
 
   [[nodiscard]] std::int64_t now() const { return sub_ ? sub_->sim().step_count() : whole_.step_count(); }
@@ -104,7 +119,7 @@ class Stepper {
     while (wake < target && !forcing_moved(clock_.forcing_time(static_cast<double>(wake) * dt), nap_change()))
       wake += probe;
     wake = std::min(wake, target);
-    whole_.sleep_steps(wake - from);
+    whole_.sleep_steps(wake - from, kept_spins(whole_));
     sleep_.slept_steps += wake - from;
     if (wake < target) {
       spdlog::debug("quiescence: the pile wakes at step {}", wake);
@@ -139,11 +154,12 @@ class Stepper {
 
   void look_at_pile() {
     const dem::Particles& p = whole_.particles();
+    const std::vector<Vec3> free = kept_spins(whole_);
     double kinetic = 0;
     std::vector<Index> loud;
     for (Index i = 0; i < p.size(); ++i) {
       if (p.fixed[i]) continue;
-      const double k = kinetic_J(p, i);
+      const double k = felt_kinetic_J(p, i, free);
       kinetic += k;
       if (count(i, k)) loud.push_back(i);
     }
@@ -159,11 +175,12 @@ class Stepper {
   void look_at_moving_grains() {
     if (forcing_moved(forcing_time(), q_.wake_change)) return thaw();
     const dem::Particles& p = sub_->sim().particles();
+    const std::vector<Vec3> free = kept_spins(sub_->sim());
     double kinetic = 0;
     std::vector<Index> loud_rim;  // loud grains that touch a frozen one
     for (const Index k : sub_->moving_here()) {
       const Index i = sub_->whole_of()[k];
-      const double e = kinetic_J(p, k);
+      const double e = felt_kinetic_J(p, k, free);
       kinetic += e;
       count(i, e);
       if (e > grain_level_J_ && sub_->touches_frozen(k)) loud_rim.push_back(i);
@@ -181,7 +198,7 @@ class Stepper {
     spdlog::debug("grain quiescence: a grain strayed at step {}", now());
     const Mask frozen = sleep_.frozen;
     sub_->merge_into(whole_);
-    sub_ = std::make_unique<SubScene>(whole_, frozen, q_.make_scene);
+    sub_ = sub_scene(frozen);
   }
 
   [[nodiscard]] double max_moving() const { return q_.max_moving_fraction * static_cast<double>(free_); }
@@ -191,7 +208,7 @@ class Stepper {
     spdlog::debug("grain quiescence: {} grains move at step {}", std::count(moving.begin(), moving.end(), 1), now());
     sleep_.frozen.assign(p.size(), 0);
     for (Index i = 0; i < p.size(); ++i) sleep_.frozen[i] = !p.fixed[i] && !moving[i];
-    sub_ = std::make_unique<SubScene>(whole_, sleep_.frozen, q_.make_scene);
+    sub_ = sub_scene(sleep_.frozen);
   }
   /// Merges the moving grains back: the whole scene alone again.
   void merge() {

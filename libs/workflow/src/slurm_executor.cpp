@@ -152,6 +152,20 @@ std::string slurm_script(const Job& job, const fs::path& slurm_output) {
       quoted(status.string()), quoted(status.string()));
 }
 
+/// A ledger entry (slurm/jobs/<key>): the job id and its work directory; none while it is unreadable.
+struct LedgerEntry {
+  std::string id;
+  fs::path workdir;
+};
+std::optional<LedgerEntry> read_ledger_entry(const fs::path& file) {
+  std::ifstream in(file);
+  LedgerEntry entry;
+  std::string workdir;
+  if (!std::getline(in, entry.id) || !std::getline(in, workdir)) return std::nullopt;
+  entry.workdir = workdir;
+  return entry;
+}
+
 }  // namespace
 
 SlurmExecutor::SlurmExecutor(SlurmOptions options) : options_(std::move(options)) {
@@ -165,7 +179,7 @@ fs::path SlurmExecutor::slurm_output(const std::string& id) const {
 
 void SlurmExecutor::start(const Job& job) {
   if (const auto earlier = adoptable_.find(job.key); earlier != adoptable_.end()) {
-    jobs_[earlier->second] = {job.instance, job.key, job.workdir, job.stderr_file, std::chrono::steady_clock::now()};
+    jobs_.insert_or_assign(earlier->second, Submitted(job));
     adoptable_.erase(earlier);
     return;
   }
@@ -214,7 +228,7 @@ void SlurmExecutor::submit_group(const std::vector<Job>& group) {
 }
 
 void SlurmExecutor::record(const std::string& id, const Job& job) {
-  jobs_[id] = {job.instance, job.key, job.workdir, job.stderr_file, std::chrono::steady_clock::now()};
+  jobs_.insert_or_assign(id, Submitted(job));
   write_atomically(options_.ledger_dir / "jobs" / job.key,
                    fmt::format("{}\n{}\n{}\n", id, job.workdir.string(), job.stderr_file.string()));
 }
@@ -373,39 +387,30 @@ std::optional<fs::path> SlurmExecutor::adoptable_workdir(const std::string& key)
   const auto earlier = adoptable_.find(key);
   if (earlier == adoptable_.end()) return std::nullopt;
   // still in the ledger as it was: not seen to end meanwhile by another runner on this store
-  std::ifstream in(options_.ledger_dir / "jobs" / key);
-  std::string id, workdir;
-  if (std::getline(in, id) && std::getline(in, workdir) && id == earlier->second) return fs::path(workdir);
+  if (const auto entry = read_ledger_entry(options_.ledger_dir / "jobs" / key); entry && entry->id == earlier->second)
+    return entry->workdir;
   adoptable_.erase(earlier);
   return std::nullopt;
 }
 
 std::map<std::string, fs::path> SlurmExecutor::adoptable() {
-  struct Entry {
-    std::string key, id;
-    fs::path workdir;
-  };
-  std::vector<Entry> entries;
-  for (const auto& e : fs::directory_iterator(options_.ledger_dir / "jobs")) {
-    if (e.path().extension() == ".tmp") continue;
-    std::ifstream in(e.path());
-    Entry entry{e.path().filename().string(), "", {}};
-    std::string workdir;
-    if (std::getline(in, entry.id) && std::getline(in, workdir)) entries.push_back({entry.key, entry.id, workdir});
-  }
+  std::map<std::string, LedgerEntry> entries;  // by cache key
+  for (const auto& e : fs::directory_iterator(options_.ledger_dir / "jobs"))
+    if (e.path().extension() != ".tmp")
+      if (auto entry = read_ledger_entry(e.path())) entries.emplace(e.path().filename().string(), std::move(*entry));
   std::map<std::string, fs::path> out;
   if (entries.empty()) return out;
   std::vector<std::string> ids;
-  for (const auto& e : entries) ids.push_back(e.id);
+  for (const auto& [key, e] : entries) ids.push_back(e.id);
   const auto states = queue_states(ids);
-  for (const auto& e : entries) {
+  for (const auto& [key, e] : entries) {
     const std::string state = states ? state_of(*states, e.id) : "";
     const bool alive = !states || (!state.empty() && !is_final_state(state));  // unreachable: assume so
     if (alive || written_exit_status(e.workdir / "exit_status") >= 0) {
-      out[e.key] = e.workdir;
-      adoptable_[e.key] = e.id;
+      out[key] = e.workdir;
+      adoptable_[key] = e.id;
     } else {
-      fs::remove(options_.ledger_dir / "jobs" / e.key);  // ended unseen without a result: run afresh
+      fs::remove(options_.ledger_dir / "jobs" / key);  // ended unseen without a result: run afresh
     }
   }
   return out;

@@ -20,6 +20,16 @@ using SceneFactory = std::function<std::unique_ptr<Simulation>(Particles)>;
 
 /// ½ m v² + ½ I ω² of particle i.
 double kinetic_J(const Particles& p, std::size_t i);
+/// The spins of a scene that none of its contacts acts on or feels, per particle (zero for fixed
+/// ones). A contact without friction (the normal spring–dashpot alone) neither exerts a torque nor
+/// reads a spin; one with sliding or rolling friction but no twisting friction (μ_t = 0, the
+/// paper's materials) acts on and reads only the spin across its normal. So a grain whose contacts
+/// are all frictionless keeps its whole spin, one with a single frictional contact its spin along
+/// that normal, and one with more none: while its contacts stay so, that spin is constant in the
+/// exact run and changes nothing else (docs/local.md, "Free spins").
+std::vector<Vec3> free_spins(const Simulation& scene);
+/// ½ m v² + ½ I |ω − ω_free|² of particle i: its motion but a free spin `free_spin`.
+double felt_kinetic_J(const Particles& p, std::size_t i, const Vec3& free_spin);
 /// How many of the particles are free grains (not fixed).
 std::size_t free_grain_count(const Particles& p);
 /// Whether particles i and j are within r_i + r_j + gap of each other.
@@ -35,10 +45,12 @@ std::vector<std::size_t> indices_of(const Mask& m);
 /// The moving grains of a whole scene, and every particle they can touch held fixed (frozen grains
 /// as if infinitely heavy, like the floor). Made from the whole scene's state, in which the frozen
 /// grains are first brought to rest (their kinetic energy, below the grain level, booked as
-/// dissipated), and merged back into it.
+/// dissipated), and merged back into it. `kept_spin` (per particle, when not empty): the spin a frozen
+/// grain keeps (its free spin, free_spins), its motion but that being booked.
 class SubScene {
  public:
-  SubScene(const Simulation& whole, const Mask& frozen, const SceneFactory& make_scene);
+  SubScene(const Simulation& whole, const Mask& frozen, const SceneFactory& make_scene,
+           const std::vector<Vec3>& kept_spin = {});
 
   /// This scene's indices of its moving grains, ascending.
   [[nodiscard]] const std::vector<std::size_t>& moving_here() const { return moving_here_; }
@@ -57,7 +69,7 @@ class SubScene {
   void merge_into(Simulation& whole) const;
 
  private:
-  void bring_to_rest(double kinetic_J, std::size_t i);
+  void bring_to_rest(const Particles& p, std::size_t i, const Vec3& kept_spin);
   const std::unordered_map<std::int64_t, std::size_t>& index_of_id() const;
   [[nodiscard]] RestartState own_state() const;
 

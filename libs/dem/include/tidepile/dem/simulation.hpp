@@ -148,13 +148,15 @@ class Simulation {
   /// as a pass of its own (the local stage's quiet start), so a run that never calls it steps
   /// exactly as it did. Starts the engine if it has not stepped yet. `only` (per particle, when
   /// not empty): the grains it damps, the others keep their motion (quiescence's settle after a
-  /// wake damps the grains that stood still).
-  void damp_motion(double factor, const std::vector<std::uint8_t>& only = {});
+  /// wake damps the grains that stood still). `kept_spin` (per particle, when not empty): the part of
+  /// each spin left as it is (a free spin, which no contact feels: free_spins in grain_sleep.hpp).
+  void damp_motion(double factor, const std::vector<std::uint8_t>& only = {}, const std::vector<Vec3>& kept_spin = {});
   /// Whole-scene quiescence: advances the clock by `steps` without integrating. The scene stands
   /// still through them (velocities and spins are zeroed first, their kinetic energy booked as
   /// dissipated), and its forces are evaluated afresh at the new time. Its caller
   /// decides when a scene is quiet enough to sleep (the local stage's quiescence, docs/local.md).
-  void sleep_steps(std::int64_t steps);
+  /// `kept_spin` (per particle, when not empty): the spins it keeps instead, as damp_motion.
+  void sleep_steps(std::int64_t steps, const std::vector<Vec3>& kept_spin = {});
   /// Evaluates every force afresh at the current time and state (springs not advanced, nothing
   /// booked), the predicted velocities being the current ones: after a caller replaced part of the
   /// state (the local stage's grain quiescence merges a sub-scene back), so no grain kicks with
@@ -167,6 +169,8 @@ class Simulation {
   [[nodiscard]] std::int64_t step_count() const;
   [[nodiscard]] double time_s() const;
   [[nodiscard]] const SimulationConfig& config() const { return config_; }
+  [[nodiscard]] const std::vector<Material>& materials() const { return materials_; }
+  [[nodiscard]] const WallSet& walls() const { return walls_; }
   [[nodiscard]] Energies energies() const;
   /// The kinetic parts of energies() alone: a pass over the grains, not over the contacts.
   [[nodiscard]] Energies kinetic_energies() const;

@@ -103,6 +103,10 @@ struct Quiescence {
   /// so that they take up the forcing they slept through without ringing (the exact run's forcing
   /// rises smoothly, a wake's is a step). 0: no settle.
   double wake_damping_1_s = 0;
+  /// The free spins (dem::free_spins: those no contact acts on or feels, constant in the exact run)
+  /// stay out of the looks' kinetic energies and are kept through naps, freezes and settles; false:
+  /// every spin counts, and a nap or a freeze zeroes it (docs/local.md, "Free spins").
+  bool keep_free_spins = false;
 };
 
 /// Where quiescence stands (part of a checkpoint, so a resume sleeps and wakes as the run would).

@@ -65,6 +65,13 @@ class SlurmExecutor final : public Executor {
     std::filesystem::path stderr_file;
     std::chrono::steady_clock::time_point started;
     std::chrono::steady_clock::time_point ended_seen{};  ///< when Slurm first reported it ended (or lost)
+    /// The job of `job`, submitted (or adopted) now.
+    explicit Submitted(const Job& job)
+        : instance(job.instance),
+          key(job.key),
+          workdir(job.workdir),
+          stderr_file(job.stderr_file),
+          started(std::chrono::steady_clock::now()) {}
   };
   struct Ready {
     Job job;
