@@ -15,6 +15,10 @@ matrix:
 lookup:
   grain_level: {by: material, values: {gravel: 1.0e-17, glass_beads: 1.0e-17, smooth: 0}}
   nap_wake: {by: material, values: {gravel: 0, glass_beads: 1.0e-3, smooth: 0}}
+  # the 2.0 R_E piles collapse and spin on about the vertical, on their one contact with the ground, for
+  # the hours after perigee; with keep_free_spins they nap (docs/local.md, "Free spins": gravel seed 3
+  # 2.94x faster, its collapse's measures within the piles' spread)
+  free_spins: {by: perigee, values: {4.0: false, 2.0: true}}
 stages:
   body:
     run: rubblepile
@@ -34,14 +38,14 @@ stages:
     run: local
     params: {site: p_x, quiet_damping: 0.1, quiet_kinetic_energy: 1.0e-16,
              quiescence_kinetic_energy: 1.0e-16, grain_quiescence: true, wake_damping: 20,
-             grain_kinetic_energy: "${grain_level}", nap_wake_change: "${nap_wake}"}
+             grain_kinetic_energy: "${grain_level}", nap_wake_change: "${nap_wake}", keep_free_spins: "${free_spins}"}
     inputs: {sandpile: pile, forcing: forcing, quiet_start: reference}
     threads: 1
   reference:
     run: local
     params: {site: p_x, no_flyby: true, quiet_damping: 0.1, quiet_kinetic_energy: 1.0e-16,
              quiescence_kinetic_energy: 1.0e-16, grain_quiescence: true, wake_damping: 20,
-             grain_kinetic_energy: "${grain_level}", nap_wake_change: "${nap_wake}"}
+             grain_kinetic_energy: "${grain_level}", nap_wake_change: "${nap_wake}", keep_free_spins: "${free_spins}"}
     inputs: {sandpile: pile, forcing: forcing}
     threads: 1
   avalanche:
