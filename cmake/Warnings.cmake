@@ -24,6 +24,7 @@ function(tidepile_add_library name)
   add_library(tidepile::${name} ALIAS tidepile_${name})
   target_include_directories(tidepile_${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
   target_link_libraries(tidepile_${name} PUBLIC ${ARG_DEPS} PRIVATE tidepile_flags)
+  set_property(GLOBAL APPEND PROPERTY TIDEPILE_LIBRARIES ${name})
 endfunction()
 
 # tidepile_add_app(stage SOURCES... DEPS...): builds the executable tidepile-<stage>.

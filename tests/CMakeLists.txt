@@ -61,6 +61,21 @@ if(Python3_FOUND)
   add_test(NAME architecture.map-is-true-to-the-tree
     COMMAND ${Python3_EXECUTABLE} ${CMAKE_SOURCE_DIR}/tests/check_architecture.py ${CMAKE_SOURCE_DIR})
   set_tests_properties(architecture.map-is-true-to-the-tree PROPERTIES LABELS unit)
+  # Its libraries' "depends on" column is CMake's: each library's direct links as configured
+  # (scripts/architecture_deps.py --write regenerates the column from them).
+  get_property(tidepile_libraries GLOBAL PROPERTY TIDEPILE_LIBRARIES)
+  set(architecture_links "")
+  foreach(lib IN LISTS tidepile_libraries)
+    get_target_property(links tidepile_${lib} LINK_LIBRARIES)
+    list(REMOVE_ITEM links tidepile_flags)
+    list(JOIN links " " links)
+    string(APPEND architecture_links "${lib}: ${links}\n")
+  endforeach()
+  file(WRITE ${CMAKE_BINARY_DIR}/architecture-links.txt "${architecture_links}")
+  add_test(NAME architecture.dependencies-are-cmakes
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_SOURCE_DIR}/scripts/architecture_deps.py
+            ${CMAKE_BINARY_DIR}/architecture-links.txt ${CMAKE_SOURCE_DIR}/docs/architecture.md)
+  set_tests_properties(architecture.dependencies-are-cmakes PROPERTIES LABELS unit)
   # Every workflow example in README.md and docs/ plans (issue 30: the README's campaign was invalid).
   add_test(NAME docs.workflow-examples-plan
     COMMAND ${TIDEPILE_SYSTEM_PYTHON} ${CMAKE_SOURCE_DIR}/tests/check_doc_examples.py ${CMAKE_SOURCE_DIR}
