@@ -1,0 +1,1 @@
+tidepile_add_test(test_restart LABELS unit physics SOURCES test_restart_state.cpp DEPS tidepile::restart)
