@@ -24,14 +24,13 @@ std::size_t free_grain_count(const Particles& p) {
   return static_cast<std::size_t>(std::count(p.fixed.begin(), p.fixed.end(), 0));
 }
 
-double kinetic_J(const Particles& p, Index i) {
-  return 0.5 * (p.mass_kg[i] * p.velocity_m_s[i].squaredNorm() + p.inertia_kg_m2[i] * p.spin_rad_s[i].squaredNorm());
-}
-
 double felt_kinetic_J(const Particles& p, Index i, const Vec3& free_spin) {
   return 0.5 * (p.mass_kg[i] * p.velocity_m_s[i].squaredNorm() +
                 p.inertia_kg_m2[i] * (p.spin_rad_s[i] - free_spin).squaredNorm());
 }
+
+// ω − (+0) is ω to the bit: the same value as without free spins
+double kinetic_J(const Particles& p, Index i) { return felt_kinetic_J(p, i, Vec3::Zero()); }
 
 bool within_reach(const Particles& p, Index i, Index j, double gap_m) {
   const double reach = p.radius_m[i] + p.radius_m[j] + gap_m;

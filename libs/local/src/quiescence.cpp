@@ -21,7 +21,6 @@ using Mask = dem::Mask;
 constexpr std::int64_t settle_damping_every_steps = 16;
 
 using dem::indices_of;
-using dem::kinetic_J;
 using dem::SubScene;
 using dem::with_rings;
 
@@ -91,7 +90,7 @@ class Stepper {
   }
   /// Grain i's kinetic energy but its kept spin (`kept` empty: all of it).
   static double felt_kinetic_J(const dem::Particles& p, Index i, const std::vector<Vec3>& kept) {
-    return kept.empty() ? kinetic_J(p, i) : dem::felt_kinetic_J(p, i, kept[i]);
+    return dem::felt_kinetic_J(p, i, kept.empty() ? Vec3::Zero() : kept[i]);
   }
   [[nodiscard]] std::unique_ptr<SubScene> sub_scene(const Mask& frozen) const {
     return std::make_unique<SubScene>(whole_, frozen, q_.make_scene, kept_spins(whole_));
