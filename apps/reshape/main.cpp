@@ -41,8 +41,15 @@ cli::StageSpec make_spec() {
       .real("skin", "m", 0.5, "Verlet skin", cli::positive())
       .real("overlap_limit", "1", 0.05, "stop when an overlap exceeds this fraction of the smaller radius",
             {0.0, 0.5, true, false})
-      .choice("rolling_model", "srm12", {std::begin(dem::rolling_model_names), std::end(dem::rolling_model_names)},
-              dem::rolling_model_help)
+      .choice("rolling_model", "srm12_held",
+              {std::begin(dem::rolling_model_names), std::end(dem::rolling_model_names)},
+              std::string(dem::rolling_model_help) +
+                  "; here srm12_held by default: with srm12 a random (bimodal) pile never comes to rest, it creeps "
+                  "by 1e-3 in sigma over the window (docs/reshape.md)")
+      .flag("spring_turns", true,
+            "the tangential spring turns with its pair about the contact normal (frame indifference; docs/reshape.md: "
+            "without it a spinning pile's springs turn against it and it never comes to rest); false: kept in the "
+            "tangent plane only, as LAMMPS and this stage before 2026-12-25")
       .choice("gravity", "direct", {"direct", "tree"}, "self-gravity: direct summation or Barnes-Hut octree")
       .real("opening_angle", "1", 0.5, "Barnes-Hut opening angle (gravity = tree)", {0.05, 1.2})
       .integer("gravity_refresh", "1", 10,
@@ -56,12 +63,25 @@ cli::StageSpec make_spec() {
             "normal restitution of the first, damped settling phase (the material's own afterwards); 1: no such phase",
             {0.05, 1.0})
       .real("settle_damped", "s", 6000.0, "duration of the damped settling phase", cli::non_negative())
-      .real("settle_min", "s", 2000.0, "shortest settling with the material's own constants", cli::non_negative())
-      .real("settle_max", "s", 20000.0,
+      .real("settle_min", "s", 2000.0, "shortest settling with the material's own constants (settle_rule=sigma)", cli::non_negative())
+      .real("settle_max", "s", 40000.0,
             "longest settling with the material's own constants; not steady by then is reported (steady = 0)",
             cli::positive())
-      .real("settle_check", "s", 500.0, "interval of the steadiness checks of sigma", cli::positive())
-      .real("settle_tolerance", "1", 1e-4, "steady: |d sigma|/sigma below this for 3 consecutive checks",
+      .real("settle_check", "s", 500.0, "interval of the settling checks (sigma, or the kinetic energy at rest)", cli::positive())
+      .real("settle_tolerance", "1", 1e-4, "steady: |d sigma|/sigma below this for 3 consecutive checks (settle_rule=sigma)",
+            cli::positive())
+      .choice("settle_rule", "rest", {"rest", "sigma"},
+              "the second settling phase: rest, the motion relative to the pile's rigid rotation damped "
+              "(settle_damping_time) until its kinetic energy is below settle_energy of the rotation's, then held "
+              "undamped below it for settle_hold (the paper's 'equilibrated' pile); sigma, until sigma is steady "
+              "(settle_tolerance, settle_min; before 2026-12-25), which leaves piles that creep")
+      .real("settle_damping_time", "s", 200.0, "e-folding time of the damping of the relative motion (settle_rule=rest)",
+            cli::positive())
+      .real("settle_energy", "1", 1e-9,
+            "settled: the kinetic energy relative to the rigid rotation below this fraction of the rotation's "
+            "(settle_rule=rest)",
+            cli::positive())
+      .real("settle_hold", "s", 4000.0, "how long the pile must stay below settle_energy undamped (settle_rule=rest)",
             cli::positive())
       .real("shape_tolerance", "1", 0.05,
             "the pile holds its shape when the settled axis ratios a/c, b/c are within this of the built ones",
@@ -157,11 +177,12 @@ struct Run {
 
 void write_series(artifact::Writer& w, const std::string& g, const std::vector<reshape::Sample>& samples) {
   const auto n = static_cast<Eigen::Index>(samples.size());
-  VecX t(n), dist(n), sigma(n), kin(n), bal(n), overlap(n);
+  VecX t(n), dist(n), sigma(n), kin(n), internal(n), bal(n), overlap(n);
   MatN3 moments(n, 3), omega(n, 3), am(n, 3);
   for (Eigen::Index k = 0; k < n; ++k) {
     const auto& s = samples[static_cast<std::size_t>(k)];
     t(k) = s.time_s, dist(k) = s.planet_distance_m, sigma(k) = s.shape_factor, kin(k) = s.kinetic_J;
+    internal(k) = s.internal_kinetic_J;
     bal(k) = s.energy_balance_J, overlap(k) = s.max_overlap_fraction;
     moments.row(k) = s.principal_moments_kg_m2, omega.row(k) = s.omega_rad_s, am.row(k) = s.angular_momentum_kg_m2_s;
   }
@@ -172,6 +193,7 @@ void write_series(artifact::Writer& w, const std::string& g, const std::vector<r
   w.write(g + "/omega", omega);
   w.write(g + "/angular_momentum", am);
   w.write(g + "/kinetic_energy", kin);
+  w.write(g + "/internal_kinetic_energy", internal);
   w.write(g + "/energy_balance", bal);
   w.write(g + "/max_overlap", overlap);
 }
@@ -315,6 +337,7 @@ void run(cli::StageContext& ctx) {
   config.skin_m = p.real("skin");
   config.overlap_limit_fraction = p.real("overlap_limit");
   config.rolling_model = dem::rolling_model_from_name(p.text("rolling_model"));
+  config.tangential_spring_turns = p.flag("spring_turns");
   dem::SelfGravityOptions gravity;
   gravity.g_m3_kg_s2 = gravitational_constant_m3_kg_s2;
   gravity.method = dem::gravity_method_from_name(p.text("gravity"));
@@ -351,10 +374,25 @@ void run(cli::StageContext& ctx) {
   sim.add_force_term(std::move(tide_term));
   if (first.step_count() > 0) sim.import_state(state);
   const double damped_s = sim.time_s();
-  const reshape::SettleResult own = reshape::settle(
-      sim, {p.real("settle_min"), p.real("settle_max"), p.real("settle_check"), p.real("settle_tolerance"), 3},
-      [&](double t) { settling.update(damped_s + t); });
-  run.settled = merge(run.settled, own);
+  const auto settling_progress = [&](double t) { settling.update(damped_s + t); };
+  if (p.text("settle_rule") == "rest") {
+    const reshape::QuietResult quiet =
+        reshape::settle_quietly(sim,
+                                {p.real("settle_damping_time"), 10, p.real("settle_energy"), p.real("settle_hold"),
+                                 p.real("settle_max"), p.real("settle_check")},
+                                settling_progress);
+    reshape::SettleResult own;
+    own.samples = quiet.samples, own.steady = quiet.settled;
+    own.angular_momentum_drift_relative = quiet.angular_momentum_drift_relative;
+    run.settled = merge(run.settled, own);
+    spdlog::info("at rest: {} after {:.0f} s damped, held {:.0f} s, internal / rotational kinetic energy {:.2e}",
+                 quiet.settled ? "yes" : "NO", quiet.damped_s, quiet.held_s, quiet.energy_ratio);
+  } else {
+    const reshape::SettleResult own = reshape::settle(
+        sim, {p.real("settle_min"), p.real("settle_max"), p.real("settle_check"), p.real("settle_tolerance"), 3},
+        settling_progress);
+    run.settled = merge(run.settled, own);
+  }
   settling.finish(sim.time_s());
   const reshape::PileState settled = reshape::pile_state(sim.particles());
   run.settled_semi_axes = reshape::equivalent_semi_axes_m(settled.principal_moments_kg_m2, settled.mass_kg);

@@ -18,7 +18,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 from matplotlib.collections import PatchCollection  # noqa: E402
-from matplotlib.patches import Circle  # noqa: E402
+from matplotlib.patches import Circle, Ellipse  # noqa: E402
 import numpy as np  # noqa: E402
 
 from report_index import EARTH_RADIUS_M, flyby_scene, informative, run_label, text, write_index  # noqa: E402
@@ -56,17 +56,25 @@ def body_projections(figs, path):
         radius = dataset(f, "spheres/radius")
         markers = dataset(f, "markers/index")
         sigma = float(dataset(f, "mass_properties/shape_factor"))
+        semi_axes = dataset(f, "shape/semi_axes")
+    sizes = np.unique(radius)
+    # a few sizes (the bimodal model's two, paper Fig. 5) get a colour each; a continuum stays grey
+    shade = {s: c for s, c in zip(sizes[::-1], ["tan", "khaki", "wheat"])} if len(sizes) <= 3 else {}
     fig, axes = plt.subplots(1, 3, figsize=(12, 4.2))
     for ax, (i, j, label) in zip(axes, [(0, 1, "x-y"), (0, 2, "x-z"), (1, 2, "y-z")]):
         order = np.argsort(centre[:, 3 - i - j])  # far spheres first
+        ax.add_patch(Ellipse((0, 0), 2 * semi_axes[i], 2 * semi_axes[j], facecolor="0.92", edgecolor="0.6", zorder=0))
         ax.add_collection(PatchCollection([Circle((centre[k, i], centre[k, j]), radius[k]) for k in order],
-                                          facecolor="0.75", edgecolor="0.35", linewidth=0.3))
+                                          facecolor=[shade.get(radius[k], "0.75") for k in order],
+                                          edgecolor="0.35", linewidth=0.3))
         ax.add_collection(PatchCollection([Circle((centre[k, i], centre[k, j]), radius[k]) for k in markers],
                                           facecolor="tab:red", edgecolor="k", linewidth=0.6, zorder=5))
-        lim = 1.15 * np.abs(centre).max() + radius.max()
+        lim = 1.15 * max(np.abs(centre).max() + radius.max(), semi_axes.max())
         ax.set(xlim=(-lim, lim), ylim=(-lim, lim), aspect="equal", title=f"{label} projection",
                xlabel="xyz"[i] + " [m]", ylabel="xyz"[j] + " [m]")
-    fig.suptitle(f"Body model: {len(radius)} spheres, shape factor σ = {sigma:.4f}; markers in red")
+    counts = ", ".join(f"{np.count_nonzero(radius == s)} × {s:.3g} m" for s in sizes[::-1]) if shade else ""
+    fig.suptitle(f"Body model: {len(radius)} spheres{' (' + counts + ')' if counts else ''}, shape factor "
+                 f"σ = {sigma:.4f}; the ellipsoid in light grey, markers in red")
     fig.tight_layout()
     figs.save(fig, "body-projections", "Body model in three projections with the attitude markers (paper Figs. 4-5)")
 

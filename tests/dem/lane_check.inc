@@ -49,16 +49,23 @@ int mismatches(int sets, Rng& rng) {
   return bad;
 }
 
-/// Mismatches of every transcribed model (ContactLanes' list).
-inline int all_models(int sets, Rng& rng) {
-  using T = TangentialSpring;
+/// Mismatches of every transcribed model with tangential part T (ContactLanes' list); a turning
+/// spring's rolling springs turn too (make_contact_pass).
+template <class T>
+int models_with(int sets, Rng& rng) {
+  using Sds = RollingSpringDashpotSliderOf<SdsArms, T::turning>;
+  using Held = RollingSpringDashpotSliderOf<HeldSrm12Arms, T::turning>;
   return mismatches<ContactModel<T, NoRolling, NoTwisting>>(sets, rng) +
          mismatches<ContactModel<T, NoRolling, TwistingConstantTorque>>(sets, rng) +
          mismatches<ContactModel<T, RollingConstantTorque, NoTwisting>>(sets, rng) +
          mismatches<ContactModel<T, RollingConstantTorque, TwistingConstantTorque>>(sets, rng) +
-         mismatches<ContactModel<T, RollingSpringDashpotSlider, NoTwisting>>(sets, rng) +
-         mismatches<ContactModel<T, RollingSpringDashpotSlider, TwistingConstantTorque>>(sets, rng) +
-         mismatches<ContactModel<T, RollingHeldConstantTorque, NoTwisting>>(sets, rng) +
-         mismatches<ContactModel<T, RollingHeldConstantTorque, TwistingConstantTorque>>(sets, rng);
+         mismatches<ContactModel<T, Sds, NoTwisting>>(sets, rng) +
+         mismatches<ContactModel<T, Sds, TwistingConstantTorque>>(sets, rng) +
+         mismatches<ContactModel<T, Held, NoTwisting>>(sets, rng) +
+         mismatches<ContactModel<T, Held, TwistingConstantTorque>>(sets, rng);
+}
+
+inline int all_models(int sets, Rng& rng) {
+  return models_with<TangentialSpring>(sets, rng) + models_with<TurningTangentialSpring>(sets, rng);
 }
 }  // namespace LANES

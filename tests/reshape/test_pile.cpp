@@ -242,3 +242,63 @@ TEST(Pile, RigidStartMeetsTheFiducialAttitudeAndTheRigidBodyEndsWithItsStartSpin
   EXPECT_GT(missed.perigee_attitude_offset_rad, 1.0 * pi / 180);
   EXPECT_GT(std::abs(missed.spin_period_change), 1e-3);
 }
+
+TEST(Pile, InternalKineticEnergyIsTheTotalLessTheRigidMotions) {
+  SmallPile pile = small_pile();
+  reshape::spin_up(pile.boulders, Vec3(0, 0, spin_rate()));
+  // A rigid rotation has no internal energy.
+  const reshape::PileState rigid = reshape::pile_state(pile.boulders);
+  EXPECT_LT(rigid.internal_kinetic_J, 1e-12 * rigid.kinetic_J);
+  // Random extra motion: König's theorem, and ω = I⁻¹L makes the rigid rotation's energy ½ L·ω the
+  // least at that L, so the rest is KE − ½ M V² − ½ L·ω (a second, cancelling, formula).
+  std::srand(7);
+  const auto noise = [] { return 1e-3 * (std::rand() / double(RAND_MAX) - 0.5); };
+  for (std::size_t i = 0; i < pile.boulders.size(); ++i) {
+    pile.boulders.velocity_m_s[i] += Vec3(noise(), noise(), noise()) + Vec3(2e-3, 0, 0);
+    pile.boulders.spin_rad_s[i] += Vec3(noise(), noise(), noise()) * 1e-2;
+  }
+  const reshape::PileState s = reshape::pile_state(pile.boulders);
+  Vec3 momentum = Vec3::Zero();
+  for (std::size_t i = 0; i < pile.boulders.size(); ++i)
+    momentum += pile.boulders.mass_kg[i] * pile.boulders.velocity_m_s[i];
+  const double rest_J = s.kinetic_J - 0.5 * momentum.squaredNorm() / s.mass_kg -
+                        0.5 * s.angular_momentum_kg_m2_s.dot(s.omega_rad_s);
+  EXPECT_GT(s.internal_kinetic_J, 0.0);
+  EXPECT_NEAR(s.internal_kinetic_J, rest_J, 1e-9 * s.kinetic_J);
+}
+
+TEST(Pile, SettlingToRestDampsOnlyTheMotionRelativeToTheRotation) {
+  SmallPile pile = small_pile();
+  const reshape::ContactChoice contacts = reshape::choose_contacts(
+      dem::material_by_name("glass_beads"), pile.boulders, pile.equivalent_radius_m, pile.semi_major_m, spin_rate(),
+      0.005, 30, G);
+  reshape::spin_up(pile.boulders, Vec3(0, 0, spin_rate()));
+  dem::SimulationConfig config;
+  config.dt_s = contacts.dt_s;
+  config.skin_m = 0.5;
+  // the stage's contacts: without turning springs the same damping leaves a ratio that grows
+  // (7e-10 to 1.7e-9 over 20 000 s, docs/reshape.md), the springs turning against the pile
+  config.tangential_spring_turns = true;
+  const std::vector<double> radii = pile.boulders.radius_m;
+  dem::Simulation sim(std::move(pile.boulders), {contacts.material}, config);
+  sim.add_force_term(std::make_unique<dem::SelfGravity>(radii, dem::SelfGravityOptions{G}));
+  // glass beads (restitution 0.95) ring for hours undamped; τ = 200 s
+  const reshape::QuietResult r = reshape::settle_quietly(sim, {200, 10, 1e-10, 2000, 30000, 500});
+  ASSERT_TRUE(r.settled) << "ratio " << r.energy_ratio << " after " << r.damped_s << " s damped";
+  EXPECT_LT(r.energy_ratio, 1e-10);
+  EXPECT_GE(r.held_s, 2000.0);
+  EXPECT_GT(r.damped_s, 0.0);
+  // The damping moves no angular momentum (the relative motion carries none): isolation's bound.
+  EXPECT_LT(r.angular_momentum_drift_relative, 1e-10);
+  // The pile still turns at its own rate: ω = I₃(0)/I₃ ω₀ for a compaction about the spin axis.
+  const reshape::PileState end = reshape::pile_state(sim.particles());
+  const double i3_ratio = r.samples.front().principal_moments_kg_m2.z() / end.principal_moments_kg_m2.z();
+  EXPECT_NEAR(end.omega_rad_s.norm() / spin_rate(), i3_ratio, 1e-6);
+  // A damping books what it takes as dissipated: the ledger does not move across one call, which
+  // here takes three quarters of the kinetic energy (the references at rest: ½ m (1 − ¼) v²).
+  const double kinetic_J = sim.energies().kinetic(), before_J = sim.energies().balance();
+  const std::vector<Vec3> at_rest(sim.particles().size(), Vec3::Zero());
+  sim.damp_motion_about(0.5, at_rest, at_rest);
+  EXPECT_NEAR(sim.energies().kinetic(), 0.25 * kinetic_J, 1e-12 * kinetic_J);
+  EXPECT_NEAR(sim.energies().balance(), before_J, 1e-12 * kinetic_J);
+}

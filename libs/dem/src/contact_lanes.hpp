@@ -32,12 +32,11 @@ namespace tidepile::dem::detail::lanes {
 /// and either twisting part. Other models run the scalar rows.
 template <class Model>
 inline constexpr bool transcribed =
-    std::is_same_v<typename Model::tangential, TangentialSpring> &&
+    (std::is_same_v<typename Model::tangential, TangentialSpring> ||
+     std::is_same_v<typename Model::tangential, TurningTangentialSpring>)&&
     (std::is_same_v<typename Model::rolling, NoRolling> ||
      std::is_same_v<typename Model::rolling, RollingConstantTorque> ||
-     std::is_same_v<typename Model::rolling, RollingSpringDashpotSlider> ||
-     std::is_same_v<typename Model::rolling,
-                    RollingHeldConstantTorque>)&&(std::is_same_v<typename Model::twisting, NoTwisting> ||
+     is_rolling_spring_dashpot_slider<typename Model::rolling>)&&(std::is_same_v<typename Model::twisting, NoTwisting> ||
                                                   std::is_same_v<typename Model::twisting, TwistingConstantTorque>);
 }  // namespace tidepile::dem::detail::lanes
 

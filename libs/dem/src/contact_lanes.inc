@@ -153,11 +153,21 @@ TIDEPILE_LANE M4 scale_to_limit(V3& force, D4 limit) {
   return over;
 }
 
-/// TangentialSpring::apply.
+/// turn_about_normal.
+TIDEPILE_LANE void turn_about_normal(V3& history, const V3& n, D4 phi) {
+  const D4 length2 = squared_norm(history);
+  const V3 turned = history + phi * cross(n, history);
+  const D4 turned2 = squared_norm(turned);
+  history = select(turned2 > 0.0, sqrt(length2 / turned2) * turned, history);
+}
+
+/// TangentialSpringOf<Turning>::apply.
+template <bool Turning>
 TIDEPILE_LANE void tangential(const Contacts& c, const Geometry& g, D4 normal_force, const V3& u_t_half,
                               const V3& u_t_pred, double dt_s, double spring_dt_s, V3& spring, Forces& out) {
   const V3& n = g.normal;
   keep_in_tangent_plane(spring, n);
+  if constexpr (Turning) turn_about_normal(spring, n, dot(0.5 * (c.p.spin_half + c.q.spin_half), n) * spring_dt_s);
   const D4 before2 = squared_norm(spring);
   spring = spring + spring_dt_s * u_t_half;
   V3 force = c.k_t * spring + c.damping_t * u_t_pred;
@@ -202,7 +212,7 @@ TIDEPILE_LANE void rolling_constant_torque(const Contacts& c, const Geometry& g,
   add_friction_torque(speed != 0.0, (magnitude / speed) * cross(v_rot, g.normal), out);
 }
 
-/// RollingSpringDashpotSliderOf<Arms>::apply.
+/// RollingSpringDashpotSliderOf<Arms, Turning>::apply.
 template <class Rolling>
 TIDEPILE_LANE void rolling_spring_dashpot_slider(const Contacts& c, const Geometry& g, D4 normal_force, double dt_s,
                                                  double spring_dt_s, V3& theta, Forces& out) {
@@ -210,6 +220,8 @@ TIDEPILE_LANE void rolling_spring_dashpot_slider(const Contacts& c, const Geomet
   const D4 arm2 = Rolling::beta * Rolling::beta * c.reduced_radius * c.reduced_radius;
   const D4 k_r = c.k_n * arm2, c_r = c.damping_n * arm2;
   keep_in_tangent_plane(theta, n);
+  if constexpr (Rolling::turning)
+    turn_about_normal(theta, n, dot(0.5 * (c.p.spin_half + c.q.spin_half), n) * spring_dt_s);
   const D4 before2 = squared_norm(theta);
   const V3 w_half_all = c.p.spin_half - c.q.spin_half;
   const V3 w_half = w_half_all - dot(w_half_all, n) * n;
@@ -257,7 +269,7 @@ TIDEPILE_LANE Forces respond(Contacts& c, double dt_s, double spring_dt_s) {
   const V3 u_t_half = u_half - dot(u_half, n) * n;
   const V3 u_pred = dv_pred + cross(n, g.lever_q * c.q.spin_pred + g.lever_p * c.p.spin_pred);
   const V3 u_t_pred = select(c.damping_t != 0.0, u_pred - u_n_pred * n, zero3());
-  tangential(c, g, normal_force, u_t_half, u_t_pred, dt_s, spring_dt_s, c.spring_m, out);
+  tangential<Model::tangential::turning>(c, g, normal_force, u_t_half, u_t_pred, dt_s, spring_dt_s, c.spring_m, out);
   using Rolling = typename Model::rolling;
   if constexpr (std::is_same_v<Rolling, RollingConstantTorque>) {
     rolling_constant_torque(c, g, normal_force, dt_s, out);

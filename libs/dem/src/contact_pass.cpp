@@ -323,20 +323,25 @@ std::unique_ptr<ContactPass> with_twisting(bool twisting) {
 template <class T>
 std::unique_ptr<ContactPass> with_rolling(bool rolling, RollingModel model, bool twisting) {
   if (!rolling) return with_twisting<T, NoRolling>(twisting);
-  if (model == RollingModel::spring_dashpot_slider) return with_twisting<T, RollingSpringDashpotSlider>(twisting);
-  if (model == RollingModel::constant_torque_held) return with_twisting<T, RollingHeldConstantTorque>(twisting);
+  // a rolling spring turns with its pair when the tangential spring does
+  if (model == RollingModel::spring_dashpot_slider)
+    return with_twisting<T, RollingSpringDashpotSliderOf<SdsArms, T::turning>>(twisting);
+  if (model == RollingModel::constant_torque_held)
+    return with_twisting<T, RollingSpringDashpotSliderOf<HeldSrm12Arms, T::turning>>(twisting);
   return with_twisting<T, RollingConstantTorque>(twisting);
 }
 
 }  // namespace
 
-std::unique_ptr<ContactPass> make_contact_pass(const std::vector<PairMaterial>& pair_materials, RollingModel model) {
+std::unique_ptr<ContactPass> make_contact_pass(const std::vector<PairMaterial>& pair_materials, RollingModel model,
+                                               bool spring_turns) {
   bool sliding = false, rolling = false, twisting = false;
   for (const PairMaterial& m : pair_materials) {
     sliding = sliding || m.mu_s > 0;
     rolling = rolling || m.mu_r > 0;
     twisting = twisting || m.mu_t > 0;
   }
+  if (sliding && spring_turns) return with_rolling<TurningTangentialSpring>(rolling, model, twisting);
   if (sliding) return with_rolling<TangentialSpring>(rolling, model, twisting);
   return with_rolling<NoTangential>(rolling, model, twisting);
 }

@@ -277,6 +277,7 @@ bool cpu_supports(KernelIsa isa);
 KernelIsa resolve_kernel_isa(KernelIsa requested);
 
 /// Picks the instantiation for the friction coefficients present (contact_pass.cpp).
-std::unique_ptr<ContactPass> make_contact_pass(const std::vector<PairMaterial>& pair_materials, RollingModel rolling);
+std::unique_ptr<ContactPass> make_contact_pass(const std::vector<PairMaterial>& pair_materials, RollingModel rolling,
+                                               bool spring_turns);
 
 }  // namespace tidepile::dem::detail

@@ -732,7 +732,7 @@ void Simulation::start() {
   s->velocity_pred = particles_.velocity_m_s;
   s->spin_pred = particles_.spin_rad_s;
   for (Vec3& x : particles_.position_m) wrap_position(config_.box, x);
-  pass_ = detail::make_contact_pass(s->pair_materials, config_.rolling_model);
+  pass_ = detail::make_contact_pass(s->pair_materials, config_.rolling_model, config_.tangential_spring_turns);
   s->isa = detail::resolve_kernel_isa(config_.kernel_isa);
   s->every_pair_frictional = every_pair_frictional(*s);
   while (s->grain_terms < force_terms_.size() && force_terms_[s->grain_terms]->per_grain()) ++s->grain_terms;
@@ -879,6 +879,26 @@ void Simulation::damp_motion(double factor, const std::vector<std::uint8_t>& onl
     // without kept spins the product alone, as before them: +0 + (−0) would turn a zero's sign
     p.spin_rad_s[i] = kept_spin.empty() ? Vec3(factor * felt_spin) : Vec3(keep + factor * felt_spin);
     s.dissipated_J[i] += (1 - kept) * kinetic_J;
+  }
+}
+
+void Simulation::damp_motion_about(double factor, const std::vector<Vec3>& velocity_ref_m_s,
+                                   const std::vector<Vec3>& spin_ref_rad_s) {
+  if (!(factor >= 0 && factor <= 1)) throw Error(ExitCode::internal, "damp_motion_about: a factor outside [0, 1]");
+  if (velocity_ref_m_s.size() != particles_.size() || spin_ref_rad_s.size() != particles_.size())
+    throw Error(ExitCode::internal, "damp_motion_about: reference motions of another scene's size");
+  if (!state_) start();
+  EngineState& s = *state_;
+  Particles& p = particles_;
+  const auto kinetic_J = [&](std::size_t i) {
+    return 0.5 * (p.mass_kg[i] * p.velocity_m_s[i].squaredNorm() + p.inertia_kg_m2[i] * p.spin_rad_s[i].squaredNorm());
+  };
+  for (const int k : s.moving) {
+    const auto i = static_cast<std::size_t>(k);
+    const double before_J = kinetic_J(i);
+    p.velocity_m_s[i] = velocity_ref_m_s[i] + factor * (p.velocity_m_s[i] - velocity_ref_m_s[i]);
+    p.spin_rad_s[i] = spin_ref_rad_s[i] + factor * (p.spin_rad_s[i] - spin_ref_rad_s[i]);
+    s.dissipated_J[i] += before_J - kinetic_J(i);
   }
 }
 

@@ -39,6 +39,12 @@ PileState pile_state(const dem::Particles& p) {
         0.5 * p.mass_kg[i] * p.velocity_m_s[i].squaredNorm() + 0.5 * p.inertia_kg_m2[i] * p.spin_rad_s[i].squaredNorm();
   }
   s.omega_rad_s = mp.inertia_kg_m2.ldlt().solve(s.angular_momentum_kg_m2_s);
+  // Summed directly, not as kinetic_J − ½ L·ω − ½ M V²: that difference cancels ~10 digits.
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const Vec3 r = p.position_m[i] - s.centre_m;
+    s.internal_kinetic_J += 0.5 * p.mass_kg[i] * (p.velocity_m_s[i] - v_centre - s.omega_rad_s.cross(r)).squaredNorm() +
+                            0.5 * p.inertia_kg_m2[i] * (p.spin_rad_s[i] - s.omega_rad_s).squaredNorm();
+  }
   return s;
 }
 

@@ -27,6 +27,8 @@ std::vector<artifact::DatasetSpec> series_group(const std::string& g, const std:
           series(g + "/omega", 3, "rad/s", "I^-1 L, simulation axes"),
           series(g + "/angular_momentum", 3, "kg m^2/s", "about the centre of mass, simulation axes"),
           series(g + "/kinetic_energy", 0, "J", "translational + rotational"),
+          series(g + "/internal_kinetic_energy", 0, "J",
+                 "kinetic energy relative to the pile's rigid motion (centre-of-mass velocity, omega = I^-1 L)"),
           series(g + "/energy_balance", 0, "J",
                  "kinetic + springs + dissipated - external work (self-gravity and tide): constant up to the "
                  "integration error"),

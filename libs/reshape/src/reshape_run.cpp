@@ -39,6 +39,7 @@ Sample sample_now(const dem::Simulation& sim, double time_s, double planet_dista
           s.omega_rad_s,
           s.angular_momentum_kg_m2_s,
           s.kinetic_J,
+          s.internal_kinetic_J,
           sim.energies().balance(),
           max_overlap_fraction(sim.particles())};
 }
@@ -109,6 +110,65 @@ SettleResult settle(dem::Simulation& sim, const SettleConfig& config, const Prog
     lo = std::min(lo, s), hi = std::max(hi, s), mean += s / static_cast<double>(window);
   }
   r.sigma_scatter = (hi - lo) / mean;
+  return r;
+}
+
+double internal_energy_ratio(const Sample& s) {
+  return s.internal_kinetic_J / (0.5 * s.angular_momentum_kg_m2_s.dot(s.omega_rad_s));
+}
+
+namespace {
+
+/// The rigid motion of the pile now, particle by particle: V + ω × (r − R) and ω.
+void damp_towards_rigid_rotation(dem::Simulation& sim, double factor) {
+  const dem::Particles& p = sim.particles();
+  const PileState state = pile_state(p);
+  Vec3 momentum = Vec3::Zero();
+  for (std::size_t i = 0; i < p.size(); ++i) momentum += p.mass_kg[i] * p.velocity_m_s[i];
+  const Vec3 v_centre = momentum / state.mass_kg;
+  std::vector<Vec3> velocity(p.size()), spin(p.size(), state.omega_rad_s);
+  for (std::size_t i = 0; i < p.size(); ++i)
+    velocity[i] = v_centre + state.omega_rad_s.cross(p.position_m[i] - state.centre_m);
+  sim.damp_motion_about(factor, velocity, spin);
+}
+
+}  // namespace
+
+QuietResult settle_quietly(dem::Simulation& sim, const QuietConfig& config, const ProgressFn& progress) {
+  const double dt = sim.config().dt_s;
+  const std::int64_t check = steps_for(config.check_interval_s, dt), first = sim.step_count();
+  const std::int64_t max_steps = steps_for(config.max_s, dt);
+  const double factor = std::exp(-config.damping_steps * dt / config.damping_time_s);
+  const double t0 = sim.time_s();
+  QuietResult r;
+  r.samples.push_back(sample_now(sim, t0, 0));
+  const Vec3 l0 = r.samples.front().angular_momentum_kg_m2_s;
+  bool damping = internal_energy_ratio(r.samples.back()) >= config.energy_ratio;
+  while (sim.step_count() - first < max_steps) {
+    const std::int64_t chunk = std::min(check, max_steps - (sim.step_count() - first));
+    if (damping) {
+      for (std::int64_t done = 0; done < chunk; done += config.damping_steps) {
+        sim.step(std::min<std::int64_t>(config.damping_steps, chunk - done));
+        damp_towards_rigid_rotation(sim, factor);
+      }
+      r.damped_s += static_cast<double>(chunk) * dt;
+    } else {
+      sim.step(chunk);
+      r.held_s += static_cast<double>(chunk) * dt;
+    }
+    r.samples.push_back(sample_now(sim, sim.time_s(), 0));
+    const Sample& now = r.samples.back();
+    r.angular_momentum_drift_relative =
+        std::max(r.angular_momentum_drift_relative, (now.angular_momentum_kg_m2_s - l0).norm() / l0.norm());
+    r.energy_ratio = internal_energy_ratio(now);
+    if (progress) progress(sim.time_s() - t0);
+    damping = r.energy_ratio >= config.energy_ratio;
+    if (damping) r.held_s = 0;
+    if (r.held_s >= config.hold_s) {
+      r.settled = true;
+      break;
+    }
+  }
   return r;
 }
 

@@ -167,22 +167,40 @@ TIDEPILE_DEM_KERNEL void keep_in_tangent_plane(Vec3& history, const Vec3& n) {
 /// μ_s = 0: no tangential force, no history.
 struct NoTangential {
   static constexpr bool active = false;
+  static constexpr bool turning = false;
   static constexpr const char* name = "none";
   static void apply(const FrictionInputs&, const Vec3&, const Vec3&, double, Vec3&, ContactForces&) {}
 };
+
+/// Turns a tangent-plane history about the normal n by the angle φ (first order, the length kept):
+/// the pair's own turn about n within a step, which the projection onto the new tangent plane
+/// cannot see. Without it the spring of a pair that turns about its normal stays fixed in space.
+TIDEPILE_DEM_KERNEL void turn_about_normal(Vec3& history, const Vec3& n, double phi_rad) {
+  const double length2 = history.squaredNorm();
+  const Vec3 turned = history + phi_rad * n.cross(history);
+  const double turned2 = turned.squaredNorm();
+  if (turned2 > 0) history = turned * std::sqrt(length2 / turned2);
+}
 
 /// Linear tangential spring with history S (SRM12 eq. 17–19). Each step S is projected onto the new
 /// tangent plane keeping its length (the LAMMPS choice), then advanced by u_t(t_{n+1/2}) dt, the
 /// contact-point displacement of the drift (consistent half step). F_T = k_t S + C_t u_t(t_{n+1}).
 /// Coulomb limit |F_T| ≤ μ_s |F_N|: when exceeded F_T is scaled to the limit and S reset to
 /// (F_T − C_t u_t)/k_t (Luding 2008 rescale).
-struct TangentialSpring {
+/// `Turning`: S also turns with the pair about the normal, by the mean spin ½(ω_p + ω_q)·n dt at the
+/// half step, so a pair in rigid rotation keeps its spring where it is on the grains (frame
+/// indifference). Without it a spinning, self-gravitating pile's springs turn against the pile once
+/// per rotation and keep it moving (docs/reshape.md); a pile at rest on a surface barely spins.
+template <bool Turning>
+struct TangentialSpringOf {
   static constexpr bool active = true;
-  static constexpr const char* name = "spring";
+  static constexpr bool turning = Turning;
+  static constexpr const char* name = Turning ? "spring_turning" : "spring";
   TIDEPILE_DEM_KERNEL static void apply(const FrictionInputs& in, const Vec3& u_t_half, const Vec3& u_t_pred,
                                         double damping_t, Vec3& spring_m, ContactForces& out) {
     const Vec3& n = in.geometry.normal;
     keep_in_tangent_plane(spring_m, n);
+    if constexpr (Turning) turn_about_normal(spring_m, n, 0.5 * (in.p.spin_half + in.q.spin_half).dot(n) * in.spring_dt_s);
     const double k_t = in.material.k_t_kg_s2;
     const double before2 = spring_m.squaredNorm();
     spring_m += u_t_half * in.spring_dt_s;
@@ -206,6 +224,8 @@ struct TangentialSpring {
     out.dissipated_J += damping_t * u_t_pred.squaredNorm() * in.dt_s + friction_loss_J;
   }
 };
+using TangentialSpring = TangentialSpringOf<false>;
+using TurningTangentialSpring = TangentialSpringOf<true>;
 
 // ---- rolling part ----
 
@@ -251,10 +271,12 @@ struct RollingConstantTorque {
 /// θ accumulates the tangential part of (ω_p − ω_q)(t_{n+1/2}) dt (kept in the tangent plane like
 /// S); M_p = −k_r θ − C_r ω_r(t_{n+1}) with k_r = k_n (βR*)², C_r = C_n (βR*)², |M| ≤ μ_r β_lim R* |F_N|
 /// (θ rescaled at the limit); M_q = −M_p. β = 0.5. Holds a grain below the threshold exactly.
-/// Arms gives β (stiffness and dashpot) and β_lim (the limit) and the name.
-template <class Arms>
+/// Arms gives β (stiffness and dashpot) and β_lim (the limit) and the name. `Turning`: θ turns with
+/// the pair about the normal, as TangentialSpringOf<true>'s S (the two are chosen together).
+template <class Arms, bool Turning = false>
 struct RollingSpringDashpotSliderOf {
   static constexpr bool active = true;
+  static constexpr bool turning = Turning;
   static constexpr bool dissipative_torque = false;  ///< has a potential ½ k_r |θ|²: booked like S
   static constexpr const char* name = Arms::name;
   static constexpr double beta = Arms::beta;
@@ -264,6 +286,8 @@ struct RollingSpringDashpotSliderOf {
     const double arm2 = beta * beta * in.geometry.reduced_radius_m * in.geometry.reduced_radius_m;
     const double k_r = in.material.k_n_kg_s2 * arm2, c_r = in.damping_n * arm2;
     keep_in_tangent_plane(theta_rad, n);
+    if constexpr (Turning)
+      turn_about_normal(theta_rad, n, 0.5 * (in.p.spin_half + in.q.spin_half).dot(n) * in.spring_dt_s);
     const double before2 = theta_rad.squaredNorm();
     const Vec3 w_half_all = in.p.spin_half - in.q.spin_half;
     const Vec3 w_half = w_half_all - w_half_all.dot(n) * n;
@@ -306,6 +330,10 @@ struct HeldSrm12Arms {
 };
 using RollingSpringDashpotSlider = RollingSpringDashpotSliderOf<SdsArms>;
 using RollingHeldConstantTorque = RollingSpringDashpotSliderOf<HeldSrm12Arms>;
+template <class Rolling>
+inline constexpr bool is_rolling_spring_dashpot_slider = false;
+template <class Arms, bool Turning>
+inline constexpr bool is_rolling_spring_dashpot_slider<RollingSpringDashpotSliderOf<Arms, Turning>> = true;
 
 // ---- twisting part ----
 

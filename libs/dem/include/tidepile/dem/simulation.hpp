@@ -58,6 +58,10 @@ struct SimulationConfig {
   /// Critical-speed limiter (SPEC §3, paper §3.3); off when empty. See docs/physics.md for the rule.
   std::optional<double> critical_speed_m_s;
   RollingModel rolling_model = RollingModel::constant_torque;
+  /// The tangential spring turns with its pair about the contact normal (TangentialSpringOf): for
+  /// piles that spin as a whole (tidepile-reshape). Off, the spring is only kept in the tangent
+  /// plane (LAMMPS), as every run before it. The rolling springs (srm12_held, sds) do not turn.
+  bool tangential_spring_turns = false;
   /// Instruction set of the pair kernel: the same arithmetic in the same order either way, so the
   /// results are bit-identical; a set the CPU lacks falls back to the widest it has below
   /// (docs/BENCHMARKS.md).
@@ -151,6 +155,12 @@ class Simulation {
   /// wake damps the grains that stood still). `kept_spin` (per particle, when not empty): the part of
   /// each spin left as it is (a free spin, which no contact feels: free_spins in grain_sleep.hpp).
   void damp_motion(double factor, const std::vector<std::uint8_t>& only = {}, const std::vector<Vec3>& kept_spin = {});
+  /// Between steps: damps each moving particle's motion relative to a given one,
+  /// v ← v_ref + factor (v − v_ref) and ω ← ω_ref + factor (ω − ω_ref) (a self-gravitating pile's
+  /// rigid rotation: tidepile-reshape's damped settling), booking the kinetic energy each loses as
+  /// dissipated. damp_motion keeps a ledger formula of its own that the local stage's bits rest on.
+  void damp_motion_about(double factor, const std::vector<Vec3>& velocity_ref_m_s,
+                         const std::vector<Vec3>& spin_ref_rad_s);
   /// Whole-scene quiescence: advances the clock by `steps` without integrating. The scene stands
   /// still through them (velocities and spins are zeroed first, their kinetic energy booked as
   /// dissipated), and its forces are evaluated afresh at the new time. Its caller

@@ -17,6 +17,9 @@ struct PileState {
   Vec3 angular_momentum_kg_m2_s = Vec3::Zero();  ///< about the centre of mass, orbital + sphere spins
   Vec3 omega_rad_s = Vec3::Zero();               ///< I⁻¹ L: the pile's mean angular velocity
   double kinetic_J = 0;                          ///< translational + rotational, all spheres
+  /// Kinetic energy of the motion relative to the pile's rigid motion (V, ω = I⁻¹L):
+  /// Σ ½ m |v − V − ω × (r − R)|² + ½ I_s |ω_s − ω|², what settling is to remove.
+  double internal_kinetic_J = 0;
 };
 
 PileState pile_state(const dem::Particles& p);

@@ -43,6 +43,7 @@ struct Sample {
   Vec3 omega_rad_s = Vec3::Zero();               ///< simulation axes
   Vec3 angular_momentum_kg_m2_s = Vec3::Zero();  ///< simulation axes
   double kinetic_J = 0;
+  double internal_kinetic_J = 0;  ///< relative to the pile's rigid motion (PileState)
   double energy_balance_J = 0;
   double max_overlap_fraction = 0;
 };
@@ -64,6 +65,32 @@ struct SettleResult {
 using ProgressFn = std::function<void(double)>;  ///< simulated seconds done in this phase
 
 SettleResult settle(dem::Simulation& sim, const SettleConfig& config, const ProgressFn& progress = {});
+
+/// Settling to rest in the pile's own rotating frame: the motion relative to the pile's rigid
+/// rotation (PileState::internal_kinetic_J) is damped, v ← v_rigid + e^(−Δt/τ)(v − v_rigid) after
+/// every `damping_steps` steps (L and the centre of mass kept), until it falls below
+/// `energy_ratio` of the rigid rotation's ½ L·ω; then the pile runs undamped, and it has settled
+/// when the ratio stays below that level for `hold_s`. A check above it resumes the damping.
+struct QuietConfig {
+  double damping_time_s = 0;  ///< τ
+  int damping_steps = 10;
+  double energy_ratio = 0;  ///< internal / rigid-rotation kinetic energy
+  double hold_s = 0, max_s = 0, check_interval_s = 0;
+};
+
+struct QuietResult {
+  std::vector<Sample> samples;
+  bool settled = false;
+  double damped_s = 0;     ///< of the simulated time, with the damping on
+  double held_s = 0;       ///< the last undamped stretch below the level
+  double energy_ratio = 0; ///< at the end
+  double angular_momentum_drift_relative = 0;
+};
+
+QuietResult settle_quietly(dem::Simulation& sim, const QuietConfig& config, const ProgressFn& progress = {});
+
+/// Internal kinetic energy over the rigid rotation's ½ L·ω (0 for a pile at rest in its rotating frame).
+double internal_energy_ratio(const Sample& s);
 
 struct EncounterConfig {
   double orbit_start_s = 0, orbit_end_s = 0;  ///< orbit times (0 at perigee)
