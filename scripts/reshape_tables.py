@@ -41,36 +41,36 @@ def campaign(path):
     with h5py.File(path, "r") as f:
         axes = {a: [text(v) for v in f["axes"][a][()]] for a in f["axes"]}
         n = len(next(iter(axes.values())))
-        # reshape-perigee.yaml has one stage per perigee (reshape_4, reshape_2): a "perigee" axis
-        stages = {s: {} for s in ("reshape", "reference") if s in f["stages"]}
+        # reshape-perigee.yaml has one stage per perigee (reshape_4, reference_4, ...): a "perigee" axis
+        stages = {}
         for s in f["stages"]:
-            if s.startswith("reshape_"):
-                stages[s] = {"perigee": {"4": "4.0", "2": "2.0"}[s.split("_")[1]]}
-        for stage, extra in stages.items():
+            kind, _, perigee = s.partition("_")
+            if kind in ("reshape", "reference"):
+                stages[s] = (kind, {"perigee": {"4": "4.0", "2": "2.0"}[perigee]} if perigee else {})
+        for stage, (kind, extra) in stages.items():
             g = f["stages"][stage]
             status = [text(v) for v in g["status"][()]]
-            name_as = "reshape" if stage.startswith("reshape") else stage
             for i in range(n):
                 if status[i] not in ("ran", "cached"):
                     continue
                 point = {a: axes[a][i] for a in axes} | extra
                 row = rows.setdefault(tuple(sorted(point.items())), {})
                 for name in g["values"]:
-                    row[f"{name_as}.{name}"] = g["values"][name][()][i]
-                if stage == "reference":
-                    row["tidal"] = tidal_part(path, point)
-                row[f"{name_as}.wall_time_s"] = g["wall_time_s"][()][i]
+                    row[f"{kind}.{name}"] = g["values"][name][()][i]
+                if kind == "reference":
+                    row["tidal"] = tidal_part(path, point, stage.replace("reference", "reshape"), stage)
+                row[f"{kind}.wall_time_s"] = g["wall_time_s"][()][i]
     return rows
 
 
-def tidal_part(campaign_path, point):
+def tidal_part(campaign_path, point, flyby_stage, reference_stage):
     """max_t |σ_flyby(t) − σ_reference(t)| / σ(start): the change with the isolated pile's own creep
     taken out sample by sample (both runs start from the same settled state and sample the same
     times). Meaningful where the pile deforms elastically; where boulders rearrange, the two runs'
     rearrangements differ and this is no cleaner than the plain maximum. None without both runs."""
     outputs = os.path.join(os.path.dirname(campaign_path), "outputs")
     name = ",".join(f"{a}={v}" for a, v in sorted(point.items()) if a != "perigee") + ".h5"
-    paths = [os.path.join(outputs, stage, name) for stage in ("reshape", "reference")]
+    paths = [os.path.join(outputs, stage, name) for stage in (flyby_stage, reference_stage)]
     if not all(os.path.exists(p) for p in paths):
         return None
     series = []
@@ -92,9 +92,12 @@ def cell(row, material_paper):
     floor = row.get("reference.summary.delta_sigma_over_sigma")
     final = row.get("reshape.summary.delta_sigma_over_sigma_final", np.nan)
     tidal = row.get("tidal")
-    extra = (f" (final {final:.1e}" + (f", floor {floor:.1e}" if floor is not None else "")
+    extra = (f" (final {final:.1e}" + (f", creep {floor:.1e}" if floor is not None else "")
              + (f", tidal {tidal:.1e}" if tidal is not None else "") + ")")
-    return f"{fmt(material_paper)} / **{here:.2e}**{extra}"
+    # issue 38: a change counts as tidal when it is at least 10x the same pile's creep without the planet
+    verdict = "" if floor is None else (f" {here / floor:.0f}× its creep" if here >= 10 * floor
+                                        else f" *not resolved: {here / floor:.1f}× its creep*")
+    return f"{fmt(material_paper)} / **{here:.2e}**{extra}{verdict}"
 
 
 def fmt(v):

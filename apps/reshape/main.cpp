@@ -35,14 +35,13 @@ cli::StageSpec make_spec() {
       .real("bulk_density", "kg/m^3", 0.0, "rescale the sphere masses to this bulk density x ellipsoid volume; 0: keep",
             cli::non_negative())
       .real("overlap_target", "1", 0.005, "static overlap under self-gravity (SRM12 eq. 5) that fixes k_n",
-            {1e-5, 0.01, false, false})
+            {1e-6, 0.01, false, false})
       .real("samples_per_contact", "1", 30.0, "dt = t_c / samples_per_contact when dt = 0", cli::at_least(10))
       .real("dt", "s", 0.0, "time step; 0: from samples_per_contact", cli::non_negative())
       .real("skin", "m", 0.5, "Verlet skin", cli::positive())
       .real("overlap_limit", "1", 0.05, "stop when an overlap exceeds this fraction of the smaller radius",
             {0.0, 0.5, true, false})
-      .choice("rolling_model", "srm12_held",
-              {std::begin(dem::rolling_model_names), std::end(dem::rolling_model_names)},
+      .choice("rolling_model", "srm12_held", {std::begin(dem::rolling_model_names), std::end(dem::rolling_model_names)},
               std::string(dem::rolling_model_help) +
                   "; here srm12_held by default: with srm12 a random (bimodal) pile never comes to rest, it creeps "
                   "by 1e-3 in sigma over the window (docs/reshape.md)")
@@ -63,20 +62,22 @@ cli::StageSpec make_spec() {
             "normal restitution of the first, damped settling phase (the material's own afterwards); 1: no such phase",
             {0.05, 1.0})
       .real("settle_damped", "s", 6000.0, "duration of the damped settling phase", cli::non_negative())
-      .real("settle_min", "s", 2000.0, "shortest settling with the material's own constants (settle_rule=sigma)", cli::non_negative())
+      .real("settle_min", "s", 2000.0, "shortest settling with the material's own constants (settle_rule=sigma)",
+            cli::non_negative())
       .real("settle_max", "s", 40000.0,
             "longest settling with the material's own constants; not steady by then is reported (steady = 0)",
             cli::positive())
-      .real("settle_check", "s", 500.0, "interval of the settling checks (sigma, or the kinetic energy at rest)", cli::positive())
-      .real("settle_tolerance", "1", 1e-4, "steady: |d sigma|/sigma below this for 3 consecutive checks (settle_rule=sigma)",
+      .real("settle_check", "s", 500.0, "interval of the settling checks (sigma, or the kinetic energy at rest)",
             cli::positive())
+      .real("settle_tolerance", "1", 1e-4,
+            "steady: |d sigma|/sigma below this for 3 consecutive checks (settle_rule=sigma)", cli::positive())
       .choice("settle_rule", "rest", {"rest", "sigma"},
               "the second settling phase: rest, the motion relative to the pile's rigid rotation damped "
               "(settle_damping_time) until its kinetic energy is below settle_energy of the rotation's, then held "
               "undamped below it for settle_hold (the paper's 'equilibrated' pile); sigma, until sigma is steady "
               "(settle_tolerance, settle_min; before 2026-12-25), which leaves piles that creep")
-      .real("settle_damping_time", "s", 200.0, "e-folding time of the damping of the relative motion (settle_rule=rest)",
-            cli::positive())
+      .real("settle_damping_time", "s", 200.0,
+            "e-folding time of the damping of the relative motion (settle_rule=rest)", cli::positive())
       .real("settle_energy", "1", 1e-9,
             "settled: the kinetic energy relative to the rigid rotation below this fraction of the rotation's "
             "(settle_rule=rest)",

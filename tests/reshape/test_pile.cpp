@@ -261,17 +261,17 @@ TEST(Pile, InternalKineticEnergyIsTheTotalLessTheRigidMotions) {
   Vec3 momentum = Vec3::Zero();
   for (std::size_t i = 0; i < pile.boulders.size(); ++i)
     momentum += pile.boulders.mass_kg[i] * pile.boulders.velocity_m_s[i];
-  const double rest_J = s.kinetic_J - 0.5 * momentum.squaredNorm() / s.mass_kg -
-                        0.5 * s.angular_momentum_kg_m2_s.dot(s.omega_rad_s);
+  const double rest_J =
+      s.kinetic_J - 0.5 * momentum.squaredNorm() / s.mass_kg - 0.5 * s.angular_momentum_kg_m2_s.dot(s.omega_rad_s);
   EXPECT_GT(s.internal_kinetic_J, 0.0);
   EXPECT_NEAR(s.internal_kinetic_J, rest_J, 1e-9 * s.kinetic_J);
 }
 
 TEST(Pile, SettlingToRestDampsOnlyTheMotionRelativeToTheRotation) {
   SmallPile pile = small_pile();
-  const reshape::ContactChoice contacts = reshape::choose_contacts(
-      dem::material_by_name("glass_beads"), pile.boulders, pile.equivalent_radius_m, pile.semi_major_m, spin_rate(),
-      0.005, 30, G);
+  const reshape::ContactChoice contacts =
+      reshape::choose_contacts(dem::material_by_name("glass_beads"), pile.boulders, pile.equivalent_radius_m,
+                               pile.semi_major_m, spin_rate(), 0.005, 30, G);
   reshape::spin_up(pile.boulders, Vec3(0, 0, spin_rate()));
   dem::SimulationConfig config;
   config.dt_s = contacts.dt_s;

@@ -33,12 +33,12 @@ class ReshapeStage : public ::testing::Test {
 TEST_F(ReshapeStage, SmallPileFliesPastAtAShortWindowAndReportsItsShapeChange) {
   const auto out = dir_ / "reshape.h5";
   // A short window (5.6 R_E perigee, 6.5 R_E either side) keeps the run to seconds.
-  const auto run =
-      run_process(bin("tidepile-reshape") +
-                  " --quiet --threads 2 --set settle_damped=2000 --set settle_min=1000 --set settle_max=8000 --set settle_hold=2000"
-                  " --set start_distance=6.5"
-                  " --set end_distance=6.5 --set bulk_density=2400 --in body=" +
-                  body().string() + " --out " + out.string());
+  const auto run = run_process(
+      bin("tidepile-reshape") +
+      " --quiet --threads 2 --set settle_damped=2000 --set settle_min=1000 --set settle_max=8000 --set settle_hold=2000"
+      " --set start_distance=6.5"
+      " --set end_distance=6.5 --set bulk_density=2400 --in body=" +
+      body().string() + " --out " + out.string());
   ASSERT_EQ(run.exit_code, 0) << run.output;
   const artifact::Reader r(out, reshape::reshape_layout());
   EXPECT_EQ(r.scalar("/summary/holds_shape"), 1.0);

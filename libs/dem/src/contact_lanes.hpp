@@ -33,11 +33,14 @@ namespace tidepile::dem::detail::lanes {
 template <class Model>
 inline constexpr bool transcribed =
     (std::is_same_v<typename Model::tangential, TangentialSpring> ||
-     std::is_same_v<typename Model::tangential, TurningTangentialSpring>)&&
-    (std::is_same_v<typename Model::rolling, NoRolling> ||
-     std::is_same_v<typename Model::rolling, RollingConstantTorque> ||
-     is_rolling_spring_dashpot_slider<typename Model::rolling>)&&(std::is_same_v<typename Model::twisting, NoTwisting> ||
-                                                  std::is_same_v<typename Model::twisting, TwistingConstantTorque>);
+     std::is_same_v<typename Model::tangential,
+                    TurningTangentialSpring>)&&(std::is_same_v<typename Model::rolling, NoRolling> ||
+                                                std::is_same_v<typename Model::rolling, RollingConstantTorque> ||
+                                                is_rolling_spring_dashpot_slider<
+                                                    typename Model::rolling>)&&(std::is_same_v<typename Model::twisting,
+                                                                                               NoTwisting> ||
+                                                                                std::is_same_v<typename Model::twisting,
+                                                                                               TwistingConstantTorque>);
 }  // namespace tidepile::dem::detail::lanes
 
 /// Lane code is always inlined into its copy's block_rows, compiled for that copy's set.

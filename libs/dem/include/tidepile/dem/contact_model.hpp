@@ -200,7 +200,8 @@ struct TangentialSpringOf {
                                         double damping_t, Vec3& spring_m, ContactForces& out) {
     const Vec3& n = in.geometry.normal;
     keep_in_tangent_plane(spring_m, n);
-    if constexpr (Turning) turn_about_normal(spring_m, n, 0.5 * (in.p.spin_half + in.q.spin_half).dot(n) * in.spring_dt_s);
+    if constexpr (Turning)
+      turn_about_normal(spring_m, n, 0.5 * (in.p.spin_half + in.q.spin_half).dot(n) * in.spring_dt_s);
     const double k_t = in.material.k_t_kg_s2;
     const double before2 = spring_m.squaredNorm();
     spring_m += u_t_half * in.spring_dt_s;

@@ -81,9 +81,9 @@ struct QuietConfig {
 struct QuietResult {
   std::vector<Sample> samples;
   bool settled = false;
-  double damped_s = 0;     ///< of the simulated time, with the damping on
-  double held_s = 0;       ///< the last undamped stretch below the level
-  double energy_ratio = 0; ///< at the end
+  double damped_s = 0;      ///< of the simulated time, with the damping on
+  double held_s = 0;        ///< the last undamped stretch below the level
+  double energy_ratio = 0;  ///< at the end
   double angular_momentum_drift_relative = 0;
 };
 
