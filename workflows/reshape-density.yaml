@@ -11,17 +11,23 @@ matrix:  # material and model outermost: each material's density sweep completes
   material: [gravel, glass_beads, smooth]
   model: [lattice, bimodal]
   density: [2400, 2000, 1500, 1000, 500, 100]
+# The bimodal piles come to rest more slowly (docs/reshape.md, Table 2: at 0.5 g/cm3 the glass-bead
+# pile settles at 142 520 s); the criterion is the same for every pile (settle_rule: rest), the
+# longest settling longer for them.
+lookup:
+  settle_max: {by: model, values: {lattice: 40000, bimodal: 200000}}
 stages:
   body:
     run: rubblepile
     params: {model: "${model}"}
   reshape:
     run: reshape
-    params: {material: "${material}", bulk_density: "${density}", perigee_distance: 5.6}
+    params: {material: "${material}", bulk_density: "${density}", perigee_distance: 5.6, settle_max: "${settle_max}"}
     inputs: {body: body}
     threads: 1
   reference:
     run: reshape
-    params: {material: "${material}", bulk_density: "${density}", perigee_distance: 5.6, no_flyby: true}
+    params: {material: "${material}", bulk_density: "${density}", perigee_distance: 5.6, no_flyby: true,
+             settle_max: "${settle_max}"}
     inputs: {body: body}
     threads: 1
