@@ -30,7 +30,8 @@ PileState pile_state(const dem::Particles& p) {
   s.shape_factor = body::shape_factor(mp.principal_moments_kg_m2);
   Vec3 momentum = Vec3::Zero();
   for (std::size_t i = 0; i < p.size(); ++i) momentum += p.mass_kg[i] * p.velocity_m_s[i];
-  const Vec3 v_centre = momentum / s.mass_kg;
+  s.centre_velocity_m_s = momentum / s.mass_kg;
+  const Vec3& v_centre = s.centre_velocity_m_s;
   for (std::size_t i = 0; i < p.size(); ++i) {
     // L = Σ m (r − R) × (v − V) + I_s ω_s about the centre of mass.
     s.angular_momentum_kg_m2_s += p.mass_kg[i] * (p.position_m[i] - s.centre_m).cross(p.velocity_m_s[i] - v_centre) +

@@ -123,12 +123,9 @@ namespace {
 void damp_towards_rigid_rotation(dem::Simulation& sim, double factor) {
   const dem::Particles& p = sim.particles();
   const PileState state = pile_state(p);
-  Vec3 momentum = Vec3::Zero();
-  for (std::size_t i = 0; i < p.size(); ++i) momentum += p.mass_kg[i] * p.velocity_m_s[i];
-  const Vec3 v_centre = momentum / state.mass_kg;
   std::vector<Vec3> velocity(p.size()), spin(p.size(), state.omega_rad_s);
   for (std::size_t i = 0; i < p.size(); ++i)
-    velocity[i] = v_centre + state.omega_rad_s.cross(p.position_m[i] - state.centre_m);
+    velocity[i] = state.centre_velocity_m_s + state.omega_rad_s.cross(p.position_m[i] - state.centre_m);
   sim.damp_motion_about(factor, velocity, spin);
 }
 

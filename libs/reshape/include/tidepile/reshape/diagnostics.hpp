@@ -11,6 +11,7 @@ namespace tidepile::reshape {
 struct PileState {
   double mass_kg = 0;
   Vec3 centre_m = Vec3::Zero();
+  Vec3 centre_velocity_m_s = Vec3::Zero();       ///< of the centre of mass
   Vec3 principal_moments_kg_m2 = Vec3::Zero();   ///< I₁ ≤ I₂ ≤ I₃ (each sphere's own 2/5 m s² included)
   Mat3 principal_axes = Mat3::Identity();        ///< columns, simulation axes
   double shape_factor = 0;                       ///< σ = (I₂ − I₁)/(I₃ − I₁) (paper Eq. 6, Hu et al. 2004)
